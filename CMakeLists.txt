@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.25)
+# C is enabled because find_package(HDF5) needs it.
+project(floe VERSION 0.1.0 LANGUAGES C CXX)
+
+option(FLOE_BUILD_TESTS "Build the doctest suites" ON)
+option(FLOE_BUILD_BENCH "Build the Google Benchmark executables" ON)
+option(FLOE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FLOE_WARNINGS_AS_ERRORS "Treat warnings as errors" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(TBB CONFIG REQUIRED)
+find_package(Eigen3 CONFIG REQUIRED)
+find_package(fmt CONFIG REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(tomlplusplus CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+
+# One interface target carries the warning and sanitizer flags; every floe target links it.
+add_library(floe_settings INTERFACE)
+target_compile_options(floe_settings INTERFACE -Wall -Wextra -Wshadow -Wnon-virtual-dtor -pedantic)
+if(FLOE_WARNINGS_AS_ERRORS)
+  target_compile_options(floe_settings INTERFACE -Werror)
+endif()
+if(FLOE_SANITIZE)
+  target_compile_options(floe_settings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                         -fno-sanitize-recover=undefined)
+  target_link_options(floe_settings INTERFACE -fsanitize=address,undefined)
+endif()
+# Release builds tune for the machine they run on only when asked (CI builds portable code).
+set(FLOE_NATIVE OFF CACHE BOOL "Compile with -march=native")
+if(FLOE_NATIVE)
+  target_compile_options(floe_settings INTERFACE -march=native)
+endif()
+
+add_subdirectory(engine)
+add_subdirectory(systems)
+add_subdirectory(tools/floe)
+
+if(FLOE_BUILD_TESTS)
+  enable_testing()
+  find_package(doctest CONFIG REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(FLOE_BUILD_BENCH)
+  find_package(benchmark CONFIG REQUIRED)
+  add_subdirectory(bench)
+endif()

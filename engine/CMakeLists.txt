@@ -1,0 +1,18 @@
+# The engine: store, access declarations, graph builder, scene loader, I/O, profiling.
+# It knows nothing of MPS or DEM (nothing here includes a file from systems/).
+add_library(floe_engine STATIC
+  scene/config.cpp
+  scene/scene.cpp
+  store/particle_store.cpp
+  system/system.cpp
+  system/registry.cpp
+  graph/step_graph.cpp
+  profile/profiler.cpp
+  io/snapshot_writer.cpp
+  io/csv_writer.cpp
+  run/simulation.cpp
+)
+add_library(floe::engine ALIAS floe_engine)
+target_include_directories(floe_engine PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(floe_engine
+  PUBLIC TBB::tbb Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus HDF5::HDF5 floe_settings)

@@ -1,0 +1,33 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// @file The two kinds of failure floe reports.
+///
+/// * SceneError: the input is wrong (a scene key, a value, a file). The message names the file,
+///   the key and what is accepted. The command line exits with code 2.
+/// * NumericalError: the run went wrong (PPE not converged, NaN, particle left the domain). The
+///   message names the step, the time, the system and the particle or body. Exit code 1.
+///
+/// Neither `engine/` nor `systems/` ever calls exit(); only tools/floe decides exit codes.
+#include <fmt/format.h>
+
+#include <stdexcept>
+#include <string>
+
+namespace engine {
+
+class SceneError : public std::runtime_error {
+ public:
+  explicit SceneError(const std::string& what) : std::runtime_error(what) {}
+};
+
+class NumericalError : public std::runtime_error {
+ public:
+  explicit NumericalError(const std::string& what) : std::runtime_error(what) {}
+};
+
+template <class... Args>
+[[noreturn]] void scene_error(fmt::format_string<Args...> f, Args&&... args) {
+  throw SceneError(fmt::format(f, std::forward<Args>(args)...));
+}
+
+}  // namespace engine

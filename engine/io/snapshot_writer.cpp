@@ -1,0 +1,108 @@
+// SPDX-License-Identifier: MIT
+#include "engine/io/snapshot_writer.hpp"
+
+#include "engine/core/error.hpp"
+
+#include <fmt/format.h>
+
+#include <fstream>
+
+namespace engine {
+
+SnapshotWriter::SnapshotWriter(const std::string& dir) : dir_(dir), h5_name_("snapshots.h5") {
+  const std::string path = dir_ + "/" + h5_name_;
+  file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (file_ < 0) throw std::runtime_error("cannot create HDF5 file '" + path + "'");
+}
+
+SnapshotWriter::~SnapshotWriter() {
+  if (file_ >= 0) H5Fclose(file_);
+}
+
+namespace {
+
+void write_dataset(hid_t group, const std::string& name, hid_t type, int rank, const hsize_t* dims, const void* data,
+                   const std::string& units) {
+  hid_t space = H5Screate_simple(rank, dims, nullptr);
+  hid_t set = H5Dcreate2(group, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (set < 0) throw std::runtime_error("cannot create HDF5 dataset '" + name + "'");
+  if (dims[0] > 0) H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
+  hid_t aspace = H5Screate(H5S_SCALAR);
+  hid_t str = H5Tcopy(H5T_C_S1);
+  H5Tset_size(str, units.size() + 1);
+  hid_t attr = H5Acreate2(set, "units", str, aspace, H5P_DEFAULT, H5P_DEFAULT);
+  H5Awrite(attr, str, units.c_str());
+  H5Aclose(attr);
+  H5Tclose(str);
+  H5Sclose(aspace);
+  H5Dclose(set);
+  H5Sclose(space);
+}
+
+}  // namespace
+
+void SnapshotWriter::write(const ParticleStore& store, double time, long step) {
+  const std::string group_name = fmt::format("snapshot_{:06d}", frames_.size());
+  hid_t group = H5Gcreate2(file_, group_name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (group < 0) throw std::runtime_error("cannot create HDF5 group " + group_name);
+  const hsize_t n = store.size();
+  for (const auto& [name, col] : store.columns()) {
+    if (!col->output) continue;
+    const hsize_t dims[2] = {n, 3};
+    switch (col->type) {
+      case ColumnType::Float64: write_dataset(group, name, H5T_NATIVE_DOUBLE, 1, dims, col->data(), col->units); break;
+      case ColumnType::Vector3: write_dataset(group, name, H5T_NATIVE_DOUBLE, 2, dims, col->data(), col->units); break;
+      case ColumnType::Int32: write_dataset(group, name, H5T_NATIVE_INT32, 1, dims, col->data(), col->units); break;
+      case ColumnType::UInt8: write_dataset(group, name, H5T_NATIVE_UINT8, 1, dims, col->data(), col->units); break;
+      case ColumnType::Other: break;
+    }
+  }
+  for (const auto& [aname, value] : {std::pair<const char*, double>{"time", time}, {"step", static_cast<double>(step)}}) {
+    hid_t space = H5Screate(H5S_SCALAR);
+    hid_t attr = H5Acreate2(group, aname, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(attr, H5T_NATIVE_DOUBLE, &value);
+    H5Aclose(attr);
+    H5Sclose(space);
+  }
+  H5Gclose(group);
+  H5Fflush(file_, H5F_SCOPE_GLOBAL);
+  frames_.push_back({group_name, time, static_cast<std::size_t>(n)});
+  write_xdmf(store);
+}
+
+void SnapshotWriter::write_xdmf(const ParticleStore& store) const {
+  const std::string path = dir_ + "/snapshots.xmf", tmp = path + ".tmp";
+  {
+    std::ofstream x(tmp);
+    x << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+         "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (const auto& f : frames_) {
+      auto item = [&](const std::string& name, const std::string& dims, const char* type, int precision) {
+        return fmt::format("<DataItem Dimensions=\"{}\" NumberType=\"{}\" Precision=\"{}\" Format=\"HDF\">{}:/{}/{}</DataItem>",
+                           dims, type, precision, h5_name_, f.group, name);
+      };
+      x << fmt::format("   <Grid Name=\"{}\" GridType=\"Uniform\">\n    <Time Value=\"{:.9g}\"/>\n", f.group, f.time);
+      x << fmt::format("    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\"/>\n", f.n);
+      x << fmt::format("    <Geometry GeometryType=\"XYZ\">{}</Geometry>\n", item("position", fmt::format("{} 3", f.n), "Float", 8));
+      for (const auto& [name, col] : store.columns()) {
+        if (!col->output || name == "position") continue;
+        const std::string n1 = fmt::format("{}", f.n), n3 = fmt::format("{} 3", f.n);
+        std::string data;
+        switch (col->type) {
+          case ColumnType::Float64: data = item(name, n1, "Float", 8); break;
+          case ColumnType::Vector3: data = item(name, n3, "Float", 8); break;
+          case ColumnType::Int32: data = item(name, n1, "Int", 4); break;
+          case ColumnType::UInt8: data = item(name, n1, "UChar", 1); break;
+          case ColumnType::Other: continue;
+        }
+        x << fmt::format("    <Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\">{}</Attribute>\n", name,
+                         col->type == ColumnType::Vector3 ? "Vector" : "Scalar", data);
+      }
+      x << "   </Grid>\n";
+    }
+    x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  }
+  std::rename(tmp.c_str(), path.c_str());
+}
+
+}  // namespace engine

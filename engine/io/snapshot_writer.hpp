@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// @file HDF5 snapshots plus an XDMF index that ParaView opens as a time series.
+///
+/// One HDF5 file holds one group per snapshot (`/snapshot_000012`, attribute `time`), with a
+/// dataset per output column (position, velocity, pressure, kind, body, free-surface flag, ...).
+/// The file is flushed after every snapshot and the XDMF file is rewritten whole, so a killed run
+/// leaves readable data. Open `snapshots.xmf` in ParaView ("Xdmf3 Reader S" or "XDMF Reader").
+#include "engine/store/particle_store.hpp"
+
+#include <hdf5.h>
+
+#include <string>
+#include <vector>
+
+namespace engine {
+
+class SnapshotWriter {
+ public:
+  /// Creates DIR/snapshots.h5 and DIR/snapshots.xmf.
+  explicit SnapshotWriter(const std::string& dir);
+  ~SnapshotWriter();
+  SnapshotWriter(const SnapshotWriter&) = delete;
+  SnapshotWriter& operator=(const SnapshotWriter&) = delete;
+
+  void write(const ParticleStore& store, double time, long step);
+  std::size_t count() const { return frames_.size(); }
+
+ private:
+  struct Frame {
+    std::string group;
+    double time;
+    std::size_t n;
+  };
+  void write_xdmf(const ParticleStore& store) const;
+  std::string dir_, h5_name_;
+  hid_t file_ = -1;
+  std::vector<Frame> frames_;
+};
+
+}  // namespace engine

@@ -1,0 +1,250 @@
+// SPDX-License-Identifier: MIT
+#include "engine/run/simulation.hpp"
+
+#include "engine/store/core_components.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <oneapi/tbb/task_arena.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+namespace engine {
+
+std::atomic<bool> Simulation::stop_requested_{false};
+
+Simulation::Simulation(const std::string& scene_file, const std::vector<std::string>& overrides,
+                       const SystemRegistry& registry, bool trace)
+    : Simulation(SceneConfig::load(scene_file), overrides, registry, trace) {}
+
+std::unique_ptr<Simulation> Simulation::from_string(const std::string& text, const std::string& name,
+                                                    const std::vector<std::string>& overrides,
+                                                    const SystemRegistry& registry) {
+  return std::unique_ptr<Simulation>(new Simulation(SceneConfig::from_string(text, name), overrides, registry, false));
+}
+
+Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, const std::vector<std::string>& overrides,
+                       const SystemRegistry& registry, bool trace)
+    : cfg_(std::move(cfg)), profiler_(trace) {
+  for (const auto& o : overrides) cfg_->set_override(o);
+  root_ = std::make_unique<ConfigTable>(cfg_, &cfg_->root(), "", "");
+  desc_ = read_scene(cfg_, *root_);
+  auto& bodies = resources_.emplace<BodyStore>();
+  build_particles(desc_, store_, bodies);
+  auto& clock = resources_.emplace<Clock>();
+  clock.end_time = desc_.end_time;
+  resources_.emplace<Observables>();
+
+  std::vector<std::string> names = desc_.systems.empty()
+                                       ? registry.pipeline(desc_.solver, desc_, cfg_->file() + ": solver")
+                                       : desc_.systems;
+  auto system_tables = root_->table("system", "parameters of each system, [system.\"<family>/<name>\"]");
+  for (const auto& n : names) {
+    auto params = system_tables.table(n, "parameters of this system");
+    SystemArgs args{params, *root_, desc_.info, desc_, registry};
+    systems_.push_back(registry.create(n, args, cfg_->file() + ": systems"));
+  }
+  for (auto& o : desc_.observables) {
+    SystemArgs args{o.table, *root_, desc_.info, desc_, registry};
+    systems_.push_back(registry.create("observe/" + o.type, args, o.table.scene().file() + ": [[observable]] " + o.name));
+  }
+  cfg_->check_unknown_keys();
+
+  std::stable_sort(systems_.begin(), systems_.end(),
+                   [](const auto& a, const auto& b) { return a->phase() < b->phase(); });
+  std::vector<StepGraph::Node> step_nodes, observe_nodes;
+  for (auto& s : systems_) {
+    AccessList access;
+    s->declare(access);
+    contexts_.push_back(std::make_unique<StepContext>(store_, resources_, desc_.info, diagnostics_, *s, access));
+    StepGraph::Node node{s.get(), contexts_.back().get(), profiler_.add_system(std::string(s->name()))};
+    (s->phase() == Phase::Observe ? observe_nodes : step_nodes).push_back(node);
+  }
+  step_graph_ = std::make_unique<StepGraph>(std::move(step_nodes), &profiler_);
+  observe_graph_ = std::make_unique<StepGraph>(std::move(observe_nodes), &profiler_);
+}
+
+std::vector<std::string> Simulation::system_names() const {
+  std::vector<std::string> out;
+  for (const auto& s : systems_) out.emplace_back(s->name());
+  return out;
+}
+
+void Simulation::setup_once() {
+  if (setup_done_) return;
+  for (std::size_t i = 0; i < systems_.size(); ++i) systems_[i]->setup(*contexts_[i]);
+  setup_done_ = true;
+}
+
+void Simulation::step() {
+  setup_once();
+  auto& clock = resources_.get<Clock>();
+  clock.dt = 0.0;
+  const auto t0 = Profiler::clock::now();
+  step_graph_->run();
+  profiler_.add_step(std::chrono::duration<double>(Profiler::clock::now() - t0).count());
+  if (!(clock.dt > 0.0))
+    throw NumericalError(fmt::format("step {}: no system set a positive time step (dt = {})", clock.step, clock.dt));
+  clock.time += clock.dt;
+  ++clock.step;
+}
+
+void Simulation::observe() {
+  setup_once();
+  observe_graph_->run();
+}
+
+RunResult Simulation::run(const RunOptions& opt) {
+  namespace fs = std::filesystem;
+  RunResult result;
+  stop_requested_.store(false);
+  auto& clock = resources_.get<Clock>();
+  const auto& obs = resources_.get<Observables>();
+  const auto wall0 = std::chrono::steady_clock::now();
+  const double cpu0 = process_cpu_seconds();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); };
+
+  std::unique_ptr<SnapshotWriter> snapshots;
+  CsvWriter diag_csv, obs_csv;
+  if (opt.write_files) {
+    fs::create_directories(opt.out_dir);
+    if (desc_.output.snapshots) snapshots = std::make_unique<SnapshotWriter>(opt.out_dir);
+  }
+  setup_once();
+  if (snapshots) snapshots->write(store_, clock.time, clock.step);
+
+  double next_output = desc_.output.every;
+  const double eps = 1e-9 * desc_.end_time;
+  double last_progress = -1.0;
+  try {
+    while (clock.time < desc_.end_time - eps && !stop_requested_.load()) {
+      step();
+      diagnostics_.report("fluid_count", static_cast<double>(store_.range(ParticleKind::Fluid).size()));
+      if (opt.write_files && (clock.step % desc_.output.diagnostics_every == 0 || clock.step == 1)) {
+        if (!diag_csv.is_open()) {
+          std::vector<std::string> header{"step", "t", "dt"};
+          for (const auto& [n, v] : diagnostics_.values()) header.push_back(n);
+          diag_csv = CsvWriter(opt.out_dir + "/diagnostics.csv", header);
+        }
+        std::vector<double> row{static_cast<double>(clock.step), clock.time, clock.dt};
+        for (const auto& [n, v] : diagnostics_.values()) row.push_back(v);
+        diag_csv.row(row);
+      }
+      if (clock.time >= next_output - eps || clock.time >= desc_.end_time - eps) {
+        observe();
+        if (opt.write_files && !obs.values.empty()) {
+          if (!obs_csv.is_open()) {
+            std::vector<std::string> header{"t"};
+            for (const auto& [n, v] : obs.values) header.push_back(n);
+            obs_csv = CsvWriter(opt.out_dir + "/observables.csv", header);
+          }
+          std::vector<double> row{clock.time};
+          for (const auto& [n, v] : obs.values) row.push_back(v);
+          obs_csv.row(row);
+        }
+        if (snapshots) snapshots->write(store_, clock.time, clock.step);
+        while (next_output <= clock.time + eps) next_output += desc_.output.every;
+      }
+      if (opt.progress && elapsed() - last_progress > 0.5) {
+        last_progress = elapsed();
+        const double rate = clock.time / std::max(elapsed(), 1e-9);
+        const double eta = (desc_.end_time - clock.time) / std::max(rate, 1e-12);
+        fmt::print(stderr, "\r  t = {:.4f} / {:.4f} s   step {}   {:.1f} steps/s   ETA {:02d}:{:02d}:{:02d}   ",
+                   clock.time, desc_.end_time, clock.step, static_cast<double>(clock.step) / std::max(elapsed(), 1e-9),
+                   static_cast<int>(eta / 3600), static_cast<int>(std::fmod(eta / 60, 60)),
+                   static_cast<int>(std::fmod(eta, 60)));
+      }
+    }
+    if (stop_requested_.load()) result.status = "interrupted";
+  } catch (const NumericalError& e) {
+    result.status = "numerical_failure";
+    result.error = e.what();
+  }
+  if (opt.progress) fmt::print(stderr, "\n");
+  result.wall_s = elapsed();
+  if (opt.write_files) {
+    if (result.status != "done" && snapshots) snapshots->write(store_, clock.time, clock.step);  // post-mortem
+    write_summary(opt.out_dir + "/summary.json", result, result.wall_s, process_cpu_seconds() - cpu0);
+    if (!opt.trace_file.empty()) profiler_.write_chrome_trace(opt.trace_file);
+  }
+  if (result.status == "numerical_failure") throw NumericalError(result.error);
+  return result;
+}
+
+namespace {
+std::string json_string(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\', o += c;
+    else if (c == '\n') o += "\\n";
+    else if (static_cast<unsigned char>(c) < 0x20) o += ' ';
+    else o += c;
+  }
+  return o + "\"";
+}
+std::string json_number(double v) { return std::isfinite(v) ? fmt::format("{:.10g}", v) : "null"; }
+}  // namespace
+
+void Simulation::write_summary(const std::string& path, const RunResult& r, double wall_s, double cpu_s) const {
+  const auto& clock = resources_.get<Clock>();
+  const auto& obs = resources_.get<Observables>();
+  const int threads = oneapi::tbb::this_task_arena::max_concurrency();
+  std::string s = "{\n";
+  s += fmt::format("  \"scene\": {},\n  \"file\": {},\n  \"dimension\": {},\n  \"spacing_m\": {},\n", json_string(desc_.info.name),
+                   json_string(desc_.info.file), desc_.info.dimension, json_number(desc_.info.spacing));
+  s += fmt::format("  \"status\": {},\n", json_string(r.status));
+  if (!r.error.empty()) s += fmt::format("  \"error\": {},\n", json_string(r.error));
+  s += "  \"particles\": {";
+  for (std::size_t k = 0; k < kParticleKindCount; ++k)
+    s += fmt::format("{}\"{}\": {}", k ? ", " : "", kParticleKindNames[k], store_.range(static_cast<ParticleKind>(k)).size());
+  s += fmt::format(", \"total\": {}}},\n", store_.size());
+  const double psteps = static_cast<double>(store_.size()) * static_cast<double>(clock.step);
+  s += fmt::format("  \"steps\": {},\n  \"simulated_time_s\": {},\n  \"wall_time_s\": {},\n  \"threads\": {},\n", clock.step,
+                   json_number(clock.time), json_number(wall_s), threads);
+  s += fmt::format("  \"particle_steps_per_s\": {},\n", json_number(psteps / std::max(wall_s, 1e-12)));
+  s += fmt::format("  \"core_us_per_particle_step\": {},\n",
+                   json_number(psteps > 0 ? 1e6 * wall_s * threads / psteps : 0.0));
+  s += fmt::format("  \"cpu_utilisation\": {},\n", json_number(cpu_s / std::max(wall_s * threads, 1e-12)));
+  s += fmt::format("  \"tasks_per_s\": {},\n", json_number(static_cast<double>(profiler_.tasks()) / std::max(wall_s, 1e-12)));
+  s += fmt::format("  \"graph\": {{\"nodes\": {}, \"edges\": {}, \"critical_path\": {}}},\n", step_graph_->nodes().size(),
+                   step_graph_->edges().size(), step_graph_->critical_path_length());
+  s += "  \"systems\": [\n";
+  const auto& stats = profiler_.stats();
+  for (std::size_t i = 0; i < stats.size(); ++i) {
+    const auto& st = stats[i];
+    s += fmt::format("    {{\"name\": {}, \"calls\": {}, \"total_s\": {}, \"mean_s\": {}, \"share\": {}}}{}\n", json_string(st.name),
+                     st.calls, json_number(st.total_s), json_number(st.calls ? st.total_s / static_cast<double>(st.calls) : 0.0),
+                     json_number(profiler_.step_seconds() > 0 ? st.total_s / profiler_.step_seconds() : 0.0),
+                     i + 1 < stats.size() ? "," : "");
+  }
+  s += "  ],\n  \"observables\": {";
+  for (std::size_t i = 0; i < obs.values.size(); ++i)
+    s += fmt::format("{}\n    {}: {}", i ? "," : "", json_string(obs.values[i].first), json_number(obs.values[i].second));
+  s += obs.values.empty() ? "}\n}\n" : "\n  }\n}\n";
+  std::ofstream(path) << s;
+}
+
+std::string Simulation::describe() const {
+  std::string s = fmt::format("scene '{}' ({}), {}D, l0 = {} m, end_time = {} s\n", desc_.info.name, desc_.info.file,
+                              desc_.info.dimension, desc_.info.spacing, desc_.end_time);
+  s += "particles:";
+  for (std::size_t k = 0; k < kParticleKindCount; ++k)
+    s += fmt::format(" {} {}", store_.range(static_cast<ParticleKind>(k)).size(), kParticleKindNames[k]);
+  s += fmt::format(" ({} in all)\n", store_.size());
+  for (const auto& n : desc_.notes) s += "  " + n + "\n";
+  s += fmt::format("step graph ({} systems, {} edges, critical path {}):\n", step_graph_->nodes().size(),
+                   step_graph_->edges().size(), step_graph_->critical_path_length());
+  s += step_graph_->text();
+  if (!observe_graph_->nodes().empty()) s += "observe graph (at output times):\n" + observe_graph_->text();
+  return s;
+}
+
+std::string Simulation::dot() const { return step_graph_->dot(desc_.info.name); }
+
+}  // namespace engine

@@ -1,0 +1,89 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// @file A loaded scene with its systems and graphs, and the time loop.
+///
+/// Loading: parse the scene (+ --set overrides), build particles, instantiate the systems the
+/// scene needs (its explicit list, else its solver's pipeline, plus one observe/<type> per
+/// observable), reject any key nobody read, and build two graphs: the step graph (every
+/// non-observe system) and the observe graph (run at output times only).
+#include "engine/graph/step_graph.hpp"
+#include "engine/io/csv_writer.hpp"
+#include "engine/io/snapshot_writer.hpp"
+#include "engine/profile/profiler.hpp"
+#include "engine/scene/scene.hpp"
+#include "engine/system/registry.hpp"
+
+#include <atomic>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace engine {
+
+struct RunOptions {
+  std::string out_dir = "out";
+  std::string trace_file;  ///< empty: no trace
+  bool progress = false;   ///< one updating line on stderr
+  bool write_files = true;
+};
+
+struct RunResult {
+  std::string status = "done";  ///< done | numerical_failure | interrupted
+  std::string error;
+  double wall_s = 0.0;
+};
+
+class Simulation {
+ public:
+  /// Loads a scene file; throws SceneError for any bad input.
+  Simulation(const std::string& scene_file, const std::vector<std::string>& overrides, const SystemRegistry& registry,
+             bool trace = false);
+  /// Loads a scene given as text (tests); `name` stands in for the file name in messages.
+  static std::unique_ptr<Simulation> from_string(const std::string& text, const std::string& name,
+                                                 const std::vector<std::string>& overrides,
+                                                 const SystemRegistry& registry);
+
+  /// Runs to end_time. A NumericalError is caught, recorded in the result and summary, a final
+  /// snapshot is written, then it is rethrown.
+  RunResult run(const RunOptions& options);
+  /// Advances one step (tests, benchmarks).
+  void step();
+  /// Runs the observe graph now (tests).
+  void observe();
+
+  std::string describe() const;  ///< for `floe check`
+  std::string dot() const;       ///< for `floe graph`
+
+  ParticleStore& store() { return store_; }
+  ResourceStore& resources() { return resources_; }
+  const SceneDescription& scene() const { return desc_; }
+  const StepGraph& step_graph() const { return *step_graph_; }
+  const StepGraph& observe_graph() const { return *observe_graph_; }
+  Profiler& profiler() { return profiler_; }
+  std::vector<std::string> system_names() const;
+  Diagnostics& diagnostics() { return diagnostics_; }
+
+  /// Asks a running loop to stop after the current step (safe from a signal handler).
+  static void request_stop() { stop_requested_.store(true); }
+
+ private:
+  Simulation(std::shared_ptr<SceneConfig> cfg, const std::vector<std::string>& overrides,
+             const SystemRegistry& registry, bool trace);
+  void write_summary(const std::string& path, const RunResult& r, double wall_s, double cpu_s) const;
+  void setup_once();
+
+  std::shared_ptr<SceneConfig> cfg_;
+  std::unique_ptr<ConfigTable> root_;
+  SceneDescription desc_;
+  ParticleStore store_;
+  ResourceStore resources_;
+  Diagnostics diagnostics_;
+  Profiler profiler_;
+  std::vector<std::unique_ptr<System>> systems_;
+  std::vector<std::unique_ptr<StepContext>> contexts_;
+  std::unique_ptr<StepGraph> step_graph_, observe_graph_;
+  bool setup_done_ = false;
+  static std::atomic<bool> stop_requested_;
+};
+
+}  // namespace engine

@@ -1,0 +1,317 @@
+// SPDX-License-Identifier: MIT
+#include "engine/scene/config.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+namespace engine {
+
+bool Bounds::accepts(double v) const {
+  if (!std::isfinite(v)) return false;
+  if (min_exclusive ? !(v > min) : !(v >= min)) return false;
+  if (max_exclusive ? !(v < max) : !(v <= max)) return false;
+  return true;
+}
+
+std::string Bounds::describe() const {
+  const bool has_min = std::isfinite(min), has_max = std::isfinite(max);
+  if (has_min && has_max)
+    return fmt::format("a number in {}{}, {}{}", min_exclusive ? "(" : "[", min, max, max_exclusive ? ")" : "]");
+  if (has_min) return fmt::format("a number {} {}", min_exclusive ? ">" : ">=", min);
+  if (has_max) return fmt::format("a number {} {}", max_exclusive ? "<" : "<=", max);
+  return "a finite number";
+}
+
+namespace {
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string join_path(const std::string& base, std::string_view key) {
+  return base.empty() ? std::string(key) : base + "." + std::string(key);
+}
+
+std::string table_label(const std::string& path) { return path.empty() ? "the top level" : "[" + path + "]"; }
+
+std::string type_name(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::table: return "a table";
+    default: return "a date/time";
+  }
+}
+
+}  // namespace
+
+std::shared_ptr<SceneConfig> SceneConfig::load(const std::string& file) {
+  if (!std::filesystem::exists(file)) scene_error("{}: scene file not found", file);
+  auto cfg = std::make_shared<SceneConfig>();
+  cfg->file_ = file;
+  try {
+    cfg->root_ = toml::parse_file(file);
+  } catch (const toml::parse_error& e) {
+    scene_error("{}:{}: not valid TOML: {}", file, e.source().begin.line, e.description());
+  }
+  return cfg;
+}
+
+std::shared_ptr<SceneConfig> SceneConfig::from_string(const std::string& text, const std::string& name) {
+  auto cfg = std::make_shared<SceneConfig>();
+  cfg->file_ = name;
+  try {
+    cfg->root_ = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    scene_error("{}:{}: not valid TOML: {}", name, e.source().begin.line, e.description());
+  }
+  return cfg;
+}
+
+void SceneConfig::set_override(const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    scene_error("--set '{}': expected KEY=VALUE, e.g. --set spacing=0.004", assignment);
+  const std::string key = assignment.substr(0, eq), value = assignment.substr(eq + 1);
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
+  toml::table* t = &root_;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    auto* child = t->get(parts[i]);
+    if (!child) {
+      t->insert(parts[i], toml::table{});
+      child = t->get(parts[i]);
+    }
+    if (!child->is_table())
+      scene_error("--set {}: '{}' is {}, not a table", key, parts[i], type_name(*child));
+    t = child->as_table();
+  }
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + value);
+  } catch (const toml::parse_error&) {
+    parsed = toml::table{{"v", value}};  // not a TOML value: take it as a string
+  }
+  t->insert_or_assign(parts.back(), *parsed.get("v"));
+}
+
+void SceneConfig::accept(const std::string& table_path, const std::string& key, KeyDoc doc) {
+  accepted_[table_path].emplace(key, std::move(doc));
+}
+
+std::string SceneConfig::where(const toml::node* n) const {
+  if (n && n->source().begin.line > 0) return fmt::format("{}:{}", file_, n->source().begin.line);
+  return file_;
+}
+
+void SceneConfig::check_unknown_keys() const { check_table(root_, ""); }
+
+void SceneConfig::check_table(const toml::table& t, const std::string& path) const {
+  static const std::map<std::string, KeyDoc> kNone;
+  auto it = accepted_.find(path);
+  const auto& keys = it == accepted_.end() ? kNone : it->second;
+  for (const auto& [k, v] : t) {
+    const std::string key(k.str());
+    if (!keys.count(key)) {
+      std::vector<std::string> names;
+      std::string best;
+      std::size_t best_d = 3;
+      for (const auto& [name, doc] : keys) {
+        names.push_back(name);
+        const auto d = edit_distance(key, name);
+        if (d < best_d) best_d = d, best = name;
+      }
+      const std::string hint = best.empty() ? "" : fmt::format(" (did you mean '{}'?)", best);
+      scene_error("{}: unknown key '{}' in {}{}; accepted there: {}", where(&v), key, table_label(path), hint,
+                  names.empty() ? std::string("none") : fmt::format("{}", fmt::join(names, ", ")));
+    }
+    const std::string child = join_path(path, key);
+    if (const auto* sub = v.as_table()) {
+      check_table(*sub, child);
+    } else if (const auto* arr = v.as_array(); arr && arr->is_array_of_tables()) {
+      for (const auto& e : *arr) check_table(*e.as_table(), child + "[]");
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+
+ConfigTable::ConfigTable(std::shared_ptr<SceneConfig> cfg, const toml::table* tbl, std::string path,
+                         std::string accept_path)
+    : cfg_(std::move(cfg)), tbl_(tbl), path_(std::move(path)), accept_path_(std::move(accept_path)) {}
+
+const toml::node* ConfigTable::node(std::string_view key) const { return tbl_ ? tbl_->get(key) : nullptr; }
+
+std::string ConfigTable::qualified(std::string_view key) const {
+  return path_.empty() ? std::string(key) : fmt::format("[{}] {}", path_, key);
+}
+
+void ConfigTable::fail(std::string_view key, const std::string& message) const {
+  const toml::node* n = node(key);
+  const std::string loc = n ? cfg_->where(n) : cfg_->file();
+  scene_error("{}: {}: {}", loc, qualified(key), message);
+}
+
+void ConfigTable::record(std::string_view key, std::string type, std::string_view doc, std::string fallback) {
+  cfg_->accept(accept_path_, std::string(key), KeyDoc{std::move(type), std::string(doc), std::move(fallback)});
+}
+
+std::optional<double> ConfigTable::optional_real(std::string_view key, Bounds b, std::string_view doc) {
+  record(key, "number", doc, "none");
+  const toml::node* n = node(key);
+  if (!n) return std::nullopt;
+  if (!n->is_number()) fail(key, fmt::format("is {}, expected {}", type_name(*n), b.describe()));
+  const double v = n->value<double>().value();
+  if (!b.accepts(v)) fail(key, fmt::format("{} is out of range; accepted: {}", v, b.describe()));
+  return v;
+}
+
+double ConfigTable::get_real(std::string_view key, double fallback, Bounds b, std::string_view doc) {
+  record(key, "number", doc, fmt::format("{}", fallback));  // first record wins: keeps the default
+  auto v = optional_real(key, b, doc);
+  return v ? *v : fallback;
+}
+
+double ConfigTable::require_real(std::string_view key, Bounds b, std::string_view doc) {
+  auto v = optional_real(key, b, doc);
+  if (!v) fail(key, fmt::format("is required ({}; {})", b.describe(), doc));
+  return *v;
+}
+
+long ConfigTable::get_int(std::string_view key, long fallback, Bounds b, std::string_view doc) {
+  record(key, "integer", doc, fmt::format("{}", fallback));
+  const toml::node* n = node(key);
+  if (!n) return fallback;
+  if (!n->is_integer()) fail(key, fmt::format("is {}, expected an integer, {}", type_name(*n), b.describe()));
+  const long v = static_cast<long>(n->value<std::int64_t>().value());
+  if (!b.accepts(static_cast<double>(v))) fail(key, fmt::format("{} is out of range; accepted: {}", v, b.describe()));
+  return v;
+}
+
+bool ConfigTable::get_bool(std::string_view key, bool fallback, std::string_view doc) {
+  record(key, "boolean", doc, fallback ? "true" : "false");
+  const toml::node* n = node(key);
+  if (!n) return fallback;
+  if (!n->is_boolean()) fail(key, fmt::format("is {}, expected true or false", type_name(*n)));
+  return n->value<bool>().value();
+}
+
+std::string ConfigTable::get_string(std::string_view key, std::string fallback, std::string_view doc) {
+  record(key, "string", doc, fallback);
+  const toml::node* n = node(key);
+  if (!n) return fallback;
+  if (!n->is_string()) fail(key, fmt::format("is {}, expected a string", type_name(*n)));
+  return n->value<std::string>().value();
+}
+
+std::string ConfigTable::require_string(std::string_view key, std::string_view doc) {
+  if (!node(key)) {
+    record(key, "string", doc, "required");
+    fail(key, fmt::format("is required (a string: {})", doc));
+  }
+  return get_string(key, "", doc);
+}
+
+std::string ConfigTable::get_choice(std::string_view key, std::string fallback,
+                                    const std::vector<std::string>& accepted, std::string_view doc) {
+  const std::string v = get_string(key, fallback, doc);
+  for (const auto& a : accepted)
+    if (a == v) return v;
+  fail(key, fmt::format("'{}' is not accepted; accepted: {}", v, fmt::join(accepted, ", ")));
+}
+
+std::vector<double> ConfigTable::get_real_list(std::string_view key, std::vector<double> fallback, Bounds b,
+                                               std::string_view doc) {
+  record(key, "array of numbers", doc, fmt::format("{}", fmt::join(fallback, ", ")));
+  const toml::node* n = node(key);
+  if (!n) return fallback;
+  const auto* arr = n->as_array();
+  if (!arr) fail(key, fmt::format("is {}, expected an array of numbers", type_name(*n)));
+  std::vector<double> out;
+  for (const auto& e : *arr) {
+    if (!e.is_number()) fail(key, fmt::format("has an element that is {}, expected numbers", type_name(e)));
+    const double v = e.value<double>().value();
+    if (!b.accepts(v)) fail(key, fmt::format("element {} is out of range; accepted: {}", v, b.describe()));
+    out.push_back(v);
+  }
+  return out;
+}
+
+std::vector<std::string> ConfigTable::get_string_list(std::string_view key, std::vector<std::string> fallback,
+                                                      std::string_view doc) {
+  record(key, "array of strings", doc, fmt::format("{}", fmt::join(fallback, ", ")));
+  const toml::node* n = node(key);
+  if (!n) return fallback;
+  const auto* arr = n->as_array();
+  if (!arr) fail(key, fmt::format("is {}, expected an array of strings", type_name(*n)));
+  std::vector<std::string> out;
+  for (const auto& e : *arr) {
+    if (!e.is_string()) fail(key, fmt::format("has an element that is {}, expected strings", type_name(e)));
+    out.push_back(e.value<std::string>().value());
+  }
+  return out;
+}
+
+Vec3 ConfigTable::get_vector(std::string_view key, int dim, Vec3 fallback, std::string_view doc) {
+  record(key, fmt::format("array of {} numbers", dim), doc, "");
+  if (!node(key)) return fallback;
+  return require_vector(key, dim, doc);
+}
+
+Vec3 ConfigTable::require_vector(std::string_view key, int dim, std::string_view doc) {
+  record(key, fmt::format("array of {} numbers", dim), doc, "required");
+  const toml::node* n = node(key);
+  const std::string shape = dim == 2 ? "[x, z] (2D scene)" : "[x, y, z]";
+  if (!n) fail(key, fmt::format("is required: {} {}", shape, doc));
+  const auto* arr = n->as_array();
+  if (!arr || arr->size() != static_cast<std::size_t>(dim))
+    fail(key, fmt::format("is {}, expected {} numbers {}", arr ? fmt::format("an array of {}", arr->size()) : type_name(*n),
+                          dim, shape));
+  double v[3] = {0, 0, 0};
+  for (int i = 0; i < dim; ++i) {
+    const auto& e = (*arr)[static_cast<std::size_t>(i)];
+    if (!e.is_number()) fail(key, fmt::format("element {} is {}, expected a number", i, type_name(e)));
+    v[i] = e.value<double>().value();
+    if (!std::isfinite(v[i])) fail(key, "elements must be finite numbers");
+  }
+  return dim == 2 ? Vec3(v[0], 0.0, v[1]) : Vec3(v[0], v[1], v[2]);
+}
+
+ConfigTable ConfigTable::table(std::string_view key, std::string_view doc) {
+  record(key, "table", doc, "");
+  const toml::node* n = node(key);
+  if (n && !n->is_table()) fail(key, fmt::format("is {}, expected a table [{}]", type_name(*n), join_path(path_, key)));
+  return ConfigTable(cfg_, n ? n->as_table() : nullptr, join_path(path_, key), join_path(accept_path_, key));
+}
+
+std::vector<ConfigTable> ConfigTable::tables(std::string_view key, std::string_view doc) {
+  record(key, "array of tables", doc, "");
+  std::vector<ConfigTable> out;
+  const toml::node* n = node(key);
+  if (!n) return out;
+  const auto* arr = n->as_array();
+  if (!arr || !arr->is_array_of_tables())
+    fail(key, fmt::format("is {}, expected an array of tables [[{}]]", type_name(*n), key));
+  for (std::size_t i = 0; i < arr->size(); ++i)
+    out.emplace_back(cfg_, (*arr)[i].as_table(), fmt::format("{}[{}]", join_path(path_, key), i),
+                     join_path(accept_path_, key) + "[]");
+  return out;
+}
+
+}  // namespace engine

@@ -1,0 +1,284 @@
+// SPDX-License-Identifier: MIT
+#include "engine/scene/scene.hpp"
+
+#include "engine/store/core_components.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+
+namespace engine {
+
+namespace {
+
+constexpr double kOverlapFraction = 0.99;  // closer than 0.99 l0 counts as overlapping
+
+long lattice_count(ConfigTable& t, const char* key, double extent, double l0) {
+  const long n = std::lround(extent / l0);
+  if (n < 1)
+    t.fail(key, fmt::format("extent {:.4g} m is smaller than one particle spacing ({:.4g} m)", extent, l0));
+  return n;
+}
+
+void check_box(ConfigTable& t, const Vec3& lo, const Vec3& hi, int dim) {
+  for (int a = 0; a < 3; ++a) {
+    if (dim == 2 && a == 1) continue;
+    if (!(hi[a] > lo[a])) t.fail("max", fmt::format("must be greater than min in every coordinate (axis {})", "xyz"[a]));
+  }
+}
+
+bool boxes_overlap(const Vec3& a0, const Vec3& a1, const Vec3& b0, const Vec3& b1, int dim) {
+  for (int a = 0; a < 3; ++a) {
+    if (dim == 2 && a == 1) continue;
+    if (a1[a] <= b0[a] || b1[a] <= a0[a]) return false;
+  }
+  return true;
+}
+
+struct Point {
+  Vec3 r;
+  Vec3 u;
+  ParticleKind kind;
+  Index body;
+};
+
+}  // namespace
+
+bool SceneDescription::has_moving_solids() const {
+  for (const auto& s : solid_boxes)
+    if (s.velocity.squaredNorm() > 0.0) return true;
+  return false;
+}
+
+SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root) {
+  SceneDescription d;
+  d.config = cfg;
+  auto& info = d.info;
+  info.file = cfg->file();
+  root.get_int("format", 1, Bounds::closed(1, 1), "scene format version (1)");
+  info.name = root.get_string("name", std::filesystem::path(cfg->file()).stem().string(),
+                              "scene name (default: file name without .toml)");
+  info.dimension = static_cast<int>(root.get_int("dimension", 3, Bounds::closed(2, 3),
+                                                 "2 (x along, z up; y = 0) or 3 (x along, y across, z up)"));
+  const int dim = info.dimension;
+  info.spacing = root.require_real("spacing", Bounds::positive(), "particle spacing l0 [m]");
+  d.end_time = root.require_real("end_time", Bounds::positive(), "simulated time to reach [s]");
+  info.gravity = root.get_vector("gravity", dim, dim == 2 ? Vec3(0, 0, -9.81) : Vec3(0, 0, -9.81),
+                                 "gravitational acceleration [m/s^2] (default 9.81 m/s^2 downwards)");
+  d.solver = root.get_string("solver", "mps", "the pipeline that picks the systems (floe check lists them)");
+  d.systems = root.get_string_list("systems", {}, "explicit system list, replacing the solver's pipeline");
+
+  auto domain = root.table("domain", "the box every particle must stay in, for the whole run");
+  info.domain_min = domain.require_vector("min", dim, "lower corner [m]");
+  info.domain_max = domain.require_vector("max", dim, "upper corner [m]");
+  check_box(domain, info.domain_min, info.domain_max, dim);
+
+  for (auto& t : root.tables("fluid_block", "boxes of fluid particles")) {
+    FluidBlock b;
+    b.min = t.require_vector("min", dim, "lower corner [m]");
+    b.max = t.require_vector("max", dim, "upper corner [m]");
+    b.velocity = t.get_vector("velocity", dim, Vec3::Zero(), "initial velocity [m/s] (default 0)");
+    check_box(t, b.min, b.max, dim);
+    for (const auto& o : d.fluid_blocks)
+      if (boxes_overlap(b.min, b.max, o.min, o.max, dim)) t.fail("min", "this fluid block overlaps an earlier one");
+    d.fluid_blocks.push_back(b);
+  }
+  for (auto& t : root.tables("tank", "boxes of boundary layers around an interior")) {
+    Tank k;
+    k.label = t.get_string("label", fmt::format("tank{}", d.tanks.size()), "name of the solid");
+    k.min = t.require_vector("min", dim, "lower corner of the interior [m]");
+    k.max = t.require_vector("max", dim, "upper corner of the interior [m]");
+    check_box(t, k.min, k.max, dim);
+    k.wall_layers = static_cast<int>(t.get_int("wall_layers", 1, Bounds::closed(1, 4), "layers whose pressure is solved"));
+    k.dummy_layers = static_cast<int>(t.get_int("dummy_layers", 2, Bounds::closed(0, 6), "layers behind them"));
+    k.open_top = t.get_bool("open_top", true, "no layers above the interior");
+    d.tanks.push_back(k);
+  }
+  for (auto& t : root.tables("solid_box", "solid boxes (obstacles, gates)")) {
+    SolidBox s;
+    s.label = t.get_string("label", fmt::format("solid{}", d.solid_boxes.size()), "name of the solid");
+    s.min = t.require_vector("min", dim, "lower corner [m]");
+    s.max = t.require_vector("max", dim, "upper corner [m]");
+    check_box(t, s.min, s.max, dim);
+    s.min_layers = static_cast<int>(t.get_int("min_layers", 3, Bounds::closed(1, 10),
+                                              "fewest particle layers across (3: wall, dummy, wall)"));
+    s.velocity = t.get_vector("velocity", dim, Vec3::Zero(), "prescribed velocity [m/s] (default: fixed)");
+    s.motion_start = t.get_real("motion_start", 0.0, Bounds::non_negative(), "time the motion starts [s]");
+    s.motion_end = t.get_real("motion_end", d.end_time, Bounds::non_negative(), "time the motion stops [s]");
+    if (s.motion_end < s.motion_start) t.fail("motion_end", "must not be before motion_start");
+    d.solid_boxes.push_back(s);
+  }
+  auto out = root.table("output", "what is written and how often");
+  d.output.every = out.get_real("every", 0.02, Bounds::positive(), "simulated seconds between outputs");
+  d.output.snapshots = out.get_bool("snapshots", true, "write HDF5 snapshots + XDMF");
+  d.output.diagnostics_every = out.get_int("diagnostics_every", 1, Bounds::closed(1, 1e9), "steps between diagnostics rows");
+  for (auto& t : root.tables("observable", "quantities measured at every output time")) {
+    ObservableSpec o{t.require_string("type", "observable type: the system observe/<type> computes it"),
+                     t.require_string("name", "column name in observables.csv and summary.json"), t};
+    for (const auto& p : d.observables)
+      if (p.name == o.name) t.fail("name", fmt::format("observable '{}' is declared twice", o.name));
+    d.observables.push_back(std::move(o));
+  }
+  return d;
+}
+
+void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodies) {
+  const int dim = d.info.dimension;
+  const double l0 = d.info.spacing;
+  ConfigTable root(d.config, &d.config->root(), "", "");
+  std::vector<Point> solid, fluid;
+
+  auto tanks = root.tables("tank", "");
+  for (std::size_t ti = 0; ti < d.tanks.size(); ++ti) {
+    const Tank& k = d.tanks[ti];
+    const Index body = static_cast<Index>(bodies.bodies.size());
+    Body tank_body;
+    tank_body.label = k.label;
+    bodies.bodies.push_back(std::move(tank_body));
+    const int L = k.wall_layers + k.dummy_layers;
+    long n[3];
+    for (int a = 0; a < 3; ++a) n[a] = (dim == 2 && a == 1) ? 1 : lattice_count(tanks[ti], "max", k.max[a] - k.min[a], l0);
+    d.notes.push_back(fmt::format("tank '{}': interior {:.4g} x {:.4g} x {:.4g} m on the lattice ({} x {} x {} cells)",
+                                  k.label, static_cast<double>(n[0]) * l0, dim == 2 ? 0.0 : static_cast<double>(n[1]) * l0,
+                                  static_cast<double>(n[2]) * l0, n[0], n[1], n[2]));
+    const long ylo = dim == 2 ? 0 : -L, yhi = dim == 2 ? 1 : n[1] + L;
+    const long ztop = k.open_top ? n[2] : n[2] + L;
+    for (long i = -L; i < n[0] + L; ++i)
+      for (long j = ylo; j < yhi; ++j)
+        for (long m = -L; m < ztop; ++m) {
+          auto outside = [](long idx, long count) { return idx < 0 ? -idx : (idx >= count ? idx - count + 1 : 0L); };
+          long layer = std::max(outside(i, n[0]), outside(m, n[2]));
+          if (dim == 3) layer = std::max(layer, outside(j, n[1]));
+          if (layer == 0) continue;
+          const Vec3 r(k.min.x() + (static_cast<double>(i) + 0.5) * l0,
+                       dim == 2 ? 0.0 : k.min.y() + (static_cast<double>(j) + 0.5) * l0,
+                       k.min.z() + (static_cast<double>(m) + 0.5) * l0);
+          solid.push_back({r, Vec3::Zero(), layer <= k.wall_layers ? ParticleKind::Wall : ParticleKind::Dummy, body});
+        }
+  }
+
+  struct Exclusion {
+    Vec3 lo, hi;
+  };
+  std::vector<Exclusion> exclusions;
+  auto boxes = root.tables("solid_box", "");
+  for (std::size_t si = 0; si < d.solid_boxes.size(); ++si) {
+    const SolidBox& s = d.solid_boxes[si];
+    const Index body = static_cast<Index>(bodies.bodies.size());
+    Body b;
+    b.label = s.label;
+    if (s.velocity.squaredNorm() > 0.0) {
+      b.motion = BodyMotion::Prescribed;
+      b.prescribed.push_back({s.motion_start, s.motion_end, s.velocity});
+    }
+    long n[3];
+    for (int a = 0; a < 3; ++a)
+      n[a] = (dim == 2 && a == 1) ? 1 : std::max<long>(lattice_count(boxes[si], "max", s.max[a] - s.min[a], l0), s.min_layers);
+    d.notes.push_back(fmt::format("solid '{}': {:.4g} x {:.4g} x {:.4g} m on the lattice{}", s.label,
+                                  static_cast<double>(n[0]) * l0, dim == 2 ? 0.0 : static_cast<double>(n[1]) * l0,
+                                  static_cast<double>(n[2]) * l0,
+                                  b.motion == BodyMotion::Prescribed ? fmt::format(", moving at ({:.3g}, {:.3g}, {:.3g}) m/s from {} s to {} s",
+                                                                                   s.velocity.x(), s.velocity.y(), s.velocity.z(),
+                                                                                   s.motion_start, s.motion_end)
+                                                                     : ""));
+    Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+    for (long i = 0; i < n[0]; ++i)
+      for (long j = 0; j < n[1]; ++j)
+        for (long m = 0; m < n[2]; ++m) {
+          const Vec3 r(s.min.x() + (static_cast<double>(i) + 0.5) * l0,
+                       dim == 2 ? 0.0 : s.min.y() + (static_cast<double>(j) + 0.5) * l0,
+                       s.min.z() + (static_cast<double>(m) + 0.5) * l0);
+          const bool surface = i == 0 || i == n[0] - 1 || m == 0 || m == n[2] - 1 || (dim == 3 && (j == 0 || j == n[1] - 1));
+          const Vec3 u = b.motion == BodyMotion::Prescribed ? b.prescribed_velocity(0.0) : Vec3::Zero();
+          solid.push_back({r, u, surface ? ParticleKind::Wall : ParticleKind::Dummy, body});
+          lo = lo.cwiseMin(r), hi = hi.cwiseMax(r);
+        }
+    exclusions.push_back({lo.array() - kOverlapFraction * l0, hi.array() + kOverlapFraction * l0});
+    bodies.bodies.push_back(std::move(b));
+  }
+
+  auto blocks = root.tables("fluid_block", "");
+  for (std::size_t fi = 0; fi < d.fluid_blocks.size(); ++fi) {
+    const FluidBlock& f = d.fluid_blocks[fi];
+    long n[3];
+    for (int a = 0; a < 3; ++a) n[a] = (dim == 2 && a == 1) ? 1 : lattice_count(blocks[fi], "max", f.max[a] - f.min[a], l0);
+    for (const Tank& k : d.tanks) {
+      if (!boxes_overlap(f.min, f.max, k.min, k.max, dim)) continue;
+      constexpr double eps = 1e-9;
+      bool inside = f.min.x() >= k.min.x() - eps && f.max.x() <= k.max.x() + eps && f.min.z() >= k.min.z() - eps &&
+                    (k.open_top || f.max.z() <= k.max.z() + eps);
+      if (dim == 3) inside = inside && f.min.y() >= k.min.y() - eps && f.max.y() <= k.max.y() + eps;
+      if (!inside)
+        blocks[fi].fail("max", fmt::format("the fluid block reaches into the walls of tank '{}' (interior "
+                                           "[{:.4g}, {:.4g}] x [{:.4g}, {:.4g}] x [{:.4g}, {:.4g}] m)",
+                                           k.label, k.min.x(), k.max.x(), k.min.y(), k.max.y(), k.min.z(), k.max.z()));
+    }
+    for (long i = 0; i < n[0]; ++i)
+      for (long j = 0; j < n[1]; ++j)
+        for (long m = 0; m < n[2]; ++m) {
+          const Vec3 r(f.min.x() + (static_cast<double>(i) + 0.5) * l0,
+                       dim == 2 ? 0.0 : f.min.y() + (static_cast<double>(j) + 0.5) * l0,
+                       f.min.z() + (static_cast<double>(m) + 0.5) * l0);
+          bool excluded = false;
+          for (const auto& e : exclusions) {
+            bool in = true;
+            for (int a = 0; a < 3; ++a)
+              if (!(dim == 2 && a == 1) && (r[a] <= e.lo[a] || r[a] >= e.hi[a])) in = false;
+            excluded = excluded || in;
+          }
+          if (!excluded) fluid.push_back({r, f.velocity, ParticleKind::Fluid, -1});
+        }
+  }
+
+  // Everything inside the domain, moving solids over their whole trajectory.
+  auto domain = root.table("domain", "");
+  auto check_inside = [&](const Vec3& r, const std::string& what) {
+    for (int a = 0; a < 3; ++a) {
+      if (dim == 2 && a == 1) continue;
+      if (r[a] < d.info.domain_min[a] || r[a] > d.info.domain_max[a])
+        domain.fail(r[a] < d.info.domain_min[a] ? "min" : "max",
+                    fmt::format("{} lies outside the domain ({} = {:.4g} m, domain [{:.4g}, {:.4g}] m); enlarge [domain]",
+                                what, "xyz"[a], r[a], d.info.domain_min[a], d.info.domain_max[a]));
+    }
+  };
+  for (const auto& p : fluid) check_inside(p.r, "a fluid particle");
+  for (const auto& p : solid) {
+    const Body& b = bodies.bodies[static_cast<std::size_t>(p.body)];
+    check_inside(p.r, fmt::format("a particle of solid '{}'", b.label));
+    if (b.motion == BodyMotion::Prescribed) {
+      Vec3 travel = Vec3::Zero();
+      for (const auto& seg : b.prescribed)
+        travel += seg.velocity * std::max(0.0, std::min(seg.t_end, d.end_time) - seg.t_begin);
+      check_inside(p.r + travel, fmt::format("at the end of its prescribed motion, a particle of solid '{}'", b.label));
+    }
+  }
+
+  // Lay the particles out kind by kind: fluid | wall | dummy | floe wall | floe inner.
+  std::array<Index, kParticleKindCount> count{};
+  count[0] = static_cast<Index>(fluid.size());
+  for (const auto& p : solid) ++count[static_cast<std::size_t>(p.kind)];
+  store.set_layout(count);
+  auto& pos = store.declare<Position>();
+  auto& vel = store.declare<Velocity>();
+  auto& kind = store.declare<Kind>();
+  auto& bid = store.declare<BodyId>();
+  auto& pid = store.declare<ParticleId>();
+  std::array<Index, kParticleKindCount> next{};
+  for (std::size_t k = 0; k < kParticleKindCount; ++k) next[k] = store.range(static_cast<ParticleKind>(k)).begin;
+  auto place = [&](const Point& p) {
+    const Index i = next[static_cast<std::size_t>(p.kind)]++;
+    pos[static_cast<std::size_t>(i)] = p.r;
+    vel[static_cast<std::size_t>(i)] = p.u;
+    kind[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(p.kind);
+    bid[static_cast<std::size_t>(i)] = p.body;
+    pid[static_cast<std::size_t>(i)] = i;
+    if (p.body >= 0) bodies.bodies[static_cast<std::size_t>(p.body)].particles.push_back(i);
+  };
+  for (const auto& p : fluid) place(p);
+  for (const auto& p : solid) place(p);
+  // Particle ids are assigned after placement so that they follow the layout.
+  for (std::size_t i = 0; i < pid.size(); ++i) pid[i] = static_cast<Index>(i);
+}
+
+}  // namespace engine

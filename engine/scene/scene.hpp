@@ -1,0 +1,79 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// @file The scene: what the top level of a scene file describes, and building its particles.
+///
+/// The engine reads the keys every scene shares (dimension, spacing, time span, domain, gravity,
+/// geometry, output) and fills the particle store on one lattice of spacing l0. Physics keys
+/// ([fluid], [time], [system."…"]) are read by the systems that need them.
+#include "engine/scene/config.hpp"
+#include "engine/store/body_store.hpp"
+#include "engine/store/particle_store.hpp"
+#include "engine/system/system.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace engine {
+
+/// A box of fluid particles on the lattice (particles at min + (i + 1/2) l0).
+struct FluidBlock {
+  Vec3 min, max, velocity = Vec3::Zero();
+};
+
+/// An open or closed box of boundary layers around an interior; one wall layer touches the
+/// interior, dummy layers lie behind it (paper §4.3).
+struct Tank {
+  std::string label;
+  Vec3 min, max;  ///< interior
+  int wall_layers = 1, dummy_layers = 2;
+  bool open_top = true;
+};
+
+/// A solid box (obstacle, gate): its outer layer is wall, its inside dummy; it may move with a
+/// prescribed velocity.
+struct SolidBox {
+  std::string label;
+  Vec3 min, max;
+  int min_layers = 3;
+  Vec3 velocity = Vec3::Zero();
+  double motion_start = 0.0, motion_end = 0.0;
+};
+
+/// One `[[observable]]` entry; its other keys belong to the system `observe/<type>`.
+struct ObservableSpec {
+  std::string type, name;
+  ConfigTable table;
+};
+
+struct OutputSpec {
+  double every = 0.0;  ///< simulated seconds between outputs (snapshots, observables rows)
+  bool snapshots = true;
+  long diagnostics_every = 1;  ///< steps between diagnostics rows
+};
+
+struct SceneDescription {
+  SceneInfo info;
+  std::shared_ptr<SceneConfig> config;
+  double end_time = 0.0;
+  std::string solver;                 ///< a registered pipeline name
+  std::vector<std::string> systems;   ///< explicit system list (overrides the pipeline)
+  std::vector<FluidBlock> fluid_blocks;
+  std::vector<Tank> tanks;
+  std::vector<SolidBox> solid_boxes;
+  std::vector<ObservableSpec> observables;
+  OutputSpec output;
+  /// Rounded lattice extents the builder used, for `floe check` (one line per object).
+  std::vector<std::string> notes;
+  bool has_fluid() const { return !fluid_blocks.empty(); }
+  bool has_moving_solids() const;
+};
+
+/// Reads the engine-level keys of a scene (the root ConfigTable must outlive the description).
+SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root);
+
+/// Builds particles and bodies; checks that everything (including moving solids over their whole
+/// trajectory) stays inside the domain. Declares the core components.
+void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodies);
+
+}  // namespace engine

@@ -1,0 +1,131 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// @file Structure-of-arrays particle store.
+///
+/// One column (std::vector) per declared component; all columns have the same length. Particle
+/// kinds occupy contiguous index ranges in the order of ParticleKind, fixed when the scene is
+/// built (see ParticleStore::range). Reordering for memory locality permutes every column inside
+/// one range, so indices change: a persistent `particle_id` column (the LAMMPS "tag") names a
+/// particle across reorderings, and error messages use it.
+#include "engine/core/error.hpp"
+#include "engine/core/types.hpp"
+#include "engine/store/component.hpp"
+#include "engine/store/particle_kind.hpp"
+
+#include <array>
+#include <map>
+#include <memory>
+#include <span>
+#include <string>
+#include <typeinfo>
+#include <vector>
+
+namespace engine {
+
+/// Value types the snapshot writer knows how to write.
+enum class ColumnType { Float64, Vector3, Int32, UInt8, Other };
+
+template <class T>
+constexpr ColumnType column_type_of() {
+  if constexpr (std::is_same_v<T, double>) return ColumnType::Float64;
+  else if constexpr (std::is_same_v<T, Vec3>) return ColumnType::Vector3;
+  else if constexpr (std::is_same_v<T, std::int32_t>) return ColumnType::Int32;
+  else if constexpr (std::is_same_v<T, std::uint8_t>) return ColumnType::UInt8;
+  else return ColumnType::Other;
+}
+
+class ColumnBase {
+ public:
+  virtual ~ColumnBase() = default;
+  virtual void resize(std::size_t n) = 0;
+  /// new[begin + k] = old[begin + perm[k]] for k in [0, perm.size()).
+  virtual void permute(std::size_t begin, std::span<const Index> perm) = 0;
+  virtual const void* data() const = 0;
+  virtual const std::type_info& value_type() const = 0;
+  std::string name, units;
+  ColumnType type = ColumnType::Other;
+  bool output = false;
+};
+
+template <class T>
+class Column final : public ColumnBase {
+ public:
+  void resize(std::size_t n) override { values.resize(n, T{}); }
+  void permute(std::size_t begin, std::span<const Index> perm) override {
+    scratch.resize(perm.size());
+    for (std::size_t k = 0; k < perm.size(); ++k) scratch[k] = values[begin + static_cast<std::size_t>(perm[k])];
+    std::copy(scratch.begin(), scratch.end(), values.begin() + static_cast<std::ptrdiff_t>(begin));
+  }
+  const void* data() const override { return values.data(); }
+  const std::type_info& value_type() const override { return typeid(T); }
+  std::vector<T> values;
+
+ private:
+  std::vector<T> scratch;  // kept to make repeated sorts allocation-free
+};
+
+/// Half-open index range [begin, end).
+struct IndexRange {
+  Index begin = 0, end = 0;
+  Index size() const { return end - begin; }
+  bool contains(Index i) const { return i >= begin && i < end; }
+};
+
+class ParticleStore {
+ public:
+  /// Creates the column of component C if it does not exist yet (idempotent).
+  template <ComponentType C>
+  std::vector<typename C::value_type>& declare() {
+    auto it = columns_.find(std::string(C::kName));
+    if (it == columns_.end()) {
+      auto col = std::make_unique<Column<typename C::value_type>>();
+      col->name = std::string(C::kName);
+      col->units = std::string(C::kUnits);
+      col->type = column_type_of<typename C::value_type>();
+      col->output = C::kOutput;
+      col->resize(size_);
+      auto* raw = col.get();
+      columns_.emplace(col->name, std::move(col));
+      return raw->values;
+    }
+    return typed<typename C::value_type>(*it->second).values;
+  }
+
+  template <ComponentType C>
+  std::vector<typename C::value_type>& column() {
+    return declare<C>();
+  }
+
+  template <ComponentType C>
+  bool has() const {
+    return columns_.count(std::string(C::kName)) != 0;
+  }
+
+  std::size_t size() const { return size_; }
+  /// Sets the number of particles and the kind ranges; every column is resized.
+  void set_layout(const std::array<Index, kParticleKindCount>& count_per_kind);
+  IndexRange range(ParticleKind k) const { return ranges_[static_cast<std::size_t>(k)]; }
+  /// The union of the ranges of kinds [first, last] (they are adjacent).
+  IndexRange range(ParticleKind first, ParticleKind last) const {
+    return {range(first).begin, range(last).end};
+  }
+  ParticleKind kind_of(Index i) const;
+
+  /// Reorders all columns inside [begin, begin + perm.size()); perm must lie inside one kind range.
+  void permute(std::size_t begin, std::span<const Index> perm);
+
+  const std::map<std::string, std::unique_ptr<ColumnBase>>& columns() const { return columns_; }
+
+ private:
+  template <class T>
+  static Column<T>& typed(ColumnBase& c) {
+    if (c.value_type() != typeid(T))
+      throw std::logic_error("component '" + c.name + "' declared twice with different value types");
+    return static_cast<Column<T>&>(c);
+  }
+  std::size_t size_ = 0;
+  std::array<IndexRange, kParticleKindCount> ranges_{};
+  std::map<std::string, std::unique_ptr<ColumnBase>> columns_;
+};
+
+}  // namespace engine

@@ -1,0 +1,77 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// @file Resources: non-particle data shared by systems (EnTT's "context variables").
+/// Each resource type has a `kName`; systems declare reads and writes of it like components.
+#include "engine/core/types.hpp"
+#include "engine/store/component.hpp"
+
+#include <any>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace engine {
+
+/// Simulated time and the time step of the step being computed.
+struct Clock {
+  static constexpr std::string_view kName = "clock";
+  long step = 0;        ///< number of completed steps
+  double time = 0.0;    ///< simulated time at the start of the step [s]
+  double dt = 0.0;      ///< time step of the current step [s]; written by a time-step system
+  double end_time = 0.0;
+};
+
+class ResourceStore {
+ public:
+  template <ResourceType R, class... Args>
+  R& emplace(Args&&... args) {
+    auto& slot = items_[std::string(R::kName)];
+    slot.template emplace<R>(std::forward<Args>(args)...);
+    return *std::any_cast<R>(&slot);
+  }
+  template <ResourceType R>
+  R& get() {
+    auto it = items_.find(std::string(R::kName));
+    if (it == items_.end()) return emplace<R>();
+    R* p = std::any_cast<R>(&it->second);
+    if (!p) throw std::logic_error("resource '" + std::string(R::kName) + "' has another type");
+    return *p;
+  }
+  template <ResourceType R>
+  const R& get() const {
+    auto it = items_.find(std::string(R::kName));
+    const R* p = it == items_.end() ? nullptr : std::any_cast<R>(&it->second);
+    if (!p) throw std::logic_error("resource '" + std::string(R::kName) + "' is missing");
+    return *p;
+  }
+  template <ResourceType R>
+  bool has() const {
+    return items_.count(std::string(R::kName)) != 0;
+  }
+
+ private:
+  std::map<std::string, std::any> items_;
+};
+
+}  // namespace engine
+
+namespace engine {
+
+/// Values of the scene's declared observables at the last output time (name -> value).
+/// Written by the observe/... systems, read by the engine for observables.csv and summary.json.
+struct Observables {
+  static constexpr std::string_view kName = "observables";
+  std::vector<std::pair<std::string, double>> values;
+  void set(const std::string& name, double v) {
+    for (auto& [n, x] : values)
+      if (n == name) {
+        x = v;
+        return;
+      }
+    values.emplace_back(name, v);
+  }
+};
+
+}  // namespace engine

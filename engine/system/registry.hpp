@@ -1,0 +1,64 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// @file Name -> factory map of the systems a scene can use.
+///
+/// systems/register_builtin.cpp adds every built-in system with one line:
+/// @code registry.add<systems::mps::PressureGradient>("corrected first-order gradient, Eq. 18"); @endcode
+/// A system class provides `kName`, `kPhase` and a constructor taking `SystemArgs&`.
+#include "engine/scene/config.hpp"
+#include "engine/system/system.hpp"
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace engine {
+
+class SystemRegistry;
+struct SceneDescription;
+
+/// What a system's constructor gets: its own parameter table, the whole scene (for shared keys
+/// such as [fluid] density), the scene facts and the registry (for composite systems).
+struct SystemArgs {
+  ConfigTable& params;
+  ConfigTable& root;
+  const SceneInfo& scene;
+  const SceneDescription& description;
+  const SystemRegistry& registry;
+};
+
+class SystemRegistry {
+ public:
+  using Factory = std::function<std::unique_ptr<System>(SystemArgs&)>;
+  /// Chooses the systems for a scene that does not list them (`systems = [...]`).
+  using Pipeline = std::function<std::vector<std::string>(const SceneDescription&)>;
+
+  template <class S>
+  void add(std::string doc) {
+    add(std::string(S::kName), S::kPhase, std::move(doc),
+        [](SystemArgs& a) -> std::unique_ptr<System> { return std::make_unique<S>(a); });
+  }
+  void add(std::string name, Phase phase, std::string doc, Factory f);
+  void set_pipeline(std::string name, Pipeline p, std::string doc);
+
+  bool contains(const std::string& name) const;
+  /// Throws SceneError naming `where` and the nearest registered names if `name` is unknown.
+  std::unique_ptr<System> create(const std::string& name, SystemArgs& args, const std::string& where) const;
+  std::vector<std::string> pipeline(const std::string& name, const SceneDescription& d, const std::string& where) const;
+  std::vector<std::string> pipeline_names() const;
+
+  struct Entry {
+    std::string name;
+    Phase phase;
+    std::string doc;
+    Factory factory;
+  };
+  const std::vector<Entry>& entries() const { return entries_; }
+
+ private:
+  std::vector<Entry> entries_;
+  std::vector<std::tuple<std::string, Pipeline, std::string>> pipelines_;
+};
+
+}  // namespace engine

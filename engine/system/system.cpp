@@ -1,0 +1,61 @@
+// SPDX-License-Identifier: MIT
+#include "engine/system/system.hpp"
+
+namespace engine {
+
+std::string_view to_string(Phase p) {
+  switch (p) {
+    case Phase::Begin: return "begin";
+    case Phase::Neighbour: return "neighbour";
+    case Phase::Predict: return "predict";
+    case Phase::Collide: return "collide";
+    case Phase::Pressure: return "pressure";
+    case Phase::Correct: return "correct";
+    case Phase::Rigid: return "rigid";
+    case Phase::Couple: return "couple";
+    case Phase::Observe: return "observe";
+  }
+  return "?";
+}
+
+void Diagnostics::report(const std::string& name, double value) {
+  std::lock_guard lock(mutex_);
+  for (auto& [n, v] : values_)
+    if (n == name) {
+      v = value;
+      return;
+    }
+  values_.emplace_back(name, value);
+}
+
+double Diagnostics::get(const std::string& name, double fallback) const {
+  std::lock_guard lock(mutex_);
+  for (const auto& [n, v] : values_)
+    if (n == name) return v;
+  return fallback;
+}
+
+StepContext::StepContext(ParticleStore& store, ResourceStore& resources, const SceneInfo& scene, Diagnostics& diag,
+                         const System& system, AccessList access)
+    : store_(store), resources_(resources), scene_(scene), diag_(diag), system_(system), access_(std::move(access)) {}
+
+std::string_view StepContext::system_name() const { return system_.name(); }
+
+void StepContext::check(std::string_view name, bool write) const {
+  const Access* a = access_.find(name);
+  if (!a || (write && !a->write))
+    throw std::logic_error(fmt::format("system '{}' {} '{}' without declaring it in declare()", system_.name(),
+                                       write ? "writes" : "reads", name));
+}
+
+void StepContext::fail_message(const std::string& message) const {
+  const Clock& c = resources_.get<Clock>();
+  throw NumericalError(fmt::format("step {}, t = {:.6g} s, system {}: {}", c.step, c.time, system_.name(), message));
+}
+
+void StepContext::permute(std::size_t begin, std::span<const Index> perm) {
+  check(Structural::kName, true);
+  store_.permute(begin, perm);
+}
+
+}  // namespace engine

@@ -1,0 +1,175 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// @file What a system is: a named unit of work that declares what it reads and writes.
+///
+/// The step graph is derived from these declarations (see graph/step_graph.hpp). A system can
+/// only reach the columns and resources it declared: StepContext checks every request against
+/// the declaration, so the graph's edges cannot silently go stale.
+#include "engine/core/error.hpp"
+#include "engine/core/types.hpp"
+#include "engine/store/component.hpp"
+#include "engine/store/particle_store.hpp"
+#include "engine/store/resources.hpp"
+
+#include <map>
+#include <mutex>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace engine {
+
+/// Coarse stages of a step. Systems are ordered by phase first, then by their order in the
+/// scene; inside that order only shared components or resources create edges.
+enum class Phase { Begin, Neighbour, Predict, Collide, Pressure, Correct, Rigid, Couple, Observe };
+std::string_view to_string(Phase p);
+
+struct Access {
+  std::string name;
+  bool write = false;
+  bool resource = false;
+};
+
+/// The list a system fills in `declare()`: `list.read<Position>().write<Velocity>()`.
+class AccessList {
+ public:
+  template <class T>
+  AccessList& read() {
+    add(std::string(T::kName), false, !ComponentType<T>);
+    return *this;
+  }
+  template <class T>
+  AccessList& write() {
+    add(std::string(T::kName), true, !ComponentType<T>);
+    return *this;
+  }
+  const std::vector<Access>& items() const { return items_; }
+  const Access* find(std::string_view name) const {
+    for (const auto& a : items_)
+      if (a.name == name) return &a;
+    return nullptr;
+  }
+
+ private:
+  void add(std::string name, bool write, bool resource) {
+    for (auto& a : items_)
+      if (a.name == name) {
+        a.write = a.write || write;  // a write implies the read
+        return;
+      }
+    items_.push_back({std::move(name), write, resource});
+  }
+  std::vector<Access> items_;
+};
+
+/// What every system may know about the scene (read-only, fixed for the run).
+struct SceneInfo {
+  std::string name, file;
+  int dimension = 3;
+  double spacing = 0.0;  ///< l0 [m]
+  Vec3 domain_min = Vec3::Zero(), domain_max = Vec3::Zero();
+  Vec3 gravity = Vec3::Zero();  ///< [m/s^2]
+};
+
+/// Per-step scalar diagnostics (PPE iterations, residual, ...): a thread-safe sink, like a log,
+/// so it is not part of the access declarations. Columns keep their first-report order.
+class Diagnostics {
+ public:
+  void report(const std::string& name, double value);
+  const std::vector<std::pair<std::string, double>>& values() const { return values_; }
+  double get(const std::string& name, double fallback = 0.0) const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<std::pair<std::string, double>> values_;
+};
+
+class System;
+
+/// The door through which a running system reaches the store; checks its declarations.
+class StepContext {
+ public:
+  StepContext(ParticleStore& store, ResourceStore& resources, const SceneInfo& scene, Diagnostics& diag,
+              const System& system, AccessList access);
+
+  template <ComponentType C>
+  std::span<const typename C::value_type> read() const {
+    check(C::kName, false);
+    return store_.column<C>();
+  }
+  template <ComponentType C>
+  std::span<typename C::value_type> write() {
+    check(C::kName, true);
+    return store_.column<C>();
+  }
+  template <ResourceType R>
+  const R& resource() const {
+    check(R::kName, false);
+    return resources_.get<R>();
+  }
+  template <ResourceType R>
+  R& resource_mut() {
+    check(R::kName, true);
+    return resources_.get<R>();
+  }
+
+  const ParticleStore& layout() const { return store_; }  ///< sizes and kind ranges only
+  IndexRange range(ParticleKind k) const { return store_.range(k); }
+  IndexRange range(ParticleKind first, ParticleKind last) const { return store_.range(first, last); }
+  const SceneInfo& scene() const { return scene_; }
+  /// The clock is advanced by the engine between steps; every system may read it.
+  const Clock& clock() const { return resources_.get<Clock>(); }
+  void report(const std::string& name, double value) { diag_.report(name, value); }
+  const AccessList& access() const { return access_; }
+  std::string_view system_name() const;
+
+  /// Builds the NumericalError for this system at this step: "step S, t = T s, system N: ...".
+  template <class... Args>
+  [[noreturn]] void fail(fmt::format_string<Args...> f, Args&&... args) const {
+    fail_message(fmt::format(f, std::forward<Args>(args)...));
+  }
+  [[noreturn]] void fail_message(const std::string& message) const;
+
+  /// Reorders particles (a structural change); only for systems declaring Structural.
+  void permute(std::size_t begin, std::span<const Index> perm);
+
+ private:
+  void check(std::string_view name, bool write) const;
+  ParticleStore& store_;
+  ResourceStore& resources_;
+  const SceneInfo& scene_;
+  Diagnostics& diag_;
+  const System& system_;
+  AccessList access_;
+};
+
+/// Ordering token for a structural change (reordering particles): a write of it is a barrier.
+struct Structural {
+  static constexpr std::string_view kName = "structural";
+};
+
+class System {
+ public:
+  virtual ~System() = default;
+  virtual std::string_view name() const = 0;
+  virtual Phase phase() const = 0;
+  /// Lists every component and resource the system reads or writes.
+  virtual void declare(AccessList& access) const = 0;
+  /// Called once after the scene is built and before the first step.
+  virtual void setup(StepContext&) {}
+  /// One execution per step (or per sub-step inside a sub-cycle).
+  virtual void run(StepContext& ctx) = 0;
+  /// One line for `floe check`.
+  virtual std::string describe() const { return {}; }
+};
+
+/// Convenience base: name and phase from the class's kName / kPhase.
+template <class Derived>
+class SystemBase : public System {
+ public:
+  std::string_view name() const override { return Derived::kName; }
+  Phase phase() const override { return Derived::kPhase; }
+};
+
+}  // namespace engine

@@ -1,0 +1,20 @@
+# All physics lives here. One line per system source, matching one line in register_builtin.cpp.
+add_library(floe_systems STATIC
+  register_builtin.cpp
+  neighbour/cell_list.cpp
+  mps/time_step.cpp
+  mps/prediction.cpp
+  mps/collision.cpp
+  mps/number_density.cpp
+  mps/free_surface.cpp
+  mps/pressure_poisson.cpp
+  mps/pressure_gradient.cpp
+  mps/correction.cpp
+  motion/prescribed.cpp
+  observe/probe_pressure.cpp
+  observe/surge_front.cpp
+  observe/water_level.cpp
+  observe/volume_error.cpp
+)
+add_library(floe::systems ALIAS floe_systems)
+target_link_libraries(floe_systems PUBLIC floe_engine)

@@ -1,0 +1,31 @@
+// SPDX-License-Identifier: MIT
+#include "systems/motion/prescribed.hpp"
+
+#include "engine/store/body_store.hpp"
+#include "engine/store/core_components.hpp"
+
+namespace systems::motion {
+
+void Prescribed::declare(engine::AccessList& a) const {
+  a.read<engine::Clock>().write<engine::BodyStore>().write<engine::Position>().write<engine::Velocity>();
+}
+
+void Prescribed::run(engine::StepContext& ctx) {
+  const auto& clock = ctx.clock();
+  auto& bodies = ctx.resource_mut<engine::BodyStore>();
+  auto pos = ctx.write<engine::Position>();
+  auto vel = ctx.write<engine::Velocity>();
+  for (auto& b : bodies.bodies) {
+    if (b.motion != engine::BodyMotion::Prescribed) continue;
+    // Velocity held over [t, t + dt): the solid ends the step where the history puts it.
+    const engine::Vec3 v = b.prescribed_velocity(clock.time);
+    for (engine::Index i : b.particles) {
+      pos[static_cast<std::size_t>(i)] += clock.dt * v;
+      vel[static_cast<std::size_t>(i)] = v;
+    }
+    b.com += clock.dt * v;
+    b.velocity = v;
+  }
+}
+
+}  // namespace systems::motion

@@ -1,0 +1,28 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+#include "engine/system/registry.hpp"
+#include "systems/components/mps.hpp"
+
+namespace systems::mps {
+
+/// Collision model for close fluid particles (paper Eqs. 11-13; Lee et al. 2011):
+///   du_i = sum_j (1 + alpha2) / alpha3 (r_ij . u_ij / |r_ij|) r_ij / |r_ij|
+///          for |r_ij| <= alpha1 l0 and r_ij . u_ij < 0 (approaching),
+///   u**_i = u*_i + du_i,   r**_i = r*_i + dt du_i,
+/// with r_ij = r_j - r_i, u_ij = u_j - u_i, alpha3 = 2 for a fluid neighbour (the impulse is
+/// shared, so momentum is conserved) and 1 for a solid one (the solid does not give way).
+/// All du_i are computed from u* before any is applied (Jacobi), which keeps the pairwise
+/// impulses equal and opposite. alpha1 = 0.8, alpha2 = 0.2 (Table 4). Dimensionless parameters.
+class Collision final : public engine::SystemBase<Collision> {
+ public:
+  static constexpr std::string_view kName = "mps/collision";
+  static constexpr engine::Phase kPhase = engine::Phase::Collide;
+  explicit Collision(engine::SystemArgs& args);
+  void declare(engine::AccessList& a) const override;
+  void run(engine::StepContext& ctx) override;
+
+ private:
+  double distance_ = 0.0, restitution_ = 0.2;
+};
+
+}  // namespace systems::mps

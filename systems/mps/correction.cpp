@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: MIT
+#include "systems/mps/correction.hpp"
+
+#include "engine/store/core_components.hpp"
+#include "systems/mps/parallel.hpp"
+
+#include <cmath>
+
+namespace systems::mps {
+
+void Correction::declare(engine::AccessList& a) const {
+  a.read<engine::Clock>()
+      .read<PressureGradient>()
+      .read<engine::ParticleId>()
+      .write<engine::Position>()
+      .write<engine::Velocity>();
+}
+
+void Correction::run(engine::StepContext& ctx) {
+  const double dt = ctx.clock().dt;
+  const auto grad = ctx.read<PressureGradient>();
+  auto pos = ctx.write<engine::Position>();
+  auto vel = ctx.write<engine::Velocity>();
+  const auto fluid = ctx.range(engine::ParticleKind::Fluid);
+  const double k = dt / fluid_.density;
+  const double v2 = parallel_sum(fluid.begin, fluid.end, [&](Index i) {
+    const auto si = static_cast<std::size_t>(i);
+    const Vec3 du = -k * grad[si];
+    vel[si] += du;
+    pos[si] += dt * du;
+    return vel[si].squaredNorm();
+  });
+  if (!std::isfinite(v2)) {
+    for (Index i = fluid.begin; i < fluid.end; ++i)
+      if (!vel[static_cast<std::size_t>(i)].allFinite())
+        ctx.fail("fluid particle {} has a non-finite velocity after the pressure correction",
+                 ctx.read<engine::ParticleId>()[static_cast<std::size_t>(i)]);
+  }
+  const double mass = fluid_.density * std::pow(fluid_.kernel.l0, ctx.scene().dimension);
+  ctx.report("kinetic_energy", 0.5 * mass * v2);
+}
+
+}  // namespace systems::mps

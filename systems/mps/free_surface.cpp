@@ -1,0 +1,54 @@
+// SPDX-License-Identifier: MIT
+#include "systems/mps/free_surface.hpp"
+
+#include "engine/store/core_components.hpp"
+#include "systems/mps/parallel.hpp"
+
+namespace systems::mps {
+
+FreeSurfaceNpcd::FreeSurfaceNpcd(engine::SystemArgs& a) : fluid_(FluidParameters::read(a)) {
+  beta_ = a.params.get_real("beta", 0.97, engine::Bounds::open_closed(0.0, 1.0), "surface threshold beta of Eq. 28");
+  deviation_ = a.params.get_real("centroid_deviation", 0.2, engine::Bounds::non_negative(),
+                                 "surface threshold rho of Eq. 28, in units of l0");
+}
+
+void FreeSurfaceNpcd::declare(engine::AccessList& a) const {
+  a.read<engine::Position>().read<Interactions>().read<NumberDensity>().write<FreeSurface>();
+}
+
+void FreeSurfaceNpcd::run(engine::StepContext& ctx) {
+  const auto& inter = ctx.resource<Interactions>();
+  const auto pos = ctx.read<engine::Position>();
+  const auto nd = ctx.read<NumberDensity>();
+  auto surface = ctx.write<FreeSurface>();
+  const double n0 = fluid_.kernel.n0, limit = deviation_ * fluid_.kernel.l0;
+  const auto rows = ctx.range(engine::ParticleKind::Fluid, engine::ParticleKind::Wall);
+  const auto floe = ctx.range(engine::ParticleKind::FloeWall);
+  auto classify = [&](Index i) {
+    const auto si = static_cast<std::size_t>(i);
+    std::uint8_t s = 0;
+    if (nd[si] < beta_ * n0) {
+      Vec3 centroid = Vec3::Zero();
+      for (std::size_t k = inter.begin(si); k < inter.end(si); ++k)
+        centroid += inter.weight[k] * (pos[static_cast<std::size_t>(inter.index[k])] - pos[si]);
+      const double sigma = nd[si] > 0.0 ? centroid.norm() / nd[si] : 1e300;
+      s = sigma > limit ? 1 : 0;
+    }
+    surface[si] = s;
+  };
+  parallel_range(rows.begin, rows.end, classify);
+  parallel_range(floe.begin, floe.end, classify);
+
+  const auto fluid = ctx.range(engine::ParticleKind::Fluid);
+  const double interior = parallel_sum(fluid.begin, fluid.end, [&](Index i) {
+    return surface[static_cast<std::size_t>(i)] ? 0.0 : 1.0;
+  });
+  const double err = parallel_sum(fluid.begin, fluid.end, [&](Index i) {
+    const auto si = static_cast<std::size_t>(i);
+    return surface[si] ? 0.0 : std::abs(nd[si] - n0) / n0;
+  });
+  ctx.report("mean_pnd_error", interior > 0 ? err / interior : 0.0);
+  ctx.report("surface_fluid", static_cast<double>(fluid.size()) - interior);
+}
+
+}  // namespace systems::mps

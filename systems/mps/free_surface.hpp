@@ -1,0 +1,28 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+#include "engine/system/registry.hpp"
+#include "systems/components/mps.hpp"
+#include "systems/mps/kernel.hpp"
+
+namespace systems::mps {
+
+/// Free-surface detection by the neighbourhood particles centroid deviation, NPCD (paper
+/// Eqs. 28-29; Tsukamoto et al. 2016). Particle i (fluid, wall or floe wall) is on the free
+/// surface, and gets the Dirichlet condition P = 0, when both
+///   n_i < beta n0   and   sigma_i = | sum_j w_ij r_ij | / sum_j w_ij > rho_c l0,
+/// i.e. its support is deficient *and* lopsided. beta = 0.97, rho_c = 0.2 (Table 4).
+/// Reports the mean number-density error |n_i - n0| / n0 over the interior fluid.
+class FreeSurfaceNpcd final : public engine::SystemBase<FreeSurfaceNpcd> {
+ public:
+  static constexpr std::string_view kName = "mps/free_surface";
+  static constexpr engine::Phase kPhase = engine::Phase::Pressure;
+  explicit FreeSurfaceNpcd(engine::SystemArgs& args);
+  void declare(engine::AccessList& a) const override;
+  void run(engine::StepContext& ctx) override;
+
+ private:
+  FluidParameters fluid_;
+  double beta_ = 0.97, deviation_ = 0.2;
+};
+
+}  // namespace systems::mps

@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: MIT
+#include "systems/mps/number_density.hpp"
+
+#include "engine/store/core_components.hpp"
+#include "systems/mps/parallel.hpp"
+
+namespace systems::mps {
+
+std::string NumberDensityOp::describe() const {
+  return fmt::format("r_e = {:.4g} m, n0 = {:.6g}, lambda = {:.6g} m^2", fluid_.kernel.re, fluid_.kernel.n0,
+                     fluid_.kernel.lambda);
+}
+
+void NumberDensityOp::declare(engine::AccessList& a) const {
+  a.read<engine::Position>().read<NeighbourList>().write<NumberDensity>().write<Interactions>();
+}
+
+void NumberDensityOp::run(engine::StepContext& ctx) {
+  const auto& nl = ctx.resource<NeighbourList>();
+  auto& inter = ctx.resource_mut<Interactions>();
+  const auto pos = ctx.read<engine::Position>();
+  auto nd = ctx.write<NumberDensity>();
+  const std::size_t n = pos.size();
+  inter.offsets.assign(nl.offsets.begin(), nl.offsets.end());
+  inter.count.resize(n);
+  inter.index.resize(nl.index.size());
+  inter.weight.resize(nl.index.size());
+  const double re2 = fluid_.kernel.re * fluid_.kernel.re;
+  parallel_range(0, static_cast<Index>(n), [&](Index i) {
+    const auto si = static_cast<std::size_t>(i);
+    std::size_t out = inter.offsets[si];
+    double sum = 0.0;
+    for (std::size_t k = nl.offsets[si]; k < nl.offsets[si + 1]; ++k) {
+      const Index j = nl.index[k];
+      const double r2 = (pos[static_cast<std::size_t>(j)] - pos[si]).squaredNorm();
+      if (r2 >= re2) continue;
+      const double w = fluid_.kernel.weight(std::sqrt(r2));
+      inter.index[out] = j;
+      inter.weight[out] = w;
+      ++out;
+      sum += w;
+    }
+    inter.count[si] = static_cast<Index>(out - inter.offsets[si]);
+    nd[si] = sum;
+  });
+}
+
+}  // namespace systems::mps

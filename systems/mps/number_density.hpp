@@ -1,0 +1,28 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+#include "engine/system/registry.hpp"
+#include "systems/components/mps.hpp"
+#include "systems/mps/kernel.hpp"
+
+namespace systems::mps {
+
+/// Particle number density after prediction and collision (paper Eq. 9):
+///   n_i = sum_{j, |r_ij| < r_e} w(|r_ij|),  w(r) = r_e / r - 1  (Eq. 8),
+/// for every particle with a neighbour row (fluid, wall, floe wall); j runs over all kinds
+/// (dummy and floe-inner particles complete the density of wall particles, §4.3).
+/// Also records the interacting pairs and their weights (resource `interactions`), which the
+/// free-surface test, the PPE and the pressure gradient reuse. Dimensionless.
+class NumberDensityOp final : public engine::SystemBase<NumberDensityOp> {
+ public:
+  static constexpr std::string_view kName = "mps/number_density";
+  static constexpr engine::Phase kPhase = engine::Phase::Pressure;
+  explicit NumberDensityOp(engine::SystemArgs& args) : fluid_(FluidParameters::read(args)) {}
+  void declare(engine::AccessList& a) const override;
+  void run(engine::StepContext& ctx) override;
+  std::string describe() const override;
+
+ private:
+  FluidParameters fluid_;
+};
+
+}  // namespace systems::mps

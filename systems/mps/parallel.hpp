@@ -1,0 +1,52 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// @file Parallel loops and reductions used by the MPS systems.
+/// Reductions are deterministic (fixed chunks, fixed combination order), so results do not
+/// depend on the number of threads.
+#include "engine/core/types.hpp"
+
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/parallel_reduce.h>
+
+#include <algorithm>
+
+namespace systems::mps {
+
+using engine::Index;
+
+inline constexpr Index kGrain = 1024;
+
+template <class F>
+void parallel_range(Index begin, Index end, F&& f) {
+  if (end <= begin) return;
+  oneapi::tbb::parallel_for(oneapi::tbb::blocked_range<Index>(begin, end, kGrain), [&](const auto& r) {
+    for (Index i = r.begin(); i != r.end(); ++i) f(i);
+  });
+}
+
+template <class F>
+double parallel_sum(Index begin, Index end, F&& f) {
+  if (end <= begin) return 0.0;
+  return oneapi::tbb::parallel_deterministic_reduce(
+      oneapi::tbb::blocked_range<Index>(begin, end, kGrain), 0.0,
+      [&](const auto& r, double acc) {
+        for (Index i = r.begin(); i != r.end(); ++i) acc += f(i);
+        return acc;
+      },
+      [](double a, double b) { return a + b; });
+}
+
+template <class F>
+double parallel_max(Index begin, Index end, F&& f) {
+  if (end <= begin) return 0.0;
+  return oneapi::tbb::parallel_reduce(
+      oneapi::tbb::blocked_range<Index>(begin, end, kGrain), 0.0,
+      [&](const auto& r, double acc) {
+        for (Index i = r.begin(); i != r.end(); ++i) acc = std::max(acc, f(i));
+        return acc;
+      },
+      [](double a, double b) { return std::max(a, b); });
+}
+
+}  // namespace systems::mps

@@ -1,0 +1,47 @@
+// SPDX-License-Identifier: MIT
+#include "systems/mps/prediction.hpp"
+
+#include "engine/store/core_components.hpp"
+#include "systems/mps/parallel.hpp"
+
+namespace systems::mps {
+
+Prediction::Prediction(engine::SystemArgs& a) : fluid_(FluidParameters::read(a)), gravity_(a.scene.gravity) {}
+
+void Prediction::declare(engine::AccessList& a) const {
+  a.read<engine::Clock>()
+      .read<NeighbourList>()
+      .write<engine::Position>()
+      .write<engine::Velocity>()
+      .write<ExplicitAcceleration>();
+}
+
+void Prediction::run(engine::StepContext& ctx) {
+  const double dt = ctx.clock().dt;
+  const auto& nl = ctx.resource<NeighbourList>();
+  auto pos = ctx.write<engine::Position>();
+  auto vel = ctx.write<engine::Velocity>();
+  auto acc = ctx.write<ExplicitAcceleration>();
+  const auto fluid = ctx.range(engine::ParticleKind::Fluid);
+  const double visc = fluid_.viscosity * fluid_.kernel.laplacian_factor();
+  const auto& kernel = fluid_.kernel;
+  // Two passes: every Laplacian sees the velocities of the previous step.
+  parallel_range(fluid.begin, fluid.end, [&](Index i) {
+    const auto si = static_cast<std::size_t>(i);
+    Vec3 lap = Vec3::Zero();
+    if (visc > 0.0)
+      for (std::size_t k = nl.offsets[si]; k < nl.offsets[si + 1]; ++k) {
+        const auto j = static_cast<std::size_t>(nl.index[k]);
+        const double w = kernel.weight((pos[j] - pos[si]).norm());
+        lap += (vel[j] - vel[si]) * w;
+      }
+    acc[si] = visc * lap + gravity_;
+  });
+  parallel_range(fluid.begin, fluid.end, [&](Index i) {
+    const auto si = static_cast<std::size_t>(i);
+    vel[si] += dt * acc[si];
+    pos[si] += dt * vel[si];
+  });
+}
+
+}  // namespace systems::mps

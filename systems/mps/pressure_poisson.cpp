@@ -1,0 +1,189 @@
+// SPDX-License-Identifier: MIT
+#include "systems/mps/pressure_poisson.hpp"
+
+#include "engine/store/core_components.hpp"
+#include "systems/mps/parallel.hpp"
+
+#include <cmath>
+
+namespace systems::mps {
+
+using engine::ParticleKind;
+
+PressurePoisson::PressurePoisson(engine::SystemArgs& a) : fluid_(FluidParameters::read(a)) {
+  auto& p = a.params;
+  tolerance_ = p.get_real("tolerance", 1e-8, engine::Bounds::open_closed(0.0, 1.0), "relative residual |r| / |b| to reach");
+  max_iterations_ = p.get_int("max_iterations", 2000, engine::Bounds::closed(1, 1e7), "CG iterations before failing");
+  compressibility_ = p.get_real("compressibility", 1e-8, engine::Bounds::non_negative(), "alpha_c of Eq. 14 [m s^2/kg]");
+  relaxation_ = p.get_real("relaxation", 0.01, engine::Bounds::open_closed(0.0, 1.0), "gamma of Eq. 14");
+  clamp_negative_ = p.get_bool("clamp_negative", true,
+                               "set negative pressures to 0 after the solve (see the class documentation)");
+  preconditioner_ = p.get_choice("preconditioner", "jacobi", {"jacobi", "none"}, "CG preconditioner");
+}
+
+std::string PressurePoisson::describe() const {
+  return fmt::format("PCG ({}), tolerance {:.1e}, alpha_c = {:.1e}, gamma = {}", preconditioner_, tolerance_,
+                     compressibility_, relaxation_);
+}
+
+void PressurePoisson::declare(engine::AccessList& a) const {
+  a.read<engine::Clock>().read<Interactions>().read<NumberDensity>().read<FreeSurface>().write<Pressure>();
+}
+
+void PressurePoisson::assemble(engine::StepContext& ctx) {
+  const auto& inter = ctx.resource<Interactions>();
+  const auto nd = ctx.read<NumberDensity>();
+  const auto surface = ctx.read<FreeSurface>();
+  const std::size_t n = ctx.layout().size();
+  const auto rows = ctx.range(ParticleKind::Fluid, ParticleKind::Wall);
+  const auto floe = ctx.range(ParticleKind::FloeWall);
+  auto has_pressure = [&](Index j) { return rows.contains(j) || floe.contains(j); };
+
+  // Unknowns: pressure particles off the free surface, numbered in store order.
+  row_of_.assign(n, -1);
+  particle_of_.clear();
+  for (Index i = 0; i < static_cast<Index>(n); ++i)
+    if (has_pressure(i) && !surface[static_cast<std::size_t>(i)]) {
+      row_of_[static_cast<std::size_t>(i)] = static_cast<Index>(particle_of_.size());
+      particle_of_.push_back(i);
+    }
+  const Index m = static_cast<Index>(particle_of_.size());
+  row_nnz_.resize(static_cast<std::size_t>(m));
+  parallel_range(0, m, [&](Index u) {
+    const auto si = static_cast<std::size_t>(particle_of_[static_cast<std::size_t>(u)]);
+    Index c = 0;
+    for (std::size_t k = inter.begin(si); k < inter.end(si); ++k) c += row_of_[static_cast<std::size_t>(inter.index[k])] >= 0;
+    row_nnz_[static_cast<std::size_t>(u)] = c;
+  });
+  row_start_.resize(static_cast<std::size_t>(m) + 1);
+  row_start_[0] = 0;
+  for (Index u = 0; u < m; ++u)
+    row_start_[static_cast<std::size_t>(u) + 1] = row_start_[static_cast<std::size_t>(u)] + static_cast<std::size_t>(row_nnz_[static_cast<std::size_t>(u)]);
+  cols_.resize(row_start_.back());
+  vals_.resize(row_start_.back());
+  diag_.resize(static_cast<std::size_t>(m));
+  inv_diag_.resize(static_cast<std::size_t>(m));
+  b_.resize(static_cast<std::size_t>(m));
+
+  const double dt = ctx.clock().dt;
+  const double a = fluid_.kernel.laplacian_factor();
+  const double rho = fluid_.density, n0 = fluid_.kernel.n0;
+  const double c = rho * compressibility_ / (dt * dt);
+  const double source = relaxation_ * rho / (dt * dt);
+  // -(Eq. 14):  sum_j a w_ij (P_i - P_j) + c P_i = gamma rho / dt^2 (n_i - n0) / n0.
+  parallel_range(0, m, [&](Index u) {
+    const auto su = static_cast<std::size_t>(u);
+    const auto si = static_cast<std::size_t>(particle_of_[su]);
+    double d = c;
+    std::size_t out = row_start_[su];
+    for (std::size_t k = inter.begin(si); k < inter.end(si); ++k) {
+      const Index j = inter.index[k];
+      if (!has_pressure(j)) continue;  // dummy / inner: no pressure, no term
+      const double coef = a * inter.weight[k];
+      d += coef;
+      const Index col = row_of_[static_cast<std::size_t>(j)];
+      if (col >= 0) {
+        cols_[out] = col;
+        vals_[out] = -coef;
+        ++out;
+      }  // else j is on the free surface: P_j = 0
+    }
+    diag_[su] = d;
+    inv_diag_[su] = 1.0 / d;
+    b_[su] = source * (nd[si] - n0) / n0;
+  });
+}
+
+void PressurePoisson::apply(const std::vector<double>& x, std::vector<double>& y) const {
+  parallel_range(0, static_cast<Index>(diag_.size()), [&](Index u) {
+    const auto su = static_cast<std::size_t>(u);
+    double s = diag_[su] * x[su];
+    for (std::size_t k = row_start_[su]; k < row_start_[su + 1]; ++k) s += vals_[k] * x[static_cast<std::size_t>(cols_[k])];
+    y[su] = s;
+  });
+}
+
+int PressurePoisson::solve(engine::StepContext& ctx) {
+  const Index m = static_cast<Index>(diag_.size());
+  const auto sm = static_cast<std::size_t>(m);
+  x_.resize(sm), r_.resize(sm), z_.resize(sm), p_.resize(sm), q_.resize(sm);
+  const bool jacobi = preconditioner_ == "jacobi";
+  {
+    const auto pressure = ctx.read<Pressure>();
+    parallel_range(0, m, [&](Index u) { x_[static_cast<std::size_t>(u)] = pressure[static_cast<std::size_t>(particle_of_[static_cast<std::size_t>(u)])]; });
+  }
+  const double bnorm = std::sqrt(parallel_sum(0, m, [&](Index u) { return b_[static_cast<std::size_t>(u)] * b_[static_cast<std::size_t>(u)]; }));
+  if (bnorm == 0.0) {
+    std::fill(x_.begin(), x_.end(), 0.0);
+    residual_ = 0.0;
+    return 0;
+  }
+  apply(x_, q_);
+  double rz = parallel_sum(0, m, [&](Index u) {
+    const auto s = static_cast<std::size_t>(u);
+    r_[s] = b_[s] - q_[s];
+    z_[s] = jacobi ? r_[s] * inv_diag_[s] : r_[s];
+    p_[s] = z_[s];
+    return r_[s] * z_[s];
+  });
+  double rnorm = std::sqrt(parallel_sum(0, m, [&](Index u) { return r_[static_cast<std::size_t>(u)] * r_[static_cast<std::size_t>(u)]; }));
+  int it = 0;
+  const double target = tolerance_ * bnorm;
+  while (rnorm > target && it < max_iterations_) {
+    apply(p_, q_);
+    const double pq = parallel_sum(0, m, [&](Index u) { return p_[static_cast<std::size_t>(u)] * q_[static_cast<std::size_t>(u)]; });
+    if (!(pq > 0.0) || !std::isfinite(pq)) break;
+    const double alpha = rz / pq;
+    // One pass: update x and r, precondition, and reduce r.z and r.r together.
+    struct Pair {
+      double rz = 0.0, rr = 0.0;
+    };
+    const Pair red = oneapi::tbb::parallel_deterministic_reduce(
+        oneapi::tbb::blocked_range<Index>(0, m, kGrain), Pair{},
+        [&](const auto& rg, Pair acc) {
+          for (Index u = rg.begin(); u != rg.end(); ++u) {
+            const auto s = static_cast<std::size_t>(u);
+            x_[s] += alpha * p_[s];
+            r_[s] -= alpha * q_[s];
+            z_[s] = jacobi ? r_[s] * inv_diag_[s] : r_[s];
+            acc.rz += r_[s] * z_[s];
+            acc.rr += r_[s] * r_[s];
+          }
+          return acc;
+        },
+        [](Pair a, Pair b) { return Pair{a.rz + b.rz, a.rr + b.rr}; });
+    const double beta = red.rz / rz;
+    rz = red.rz;
+    rnorm = std::sqrt(red.rr);
+    ++it;
+    if (rnorm <= target) break;
+    parallel_range(0, m, [&](Index u) {
+      const auto s = static_cast<std::size_t>(u);
+      p_[s] = z_[s] + beta * p_[s];
+    });
+  }
+  residual_ = rnorm / bnorm;
+  if (!std::isfinite(residual_))
+    ctx.fail("PPE solution is not finite ({} unknowns); the time step or the particle distribution is broken", m);
+  if (rnorm > target)
+    ctx.fail("PPE did not converge: relative residual {:.3e} after {} iterations (tolerance {:.1e}, {} unknowns); "
+             "raise [system.\"mps/pressure_poisson\"] max_iterations or check the scene",
+             residual_, it, tolerance_, m);
+  return it;
+}
+
+void PressurePoisson::run(engine::StepContext& ctx) {
+  assemble(ctx);
+  iterations_ = solve(ctx);
+  auto pressure = ctx.write<Pressure>();
+  std::fill(pressure.begin(), pressure.end(), 0.0);
+  parallel_range(0, static_cast<Index>(particle_of_.size()), [&](Index u) {
+    const double x = x_[static_cast<std::size_t>(u)];
+    pressure[static_cast<std::size_t>(particle_of_[static_cast<std::size_t>(u)])] = clamp_negative_ ? std::max(x, 0.0) : x;
+  });
+  ctx.report("ppe_iterations", iterations_);
+  ctx.report("ppe_residual", residual_);
+  ctx.report("ppe_unknowns", static_cast<double>(particle_of_.size()));
+}
+
+}  // namespace systems::mps

@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+#include "engine/system/registry.hpp"
+#include "systems/components/mps.hpp"
+#include "systems/mps/kernel.hpp"
+
+namespace systems::mps {
+
+/// Pressure Poisson equation (paper Eqs. 14-15; Koshizuka et al. 1999, Ikeda et al. 2001):
+///   <lap P>_i - rho alpha_c / dt^2 P_i = gamma rho / dt^2 (n0 - n**_i) / n0,
+///   <lap P>_i = 2d / (lambda n0) sum_j (P_j - P_i) w_ij,
+/// for fluid, wall and floe-wall particles that are not on the free surface; free-surface
+/// particles hold P = 0 (Dirichlet), dummy and floe-inner particles have no pressure and do not
+/// appear. Multiplied by -1 the system is symmetric positive definite (lambda from the lattice,
+/// w_ij = w_ji); it is solved by conjugate gradients with a Jacobi preconditioner, warm-started
+/// from the previous pressure, with deterministic parallel reductions.
+/// Matrix assembly reuses its arrays step after step (no allocation once sizes settle).
+/// alpha_c = 1e-8 m s^2/kg, gamma = 0.01 (Table 4). Units: P in Pa.
+/// Not converging within max_iterations is a numerical failure naming the step.
+///
+/// Negative pressures are set to zero after the solve (`clamp_negative`, default on). The paper
+/// does not say; without it the pressure oscillation of the gamma-relaxed source swings the fluid
+/// near the surface to negative pressure, and the minimum-pressure gradient (Eq. 18) then throws
+/// surface particles out (seen in scenes/hydrostatic_2d.toml at dt = 2e-4 s). Clamping is the
+/// usual MPS practice (Koshizuka & Oka 1996); docs/method.md records the choice.
+class PressurePoisson final : public engine::SystemBase<PressurePoisson> {
+ public:
+  static constexpr std::string_view kName = "mps/pressure_poisson";
+  static constexpr engine::Phase kPhase = engine::Phase::Pressure;
+  explicit PressurePoisson(engine::SystemArgs& args);
+  void declare(engine::AccessList& a) const override;
+  void run(engine::StepContext& ctx) override;
+  std::string describe() const override;
+
+  int last_iterations() const { return iterations_; }
+  double last_residual() const { return residual_; }
+
+ private:
+  void assemble(engine::StepContext& ctx);
+  int solve(engine::StepContext& ctx);
+  void apply(const std::vector<double>& x, std::vector<double>& y) const;
+
+  FluidParameters fluid_;
+  double tolerance_ = 1e-8, compressibility_ = 1e-8, relaxation_ = 0.01;
+  long max_iterations_ = 2000;
+  std::string preconditioner_ = "jacobi";
+  bool clamp_negative_ = true;
+  // CSR matrix of the unknowns (off-diagonal part) and its diagonal; kept across steps.
+  std::vector<Index> row_of_, particle_of_, row_nnz_;
+  std::vector<std::size_t> row_start_;
+  std::vector<Index> cols_;
+  std::vector<double> vals_, diag_, inv_diag_, b_, x_, r_, z_, p_, q_;
+  int iterations_ = 0;
+  double residual_ = 0.0;
+};
+
+}  // namespace systems::mps

@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: MIT
+#include "systems/mps/time_step.hpp"
+
+#include "engine/store/core_components.hpp"
+#include "systems/mps/kernel.hpp"
+#include "systems/mps/parallel.hpp"
+
+namespace systems::mps {
+
+TimeStep::TimeStep(engine::SystemArgs& a) : l0_(a.scene.spacing) {
+  auto time = a.root.table("time", "time stepping of the fluid (paper Eq. 32)");
+  courant_ = time.get_real("courant", 0.2, engine::Bounds::open_closed(0.0, 1.0), "Courant number C_r of Eq. 32");
+  u_ref_ = time.require_real("max_velocity", engine::Bounds::positive(),
+                             "velocity scale u_max of Eq. 32 [m/s] (paper: 2 sqrt(g H_up))");
+  const auto dt = time.optional_real("dt", engine::Bounds::positive(), "fixed time step [s] (default: adaptive CFL)");
+  const auto fluid = FluidParameters::read(a);
+  viscous_limit_ = fluid.viscosity > 0 ? 0.1 * l0_ * l0_ / fluid.viscosity : 1e300;
+  if (dt) {
+    const double limit = courant_ * l0_ / u_ref_;
+    if (*dt > limit)
+      time.fail("dt", fmt::format("{:.4g} s breaks the CFL condition (Eq. 32): dt must be <= C_r l0 / u_max = "
+                                  "{} x {} m / {} m/s = {:.4g} s; lower dt, or leave it out for an adaptive step",
+                                  *dt, courant_, l0_, u_ref_, limit));
+    fixed_dt_ = *dt;
+  }
+}
+
+std::string TimeStep::describe() const {
+  return fixed_dt_ > 0 ? fmt::format("fixed dt = {:.4g} s", fixed_dt_)
+                       : fmt::format("adaptive dt = {} l0 / max({} m/s, max|u|) = {:.4g} s at rest", courant_, u_ref_,
+                                     courant_ * l0_ / u_ref_);
+}
+
+void TimeStep::declare(engine::AccessList& a) const { a.read<engine::Velocity>().write<engine::Clock>(); }
+
+void TimeStep::run(engine::StepContext& ctx) {
+  const auto fluid = ctx.range(engine::ParticleKind::Fluid);
+  const auto vel = ctx.read<engine::Velocity>();
+  const double vmax = std::sqrt(parallel_max(fluid.begin, fluid.end, [&](Index i) {
+    return vel[static_cast<std::size_t>(i)].squaredNorm();
+  }));
+  double dt;
+  if (fixed_dt_ > 0) {
+    dt = fixed_dt_;
+    if (vmax * dt > l0_)
+      ctx.fail("the fixed time step {:.4g} s gives a Courant number {:.3g} > 1 (max |u| = {:.4g} m/s); "
+               "use a smaller [time] dt or the adaptive step", dt, vmax * dt / l0_, vmax);
+  } else {
+    dt = std::min(courant_ * l0_ / std::max(u_ref_, vmax), viscous_limit_);
+  }
+  ctx.resource_mut<engine::Clock>().dt = dt;
+  ctx.report("max_speed", vmax);
+  ctx.report("courant", vmax * dt / l0_);
+}
+
+}  // namespace systems::mps

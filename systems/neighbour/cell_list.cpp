@@ -1,0 +1,184 @@
+// SPDX-License-Identifier: MIT
+#include "systems/neighbour/cell_list.hpp"
+
+#include "engine/store/core_components.hpp"
+
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/parallel_reduce.h>
+
+#include <cmath>
+
+namespace systems::neighbour {
+
+using engine::ParticleKind;
+
+CellList::CellList(engine::SystemArgs& a) : dim_(a.scene.dimension) {
+  auto mps = a.root.table("mps", "parameters shared by the MPS systems (paper Table 4)");
+  const double re = mps.get_real("effective_radius", 2.1, engine::Bounds::closed(1.5, 4.0), "r_e / l0");
+  const double radius = a.params.get_real("radius", re, engine::Bounds::positive(),
+                                          "interaction radius in units of l0 (default: [mps] effective_radius)");
+  skin_ = a.params.get_real("skin", 0.4, engine::Bounds::non_negative(), "Verlet skin in units of l0") * a.scene.spacing;
+  sort_every_ = a.params.get_int("sort_every", 8, engine::Bounds::closed(0, 1e9),
+                                 "reorder fluid particles by cell every N list builds (0: never)");
+  cutoff_ = radius * a.scene.spacing + skin_;
+  cell_ = cutoff_;
+  gravity_ = a.scene.gravity.norm();
+  origin_ = a.scene.domain_min - Vec3::Constant(cell_);
+  for (int d = 0; d < 3; ++d)
+    n_[d] = (dim_ == 2 && d == 1) ? 1 : static_cast<long>(std::ceil((a.scene.domain_max[d] - origin_[d]) / cell_)) + 2;
+  if (dim_ == 2) origin_.y() = -0.5 * cell_;
+  if (static_cast<double>(n_[0]) * static_cast<double>(n_[1]) * static_cast<double>(n_[2]) > 2e9)
+    a.params.fail("radius", "the domain holds more than 2e9 cells at this spacing; shrink [domain]");
+}
+
+std::string CellList::describe() const {
+  return fmt::format("cutoff {:.4g} m (skin {:.3g} m), {} x {} x {} cells", cutoff_, skin_, n_[0], n_[1], n_[2]);
+}
+
+void CellList::declare(engine::AccessList& a) const {
+  a.read<engine::Clock>()
+      .read<engine::Velocity>()
+      .read<engine::ParticleId>()
+      .write<engine::Position>()  // reordered with every column when sorting
+      .write<engine::Structural>()
+      .write<PositionAtNeighbourBuild>()
+      .write<NeighbourList>();
+}
+
+void CellList::bin(engine::StepContext& ctx) {
+  const auto pos = ctx.read<engine::Position>();
+  const std::size_t n = pos.size();
+  particle_cell_.resize(n);
+  const Vec3 lo = ctx.scene().domain_min, hi = ctx.scene().domain_max;
+  // Cell of every particle, and the domain check.
+  const long bad = oneapi::tbb::parallel_reduce(
+      oneapi::tbb::blocked_range<std::size_t>(0, n, 4096), -1L,
+      [&](const auto& r, long found) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+          const Vec3& p = pos[i];
+          bool inside = p.allFinite();
+          for (int d = 0; d < 3 && inside; ++d)
+            if (!(dim_ == 2 && d == 1)) inside = p[d] >= lo[d] && p[d] <= hi[d];
+          if (!inside) {
+            if (found < 0) found = static_cast<long>(i);
+            particle_cell_[i] = 0;
+            continue;
+          }
+          const long cx = static_cast<long>((p.x() - origin_.x()) / cell_);
+          const long cy = dim_ == 2 ? 0 : static_cast<long>((p.y() - origin_.y()) / cell_);
+          const long cz = static_cast<long>((p.z() - origin_.z()) / cell_);
+          particle_cell_[i] = static_cast<Index>((cz * n_[1] + cy) * n_[0] + cx);
+        }
+        return found;
+      },
+      [](long a, long b) { return a < 0 ? b : (b < 0 ? a : std::min(a, b)); });
+  if (bad >= 0) {
+    const auto id = ctx.read<engine::ParticleId>()[static_cast<std::size_t>(bad)];
+    const Vec3& p = pos[static_cast<std::size_t>(bad)];
+    ctx.fail("particle {} ({}) left the domain or is not finite: position ({:.5g}, {:.5g}, {:.5g}) m", id,
+             engine::to_string(ctx.layout().kind_of(static_cast<Index>(bad))), p.x(), p.y(), p.z());
+  }
+  // Counting sort of particles by cell (serial and stable: deterministic for any thread count).
+  const std::size_t ncell = static_cast<std::size_t>(n_[0] * n_[1] * n_[2]);
+  cell_start_.assign(ncell + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) ++cell_start_[static_cast<std::size_t>(particle_cell_[i]) + 1];
+  for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_particles_.resize(n);
+  cursor_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) cell_particles_[cursor_[static_cast<std::size_t>(particle_cell_[i])]++] = static_cast<Index>(i);
+}
+
+void CellList::build(engine::StepContext& ctx) {
+  auto& list = ctx.resource_mut<NeighbourList>();
+  const auto fluid = ctx.range(ParticleKind::Fluid);
+  // Reorder the fluid by cell now and then, before binning the final order.
+  if (sort_every_ > 0 && list.builds % sort_every_ == 0 && fluid.size() > 1) {
+    bin(ctx);
+    std::vector<Index> order;
+    order.reserve(static_cast<std::size_t>(fluid.size()));
+    for (Index p : cell_particles_)
+      if (fluid.contains(p)) order.push_back(p - fluid.begin);
+    ctx.permute(static_cast<std::size_t>(fluid.begin), order);
+    ++list.sorts;
+  }
+  bin(ctx);
+  const auto pos = ctx.read<engine::Position>();
+  const std::size_t n = pos.size();
+  const auto rows = ctx.range(ParticleKind::Fluid, ParticleKind::Wall);
+  const auto floe_rows = ctx.range(ParticleKind::FloeWall);
+  auto has_row = [&](std::size_t i) {
+    return rows.contains(static_cast<Index>(i)) || floe_rows.contains(static_cast<Index>(i));
+  };
+  const double cut2 = cutoff_ * cutoff_;
+  const long ny = n_[1], nx = n_[0];
+  const int dy = dim_ == 2 ? 0 : 1;
+  auto for_each_neighbour = [&](std::size_t i, auto&& f) {
+    const long c = particle_cell_[i];
+    const long cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
+    for (long z = cz - 1; z <= cz + 1; ++z)
+      for (long y = cy - dy; y <= cy + dy; ++y)
+        for (long x = cx - 1; x <= cx + 1; ++x) {
+          const std::size_t cell = static_cast<std::size_t>((z * ny + y) * nx + x);
+          for (std::size_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
+            const Index j = cell_particles_[k];
+            if (static_cast<std::size_t>(j) == i) continue;
+            if ((pos[static_cast<std::size_t>(j)] - pos[i]).squaredNorm() < cut2) f(j);
+          }
+        }
+  };
+  counts_.resize(n);
+  oneapi::tbb::parallel_for(oneapi::tbb::blocked_range<std::size_t>(0, n, 1024), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      Index count = 0;
+      if (has_row(i)) for_each_neighbour(i, [&](Index) { ++count; });
+      counts_[i] = count;
+    }
+  });
+  list.offsets.resize(n + 1);
+  list.offsets[0] = 0;
+  for (std::size_t i = 0; i < n; ++i) list.offsets[i + 1] = list.offsets[i] + static_cast<std::size_t>(counts_[i]);
+  list.index.resize(list.offsets[n]);
+  oneapi::tbb::parallel_for(oneapi::tbb::blocked_range<std::size_t>(0, n, 1024), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      if (!has_row(i)) continue;
+      std::size_t k = list.offsets[i];
+      for_each_neighbour(i, [&](Index j) { list.index[k++] = j; });
+    }
+  });
+  auto ref = ctx.write<PositionAtNeighbourBuild>();
+  std::copy(pos.begin(), pos.end(), ref.begin());
+  list.cutoff = cutoff_;
+  list.skin = skin_;
+  ++list.builds;
+}
+
+void CellList::run(engine::StepContext& ctx) {
+  const auto& list = ctx.resource<NeighbourList>();
+  bool rebuild = list.builds == 0 || list.offsets.size() != ctx.layout().size() + 1;
+  if (!rebuild) {
+    const auto pos = ctx.read<engine::Position>();
+    const auto ref = ctx.read<PositionAtNeighbourBuild>();
+    const auto vel = ctx.read<engine::Velocity>();
+    struct Max {
+      double disp2 = 0.0, speed2 = 0.0;
+    };
+    const Max m = oneapi::tbb::parallel_reduce(
+        oneapi::tbb::blocked_range<std::size_t>(0, pos.size(), 4096), Max{},
+        [&](const auto& r, Max acc) {
+          for (std::size_t i = r.begin(); i != r.end(); ++i) {
+            acc.disp2 = std::max(acc.disp2, (pos[i] - ref[i]).squaredNorm());
+            acc.speed2 = std::max(acc.speed2, vel[i].squaredNorm());
+          }
+          return acc;
+        },
+        [](Max a, Max b) { return Max{std::max(a.disp2, b.disp2), std::max(a.speed2, b.speed2)}; });
+    const double dt = ctx.clock().dt;
+    const double margin = 1.5 * dt * (std::sqrt(m.speed2) + gravity_ * dt);
+    rebuild = std::sqrt(m.disp2) + margin > 0.5 * skin_;
+  }
+  if (rebuild) build(ctx);
+  ctx.report("neighbour_builds", static_cast<double>(ctx.resource<NeighbourList>().builds));
+}
+
+}  // namespace systems::neighbour

@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+#include "engine/system/registry.hpp"
+#include "systems/components/mps.hpp"
+
+namespace systems::neighbour {
+
+/// Cell-linked neighbour list with a Verlet skin, built in parallel.
+///
+/// The domain is cut into cubic cells of side cutoff = r_e + skin; every particle with a row
+/// (fluid, wall, floe wall) lists all particles in the 3^d surrounding cells closer than the
+/// cutoff. The list is rebuilt only when some particle may have moved more than skin/2 since
+/// the last build (max displacement so far + 1.5 dt (u_max + |g| dt) > skin / 2), so one list
+/// serves every operator of several steps. Every `sort_every` builds the fluid particles are
+/// reordered by cell (all columns), which keeps neighbours close in memory.
+/// A particle outside the domain is a numerical failure naming its id and position.
+/// Units: lengths in m. Reference: the cell-linked list of Koshizuka & Oka (1996) and Verlet
+/// (1967) lists; the skin test follows LAMMPS's "neigh_modify check yes".
+class CellList final : public engine::SystemBase<CellList> {
+ public:
+  static constexpr std::string_view kName = "neighbour/cell_list";
+  static constexpr engine::Phase kPhase = engine::Phase::Neighbour;
+  explicit CellList(engine::SystemArgs& args);
+  void declare(engine::AccessList& a) const override;
+  void run(engine::StepContext& ctx) override;
+  std::string describe() const override;
+
+  /// Rebuilds now (also used by tests and benchmarks).
+  void build(engine::StepContext& ctx);
+
+ private:
+  void bin(engine::StepContext& ctx);
+  double cutoff_ = 0.0, skin_ = 0.0, cell_ = 0.0;
+  long sort_every_ = 8;
+  int dim_ = 3;
+  Vec3 origin_ = Vec3::Zero();
+  long n_[3] = {1, 1, 1};
+  double gravity_ = 0.0;
+  std::vector<std::size_t> cell_start_, cursor_;
+  std::vector<Index> cell_particles_, particle_cell_, counts_;
+};
+
+}  // namespace systems::neighbour

@@ -1,0 +1,51 @@
+// SPDX-License-Identifier: MIT
+#include "systems/observe/probe_pressure.hpp"
+
+#include "engine/store/core_components.hpp"
+
+#include <Eigen/Dense>
+
+namespace systems::observe {
+
+using engine::ParticleKind;
+
+ProbePressure::ProbePressure(engine::SystemArgs& a) : kernel_(mps::FluidParameters::read(a).kernel) {
+  name_ = a.params.require_string("name", "");
+  at_ = a.params.require_vector("at", a.scene.dimension, "probe position [m]");
+}
+
+void ProbePressure::declare(engine::AccessList& a) const {
+  a.read<engine::Position>().read<Pressure>().write<engine::Observables>();
+}
+
+void ProbePressure::run(engine::StepContext& ctx) {
+  const auto pos = ctx.read<engine::Position>();
+  const auto p = ctx.read<Pressure>();
+  const auto fluid = ctx.range(ParticleKind::Fluid);
+  const int dim = ctx.scene().dimension;
+  // Weighted least squares for P(x) = a + b . (r - x): normal equations of size 4 (y unused in 2D).
+  Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
+  double sw = 0.0, swp = 0.0;
+  int count = 0;
+  for (Index i = fluid.begin; i < fluid.end; ++i) {
+    const Vec3 d = pos[static_cast<std::size_t>(i)] - at_;
+    const double w = kernel_.weight(d.norm());
+    if (w <= 0.0) continue;
+    const Eigen::Vector4d phi(1.0, d.x(), dim == 3 ? d.y() : 0.0, d.z());
+    m.noalias() += w * phi * phi.transpose();
+    rhs += w * p[static_cast<std::size_t>(i)] * phi;
+    sw += w;
+    swp += w * p[static_cast<std::size_t>(i)];
+    ++count;
+  }
+  double value = 0.0;
+  if (count > 0) {
+    if (dim == 2) m(2, 2) = 1.0;
+    Eigen::FullPivLU<Eigen::Matrix4d> lu(m);
+    value = (count >= dim + 2 && lu.rank() == 4) ? lu.solve(rhs)(0) : swp / sw;
+  }
+  ctx.resource_mut<engine::Observables>().set(name_, value);
+}
+
+}  // namespace systems::observe

@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: MIT
+#include "systems/observe/surge_front.hpp"
+
+#include "engine/store/core_components.hpp"
+#include "systems/mps/parallel.hpp"
+#include "systems/observe/fluid_neighbours.hpp"
+
+namespace systems::observe {
+
+using engine::ParticleKind;
+using mps::parallel_max;
+
+SurgeFront::SurgeFront(engine::SystemArgs& a) : l0_(a.scene.spacing) {
+  name_ = a.params.require_string("name", "");
+  origin_x_ = a.params.get_real("origin_x", 0.0, {}, "x of the back wall the front is measured from [m]");
+  bed_z_ = a.params.get_real("bed_z", 0.0, {}, "height of the bed [m]");
+  band_ = a.params.get_real("band", 3.0, engine::Bounds::positive(), "height above the bed that counts, in l0") * l0_;
+  min_neighbours_ = a.params.get_int("min_neighbours", 3, engine::Bounds::closed(0, 1000),
+                                     "fewest fluid neighbours within r_e for a particle to count (not spray)");
+}
+
+void SurgeFront::declare(engine::AccessList& a) const {
+  a.read<engine::Position>().read<Interactions>().write<engine::Observables>();
+}
+
+void SurgeFront::run(engine::StepContext& ctx) {
+  const auto pos = ctx.read<engine::Position>();
+  const auto& inter = ctx.resource<Interactions>();
+  const auto fluid = ctx.range(ParticleKind::Fluid);
+  const double x = parallel_max(fluid.begin, fluid.end, [&](Index i) {
+    const auto si = static_cast<std::size_t>(i);
+    if (pos[si].z() - bed_z_ > band_) return -1e300;
+    if (fluid_neighbours(inter, si, fluid) < min_neighbours_) return -1e300;
+    return pos[si].x();
+  });
+  ctx.resource_mut<engine::Observables>().set(name_, x > -1e299 ? x + 0.5 * l0_ - origin_x_ : 0.0);
+}
+
+}  // namespace systems::observe

@@ -1,0 +1,27 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+#include "engine/system/registry.hpp"
+#include "systems/components/mps.hpp"
+#include "systems/mps/kernel.hpp"
+
+namespace systems::observe {
+
+/// Surge-front position [m]: the largest x reached by fluid on the bed, measured from the back
+/// wall, leading edge = last particle centre + l0/2 (so the column's own edge reads its width at
+/// t = 0). Fluid counts if it lies within `band` l0 of the bed and has at least `min_neighbours`
+/// fluid neighbours within r_e: isolated spray does not.
+class SurgeFront final : public engine::SystemBase<SurgeFront> {
+ public:
+  static constexpr std::string_view kName = "observe/surge_front";
+  static constexpr engine::Phase kPhase = engine::Phase::Observe;
+  explicit SurgeFront(engine::SystemArgs& a);
+  void declare(engine::AccessList& a) const override;
+  void run(engine::StepContext& ctx) override;
+
+ private:
+  std::string name_;
+  double origin_x_ = 0.0, bed_z_ = 0.0, band_ = 0.0, l0_ = 0.0;
+  long min_neighbours_ = 3;
+};
+
+}  // namespace systems::observe

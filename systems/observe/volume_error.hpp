@@ -1,0 +1,26 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+#include "engine/system/registry.hpp"
+#include "systems/components/mps.hpp"
+#include "systems/mps/kernel.hpp"
+
+namespace systems::observe {
+
+/// Relative fluid volume error: the mean of n0 / n_i - 1 over the fluid particles off the free
+/// surface. Particles carry fixed mass, so this is the relative change of the fluid's volume
+/// (the initial lattice reads exactly 0); surface particles are left out because their number
+/// density is deficient by construction, not by compression.
+class VolumeError final : public engine::SystemBase<VolumeError> {
+ public:
+  static constexpr std::string_view kName = "observe/volume_error";
+  static constexpr engine::Phase kPhase = engine::Phase::Observe;
+  explicit VolumeError(engine::SystemArgs& a);
+  void declare(engine::AccessList& a) const override;
+  void run(engine::StepContext& ctx) override;
+
+ private:
+  std::string name_;
+  mps::Kernel kernel_;
+};
+
+}  // namespace systems::observe

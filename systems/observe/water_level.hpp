@@ -1,0 +1,26 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+#include "engine/system/registry.hpp"
+#include "systems/components/mps.hpp"
+
+namespace systems::observe {
+
+/// Water level at a gauge [m]: the top of the highest connected fluid particle (centre + l0/2)
+/// within l0 of the gauge line x (and y in 3D); spray is excluded as for the surge front.
+/// No water at the gauge reads the bed height `bed_z`.
+class WaterLevel final : public engine::SystemBase<WaterLevel> {
+ public:
+  static constexpr std::string_view kName = "observe/water_level";
+  static constexpr engine::Phase kPhase = engine::Phase::Observe;
+  explicit WaterLevel(engine::SystemArgs& a);
+  void declare(engine::AccessList& a) const override;
+  void run(engine::StepContext& ctx) override;
+
+ private:
+  std::string name_;
+  double x_ = 0.0, y_ = 0.0, bed_z_ = 0.0, l0_ = 0.0;
+  int dim_ = 3;
+  long min_neighbours_ = 3;
+};
+
+}  // namespace systems::observe

@@ -1,0 +1,54 @@
+// SPDX-License-Identifier: MIT
+/// @file The one registry file: one line per built-in system, and the solver pipelines.
+#include "systems/register_builtin.hpp"
+
+#include "engine/scene/scene.hpp"
+
+#include "systems/motion/prescribed.hpp"
+#include "systems/mps/collision.hpp"
+#include "systems/mps/correction.hpp"
+#include "systems/mps/free_surface.hpp"
+#include "systems/mps/number_density.hpp"
+#include "systems/mps/prediction.hpp"
+#include "systems/mps/pressure_gradient.hpp"
+#include "systems/mps/pressure_poisson.hpp"
+#include "systems/mps/time_step.hpp"
+#include "systems/neighbour/cell_list.hpp"
+#include "systems/observe/probe_pressure.hpp"
+#include "systems/observe/surge_front.hpp"
+#include "systems/observe/volume_error.hpp"
+#include "systems/observe/water_level.hpp"
+
+namespace systems {
+
+void register_builtin(engine::SystemRegistry& r) {
+  r.add<mps::TimeStep>("CFL time step, Eq. 32");
+  r.add<neighbour::CellList>("cell-linked neighbour list with Verlet skin, sorts fluid by cell");
+  r.add<mps::Prediction>("viscosity + gravity prediction, Eqs. 5-7");
+  r.add<motion::Prescribed>("solids with a prescribed velocity (gate)");
+  r.add<mps::Collision>("collision of close particles, Eqs. 11-13");
+  r.add<mps::NumberDensityOp>("particle number density, Eq. 9");
+  r.add<mps::FreeSurfaceNpcd>("NPCD free-surface detection, Eqs. 28-29");
+  r.add<mps::PressurePoisson>("pressure Poisson equation by PCG, Eqs. 14-15");
+  r.add<mps::PressureGradientOp>("corrected pressure gradient, Eq. 18");
+  r.add<mps::Correction>("pressure correction, Eqs. 16-17");
+  r.add<observe::ProbePressure>("pressure at a point");
+  r.add<observe::SurgeFront>("surge-front position on the bed");
+  r.add<observe::WaterLevel>("water level at a gauge");
+  r.add<observe::VolumeError>("relative fluid volume error");
+
+  // The MPS fluid step (paper §4.1, Fig. 6), with only what the scene needs.
+  r.set_pipeline(
+      "mps",
+      [](const engine::SceneDescription& d) {
+        std::vector<std::string> s{"mps/time_step", "neighbour/cell_list", "mps/prediction"};
+        if (d.has_moving_solids()) s.push_back("motion/prescribed");
+        for (const char* n : {"mps/collision", "mps/number_density", "mps/free_surface", "mps/pressure_poisson",
+                              "mps/pressure_gradient", "mps/correction"})
+          s.emplace_back(n);
+        return s;
+      },
+      "MPS fluid with fixed and prescribed-motion walls");
+}
+
+}  // namespace systems

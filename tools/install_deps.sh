@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Installs floe's build dependencies from Debian's packages, only when one is missing.
+# Usage: tools/install_deps.sh   (runs apt-get through sudo when not root)
+set -euo pipefail
+packages=(build-essential cmake ninja-build pkg-config
+          libtbb-dev libeigen3-dev libhdf5-dev libfmt-dev doctest-dev libbenchmark-dev
+          libtomlplusplus-dev libcli11-dev
+          python3 python3-numpy python3-matplotlib)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then exit 0; fi
+echo "installing: ${missing[*]}"
+sudo_cmd=""
+[ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$sudo_cmd apt-get update -qq
+$sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
