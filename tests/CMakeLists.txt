@@ -1,1 +1,30 @@
+# One doctest executable per folder; ctest lists every case (doctest_discover_tests).
+include(${doctest_DIR}/doctest.cmake)
 
+add_library(floe_test_support STATIC support/main.cpp support/scene_runner.cpp)
+target_link_libraries(floe_test_support PUBLIC floe_systems doctest::doctest)
+target_include_directories(floe_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(floe_test_support PUBLIC
+  FLOE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  FLOE_EXE="$<TARGET_FILE:floe>")
+
+function(floe_add_test_suite name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE floe_test_support)
+  add_dependencies(${name} floe)
+  doctest_discover_tests(${name} PROPERTIES TIMEOUT 900)
+endfunction()
+
+floe_add_test_suite(test_engine
+  engine/test_particle_store.cpp
+  engine/test_step_graph.cpp
+  engine/test_scene_config.cpp)
+floe_add_test_suite(test_systems
+  systems/test_mps_operators.cpp
+  systems/test_collision.cpp)
+floe_add_test_suite(test_cli
+  cli/test_scene_errors.cpp)
+floe_add_test_suite(test_physics
+  physics/test_threads.cpp
+  physics/test_hydrostatic.cpp
+  physics/test_dam_break.cpp)

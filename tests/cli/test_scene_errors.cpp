@@ -1,0 +1,120 @@
+// SPDX-License-Identifier: MIT
+// Every bad input gets one clear message naming file, key and what is accepted, and exit code 2;
+// a numerical failure names step, time and system, and exits with 1.
+#include "tests/support/scene_runner.hpp"
+
+#include <doctest/doctest.h>
+
+#include <fstream>
+#include <sstream>
+
+using floe_test::run_floe;
+using floe_test::write_temp;
+
+namespace {
+
+const std::string kGood = R"(dimension = 2
+spacing = 0.01
+end_time = 0.05
+[domain]
+min = [-0.05, -0.05]
+max = [0.25, 0.25]
+[time]
+max_velocity = 1.0
+[[tank]]
+min = [0.0, 0.0]
+max = [0.2, 0.2]
+[[fluid_block]]
+min = [0.0, 0.0]
+max = [0.1, 0.1]
+)";
+
+std::string replaced(const std::string& from, const std::string& to) {
+  std::string s = kGood;
+  const auto at = s.find(from);
+  REQUIRE(at != std::string::npos);
+  s.replace(at, from.size(), to);
+  return s;
+}
+
+void expect_input_error(const std::string& name, const std::string& text, const std::string& message,
+                        const std::string& extra = "") {
+  const std::string path = write_temp(name, text);
+  const auto r = run_floe("check " + path + " " + extra);
+  CAPTURE(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find(message) != std::string::npos);
+  CHECK(r.output.find(name) != std::string::npos);  // the file is named
+}
+
+}  // namespace
+
+TEST_CASE("SceneErrors.a_good_scene_checks") {
+  const auto r = run_floe("check " + write_temp("good.toml", kGood));
+  CAPTURE(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK(r.output.find("mps/pressure_poisson") != std::string::npos);
+}
+
+TEST_CASE("SceneErrors.unknown_key") {
+  expect_input_error("unknown_key.toml", replaced("spacing = 0.01", "spacing = 0.01\nspacng = 0.01"),
+                     "unknown key 'spacng' in the top level (did you mean 'spacing'?); accepted there:");
+  expect_input_error("unknown_table_key.toml", replaced("max_velocity = 1.0", "max_velocity = 1.0\ncourrant = 0.2"),
+                     "unknown key 'courrant' in [time] (did you mean 'courant'?)");
+}
+
+TEST_CASE("SceneErrors.wrong_type") {
+  expect_input_error("wrong_type.toml", replaced("spacing = 0.01", "spacing = \"fine\""),
+                     "spacing: is a string, expected a number > 0");
+}
+
+TEST_CASE("SceneErrors.out_of_range_value") {
+  expect_input_error("out_of_range.toml", replaced("max_velocity = 1.0", "max_velocity = 1.0\ncourant = 1.5"),
+                     "[time] courant: 1.5 is out of range; accepted: a number in (0, 1]");
+  expect_input_error("bad_dimension.toml", replaced("dimension = 2", "dimension = 4"), "dimension: 4 is out of range");
+}
+
+TEST_CASE("SceneErrors.fluid_or_wall_outside_the_domain") {
+  expect_input_error("fluid_outside.toml", replaced("max = [0.25, 0.25]", "max = [0.25, 0.05]"),
+                     "lies outside the domain");
+  expect_input_error("gate_leaves.toml",
+                     kGood + "[[solid_box]]\nlabel = \"gate\"\nmin = [0.1, 0.0]\nmax = [0.11, 0.2]\nvelocity = [0.0, 10.0]\n",
+                     "at the end of its prescribed motion, a particle of solid 'gate'");
+}
+
+TEST_CASE("SceneErrors.dt_breaking_cfl") {
+  expect_input_error("cfl.toml", replaced("max_velocity = 1.0", "max_velocity = 1.0\ndt = 0.01"),
+                     "[time] dt: 0.01 s breaks the CFL condition (Eq. 32)");
+}
+
+TEST_CASE("SceneErrors.missing_file_and_bad_toml") {
+  const auto r = run_floe("check /nonexistent/scene.toml");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("/nonexistent/scene.toml: scene file not found") != std::string::npos);
+  expect_input_error("bad_toml.toml", "spacing = = 2\n", "not valid TOML");
+}
+
+TEST_CASE("SceneErrors.unknown_system_and_bad_override") {
+  expect_input_error("unknown_system.toml", replaced("dimension = 2", "dimension = 2\nsystems = [\"mps/presure_poisson\"]"),
+                     "unknown system 'mps/presure_poisson'");
+  expect_input_error("bad_set.toml", kGood, "spacing: is a string", "--set spacing=fine");
+  expect_input_error("bad_set_key.toml", kGood, "unknown key 'spacing_m'", "--set spacing_m=0.01");
+}
+
+TEST_CASE("NumericalFailure.names_step_time_and_system_and_exits_1") {
+  const std::string path =
+      write_temp("ppe_fails.toml", kGood + "[system.\"mps/pressure_poisson\"]\nmax_iterations = 1\ntolerance = 1e-12\n");
+  const std::string out = write_temp("ppe_fails_out", "");
+  std::remove(out.c_str());
+  const auto r = run_floe("run " + path + " --quiet --out " + out);
+  CAPTURE(r.output);
+  CHECK(r.exit_code == 1);
+  CHECK(r.output.find("system mps/pressure_poisson: PPE did not converge") != std::string::npos);
+  CHECK(r.output.find("step ") != std::string::npos);
+  // The summary records the failure and a post-mortem snapshot exists.
+  std::ifstream summary(out + "/summary.json");
+  std::stringstream ss;
+  ss << summary.rdbuf();
+  CHECK(ss.str().find("\"status\": \"numerical_failure\"") != std::string::npos);
+  CHECK(std::ifstream(out + "/snapshots.xmf").good());
+}

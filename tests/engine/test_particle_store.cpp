@@ -1,0 +1,50 @@
+// SPDX-License-Identifier: MIT
+#include "engine/store/core_components.hpp"
+#include "engine/store/particle_store.hpp"
+
+#include <doctest/doctest.h>
+
+using namespace engine;
+
+namespace {
+struct Scratch : Component<double> {
+  static constexpr std::string_view kName = "scratch";
+  static constexpr std::string_view kUnits = "1";
+};
+}  // namespace
+
+TEST_CASE("ParticleStore.kinds_are_contiguous_ranges_in_kind_order") {
+  ParticleStore s;
+  s.set_layout({3, 2, 4, 1, 1});
+  CHECK(s.size() == 11);
+  CHECK(s.range(ParticleKind::Fluid).begin == 0);
+  CHECK(s.range(ParticleKind::Fluid).end == 3);
+  CHECK(s.range(ParticleKind::Wall).begin == 3);
+  CHECK(s.range(ParticleKind::Dummy).end == 9);
+  CHECK(s.range(ParticleKind::FloeWall).begin == 9);
+  CHECK(s.range(ParticleKind::FloeInner).end == 11);
+  CHECK(s.range(ParticleKind::Fluid, ParticleKind::Wall).size() == 5);
+  CHECK(s.kind_of(4) == ParticleKind::Wall);
+  CHECK(s.kind_of(10) == ParticleKind::FloeInner);
+}
+
+TEST_CASE("ParticleStore.columns_are_declared_once_and_sized_with_the_store") {
+  ParticleStore s;
+  auto& a = s.declare<Scratch>();
+  s.set_layout({5, 0, 0, 0, 0});
+  CHECK(&a == &s.column<Scratch>());
+  CHECK(s.column<Scratch>().size() == 5);
+  CHECK(s.column<Position>().size() == 5);  // declared on first use, at the store's size
+}
+
+TEST_CASE("ParticleStore.permute_reorders_every_column_inside_the_range_only") {
+  ParticleStore s;
+  s.set_layout({4, 2, 0, 0, 0});
+  auto& id = s.column<ParticleId>();
+  auto& x = s.column<Scratch>();
+  for (int i = 0; i < 6; ++i) id[static_cast<std::size_t>(i)] = i, x[static_cast<std::size_t>(i)] = 10.0 * i;
+  const std::vector<Index> perm{2, 0, 3, 1};  // new k takes old perm[k]
+  s.permute(0, perm);
+  CHECK(id == std::vector<std::int32_t>{2, 0, 3, 1, 4, 5});
+  CHECK(x == std::vector<double>{20, 0, 30, 10, 40, 50});
+}

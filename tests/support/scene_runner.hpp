@@ -1,0 +1,45 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// @file Helpers for tests: load scenes, step them, run the floe binary.
+#include "engine/run/simulation.hpp"
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace floe_test {
+
+/// The registry with every built-in system.
+const engine::SystemRegistry& registry();
+
+/// Loads scenes/<name> from the source tree with overrides.
+std::unique_ptr<engine::Simulation> load_scene(const std::string& name, const std::vector<std::string>& overrides = {});
+/// Loads a scene from text.
+std::unique_ptr<engine::Simulation> load_text(const std::string& text, const std::vector<std::string>& overrides = {});
+
+/// Result of running the floe executable.
+struct Command {
+  int exit_code = -1;
+  std::string output;  ///< stdout and stderr together
+};
+/// Runs `floe ARGS` (ARGS is pasted into a shell command line).
+Command run_floe(const std::string& args);
+/// Writes `text` to a fresh file in a temporary directory and returns its path.
+std::string write_temp(const std::string& filename, const std::string& text);
+
+/// Reads a CSV with '#' comment lines; returns the columns named in `columns`.
+std::vector<std::vector<double>> read_columns(const std::string& path, const std::vector<std::string>& columns);
+
+}  // namespace floe_test
+
+namespace floe_test {
+
+/// Observables recorded every `every` seconds while stepping a scene to its end_time.
+struct Series {
+  std::vector<double> t;
+  std::map<std::string, std::vector<double>> values;
+};
+Series run_and_observe(engine::Simulation& sim, double every);
+
+}  // namespace floe_test
