@@ -105,14 +105,29 @@ void CellList::build(engine::StepContext& ctx) {
   bin(ctx);
   const auto pos = ctx.read<engine::Position>();
   const std::size_t n = pos.size();
-  const auto rows = ctx.range(ParticleKind::Fluid, ParticleKind::Wall);
+  const auto walls = ctx.range(ParticleKind::Wall);
   const auto floe_rows = ctx.range(ParticleKind::FloeWall);
-  auto has_row = [&](std::size_t i) {
-    return rows.contains(static_cast<Index>(i)) || floe_rows.contains(static_cast<Index>(i));
-  };
-  const double cut2 = cutoff_ * cutoff_;
   const long ny = n_[1], nx = n_[0];
   const int dy = dim_ == 2 ? 0 : 1;
+  // A wall particle needs a row only when fluid is within reach: dry walls stay on the free
+  // surface (P = 0) until fluid comes closer than the cutoff, which cannot happen before the
+  // next build (the list is rebuilt before anything moves skin/2). Cells holding fluid mark it.
+  wet_cell_.assign(cell_start_.size() - 1, 0);
+  for (Index i = fluid.begin; i < fluid.end; ++i) wet_cell_[static_cast<std::size_t>(particle_cell_[static_cast<std::size_t>(i)])] = 1;
+  auto near_fluid = [&](std::size_t i) {
+    const long c = particle_cell_[i];
+    const long cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
+    for (long z = cz - 1; z <= cz + 1; ++z)
+      for (long y = cy - dy; y <= cy + dy; ++y)
+        for (long x = cx - 1; x <= cx + 1; ++x)
+          if (wet_cell_[static_cast<std::size_t>((z * ny + y) * nx + x)]) return true;
+    return false;
+  };
+  auto has_row = [&](std::size_t i) {
+    const auto ii = static_cast<Index>(i);
+    return fluid.contains(ii) || floe_rows.contains(ii) || (walls.contains(ii) && near_fluid(i));
+  };
+  const double cut2 = cutoff_ * cutoff_;
   auto for_each_neighbour = [&](std::size_t i, auto&& f) {
     const long c = particle_cell_[i];
     const long cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);

@@ -9,7 +9,7 @@ namespace systems::neighbour {
 ///
 /// The domain is cut into cubic cells of side cutoff = r_e + skin; every particle with a row
 /// (fluid, wall, floe wall) lists all particles in the 3^d surrounding cells closer than the
-/// cutoff. The list is rebuilt only when some particle may have moved more than skin/2 since
+/// cutoff (a wall particle only when fluid is within reach). The list is rebuilt only when some particle may have moved more than skin/2 since
 /// the last build (max displacement so far + 1.5 dt (u_max + |g| dt) > skin / 2), so one list
 /// serves every operator of several steps. Every `sort_every` builds the fluid particles are
 /// reordered by cell (all columns), which keeps neighbours close in memory.
@@ -38,6 +38,7 @@ class CellList final : public engine::SystemBase<CellList> {
   double gravity_ = 0.0;
   std::vector<std::size_t> cell_start_, cursor_;
   std::vector<Index> cell_particles_, particle_cell_, counts_;
+  std::vector<std::uint8_t> wet_cell_;
 };
 
 }  // namespace systems::neighbour
