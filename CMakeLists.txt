@@ -29,8 +29,12 @@ if(FLOE_WARNINGS_AS_ERRORS)
   target_compile_options(floe_settings INTERFACE -Werror)
 endif()
 if(FLOE_SANITIZE)
-  target_compile_options(floe_settings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
-                         -fno-sanitize-recover=undefined)
+  # -fno-sanitize=vptr: oneTBB 2021.8's flow graph downcasts task objects that live in its own
+  # small-object pool ("downcast of address ... which does not point to an object of type
+  # apply_body_task_bypass" in _flow_graph_impl.h); the vptr check cannot see their type. Every
+  # other UBSan check stays on and fatal.
+  target_compile_options(floe_settings INTERFACE -fsanitize=address,undefined -fno-sanitize=vptr
+                         -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(floe_settings INTERFACE -fsanitize=address,undefined)
 endif()
 # Release builds tune for the machine they run on only when asked (CI builds portable code).

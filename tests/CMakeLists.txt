@@ -18,7 +18,8 @@ endfunction()
 floe_add_test_suite(test_engine
   engine/test_particle_store.cpp
   engine/test_step_graph.cpp
-  engine/test_scene_config.cpp)
+  engine/test_scene_config.cpp
+  engine/test_output.cpp)
 floe_add_test_suite(test_systems
   systems/test_mps_operators.cpp
   systems/test_collision.cpp)

@@ -46,8 +46,10 @@ void SnapshotWriter::write(const ParticleStore& store, double time, long step) {
   hid_t group = H5Gcreate2(file_, group_name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   if (group < 0) throw std::runtime_error("cannot create HDF5 group " + group_name);
   const hsize_t n = store.size();
+  Frame frame{group_name, time, static_cast<std::size_t>(n), {}};
   for (const auto& [name, col] : store.columns()) {
-    if (!col->output) continue;
+    if (!col->output || col->type == ColumnType::Other) continue;
+    frame.fields.push_back({name, col->type});
     const hsize_t dims[2] = {n, 3};
     switch (col->type) {
       case ColumnType::Float64: write_dataset(group, name, H5T_NATIVE_DOUBLE, 1, dims, col->data(), col->units); break;
@@ -66,11 +68,11 @@ void SnapshotWriter::write(const ParticleStore& store, double time, long step) {
   }
   H5Gclose(group);
   H5Fflush(file_, H5F_SCOPE_GLOBAL);
-  frames_.push_back({group_name, time, static_cast<std::size_t>(n)});
-  write_xdmf(store);
+  frames_.push_back(std::move(frame));
+  write_xdmf();
 }
 
-void SnapshotWriter::write_xdmf(const ParticleStore& store) const {
+void SnapshotWriter::write_xdmf() const {
   const std::string path = dir_ + "/snapshots.xmf", tmp = path + ".tmp";
   {
     std::ofstream x(tmp);
@@ -84,11 +86,11 @@ void SnapshotWriter::write_xdmf(const ParticleStore& store) const {
       x << fmt::format("   <Grid Name=\"{}\" GridType=\"Uniform\">\n    <Time Value=\"{:.9g}\"/>\n", f.group, f.time);
       x << fmt::format("    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\"/>\n", f.n);
       x << fmt::format("    <Geometry GeometryType=\"XYZ\">{}</Geometry>\n", item("position", fmt::format("{} 3", f.n), "Float", 8));
-      for (const auto& [name, col] : store.columns()) {
-        if (!col->output || name == "position") continue;
+      for (const auto& [name, type] : f.fields) {
+        if (name == "position") continue;
         const std::string n1 = fmt::format("{}", f.n), n3 = fmt::format("{} 3", f.n);
         std::string data;
-        switch (col->type) {
+        switch (type) {
           case ColumnType::Float64: data = item(name, n1, "Float", 8); break;
           case ColumnType::Vector3: data = item(name, n3, "Float", 8); break;
           case ColumnType::Int32: data = item(name, n1, "Int", 4); break;
@@ -96,7 +98,7 @@ void SnapshotWriter::write_xdmf(const ParticleStore& store) const {
           case ColumnType::Other: continue;
         }
         x << fmt::format("    <Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\">{}</Attribute>\n", name,
-                         col->type == ColumnType::Vector3 ? "Vector" : "Scalar", data);
+                         type == ColumnType::Vector3 ? "Vector" : "Scalar", data);
       }
       x << "   </Grid>\n";
     }

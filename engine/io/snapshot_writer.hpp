@@ -27,12 +27,17 @@ class SnapshotWriter {
   std::size_t count() const { return frames_.size(); }
 
  private:
+  struct Field {
+    std::string name;
+    ColumnType type;
+  };
   struct Frame {
     std::string group;
     double time;
     std::size_t n;
+    std::vector<Field> fields;  ///< what this snapshot holds (columns may appear later in a run)
   };
-  void write_xdmf(const ParticleStore& store) const;
+  void write_xdmf() const;
   std::string dir_, h5_name_;
   hid_t file_ = -1;
   std::vector<Frame> frames_;

@@ -18,6 +18,8 @@ class FreeSurfaceNpcd final : public engine::SystemBase<FreeSurfaceNpcd> {
   static constexpr engine::Phase kPhase = engine::Phase::Pressure;
   explicit FreeSurfaceNpcd(engine::SystemArgs& args);
   void declare(engine::AccessList& a) const override;
+  /// Creates the output column now, so the first snapshot (t = 0) already holds it.
+  void setup(engine::StepContext& ctx) override { ctx.write<FreeSurface>(); }
   void run(engine::StepContext& ctx) override;
 
  private:

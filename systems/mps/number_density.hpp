@@ -18,6 +18,8 @@ class NumberDensityOp final : public engine::SystemBase<NumberDensityOp> {
   static constexpr engine::Phase kPhase = engine::Phase::Pressure;
   explicit NumberDensityOp(engine::SystemArgs& args) : fluid_(FluidParameters::read(args)) {}
   void declare(engine::AccessList& a) const override;
+  /// Creates the output column now, so the first snapshot (t = 0) already holds it.
+  void setup(engine::StepContext& ctx) override { ctx.write<NumberDensity>(); }
   void run(engine::StepContext& ctx) override;
   std::string describe() const override;
 

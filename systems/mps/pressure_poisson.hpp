@@ -29,6 +29,8 @@ class PressurePoisson final : public engine::SystemBase<PressurePoisson> {
   static constexpr engine::Phase kPhase = engine::Phase::Pressure;
   explicit PressurePoisson(engine::SystemArgs& args);
   void declare(engine::AccessList& a) const override;
+  /// Creates the output column now, so the first snapshot (t = 0) already holds it.
+  void setup(engine::StepContext& ctx) override { ctx.write<Pressure>(); }
   void run(engine::StepContext& ctx) override;
   std::string describe() const override;
 
