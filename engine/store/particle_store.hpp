@@ -50,7 +50,10 @@ class ColumnBase {
 template <class T>
 class Column final : public ColumnBase {
  public:
-  void resize(std::size_t n) override { values.resize(n, T{}); }
+  void resize(std::size_t n) override {
+    if constexpr (std::is_same_v<T, Vec3>) values.resize(n, Vec3::Zero());  // Eigen leaves T{} uninitialised
+    else values.resize(n, T{});
+  }
   void permute(std::size_t begin, std::span<const Index> perm) override {
     scratch.resize(perm.size());
     for (std::size_t k = 0; k < perm.size(); ++k) scratch[k] = values[begin + static_cast<std::size_t>(perm[k])];
