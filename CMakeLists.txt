@@ -36,6 +36,9 @@ if(FLOE_SANITIZE)
   target_compile_options(floe_settings INTERFACE -fsanitize=address,undefined -fno-sanitize=vptr
                          -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(floe_settings INTERFACE -fsanitize=address,undefined)
+  # Debug keeps -g and assertions; -O1 keeps the physics tests (Eigen at -O0 is ~100x slower)
+  # inside CI's time budget without hiding anything the sanitizers look for.
+  target_compile_options(floe_settings INTERFACE -O1)
 endif()
 # Release builds tune for the machine they run on only when asked (CI builds portable code).
 set(FLOE_NATIVE OFF CACHE BOOL "Compile with -march=native")

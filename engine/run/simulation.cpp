@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 namespace engine {
 
@@ -50,9 +51,11 @@ Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, const std::vector<std::
     SystemArgs args{params, *root_, desc_.info, desc_, registry};
     systems_.push_back(registry.create(n, args, cfg_->file() + ": systems"));
   }
+  std::map<const System*, std::string> labels;  // observables are profiled under their names
   for (auto& o : desc_.observables) {
     SystemArgs args{o.table, *root_, desc_.info, desc_, registry};
     systems_.push_back(registry.create("observe/" + o.type, args, o.table.scene().file() + ": [[observable]] " + o.name));
+    labels[systems_.back().get()] = fmt::format("observe/{}[{}]", o.type, o.name);
   }
   cfg_->check_unknown_keys();
 
@@ -63,7 +66,8 @@ Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, const std::vector<std::
     AccessList access;
     s->declare(access);
     contexts_.push_back(std::make_unique<StepContext>(store_, resources_, desc_.info, diagnostics_, *s, access));
-    StepGraph::Node node{s.get(), contexts_.back().get(), profiler_.add_system(std::string(s->name()))};
+    const auto label = labels.count(s.get()) ? labels.at(s.get()) : std::string(s->name());
+    StepGraph::Node node{s.get(), contexts_.back().get(), profiler_.add_system(label)};
     (s->phase() == Phase::Observe ? observe_nodes : step_nodes).push_back(node);
   }
   step_graph_ = std::make_unique<StepGraph>(std::move(step_nodes), &profiler_);
@@ -119,7 +123,7 @@ RunResult Simulation::run(const RunOptions& opt) {
   setup_once();
   if (snapshots) snapshots->write(store_, clock.time, clock.step);
 
-  double next_output = desc_.output.every;
+  double next_output = desc_.output.every, next_snapshot = desc_.output.snapshot_every;
   const double eps = 1e-9 * desc_.end_time;
   double last_progress = -1.0;
   try {
@@ -148,8 +152,11 @@ RunResult Simulation::run(const RunOptions& opt) {
           for (const auto& [n, v] : obs.values) row.push_back(v);
           obs_csv.row(row);
         }
-        if (snapshots) snapshots->write(store_, clock.time, clock.step);
         while (next_output <= clock.time + eps) next_output += desc_.output.every;
+      }
+      if (snapshots && (clock.time >= next_snapshot - eps || clock.time >= desc_.end_time - eps)) {
+        snapshots->write(store_, clock.time, clock.step);
+        while (next_snapshot <= clock.time + eps) next_snapshot += desc_.output.snapshot_every;
       }
       if (opt.progress && elapsed() - last_progress > 0.5) {
         last_progress = elapsed();

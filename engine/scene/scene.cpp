@@ -111,6 +111,8 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
   }
   auto out = root.table("output", "what is written and how often");
   d.output.every = out.get_real("every", 0.02, Bounds::positive(), "simulated seconds between outputs");
+  d.output.snapshot_every = out.get_real("snapshot_every", d.output.every, Bounds::positive(),
+                                         "simulated seconds between HDF5 snapshots (default: every)");
   d.output.snapshots = out.get_bool("snapshots", true, "write HDF5 snapshots + XDMF");
   d.output.diagnostics_every = out.get_int("diagnostics_every", 1, Bounds::closed(1, 1e9), "steps between diagnostics rows");
   for (auto& t : root.tables("observable", "quantities measured at every output time")) {

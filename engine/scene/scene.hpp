@@ -47,7 +47,8 @@ struct ObservableSpec {
 };
 
 struct OutputSpec {
-  double every = 0.0;  ///< simulated seconds between outputs (snapshots, observables rows)
+  double every = 0.0;           ///< simulated seconds between observables rows
+  double snapshot_every = 0.0;  ///< simulated seconds between HDF5 snapshots (default: every)
   bool snapshots = true;
   long diagnostics_every = 1;  ///< steps between diagnostics rows
 };
