@@ -8,6 +8,7 @@ add_library(floe_systems STATIC
   mps/number_density.cpp
   mps/free_surface.cpp
   mps/pressure_poisson.cpp
+  mps/aggregation_amg.cpp
   mps/pressure_gradient.cpp
   mps/correction.cpp
   motion/prescribed.cpp

@@ -22,7 +22,8 @@ floe_add_test_suite(test_engine
   engine/test_output.cpp)
 floe_add_test_suite(test_systems
   systems/test_mps_operators.cpp
-  systems/test_collision.cpp)
+  systems/test_collision.cpp
+  systems/test_aggregation_amg.cpp)
 floe_add_test_suite(test_cli
   cli/test_scene_errors.cpp)
 floe_add_test_suite(test_physics

@@ -5,6 +5,7 @@
 #include "systems/mps/parallel.hpp"
 
 #include <cmath>
+#include <chrono>
 
 namespace systems::mps {
 
@@ -18,7 +19,15 @@ PressurePoisson::PressurePoisson(engine::SystemArgs& a) : fluid_(FluidParameters
   relaxation_ = p.get_real("relaxation", 0.01, engine::Bounds::open_closed(0.0, 1.0), "gamma of Eq. 14");
   clamp_negative_ = p.get_bool("clamp_negative", true,
                                "set negative pressures to 0 after the solve (see the class documentation)");
-  preconditioner_ = p.get_choice("preconditioner", "jacobi", {"jacobi", "none"}, "CG preconditioner");
+  preconditioner_ = p.get_choice("preconditioner", "amg", {"amg", "jacobi", "none"}, "CG preconditioner");
+  amg_options_.jacobi_weight = p.get_real("amg_jacobi_weight", 0.8, engine::Bounds::open_closed(0.0, 1.0),
+                                          "damping of the AMG's Jacobi smoother");
+  amg_options_.over_correction = p.get_real("amg_over_correction", 1.4, engine::Bounds::closed(1.0, 1.95),
+                                            "scale of the AMG's coarse-grid correction");
+  amg_options_.sweeps = static_cast<int>(p.get_int("amg_sweeps", 1, engine::Bounds::closed(1, 4),
+                                                   "Jacobi sweeps before and after each coarse correction"));
+  cell_size_ = 2.0 * a.scene.spacing;
+  origin_ = a.scene.domain_min;
 }
 
 std::string PressurePoisson::describe() const {
@@ -27,7 +36,12 @@ std::string PressurePoisson::describe() const {
 }
 
 void PressurePoisson::declare(engine::AccessList& a) const {
-  a.read<engine::Clock>().read<Interactions>().read<NumberDensity>().read<FreeSurface>().write<Pressure>();
+  a.read<engine::Clock>()
+      .read<engine::Position>()
+      .read<Interactions>()
+      .read<NumberDensity>()
+      .read<FreeSurface>()
+      .write<Pressure>();
 }
 
 void PressurePoisson::assemble(engine::StepContext& ctx) {
@@ -92,6 +106,19 @@ void PressurePoisson::assemble(engine::StepContext& ctx) {
     inv_diag_[su] = 1.0 / d;
     b_[su] = source * (nd[si] - n0) / n0;
   });
+  if (preconditioner_ == "amg") {
+    const auto pos = ctx.read<engine::Position>();
+    cells_.resize(static_cast<std::size_t>(m));
+    parallel_range(0, m, [&](Index u) {
+      const Vec3 g = (pos[static_cast<std::size_t>(particle_of_[static_cast<std::size_t>(u)])] - origin_) / cell_size_;
+      cells_[static_cast<std::size_t>(u)] = {static_cast<std::int32_t>(std::floor(g.x())), static_cast<std::int32_t>(std::floor(g.y())),
+                                             static_cast<std::int32_t>(std::floor(g.z()))};
+    });
+    auto ta = std::chrono::steady_clock::now();
+    amg_.setup(row_start_, cols_, vals_, diag_, cells_, amg_options_);
+    ctx.report("ppe_amg_setup_s", std::chrono::duration<double>(std::chrono::steady_clock::now()-ta).count());
+    ctx.report("ppe_amg_levels", amg_.levels());
+  }
 }
 
 void PressurePoisson::apply(const std::vector<double>& x, std::vector<double>& y) const {
@@ -107,7 +134,7 @@ int PressurePoisson::solve(engine::StepContext& ctx) {
   const Index m = static_cast<Index>(diag_.size());
   const auto sm = static_cast<std::size_t>(m);
   x_.resize(sm), r_.resize(sm), z_.resize(sm), p_.resize(sm), q_.resize(sm);
-  const bool jacobi = preconditioner_ == "jacobi";
+  const bool jacobi = preconditioner_ == "jacobi", amg = preconditioner_ == "amg";
   {
     const auto pressure = ctx.read<Pressure>();
     parallel_range(0, m, [&](Index u) { x_[static_cast<std::size_t>(u)] = pressure[static_cast<std::size_t>(particle_of_[static_cast<std::size_t>(u)])]; });
@@ -119,10 +146,14 @@ int PressurePoisson::solve(engine::StepContext& ctx) {
     return 0;
   }
   apply(x_, q_);
-  double rz = parallel_sum(0, m, [&](Index u) {
+  parallel_range(0, m, [&](Index u) {
     const auto s = static_cast<std::size_t>(u);
     r_[s] = b_[s] - q_[s];
     z_[s] = jacobi ? r_[s] * inv_diag_[s] : r_[s];
+  });
+  if (amg) amg_.apply(r_, z_);
+  double rz = parallel_sum(0, m, [&](Index u) {
+    const auto s = static_cast<std::size_t>(u);
     p_[s] = z_[s];
     return r_[s] * z_[s];
   });
@@ -152,8 +183,13 @@ int PressurePoisson::solve(engine::StepContext& ctx) {
           return acc;
         },
         [](Pair a, Pair b) { return Pair{a.rz + b.rz, a.rr + b.rr}; });
-    const double beta = red.rz / rz;
-    rz = red.rz;
+    double rz_new = red.rz;
+    if (amg) {
+      amg_.apply(r_, z_);
+      rz_new = parallel_sum(0, m, [&](Index u) { return r_[static_cast<std::size_t>(u)] * z_[static_cast<std::size_t>(u)]; });
+    }
+    const double beta = rz_new / rz;
+    rz = rz_new;
     rnorm = std::sqrt(red.rr);
     ++it;
     if (rnorm <= target) break;
@@ -173,8 +209,13 @@ int PressurePoisson::solve(engine::StepContext& ctx) {
 }
 
 void PressurePoisson::run(engine::StepContext& ctx) {
+  auto t0 = std::chrono::steady_clock::now();
   assemble(ctx);
+  auto t1 = std::chrono::steady_clock::now();
   iterations_ = solve(ctx);
+  auto t2 = std::chrono::steady_clock::now();
+  ctx.report("ppe_assemble_s", std::chrono::duration<double>(t1-t0).count());
+  ctx.report("ppe_solve_s", std::chrono::duration<double>(t2-t1).count());
   auto pressure = ctx.write<Pressure>();
   std::fill(pressure.begin(), pressure.end(), 0.0);
   parallel_range(0, static_cast<Index>(particle_of_.size()), [&](Index u) {

@@ -2,6 +2,7 @@
 #pragma once
 #include "engine/system/registry.hpp"
 #include "systems/components/mps.hpp"
+#include "systems/mps/aggregation_amg.hpp"
 #include "systems/mps/kernel.hpp"
 
 namespace systems::mps {
@@ -12,8 +13,10 @@ namespace systems::mps {
 /// for fluid, wall and floe-wall particles that are not on the free surface; free-surface
 /// particles hold P = 0 (Dirichlet), dummy and floe-inner particles have no pressure and do not
 /// appear. Multiplied by -1 the system is symmetric positive definite (lambda from the lattice,
-/// w_ij = w_ji); it is solved by conjugate gradients with a Jacobi preconditioner, warm-started
-/// from the previous pressure, with deterministic parallel reductions.
+/// w_ij = w_ji); it is solved by conjugate gradients, warm-started from the previous pressure,
+/// with deterministic parallel reductions. Preconditioner: `amg` (default; aggregation multigrid
+/// V-cycle, see aggregation_amg.hpp: the iteration count stays nearly flat as the particle count
+/// grows), `jacobi` (diagonal; iterations grow like N^(1/3)) or `none`.
 /// Matrix assembly reuses its arrays step after step (no allocation once sizes settle).
 /// alpha_c = 1e-8 m s^2/kg, gamma = 0.01 (Table 4). Units: P in Pa.
 /// Not converging within max_iterations is a numerical failure naming the step.
@@ -47,11 +50,16 @@ class PressurePoisson final : public engine::SystemBase<PressurePoisson> {
   long max_iterations_ = 2000;
   std::string preconditioner_ = "jacobi";
   bool clamp_negative_ = true;
+  double cell_size_ = 0.0;
+  Vec3 origin_ = Vec3::Zero();
   // CSR matrix of the unknowns (off-diagonal part) and its diagonal; kept across steps.
   std::vector<Index> row_of_, particle_of_, row_nnz_;
   std::vector<std::size_t> row_start_;
   std::vector<Index> cols_;
   std::vector<double> vals_, diag_, inv_diag_, b_, x_, r_, z_, p_, q_;
+  std::vector<std::array<std::int32_t, 3>> cells_;  // cell (side 2 l0) of each unknown, for the AMG
+  AggregationAmg amg_;
+  AggregationAmg::Options amg_options_;
   int iterations_ = 0;
   double residual_ = 0.0;
 };

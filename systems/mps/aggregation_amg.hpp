@@ -1,0 +1,78 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// @file Geometric-aggregation algebraic multigrid, used as the PPE preconditioner.
+///
+/// Level 0 is the PPE matrix. Unknowns are grouped by the cubic cell (side 2 l0) their particle
+/// lies in; each coarser level groups the cells of the level below in 2 x 2 x 2 blocks. The
+/// prolongation is piecewise constant (plain aggregation), the coarse matrices are Galerkin
+/// products P^T A P, the coarsest level is solved exactly (dense Cholesky). One application is a
+/// symmetric V-cycle (damped Jacobi before and after, the coarse correction scaled by
+/// `over_correction`, as plain aggregation needs; Vanek 1995, Notay 2010), so it is a valid
+/// preconditioner for conjugate gradients. Everything is rebuilt each step (the matrix changes)
+/// in arrays that keep their capacity; loops are parallel and deterministic.
+#include "engine/core/types.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace systems::mps {
+
+using engine::Index;
+
+class AggregationAmg {
+ public:
+  struct Options {
+    double jacobi_weight = 0.8;
+    int sweeps = 1;               ///< Jacobi sweeps before and after the coarse correction
+    double over_correction = 1.4; ///< scale of the coarse-grid correction
+    Index coarsest = 64;          ///< solve exactly at or below this many unknowns
+  };
+
+  /// `row_start/cols/vals` hold the off-diagonal entries, `diag` the diagonal; `cell` gives each
+  /// row's integer cell coordinates at level 0 (non-negative).
+  void setup(std::span<const std::size_t> row_start, std::span<const Index> cols, std::span<const double> vals,
+             std::span<const double> diag, std::span<const std::array<std::int32_t, 3>> cell, const Options& options);
+  /// z = M^{-1} r (one V-cycle from a zero guess).
+  void apply(std::span<const double> r, std::span<double> z);
+  int levels() const { return static_cast<int>(levels_.size()); }
+  Index size(int level) const { return levels_[static_cast<std::size_t>(level)].n; }
+
+ private:
+  struct Level {
+    Index n = 0;
+    // Matrix (only for levels > 0; level 0 points at the caller's arrays).
+    std::vector<std::size_t> row_start_own;
+    std::vector<Index> cols_own;
+    std::vector<double> vals_own, diag_own;
+    std::span<const std::size_t> row_start;
+    std::span<const Index> cols;
+    std::span<const double> vals, diag;
+    std::vector<double> inv_diag;
+    // Aggregation onto the next level.
+    std::vector<Index> aggregate;                 ///< row -> coarse row
+    std::vector<std::size_t> member_start;        ///< coarse row -> its rows (CSR)
+    std::vector<Index> members;
+    std::vector<std::array<std::int32_t, 3>> cell;  ///< integer cell coordinates of each row
+    // Work vectors of the V-cycle.
+    std::vector<double> b, x, r;
+  };
+  void aggregate(Level& fine, Level& coarse);
+  void galerkin(const Level& fine, Level& coarse);
+  void cycle(std::size_t level);
+  void residual(const Level& l, std::span<double> out) const;
+
+  Options options_;
+  std::vector<Level> levels_;
+  std::vector<std::int64_t> key_;  // scratch of the aggregation
+  std::vector<Index> order_;
+  Eigen::MatrixXd coarse_dense_;
+  Eigen::LLT<Eigen::MatrixXd> coarse_llt_;
+  bool coarse_ok_ = false;
+};
+
+}  // namespace systems::mps
