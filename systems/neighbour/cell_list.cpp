@@ -142,24 +142,27 @@ void CellList::build(engine::StepContext& ctx) {
           }
         }
   };
+  // One distance pass: each fixed chunk of rows fills its own buffer (kept between builds), then
+  // the chunks are copied into the compressed rows. Fixed chunks keep the order deterministic.
   counts_.resize(n);
-  oneapi::tbb::parallel_for(oneapi::tbb::blocked_range<std::size_t>(0, n, 1024), [&](const auto& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      Index count = 0;
-      if (has_row(i)) for_each_neighbour(i, [&](Index) { ++count; });
-      counts_[i] = count;
+  const std::size_t chunks = (n + kChunk - 1) / kChunk;
+  chunk_lists_.resize(chunks);
+  oneapi::tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
+    auto& buf = chunk_lists_[c];
+    buf.clear();
+    for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+      const std::size_t before = buf.size();
+      if (has_row(i)) for_each_neighbour(i, [&](Index j) { buf.push_back(j); });
+      counts_[i] = static_cast<Index>(buf.size() - before);
     }
   });
   list.offsets.resize(n + 1);
   list.offsets[0] = 0;
   for (std::size_t i = 0; i < n; ++i) list.offsets[i + 1] = list.offsets[i] + static_cast<std::size_t>(counts_[i]);
   list.index.resize(list.offsets[n]);
-  oneapi::tbb::parallel_for(oneapi::tbb::blocked_range<std::size_t>(0, n, 1024), [&](const auto& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      if (!has_row(i)) continue;
-      std::size_t k = list.offsets[i];
-      for_each_neighbour(i, [&](Index j) { list.index[k++] = j; });
-    }
+  oneapi::tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
+    const auto& buf = chunk_lists_[c];
+    std::copy(buf.begin(), buf.end(), list.index.begin() + static_cast<std::ptrdiff_t>(list.offsets[c * kChunk]));
   });
   auto ref = ctx.write<PositionAtNeighbourBuild>();
   std::copy(pos.begin(), pos.end(), ref.begin());

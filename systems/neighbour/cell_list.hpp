@@ -39,6 +39,8 @@ class CellList final : public engine::SystemBase<CellList> {
   std::vector<std::size_t> cell_start_, cursor_;
   std::vector<Index> cell_particles_, particle_cell_, counts_;
   std::vector<std::uint8_t> wet_cell_;
+  static constexpr std::size_t kChunk = 512;       // rows per build chunk
+  std::vector<std::vector<Index>> chunk_lists_;  // per-chunk neighbour buffers, reused
 };
 
 }  // namespace systems::neighbour
