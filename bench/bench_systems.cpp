@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: MIT
 // Each system of the MPS step on its own, in particles per second, over a range of sizes: a 3D
 // water column (hydrostatic_3d.toml resized by spacing) advanced 20 steps, then one system run
-// repeatedly. Systems that move particles run on a state that drifts slowly; the PPE is timed
-// both warm-started (as in a run) and cold (pressure reset to zero before each solve).
+// repeatedly (the cell list is forced to rebuild each time). Systems that move particles run on a
+// state that drifts slowly; the PPE is timed from a zero pressure each time (its warm-started
+// cost inside real steps is in bench_scene_step).
 #include "bench/bench_common.hpp"
 #include "systems/components/mps.hpp"
+#include "systems/neighbour/cell_list.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -28,7 +30,10 @@ void system_bench(benchmark::State& state, const char* name, bool cold = false) 
       std::fill(pressure.begin(), pressure.end(), 0.0);
       state.ResumeTiming();
     }
-    node.system->run(*node.context);
+    if (auto* cells = dynamic_cast<systems::neighbour::CellList*>(node.system))
+      cells->build(*node.context);  // run() would skip the build while the skin holds
+    else
+      node.system->run(*node.context);
   }
   const double n = static_cast<double>(sim->store().size());
   state.counters["particles"] = n;
@@ -45,8 +50,7 @@ FLOE_SYSTEM_BENCH(BM_Prediction_run, "mps/prediction");
 FLOE_SYSTEM_BENCH(BM_Collision_run, "mps/collision");
 FLOE_SYSTEM_BENCH(BM_NumberDensity_run, "mps/number_density");
 FLOE_SYSTEM_BENCH(BM_FreeSurface_run, "mps/free_surface");
-FLOE_SYSTEM_BENCH(BM_PressurePoisson_warm, "mps/pressure_poisson");
-FLOE_SYSTEM_BENCH(BM_PressurePoisson_cold, "mps/pressure_poisson", true);
+FLOE_SYSTEM_BENCH(BM_PressurePoisson_from_zero, "mps/pressure_poisson", true);
 FLOE_SYSTEM_BENCH(BM_PressureGradient_run, "mps/pressure_gradient");
 FLOE_SYSTEM_BENCH(BM_Correction_run, "mps/correction");
 

@@ -22,11 +22,14 @@ CellList::CellList(engine::SystemArgs& a) : dim_(a.scene.dimension) {
   sort_every_ = a.params.get_int("sort_every", 8, engine::Bounds::closed(0, 1e9),
                                  "reorder fluid particles by cell every N list builds (0: never)");
   cutoff_ = radius * a.scene.spacing + skin_;
-  cell_ = cutoff_;
+  reach_ = a.params.get_int("cells_per_cutoff", 1, engine::Bounds::closed(1, 3),
+                            "cells across one cutoff (2: cells of cutoff/2, a 5^d stencil: fewer distance tests, more cells to clear)");
+  cell_ = cutoff_ / static_cast<double>(reach_);
   gravity_ = a.scene.gravity.norm();
-  origin_ = a.scene.domain_min - Vec3::Constant(cell_);
+  origin_ = a.scene.domain_min - Vec3::Constant(reach_ * cell_);
   for (int d = 0; d < 3; ++d)
-    n_[d] = (dim_ == 2 && d == 1) ? 1 : static_cast<long>(std::ceil((a.scene.domain_max[d] - origin_[d]) / cell_)) + 2;
+    n_[d] = (dim_ == 2 && d == 1) ? 1
+                                   : static_cast<long>(std::ceil((a.scene.domain_max[d] - origin_[d]) / cell_)) + 2 * reach_;
   if (dim_ == 2) origin_.y() = -0.5 * cell_;
   if (static_cast<double>(n_[0]) * static_cast<double>(n_[1]) * static_cast<double>(n_[2]) > 2e9)
     a.params.fail("radius", "the domain holds more than 2e9 cells at this spacing; shrink [domain]");
@@ -108,7 +111,7 @@ void CellList::build(engine::StepContext& ctx) {
   const auto walls = ctx.range(ParticleKind::Wall);
   const auto floe_rows = ctx.range(ParticleKind::FloeWall);
   const long ny = n_[1], nx = n_[0];
-  const int dy = dim_ == 2 ? 0 : 1;
+  const long dy = dim_ == 2 ? 0 : reach_;
   // A wall particle needs a row only when fluid is within reach: dry walls stay on the free
   // surface (P = 0) until fluid comes closer than the cutoff, which cannot happen before the
   // next build (the list is rebuilt before anything moves skin/2). Cells holding fluid mark it.
@@ -117,9 +120,9 @@ void CellList::build(engine::StepContext& ctx) {
   auto near_fluid = [&](std::size_t i) {
     const long c = particle_cell_[i];
     const long cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
-    for (long z = cz - 1; z <= cz + 1; ++z)
+    for (long z = cz - reach_; z <= cz + reach_; ++z)
       for (long y = cy - dy; y <= cy + dy; ++y)
-        for (long x = cx - 1; x <= cx + 1; ++x)
+        for (long x = cx - reach_; x <= cx + reach_; ++x)
           if (wet_cell_[static_cast<std::size_t>((z * ny + y) * nx + x)]) return true;
     return false;
   };
@@ -131,9 +134,9 @@ void CellList::build(engine::StepContext& ctx) {
   auto for_each_neighbour = [&](std::size_t i, auto&& f) {
     const long c = particle_cell_[i];
     const long cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
-    for (long z = cz - 1; z <= cz + 1; ++z)
+    for (long z = cz - reach_; z <= cz + reach_; ++z)
       for (long y = cy - dy; y <= cy + dy; ++y)
-        for (long x = cx - 1; x <= cx + 1; ++x) {
+        for (long x = cx - reach_; x <= cx + reach_; ++x) {
           const std::size_t cell = static_cast<std::size_t>((z * ny + y) * nx + x);
           for (std::size_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
             const Index j = cell_particles_[k];

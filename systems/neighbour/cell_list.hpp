@@ -7,8 +7,9 @@ namespace systems::neighbour {
 
 /// Cell-linked neighbour list with a Verlet skin, built in parallel.
 ///
-/// The domain is cut into cubic cells of side cutoff = r_e + skin; every particle with a row
-/// (fluid, wall, floe wall) lists all particles in the 3^d surrounding cells closer than the
+/// The domain is cut into cubic cells of side cutoff / k (cutoff = r_e + skin, k = cells_per_cutoff,
+/// default 1); every particle with a row
+/// (fluid, wall, floe wall) lists all particles in the (2k+1)^d surrounding cells closer than the
 /// cutoff (a wall particle only when fluid is within reach). The list is rebuilt only when some particle may have moved more than skin/2 since
 /// the last build (max displacement so far + 1.5 dt (u_max + |g| dt) > skin / 2), so one list
 /// serves every operator of several steps. Every `sort_every` builds the fluid particles are
@@ -32,6 +33,7 @@ class CellList final : public engine::SystemBase<CellList> {
   void bin(engine::StepContext& ctx);
   double cutoff_ = 0.0, skin_ = 0.0, cell_ = 0.0;
   long sort_every_ = 8;
+  long reach_ = 1;  // cells per cutoff
   int dim_ = 3;
   Vec3 origin_ = Vec3::Zero();
   long n_[3] = {1, 1, 1};
