@@ -7,10 +7,11 @@ namespace systems::neighbour {
 
 /// Cell-linked neighbour list with a Verlet skin, built in parallel.
 ///
-/// The domain is cut into cubic cells of side cutoff / k (cutoff = r_e + skin, k = cells_per_cutoff,
-/// default 1); every particle with a row
-/// (fluid, wall, floe wall) lists all particles in the (2k+1)^d surrounding cells closer than the
-/// cutoff (a wall particle only when fluid is within reach). The list is rebuilt only when some particle may have moved more than skin/2 since
+/// The domain is cut into cubic cells of side cutoff / k (cutoff = r_e + skin, k =
+/// cells_per_cutoff, default 1); every particle with a row (fluid, wall, floe wall; a wall
+/// particle only when fluid is within reach) lists all particles in the (2k + 1)^d surrounding
+/// cells closer than the cutoff. The list is rebuilt only when some particle may have moved
+/// more than skin/2 since
 /// the last build (max displacement so far + 1.5 dt (u_max + |g| dt) > skin / 2), so one list
 /// serves every operator of several steps. Every `sort_every` builds the fluid particles are
 /// reordered by cell (all columns), which keeps neighbours close in memory.
