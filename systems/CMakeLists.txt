@@ -12,6 +12,7 @@ add_library(floe_systems STATIC
   mps/pressure_gradient.cpp
   mps/correction.cpp
   motion/prescribed.cpp
+  dem/rigid_integrate.cpp
   observe/probe_pressure.cpp
   observe/surge_front.cpp
   observe/water_level.cpp

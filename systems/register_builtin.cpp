@@ -4,6 +4,7 @@
 
 #include "engine/scene/scene.hpp"
 
+#include "systems/dem/rigid_integrate.hpp"
 #include "systems/motion/prescribed.hpp"
 #include "systems/mps/collision.hpp"
 #include "systems/mps/correction.hpp"
@@ -26,6 +27,7 @@ void register_builtin(engine::SystemRegistry& r) {
   r.add<neighbour::CellList>("cell-linked neighbour list with Verlet skin, sorts fluid by cell");
   r.add<mps::Prediction>("viscosity + gravity prediction, Eqs. 5-7");
   r.add<motion::Prescribed>("solids with a prescribed velocity (gate)");
+  r.add<dem::RigidIntegrate>("Newton-Euler of free rigid bodies, Eqs. 3-4");
   r.add<mps::Collision>("collision of close particles, Eqs. 11-13");
   r.add<mps::NumberDensityOp>("particle number density, Eq. 9");
   r.add<mps::FreeSurfaceNpcd>("NPCD free-surface detection, Eqs. 28-29");

@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Geometry>
+
 #include <cmath>
 #include <filesystem>
 
@@ -41,6 +43,7 @@ struct Point {
   Vec3 u;
   ParticleKind kind;
   Index body;
+  Vec3 offset = Vec3::Zero();  // in the body frame (free bodies)
 };
 
 }  // namespace
@@ -108,6 +111,25 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
     s.motion_end = t.get_real("motion_end", d.end_time, Bounds::non_negative(), "time the motion stops [s]");
     if (s.motion_end < s.motion_start) t.fail("motion_end", "must not be before motion_start");
     d.solid_boxes.push_back(s);
+  }
+  for (auto& t : root.tables("floe", "free rigid cuboids made of particles (ice floes)")) {
+    FloeBox f;
+    f.label = t.get_string("label", fmt::format("floe{}", d.floes.size()), "name of the floe (output column `label`)");
+    f.size = t.require_vector("size", dim, "edge lengths in the floe's frame [m]");
+    f.centre = t.require_vector("centre", dim, "centre of the cuboid [m]");
+    f.rotation_deg = t.get_vector("rotation_deg", 3, Vec3::Zero(), "rotation about x, then y, then z (fixed axes) [deg]");
+    if (dim == 2 && (f.rotation_deg.x() != 0.0 || f.rotation_deg.z() != 0.0))
+      t.fail("rotation_deg", "a 2D floe can only turn about y: give [0, angle, 0]");
+    const auto density = t.optional_real("density", Bounds::positive(), "density of the floe [kg/m^3]");
+    const auto mass = t.optional_real("mass", Bounds::positive(), "mass of the floe [kg] (3D; per metre of depth in 2D)");
+    if (density.has_value() == mass.has_value()) t.fail("density", "give exactly one of density and mass");
+    f.density = density.value_or(0.0), f.mass = mass.value_or(0.0);
+    f.material = t.require_string("material", "name of its [material.<name>] table");
+    f.velocity = t.get_vector("velocity", dim, Vec3::Zero(), "initial velocity of the centre of mass [m/s]");
+    f.angular_velocity = t.get_vector("angular_velocity", 3, Vec3::Zero(), "initial angular velocity [rad/s]");
+    for (int a = 0; a < 3; ++a)
+      if (!(dim == 2 && a == 1) && !(f.size[a] > 0.0)) t.fail("size", "every edge must be positive");
+    d.floes.push_back(f);
   }
   auto out = root.table("output", "what is written and how often");
   d.output.every = out.get_real("every", 0.02, Bounds::positive(), "simulated seconds between outputs");
@@ -200,6 +222,88 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
     bodies.bodies.push_back(std::move(b));
   }
 
+  // Free rigid bodies: a cuboid lattice in the body frame, shell = floe wall, inside = floe inner.
+  struct FloeFrame {
+    Vec3 centre;
+    Mat3 rotation;
+    Vec3 half;  // half extent of the particle centres, + the overlap distance
+    std::string label;
+  };
+  std::vector<FloeFrame> frames;
+  auto floe_tables = root.tables("floe", "");
+  for (std::size_t fi = 0; fi < d.floes.size(); ++fi) {
+    const FloeBox& f = d.floes[fi];
+    const Index body = static_cast<Index>(bodies.bodies.size());
+    Body b;
+    b.label = f.label;
+    b.motion = BodyMotion::Free;
+    b.material = f.material;
+    const Eigen::Quaterniond q = Eigen::AngleAxisd(f.rotation_deg.z() * M_PI / 180.0, Vec3::UnitZ()) *
+                                 Eigen::AngleAxisd(f.rotation_deg.y() * M_PI / 180.0, Vec3::UnitY()) *
+                                 Eigen::AngleAxisd(f.rotation_deg.x() * M_PI / 180.0, Vec3::UnitX());
+    b.orientation = q.normalized();
+    const Mat3 rot = b.orientation.toRotationMatrix();
+    long n[3];
+    for (int a = 0; a < 3; ++a)
+      n[a] = (dim == 2 && a == 1) ? 1 : std::max<long>(lattice_count(floe_tables[fi], "size", f.size[a], l0), 1);
+    const double cells = static_cast<double>(n[0] * n[1] * n[2]);
+    const double volume = cells * std::pow(l0, dim);
+    b.mass = f.mass > 0.0 ? f.mass : f.density * volume;
+    const double mp = b.mass / cells;
+    std::vector<Vec3> offsets;
+    for (long i = 0; i < n[0]; ++i)
+      for (long j = 0; j < n[1]; ++j)
+        for (long m = 0; m < n[2]; ++m) {
+          const Vec3 o((static_cast<double>(i) + 0.5 - 0.5 * static_cast<double>(n[0])) * l0,
+                       dim == 2 ? 0.0 : (static_cast<double>(j) + 0.5 - 0.5 * static_cast<double>(n[1])) * l0,
+                       (static_cast<double>(m) + 0.5 - 0.5 * static_cast<double>(n[2])) * l0);
+          // Each particle stands for its cubic cell: point inertia + the cell's own (l0^2 / 6),
+          // which makes the sum the exact inertia of the continuous cuboid.
+          b.inertia_body += mp * ((o.squaredNorm() + l0 * l0 / 6.0) * Mat3::Identity() - o * o.transpose());
+          const bool shell = i == 0 || i == n[0] - 1 || m == 0 || m == n[2] - 1 || (dim == 3 && (j == 0 || j == n[1] - 1));
+          offsets.push_back(o);
+          solid.push_back({f.centre + rot * o, f.velocity + f.angular_velocity.cross(rot * o),
+                           shell ? ParticleKind::FloeWall : ParticleKind::FloeInner, body});
+          solid.back().offset = o;
+        }
+    b.com = f.centre;
+    b.velocity = f.velocity;
+    b.angular_velocity = f.angular_velocity;
+    b.angular_momentum = b.inertia_world() * f.angular_velocity;
+    d.notes.push_back(fmt::format("floe '{}': {:.4g} x {:.4g} x {:.4g} m on the lattice, {} particles, mass {:.4g} kg{}",
+                                  f.label, static_cast<double>(n[0]) * l0, dim == 2 ? 0.0 : static_cast<double>(n[1]) * l0,
+                                  static_cast<double>(n[2]) * l0, n[0] * n[1] * n[2], b.mass, dim == 2 ? " per m" : ""));
+    const Vec3 half(0.5 * static_cast<double>(n[0] - 1) * l0 + kOverlapFraction * l0,
+                    dim == 2 ? 1.0 : 0.5 * static_cast<double>(n[1] - 1) * l0 + kOverlapFraction * l0,
+                    0.5 * static_cast<double>(n[2] - 1) * l0 + kOverlapFraction * l0);
+    frames.push_back({f.centre, rot, half, f.label});
+    bodies.bodies.push_back(std::move(b));
+  }
+  auto inside_floe = [&](const Vec3& r, const FloeFrame& fr) {
+    const Vec3 local = fr.rotation.transpose() * (r - fr.centre);
+    return (local.cwiseAbs().array() < fr.half.array()).all();
+  };
+  // Floes must not overlap each other or leave a tank's interior at the start.
+  for (const auto& p : solid) {
+    if (p.kind != ParticleKind::FloeWall) continue;
+    const Body& b = bodies.bodies[static_cast<std::size_t>(p.body)];
+    for (std::size_t k = 0; k < frames.size(); ++k)
+      if (frames[k].label != b.label && inside_floe(p.r, frames[k]))
+        floe_tables[0].fail("centre", fmt::format("floes '{}' and '{}' overlap at the start (particles closer than {:.2g} l0); "
+                                                  "move them apart", b.label, frames[k].label, kOverlapFraction));
+    for (const Tank& k : d.tanks) {
+      bool in = true;
+      for (int a = 0; a < 3; ++a) {
+        if (dim == 2 && a == 1) continue;
+        const double lo = k.min[a] + 0.5 * l0 - 1e-9, hi = k.max[a] - 0.5 * l0 + 1e-9;
+        if (p.r[a] < lo || (p.r[a] > hi && !(a == 2 && k.open_top))) in = false;
+      }
+      if (!in)
+        floe_tables[0].fail("centre", fmt::format("floe '{}' reaches outside the interior of tank '{}' at ({:.4g}, {:.4g}, {:.4g}) m",
+                                                  b.label, k.label, p.r.x(), p.r.y(), p.r.z()));
+    }
+  }
+
   auto blocks = root.tables("fluid_block", "");
   for (std::size_t fi = 0; fi < d.fluid_blocks.size(); ++fi) {
     const FluidBlock& f = d.fluid_blocks[fi];
@@ -223,6 +327,7 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
                        dim == 2 ? 0.0 : f.min.y() + (static_cast<double>(j) + 0.5) * l0,
                        f.min.z() + (static_cast<double>(m) + 0.5) * l0);
           bool excluded = false;
+          for (const auto& fr : frames) excluded = excluded || inside_floe(r, fr);
           for (const auto& e : exclusions) {
             bool in = true;
             for (int a = 0; a < 3; ++a)
@@ -266,6 +371,7 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
   auto& kind = store.declare<Kind>();
   auto& bid = store.declare<BodyId>();
   auto& pid = store.declare<ParticleId>();
+  auto& off = store.declare<BodyOffset>();
   std::array<Index, kParticleKindCount> next{};
   for (std::size_t k = 0; k < kParticleKindCount; ++k) next[k] = store.range(static_cast<ParticleKind>(k)).begin;
   auto place = [&](const Point& p) {
@@ -274,6 +380,7 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
     vel[static_cast<std::size_t>(i)] = p.u;
     kind[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(p.kind);
     bid[static_cast<std::size_t>(i)] = p.body;
+    off[static_cast<std::size_t>(i)] = p.offset;
     pid[static_cast<std::size_t>(i)] = i;
     if (p.body >= 0) bodies.bodies[static_cast<std::size_t>(p.body)].particles.push_back(i);
   };

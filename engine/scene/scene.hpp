@@ -41,6 +41,17 @@ struct SolidBox {
 };
 
 /// One `[[observable]]` entry; its other keys belong to the system `observe/<type>`.
+/// A free rigid body (an ice floe): a cuboid of particles on the lattice of its own frame, the
+/// shell floe-wall particles and the inside floe-inner particles (paper Fig. 5). Its mass comes
+/// from `density` or `mass`; its inertia tensor from its particles (see build_particles).
+struct FloeBox {
+  std::string label, material;
+  Vec3 size = Vec3::Zero(), centre = Vec3::Zero();
+  Vec3 rotation_deg = Vec3::Zero();  ///< about x, then y, then z (fixed axes) [degrees]
+  double density = 0.0, mass = 0.0;  ///< one of them is given
+  Vec3 velocity = Vec3::Zero(), angular_velocity = Vec3::Zero();
+};
+
 struct ObservableSpec {
   std::string type, name;
   ConfigTable table;
@@ -62,12 +73,14 @@ struct SceneDescription {
   std::vector<FluidBlock> fluid_blocks;
   std::vector<Tank> tanks;
   std::vector<SolidBox> solid_boxes;
+  std::vector<FloeBox> floes;
   std::vector<ObservableSpec> observables;
   OutputSpec output;
   /// Rounded lattice extents the builder used, for `floe check` (one line per object).
   std::vector<std::string> notes;
   bool has_fluid() const { return !fluid_blocks.empty(); }
   bool has_moving_solids() const;
+  bool has_floes() const { return !floes.empty(); }
 };
 
 /// Reads the engine-level keys of a scene (the root ConfigTable must outlive the description).

@@ -29,10 +29,17 @@ struct Body {
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
   Vec3 velocity = Vec3::Zero();       ///< of the CM [m/s]
   Vec3 angular_velocity = Vec3::Zero();  ///< world frame [rad/s]
+  Vec3 angular_momentum = Vec3::Zero();  ///< world frame, about the CM [kg m^2/s] (free bodies)
+  std::string material;                  ///< name of a [material.<name>] table (free bodies)
   Vec3 force_hydro = Vec3::Zero(), torque_hydro = Vec3::Zero();
   Vec3 force_contact = Vec3::Zero(), torque_contact = Vec3::Zero();
   std::vector<Index> particles;       ///< store indices (wall and dummy ranges are never sorted)
 
+  /// Inertia tensor in the world frame, R I_body R^T.
+  Mat3 inertia_world() const {
+    const Mat3 r = orientation.toRotationMatrix();
+    return r * inertia_body * r.transpose();
+  }
   /// Prescribed velocity at time t (zero outside every segment).
   Vec3 prescribed_velocity(double t) const {
     for (const auto& s : prescribed)

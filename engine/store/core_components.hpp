@@ -31,6 +31,12 @@ struct BodyId : Component<std::int32_t> {
   static constexpr std::string_view kUnits = "1";
   static constexpr bool kOutput = true;
 };
+/// Position of a rigid-body particle in its body's frame, relative to the centre of mass [m]
+/// (zero for fluid and for fixed or prescribed solids).
+struct BodyOffset : Component<Vec3> {
+  static constexpr std::string_view kName = "body_offset";
+  static constexpr std::string_view kUnits = "m";
+};
 /// Persistent particle number, unchanged by reordering (used in messages and output).
 struct ParticleId : Component<std::int32_t> {
   static constexpr std::string_view kName = "particle_id";

@@ -118,3 +118,14 @@ TEST_CASE("NumericalFailure.names_step_time_and_system_and_exits_1") {
   CHECK(ss.str().find("\"status\": \"numerical_failure\"") != std::string::npos);
   CHECK(std::ifstream(out + "/snapshots.xmf").good());
 }
+
+TEST_CASE("SceneErrors.floes_overlapping_or_outside_the_tank_or_with_two_masses") {
+  const std::string floe_a = "[[floe]]\nlabel = \"A1\"\nsize = [0.04, 0.02]\ncentre = [0.05, 0.15]\ndensity = 868.0\nmaterial = \"pp\"\n";
+  expect_input_error("floes_overlap.toml",
+                     kGood + floe_a + "[[floe]]\nlabel = \"A2\"\nsize = [0.04, 0.02]\ncentre = [0.08, 0.15]\ndensity = 868.0\nmaterial = \"pp\"\n",
+                     "floes 'A1' and 'A2' overlap at the start");
+  expect_input_error("floe_outside.toml",
+                     kGood + "[[floe]]\nlabel = \"B1\"\nsize = [0.04, 0.02]\ncentre = [0.01, 0.15]\ndensity = 868.0\nmaterial = \"pp\"\n",
+                     "floe 'B1' reaches outside the interior of tank 'tank0'");
+  expect_input_error("floe_two_masses.toml", kGood + floe_a + "mass = 0.1\n", "give exactly one of density and mass");
+}

@@ -39,7 +39,10 @@ TEST_CASE("Output.xdmf_points_at_hdf5_datasets_of_the_stated_size") {
   std::set<std::string> groups, fields;
   for (auto it = std::sregex_iterator(xmf.begin(), xmf.end(), item); it != std::sregex_iterator(); ++it) {
     const auto& m = *it;
-    const std::string path = "/" + m[3].str() + "/" + m[4].str();
+    std::string path("/");  // built piecewise: GCC 12 gives a false -Wrestrict on "/" + string
+    path += m[3].str();
+    path += "/";
+    path += m[4].str();
     groups.insert(m[3].str());
     fields.insert(m[4].str());
     hid_t set = H5Dopen2(file, path.c_str(), H5P_DEFAULT);

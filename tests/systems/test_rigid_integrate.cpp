@@ -1,0 +1,117 @@
+// SPDX-License-Identifier: MIT
+// Rigid floes without contact: inertia from the particles, uniform motion, and a torque-free
+// tumble that keeps its angular momentum (the gyroscopic term) — the DualSPHysics #72/#74
+// failure modes, as cheap tests.
+#include "engine/store/body_store.hpp"
+#include "engine/store/core_components.hpp"
+#include "tests/support/scene_runner.hpp"
+
+#include <doctest/doctest.h>
+#include <fmt/format.h>
+
+#include <Eigen/LU>
+
+using namespace engine;
+
+namespace {
+std::string floe_scene(const std::string& floes, const std::string& gravity = "[0.0, 0.0, 0.0]") {
+  return fmt::format(R"(
+dimension = 3
+spacing = 0.005
+end_time = 1.0
+gravity = {}
+systems = ["mps/time_step", "dem/rigid_integrate"]
+[domain]
+min = [-5.0, -5.0, -5.0]
+max = [5.0, 5.0, 5.0]
+[time]
+max_velocity = 1.0
+dt = 1e-4
+{}
+)",
+                     gravity, floes);
+}
+
+const char* kTwoFloes = R"(
+[[floe]]
+label = "A"
+size = [0.04, 0.02, 0.01]
+centre = [0.0, 0.0, 0.0]
+density = 868.0
+material = "polypropylene"
+velocity = [0.3, -0.2, 0.1]
+[[floe]]
+label = "B"
+size = [0.04, 0.02, 0.01]
+centre = [0.2, 0.1, 0.0]
+rotation_deg = [10.0, 35.0, -20.0]
+density = 868.0
+material = "polypropylene"
+angular_velocity = [3.0, 1.0, 10.0]
+)";
+}  // namespace
+
+TEST_CASE("RigidBody.inertia_from_particles_is_the_cuboid_s_and_identical_floes_get_identical_inertia") {
+  auto sim = floe_test::load_text(floe_scene(kTwoFloes));
+  const auto& b = sim->resources().get<BodyStore>().bodies;
+  REQUIRE(b.size() == 2);
+  const double m = 868.0 * 0.04 * 0.02 * 0.01;
+  CHECK(b[0].mass == doctest::Approx(m).epsilon(1e-12));
+  const double a = 0.04, w = 0.02, h = 0.01;
+  CHECK(b[0].inertia_body(0, 0) == doctest::Approx(m / 12 * (w * w + h * h)).epsilon(1e-12));
+  CHECK(b[0].inertia_body(1, 1) == doctest::Approx(m / 12 * (a * a + h * h)).epsilon(1e-12));
+  CHECK(b[0].inertia_body(2, 2) == doctest::Approx(m / 12 * (a * a + w * w)).epsilon(1e-12));
+  CHECK(std::abs(b[0].inertia_body(0, 1)) < 1e-15);
+  CHECK((b[0].inertia_body - b[1].inertia_body).norm() < 1e-15);  // the rotated twin: same body inertia
+  // Kinds: a 8 x 4 x 2 lattice has 64 particles, all on the shell (2 layers thick).
+  CHECK(sim->store().range(ParticleKind::FloeWall).size() == 128);
+  CHECK(sim->store().range(ParticleKind::FloeInner).size() == 0);
+}
+
+TEST_CASE("RigidBody.free_body_without_forces_moves_uniformly_and_stays_rigid") {
+  auto sim = floe_test::load_text(floe_scene(kTwoFloes));
+  const auto& bodies = sim->resources().get<BodyStore>().bodies;
+  const Vec3 c0 = bodies[0].com, v0 = bodies[0].velocity;
+  const auto& pos = sim->store().column<Position>();
+  const auto& parts = bodies[0].particles;
+  const double d01 = (pos[static_cast<std::size_t>(parts[0])] - pos[static_cast<std::size_t>(parts.back())]).norm();
+  for (int i = 0; i < 2000; ++i) sim->step();
+  const double t = sim->resources().get<Clock>().time;
+  CHECK((bodies[0].velocity - v0).norm() < 1e-15);
+  CHECK((bodies[0].com - (c0 + v0 * t)).norm() < 1e-12);
+  CHECK((pos[static_cast<std::size_t>(parts[0])] - pos[static_cast<std::size_t>(parts.back())]).norm() ==
+        doctest::Approx(d01).epsilon(1e-12));
+}
+
+TEST_CASE("RigidBody.torque_free_tumble_keeps_angular_momentum_over_1e4_steps") {
+  auto sim = floe_test::load_text(floe_scene(kTwoFloes));
+  const auto& bodies = sim->resources().get<BodyStore>().bodies;
+  const auto& b = bodies[1];  // spinning about no principal axis: w precesses
+  const Vec3 L0 = b.angular_momentum, w0 = b.angular_velocity;
+  const double e0 = 0.5 * w0.dot(L0);
+  for (int i = 0; i < 10000; ++i) sim->step();
+  // Angular momentum recomputed from where the particles are: I from their positions (each
+  // particle's cell included), times the body's angular velocity.
+  const auto& pos = sim->store().column<Position>();
+  const double mp = b.mass / static_cast<double>(b.particles.size()), l0 = 0.005;
+  Mat3 inertia = Mat3::Zero();
+  for (Index k : b.particles) {
+    const Vec3 d = pos[static_cast<std::size_t>(k)] - b.com;
+    inertia += mp * ((d.squaredNorm() + l0 * l0 / 6.0) * Mat3::Identity() - d * d.transpose());
+  }
+  const Vec3 L = inertia * b.angular_velocity;
+  CHECK((L - L0).norm() < 1e-6 * L0.norm());
+  CHECK(std::acos(w0.normalized().dot(b.angular_velocity.normalized())) > 0.1);  // it really tumbled
+  CHECK(std::abs(0.5 * b.angular_velocity.dot(L) / e0 - 1.0) < 1e-3);            // energy kept too
+}
+
+TEST_CASE("RigidBody.floe_falls_freely_under_gravity") {
+  auto sim = floe_test::load_text(floe_scene(kTwoFloes, "[0.0, 0.0, -9.81]"));
+  const auto& b = sim->resources().get<BodyStore>().bodies[0];
+  const Vec3 c0 = b.com, v0 = b.velocity;
+  for (int i = 0; i < 1000; ++i) sim->step();
+  const double t = sim->resources().get<Clock>().time;
+  // Semi-implicit Euler: exact velocity, position off by g t dt / 2.
+  CHECK(b.velocity.z() == doctest::Approx(v0.z() - 9.81 * t).epsilon(1e-12));
+  CHECK(b.com.z() == doctest::Approx(c0.z() + v0.z() * t - 0.5 * 9.81 * t * t - 0.5 * 9.81 * t * 1e-4).epsilon(1e-9));
+}
