@@ -254,4 +254,16 @@ std::string Simulation::describe() const {
 
 std::string Simulation::dot() const { return step_graph_->dot(desc_.info.name); }
 
+std::string Simulation::keys() const {
+  std::string s;
+  for (const auto& [table, keys] : cfg_->accepted()) {
+    s += table.empty() ? "top level\n" : fmt::format("[{}]\n", table);
+    for (const auto& [key, doc] : keys) {
+      if (doc.type == "table" || doc.type == "array of tables") continue;  // listed as their own tables
+      s += fmt::format("  {:<24} {:<20} {:<14} {}\n", key, doc.type, doc.fallback.empty() ? "-" : doc.fallback, doc.doc);
+    }
+  }
+  return s;
+}
+
 }  // namespace engine

@@ -53,6 +53,7 @@ class Simulation {
 
   std::string describe() const;  ///< for `floe check`
   std::string dot() const;       ///< for `floe graph`
+  std::string keys() const;      ///< every accepted key, its type, default and meaning (`floe keys`)
 
   ParticleStore& store() { return store_; }
   ResourceStore& resources() { return resources_; }

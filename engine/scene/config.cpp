@@ -189,6 +189,7 @@ double ConfigTable::get_real(std::string_view key, double fallback, Bounds b, st
 }
 
 double ConfigTable::require_real(std::string_view key, Bounds b, std::string_view doc) {
+  record(key, "number", doc, "required");
   auto v = optional_real(key, b, doc);
   if (!v) fail(key, fmt::format("is required ({}; {})", b.describe(), doc));
   return *v;

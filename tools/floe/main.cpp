@@ -43,6 +43,10 @@ int main(int argc, char** argv) {
   graph->add_option("scene", scene, "scene file (.toml)")->required();
   graph->add_option("--set", overrides, "override a scene key, KEY=VALUE");
 
+  auto* keys = app.add_subcommand("keys", "list every key a scene accepts: type, default, meaning");
+  keys->add_option("scene", scene, "scene file (.toml)")->required();
+  keys->add_option("--set", overrides, "override a scene key, KEY=VALUE");
+
   auto* list = app.add_subcommand("systems", "list the registered systems");
 
   try {
@@ -68,6 +72,10 @@ int main(int argc, char** argv) {
     if (check->parsed()) {
       fmt::print("{}", sim.describe());
       fmt::print("ok\n");
+      return 0;
+    }
+    if (keys->parsed()) {
+      fmt::print("{}", sim.keys());
       return 0;
     }
     if (graph->parsed()) {
