@@ -22,8 +22,8 @@ CellList::CellList(engine::SystemArgs& a) : dim_(a.scene.dimension) {
   sort_every_ = a.params.get_int("sort_every", 8, engine::Bounds::closed(0, 1e9),
                                  "reorder fluid particles by cell every N list builds (0: never)");
   cutoff_ = radius * a.scene.spacing + skin_;
-  reach_ = a.params.get_int("cells_per_cutoff", 1, engine::Bounds::closed(1, 3),
-                            "cells across one cutoff (2: cells of cutoff/2, a 5^d stencil: fewer distance tests, more cells to clear)");
+  reach_ = a.params.get_int("cells_per_cutoff", 2, engine::Bounds::closed(1, 3),
+                            "cells across one cutoff (cells of cutoff / k, a (2k + 1)^d stencil)");
   cell_ = cutoff_ / static_cast<double>(reach_);
   gravity_ = a.scene.gravity.norm();
   origin_ = a.scene.domain_min - Vec3::Constant(reach_ * cell_);
@@ -131,19 +131,24 @@ void CellList::build(engine::StepContext& ctx) {
     return fluid.contains(ii) || floe_rows.contains(ii) || (walls.contains(ii) && near_fluid(i));
   };
   const double cut2 = cutoff_ * cutoff_;
+  // Positions copied in cell order: the candidate loop then streams through memory. The cells
+  // x-1 .. x+1 of one (y, z) row are adjacent in that order, so each row is one span.
+  cell_pos_.resize(n);
+  oneapi::tbb::parallel_for(std::size_t{0}, n, [&](std::size_t k) { cell_pos_[k] = pos[static_cast<std::size_t>(cell_particles_[k])]; });
   auto for_each_neighbour = [&](std::size_t i, auto&& f) {
     const long c = particle_cell_[i];
     const long cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
+    const Vec3 pi = pos[i];
     for (long z = cz - reach_; z <= cz + reach_; ++z)
-      for (long y = cy - dy; y <= cy + dy; ++y)
-        for (long x = cx - reach_; x <= cx + reach_; ++x) {
-          const std::size_t cell = static_cast<std::size_t>((z * ny + y) * nx + x);
-          for (std::size_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
-            const Index j = cell_particles_[k];
-            if (static_cast<std::size_t>(j) == i) continue;
-            if ((pos[static_cast<std::size_t>(j)] - pos[i]).squaredNorm() < cut2) f(j);
-          }
+      for (long y = cy - dy; y <= cy + dy; ++y) {
+        const std::size_t first = static_cast<std::size_t>((z * ny + y) * nx + cx - reach_);
+        const std::size_t end = cell_start_[first + static_cast<std::size_t>(2 * reach_ + 1)];
+        for (std::size_t k = cell_start_[first]; k < end; ++k) {
+          if ((cell_pos_[k] - pi).squaredNorm() >= cut2) continue;
+          const Index j = cell_particles_[k];
+          if (static_cast<std::size_t>(j) != i) f(j);
         }
+      }
   };
   // One distance pass: each fixed chunk of rows fills its own buffer (kept between builds), then
   // the chunks are copied into the compressed rows. Fixed chunks keep the order deterministic.

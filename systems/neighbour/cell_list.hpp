@@ -8,12 +8,14 @@ namespace systems::neighbour {
 /// Cell-linked neighbour list with a Verlet skin, built in parallel.
 ///
 /// The domain is cut into cubic cells of side cutoff / k (cutoff = r_e + skin, k =
-/// cells_per_cutoff, default 1); every particle with a row (fluid, wall, floe wall; a wall
+/// cells_per_cutoff, default 2); every particle with a row (fluid, wall, floe wall; a wall
 /// particle only when fluid is within reach) lists all particles in the (2k + 1)^d surrounding
 /// cells closer than the cutoff. The list is rebuilt only when some particle may have moved
 /// more than skin/2 since
 /// the last build (max displacement so far + 1.5 dt (u_max + |g| dt) > skin / 2), so one list
-/// serves every operator of several steps. Every `sort_every` builds the fluid particles are
+/// serves every operator of several steps (at C_r = 0.2 and skin 0.4 l0 the fastest particles
+/// force a build most steps: the skin is sized for correctness, the build for speed: positions
+/// are copied in cell order and each (y, z) row of the stencil is one contiguous span). Every `sort_every` builds the fluid particles are
 /// reordered by cell (all columns), which keeps neighbours close in memory.
 /// A particle outside the domain is a numerical failure naming its id and position.
 /// Units: lengths in m. Reference: the cell-linked list of Koshizuka & Oka (1996) and Verlet
@@ -34,7 +36,7 @@ class CellList final : public engine::SystemBase<CellList> {
   void bin(engine::StepContext& ctx);
   double cutoff_ = 0.0, skin_ = 0.0, cell_ = 0.0;
   long sort_every_ = 8;
-  long reach_ = 1;  // cells per cutoff
+  long reach_ = 2;  // cells per cutoff
   int dim_ = 3;
   Vec3 origin_ = Vec3::Zero();
   long n_[3] = {1, 1, 1};
@@ -42,6 +44,7 @@ class CellList final : public engine::SystemBase<CellList> {
   std::vector<std::size_t> cell_start_, cursor_;
   std::vector<Index> cell_particles_, particle_cell_, counts_;
   std::vector<std::uint8_t> wet_cell_;
+  std::vector<Vec3> cell_pos_;  // positions in cell order
   static constexpr std::size_t kChunk = 512;       // rows per build chunk
   std::vector<std::vector<Index>> chunk_lists_;  // per-chunk neighbour buffers, reused
 };
