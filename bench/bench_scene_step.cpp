@@ -15,7 +15,6 @@ void step_bench(benchmark::State& state, bool graph) {
   auto sim = floe_bench::scene("bench_dam1610_3d.toml", {fmt::format("spacing={}", spacing)});
   auto& clock = sim->resources().get<engine::Clock>();
   while (clock.time < 0.05) sim->step();
-  const double iters0 = sim->diagnostics().get("ppe_iterations");
   double iters = 0;
   for (auto _ : state) {
     if (graph) {
@@ -28,7 +27,6 @@ void step_bench(benchmark::State& state, bool graph) {
     }
     iters += sim->diagnostics().get("ppe_iterations");
   }
-  (void)iters0;
   const double n = static_cast<double>(sim->store().size());
   state.counters["particles"] = n;
   state.counters["fluid"] = static_cast<double>(sim->store().range(engine::ParticleKind::Fluid).size());

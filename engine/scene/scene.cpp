@@ -23,6 +23,26 @@ long lattice_count(ConfigTable& t, const char* key, double extent, double l0) {
   return n;
 }
 
+/// Particles per axis of a box of edge lengths `extent` (1 along y in 2D), at least `at_least`.
+std::array<long, 3> lattice_counts(ConfigTable& t, const char* key, const Vec3& extent, double l0, int dim,
+                                   long at_least = 1) {
+  std::array<long, 3> n{1, 1, 1};
+  for (int a = 0; a < 3; ++a)
+    if (!(dim == 2 && a == 1)) n[static_cast<std::size_t>(a)] = std::max(lattice_count(t, key, extent[a], l0), at_least);
+  return n;
+}
+
+/// The lattice point (i, j, m) of a box whose lower corner is `lo`: lo + (index + 1/2) l0.
+Vec3 lattice_point(const Vec3& lo, long i, long j, long m, double l0, int dim) {
+  return {lo.x() + (static_cast<double>(i) + 0.5) * l0, dim == 2 ? 0.0 : lo.y() + (static_cast<double>(j) + 0.5) * l0,
+          lo.z() + (static_cast<double>(m) + 0.5) * l0};
+}
+
+/// True for the outermost layer of an n[0] x n[1] x n[2] lattice (y ignored in 2D).
+bool on_lattice_surface(long i, long j, long m, const std::array<long, 3>& n, int dim) {
+  return i == 0 || i == n[0] - 1 || m == 0 || m == n[2] - 1 || (dim == 3 && (j == 0 || j == n[1] - 1));
+}
+
 void check_box(ConfigTable& t, const Vec3& lo, const Vec3& hi, int dim) {
   for (int a = 0; a < 3; ++a) {
     if (dim == 2 && a == 1) continue;
@@ -161,8 +181,7 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
     tank_body.label = k.label;
     bodies.bodies.push_back(std::move(tank_body));
     const int L = k.wall_layers + k.dummy_layers;
-    long n[3];
-    for (int a = 0; a < 3; ++a) n[a] = (dim == 2 && a == 1) ? 1 : lattice_count(tanks[ti], "max", k.max[a] - k.min[a], l0);
+    const auto n = lattice_counts(tanks[ti], "max", k.max - k.min, l0, dim);
     d.notes.push_back(fmt::format("tank '{}': interior {:.4g} x {:.4g} x {:.4g} m on the lattice ({} x {} x {} cells)",
                                   k.label, static_cast<double>(n[0]) * l0, dim == 2 ? 0.0 : static_cast<double>(n[1]) * l0,
                                   static_cast<double>(n[2]) * l0, n[0], n[1], n[2]));
@@ -175,9 +194,7 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
           long layer = std::max(outside(i, n[0]), outside(m, n[2]));
           if (dim == 3) layer = std::max(layer, outside(j, n[1]));
           if (layer == 0) continue;
-          const Vec3 r(k.min.x() + (static_cast<double>(i) + 0.5) * l0,
-                       dim == 2 ? 0.0 : k.min.y() + (static_cast<double>(j) + 0.5) * l0,
-                       k.min.z() + (static_cast<double>(m) + 0.5) * l0);
+          const Vec3 r = lattice_point(k.min, i, j, m, l0, dim);
           solid.push_back({r, Vec3::Zero(), layer <= k.wall_layers ? ParticleKind::Wall : ParticleKind::Dummy, body});
         }
   }
@@ -196,9 +213,7 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
       b.motion = BodyMotion::Prescribed;
       b.prescribed.push_back({s.motion_start, s.motion_end, s.velocity});
     }
-    long n[3];
-    for (int a = 0; a < 3; ++a)
-      n[a] = (dim == 2 && a == 1) ? 1 : std::max<long>(lattice_count(boxes[si], "max", s.max[a] - s.min[a], l0), s.min_layers);
+    const auto n = lattice_counts(boxes[si], "max", s.max - s.min, l0, dim, s.min_layers);
     d.notes.push_back(fmt::format("solid '{}': {:.4g} x {:.4g} x {:.4g} m on the lattice{}", s.label,
                                   static_cast<double>(n[0]) * l0, dim == 2 ? 0.0 : static_cast<double>(n[1]) * l0,
                                   static_cast<double>(n[2]) * l0,
@@ -210,10 +225,8 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
     for (long i = 0; i < n[0]; ++i)
       for (long j = 0; j < n[1]; ++j)
         for (long m = 0; m < n[2]; ++m) {
-          const Vec3 r(s.min.x() + (static_cast<double>(i) + 0.5) * l0,
-                       dim == 2 ? 0.0 : s.min.y() + (static_cast<double>(j) + 0.5) * l0,
-                       s.min.z() + (static_cast<double>(m) + 0.5) * l0);
-          const bool surface = i == 0 || i == n[0] - 1 || m == 0 || m == n[2] - 1 || (dim == 3 && (j == 0 || j == n[1] - 1));
+          const Vec3 r = lattice_point(s.min, i, j, m, l0, dim);
+          const bool surface = on_lattice_surface(i, j, m, n, dim);
           const Vec3 u = b.motion == BodyMotion::Prescribed ? b.prescribed_velocity(0.0) : Vec3::Zero();
           solid.push_back({r, u, surface ? ParticleKind::Wall : ParticleKind::Dummy, body});
           lo = lo.cwiseMin(r), hi = hi.cwiseMax(r);
@@ -231,6 +244,7 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
   };
   std::vector<FloeFrame> frames;
   auto floe_tables = root.tables("floe", "");
+  const Index first_floe_body = static_cast<Index>(bodies.bodies.size());
   for (std::size_t fi = 0; fi < d.floes.size(); ++fi) {
     const FloeBox& f = d.floes[fi];
     const Index body = static_cast<Index>(bodies.bodies.size());
@@ -243,25 +257,20 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
                                  Eigen::AngleAxisd(f.rotation_deg.x() * M_PI / 180.0, Vec3::UnitX());
     b.orientation = q.normalized();
     const Mat3 rot = b.orientation.toRotationMatrix();
-    long n[3];
-    for (int a = 0; a < 3; ++a)
-      n[a] = (dim == 2 && a == 1) ? 1 : std::max<long>(lattice_count(floe_tables[fi], "size", f.size[a], l0), 1);
+    const auto n = lattice_counts(floe_tables[fi], "size", f.size, l0, dim);
     const double cells = static_cast<double>(n[0] * n[1] * n[2]);
     const double volume = cells * std::pow(l0, dim);
     b.mass = f.mass > 0.0 ? f.mass : f.density * volume;
     const double mp = b.mass / cells;
-    std::vector<Vec3> offsets;
+    const Vec3 corner = -0.5 * l0 * Vec3(static_cast<double>(n[0]), static_cast<double>(n[1]), static_cast<double>(n[2]));
     for (long i = 0; i < n[0]; ++i)
       for (long j = 0; j < n[1]; ++j)
         for (long m = 0; m < n[2]; ++m) {
-          const Vec3 o((static_cast<double>(i) + 0.5 - 0.5 * static_cast<double>(n[0])) * l0,
-                       dim == 2 ? 0.0 : (static_cast<double>(j) + 0.5 - 0.5 * static_cast<double>(n[1])) * l0,
-                       (static_cast<double>(m) + 0.5 - 0.5 * static_cast<double>(n[2])) * l0);
+          const Vec3 o = lattice_point(corner, i, j, m, l0, dim);  // centred on the CM
           // Each particle stands for its cubic cell: point inertia + the cell's own (l0^2 / 6),
           // which makes the sum the exact inertia of the continuous cuboid.
           b.inertia_body += mp * ((o.squaredNorm() + l0 * l0 / 6.0) * Mat3::Identity() - o * o.transpose());
-          const bool shell = i == 0 || i == n[0] - 1 || m == 0 || m == n[2] - 1 || (dim == 3 && (j == 0 || j == n[1] - 1));
-          offsets.push_back(o);
+          const bool shell = on_lattice_surface(i, j, m, n, dim);
           solid.push_back({f.centre + rot * o, f.velocity + f.angular_velocity.cross(rot * o),
                            shell ? ParticleKind::FloeWall : ParticleKind::FloeInner, body});
           solid.back().offset = o;
@@ -287,9 +296,10 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
   for (const auto& p : solid) {
     if (p.kind != ParticleKind::FloeWall) continue;
     const Body& b = bodies.bodies[static_cast<std::size_t>(p.body)];
+    auto& table = floe_tables[static_cast<std::size_t>(p.body - first_floe_body)];
     for (std::size_t k = 0; k < frames.size(); ++k)
       if (frames[k].label != b.label && inside_floe(p.r, frames[k]))
-        floe_tables[0].fail("centre", fmt::format("floes '{}' and '{}' overlap at the start (particles closer than {:.2g} l0); "
+        table.fail("centre", fmt::format("floes '{}' and '{}' overlap at the start (particles closer than {:.2g} l0); "
                                                   "move them apart", b.label, frames[k].label, kOverlapFraction));
     for (const Tank& k : d.tanks) {
       bool in = true;
@@ -299,7 +309,7 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
         if (p.r[a] < lo || (p.r[a] > hi && !(a == 2 && k.open_top))) in = false;
       }
       if (!in)
-        floe_tables[0].fail("centre", fmt::format("floe '{}' reaches outside the interior of tank '{}' at ({:.4g}, {:.4g}, {:.4g}) m",
+        table.fail("centre", fmt::format("floe '{}' reaches outside the interior of tank '{}' at ({:.4g}, {:.4g}, {:.4g}) m",
                                                   b.label, k.label, p.r.x(), p.r.y(), p.r.z()));
     }
   }
@@ -307,8 +317,7 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
   auto blocks = root.tables("fluid_block", "");
   for (std::size_t fi = 0; fi < d.fluid_blocks.size(); ++fi) {
     const FluidBlock& f = d.fluid_blocks[fi];
-    long n[3];
-    for (int a = 0; a < 3; ++a) n[a] = (dim == 2 && a == 1) ? 1 : lattice_count(blocks[fi], "max", f.max[a] - f.min[a], l0);
+    const auto n = lattice_counts(blocks[fi], "max", f.max - f.min, l0, dim);
     for (const Tank& k : d.tanks) {
       if (!boxes_overlap(f.min, f.max, k.min, k.max, dim)) continue;
       constexpr double eps = 1e-9;
@@ -323,9 +332,7 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
     for (long i = 0; i < n[0]; ++i)
       for (long j = 0; j < n[1]; ++j)
         for (long m = 0; m < n[2]; ++m) {
-          const Vec3 r(f.min.x() + (static_cast<double>(i) + 0.5) * l0,
-                       dim == 2 ? 0.0 : f.min.y() + (static_cast<double>(j) + 0.5) * l0,
-                       f.min.z() + (static_cast<double>(m) + 0.5) * l0);
+          const Vec3 r = lattice_point(f.min, i, j, m, l0, dim);
           bool excluded = false;
           for (const auto& fr : frames) excluded = excluded || inside_floe(r, fr);
           for (const auto& e : exclusions) {

@@ -16,7 +16,7 @@ struct A { static constexpr std::string_view kName = "a"; };
 struct B { static constexpr std::string_view kName = "b"; };
 struct C { static constexpr std::string_view kName = "c"; };
 
-AccessList reads(std::initializer_list<std::string_view> r, std::initializer_list<std::string_view> w) {
+AccessList access_of(std::initializer_list<std::string_view> r, std::initializer_list<std::string_view> w) {
   AccessList l;
   // Build through the public API with resource tags of the right names.
   for (auto n : r) {
@@ -40,7 +40,7 @@ bool has_edge(const std::vector<GraphEdge>& e, int from, int to) {
 
 TEST_CASE("FlowBuilder.read_after_write_orders") {
   // 0 writes a; 1 reads a  =>  0 -> 1
-  const auto e = derive_edges({reads({}, {"a"}), reads({"a"}, {})});
+  const auto e = derive_edges({access_of({}, {"a"}), access_of({"a"}, {})});
   REQUIRE(e.size() == 1);
   CHECK(has_edge(e, 0, 1));
   CHECK(e[0].resources == std::vector<std::string>{"a"});
@@ -50,7 +50,7 @@ TEST_CASE("FlowBuilder.readers_of_one_write_run_side_by_side") {
   //      ┌► 1 (reads a)
   //  0 ──┤
   //      └► 2 (reads a)
-  const auto e = derive_edges({reads({}, {"a"}), reads({"a"}, {}), reads({"a"}, {})});
+  const auto e = derive_edges({access_of({}, {"a"}), access_of({"a"}, {}), access_of({"a"}, {})});
   CHECK(e.size() == 2);
   CHECK(has_edge(e, 0, 1));
   CHECK(has_edge(e, 0, 2));
@@ -59,21 +59,21 @@ TEST_CASE("FlowBuilder.readers_of_one_write_run_side_by_side") {
 
 TEST_CASE("FlowBuilder.write_after_read_waits_for_every_reader") {
   // 0 reads a, 1 reads a, 2 writes a  =>  0 -> 2, 1 -> 2
-  const auto e = derive_edges({reads({"a"}, {}), reads({"a"}, {}), reads({}, {"a"})});
+  const auto e = derive_edges({access_of({"a"}, {}), access_of({"a"}, {}), access_of({}, {"a"})});
   CHECK(e.size() == 2);
   CHECK(has_edge(e, 0, 2));
   CHECK(has_edge(e, 1, 2));
 }
 
 TEST_CASE("FlowBuilder.write_after_write_orders_and_unrelated_data_gives_no_edge") {
-  const auto e = derive_edges({reads({}, {"a"}), reads({}, {"b"}), reads({}, {"a"})});
+  const auto e = derive_edges({access_of({}, {"a"}), access_of({}, {"b"}), access_of({}, {"a"})});
   CHECK(e.size() == 1);
   CHECK(has_edge(e, 0, 2));
 }
 
 TEST_CASE("FlowBuilder.transitive_edges_are_dropped") {
   // 0 writes a; 1 reads a writes b; 2 reads a and b: 0->2 is implied by 0->1->2.
-  const auto e = derive_edges({reads({}, {"a"}), reads({"a"}, {"b"}), reads({"a", "b"}, {})});
+  const auto e = derive_edges({access_of({}, {"a"}), access_of({"a"}, {"b"}), access_of({"a", "b"}, {})});
   CHECK(e.size() == 2);
   CHECK(has_edge(e, 0, 1));
   CHECK(has_edge(e, 1, 2));
@@ -82,7 +82,7 @@ TEST_CASE("FlowBuilder.transitive_edges_are_dropped") {
 
 TEST_CASE("FlowBuilder.structural_change_is_a_barrier") {
   // 0 writes a, 1 writes b (independent), 2 reorders, 3 writes c: 0,1 -> 2 -> 3
-  const auto e = derive_edges({reads({}, {"a"}), reads({}, {"b"}), reads({}, {"structural"}), reads({}, {"c"})});
+  const auto e = derive_edges({access_of({}, {"a"}), access_of({}, {"b"}), access_of({}, {"structural"}), access_of({}, {"c"})});
   CHECK(has_edge(e, 0, 2));
   CHECK(has_edge(e, 1, 2));
   CHECK(has_edge(e, 2, 3));
@@ -109,30 +109,39 @@ class Recorder final : public System {
   std::vector<std::string>& log_;
   std::mutex& m_;
 };
+
+/// The engine-side state a StepContext needs, empty, plus the log the Recorders write.
+struct World {
+  ParticleStore store;
+  ResourceStore res;
+  SceneInfo info;
+  Diagnostics diag;
+  std::vector<std::string> log;
+  std::mutex m;
+  World() { res.emplace<Clock>(); }
+  std::unique_ptr<StepContext> context(const System& s) {
+    AccessList a;
+    s.declare(a);
+    return std::make_unique<StepContext>(store, res, info, diag, s, a);
+  }
+};
 }  // namespace
 
 TEST_CASE("StepGraph.runs_each_system_once_per_step_in_dependency_order") {
   for (int threads : {1, 2, 4}) {
     CAPTURE(threads);
     oneapi::tbb::global_control limit(oneapi::tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
-    ParticleStore store;
-    ResourceStore res;
-    res.emplace<Clock>();
-    SceneInfo info;
-    Diagnostics diag;
-    std::vector<std::string> log;
-    std::mutex m;
+    World w;
+    auto& log = w.log;
     std::vector<std::unique_ptr<System>> sys;
-    sys.push_back(std::make_unique<Recorder>("w", reads({}, {"a"}), log, m));
-    sys.push_back(std::make_unique<Recorder>("r1", reads({"a"}, {"b"}), log, m));
-    sys.push_back(std::make_unique<Recorder>("r2", reads({"a"}, {"c"}), log, m));
-    sys.push_back(std::make_unique<Recorder>("end", reads({"b", "c"}, {}), log, m));
+    sys.push_back(std::make_unique<Recorder>("w", access_of({}, {"a"}), log, w.m));
+    sys.push_back(std::make_unique<Recorder>("r1", access_of({"a"}, {"b"}), log, w.m));
+    sys.push_back(std::make_unique<Recorder>("r2", access_of({"a"}, {"c"}), log, w.m));
+    sys.push_back(std::make_unique<Recorder>("end", access_of({"b", "c"}, {}), log, w.m));
     std::vector<std::unique_ptr<StepContext>> ctx;
     std::vector<StepGraph::Node> nodes;
     for (auto& s : sys) {
-      AccessList a;
-      s->declare(a);
-      ctx.push_back(std::make_unique<StepContext>(store, res, info, diag, *s, a));
+      ctx.push_back(w.context(*s));
       nodes.push_back({s.get(), ctx.back().get(), -1});
     }
     StepGraph g(std::move(nodes), nullptr);
@@ -155,17 +164,10 @@ struct Undeclared : Component<double> {
 }  // namespace
 
 TEST_CASE("StepContext.refuses_access_that_was_not_declared") {
-  ParticleStore store;
-  ResourceStore res;
-  res.emplace<Clock>();
-  SceneInfo info;
-  Diagnostics diag;
-  std::vector<std::string> log;
-  std::mutex m;
-  Recorder s("reader", reads({"a"}, {}), log, m);
-  AccessList a;
-  s.declare(a);
-  StepContext ctx(store, res, info, diag, s, a);
+  World w;
+  Recorder s("reader", access_of({"a"}, {}), w.log, w.m);
+  auto ctx_ptr = w.context(s);
+  auto& ctx = *ctx_ptr;
   CHECK_THROWS_WITH_AS(ctx.read<Undeclared>(), doctest::Contains("reads 'undeclared' without declaring it"),
                        std::logic_error);
   CHECK_THROWS_AS(ctx.resource_mut<A>(), std::logic_error);  // declared read-only
