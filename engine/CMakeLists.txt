@@ -9,6 +9,7 @@ add_library(floe_engine STATIC
   graph/step_graph.cpp
   profile/profiler.cpp
   io/snapshot_writer.cpp
+  io/body_writer.cpp
   io/csv_writer.cpp
   run/simulation.cpp
 )

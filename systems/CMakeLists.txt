@@ -13,10 +13,21 @@ add_library(floe_systems STATIC
   mps/correction.cpp
   motion/prescribed.cpp
   dem/rigid_integrate.cpp
+  dem/material.cpp
+  dem/wall_normals.cpp
+  dem/frame_step.cpp
+  dem/contact_search.cpp
+  dem/contact_force.cpp
+  dem/subcycle.cpp
   observe/probe_pressure.cpp
   observe/surge_front.cpp
   observe/water_level.cpp
   observe/volume_error.cpp
+  observe/rebound_ratio.cpp
+  observe/contact_time.cpp
+  observe/slide_accel.cpp
+  observe/drift.cpp
+  observe/energy_gain.cpp
 )
 add_library(floe::systems ALIAS floe_systems)
 target_link_libraries(floe_systems PUBLIC floe_engine)

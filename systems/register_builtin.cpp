@@ -4,7 +4,11 @@
 
 #include "engine/scene/scene.hpp"
 
+#include "systems/dem/contact_force.hpp"
+#include "systems/dem/contact_search.hpp"
+#include "systems/dem/frame_step.hpp"
 #include "systems/dem/rigid_integrate.hpp"
+#include "systems/dem/subcycle.hpp"
 #include "systems/motion/prescribed.hpp"
 #include "systems/mps/collision.hpp"
 #include "systems/mps/correction.hpp"
@@ -15,7 +19,12 @@
 #include "systems/mps/pressure_poisson.hpp"
 #include "systems/mps/time_step.hpp"
 #include "systems/neighbour/cell_list.hpp"
+#include "systems/observe/contact_time.hpp"
+#include "systems/observe/drift.hpp"
+#include "systems/observe/energy_gain.hpp"
 #include "systems/observe/probe_pressure.hpp"
+#include "systems/observe/rebound_ratio.hpp"
+#include "systems/observe/slide_accel.hpp"
 #include "systems/observe/surge_front.hpp"
 #include "systems/observe/volume_error.hpp"
 #include "systems/observe/water_level.hpp"
@@ -28,6 +37,10 @@ void register_builtin(engine::SystemRegistry& r) {
   r.add<mps::Prediction>("viscosity + gravity prediction, Eqs. 5-7");
   r.add<motion::Prescribed>("solids with a prescribed velocity (gate)");
   r.add<dem::RigidIntegrate>("Newton-Euler of free rigid bodies, Eqs. 3-4");
+  r.add<dem::FrameStep>("outer time step of a scene without fluid");
+  r.add<dem::ContactSearch>("candidate contact pairs and the Eq. 33 sub-step limit");
+  r.add<dem::ContactForce>("Hertz normal + friction contact forces, Eqs. 19-27");
+  r.add<dem::SubCycle>("rigid-body sub-cycle: an inner graph run N_dt times, Eq. 33");
   r.add<mps::Collision>("collision of close particles, Eqs. 11-13");
   r.add<mps::NumberDensityOp>("particle number density, Eq. 9");
   r.add<mps::FreeSurfaceNpcd>("NPCD free-surface detection, Eqs. 28-29");
@@ -38,6 +51,11 @@ void register_builtin(engine::SystemRegistry& r) {
   r.add<observe::SurgeFront>("surge-front position on the bed");
   r.add<observe::WaterLevel>("water level at a gauge");
   r.add<observe::VolumeError>("relative fluid volume error");
+  r.add<observe::ReboundRatio>("rebound ratio of a floe's first contact");
+  r.add<observe::ContactTime>("duration of a floe's first contact");
+  r.add<observe::SlideAccel>("sliding acceleration of a floe along a direction");
+  r.add<observe::Drift>("largest displacement of a floe from its start");
+  r.add<observe::EnergyGain>("largest gain of the floes' mechanical energy");
 
   // The MPS fluid step (paper §4.1, Fig. 6), with only what the scene needs.
   r.set_pipeline(
@@ -51,6 +69,14 @@ void register_builtin(engine::SystemRegistry& r) {
         return s;
       },
       "MPS fluid with fixed and prescribed-motion walls");
+
+  // Rigid floes without fluid (paper §4.2): no MPS task at all.
+  r.set_pipeline(
+      "dem",
+      [](const engine::SceneDescription&) {
+        return std::vector<std::string>{"dem/frame_step", "dem/contact_search", "dem/subcycle"};
+      },
+      "dry rigid floes: contact search, then the sub-cycle of contact forces and Newton-Euler");
 }
 
 }  // namespace systems

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "engine/run/simulation.hpp"
 
+#include "engine/io/body_writer.hpp"
 #include "engine/store/core_components.hpp"
 
 #include <fmt/format.h>
@@ -66,6 +67,7 @@ Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, const std::vector<std::
     AccessList access;
     s->declare(access);
     contexts_.push_back(std::make_unique<StepContext>(store_, resources_, desc_.info, diagnostics_, *s, access));
+    contexts_.back()->set_profiler(&profiler_);
     const auto label = labels.count(s.get()) ? labels.at(s.get()) : std::string(s->name());
     StepGraph::Node node{s.get(), contexts_.back().get(), profiler_.add_system(label)};
     (s->phase() == Phase::Observe ? observe_nodes : step_nodes).push_back(node);
@@ -122,6 +124,12 @@ RunResult Simulation::run(const RunOptions& opt) {
   }
   setup_once();
   if (snapshots) snapshots->write(store_, clock.time, clock.step);
+  const auto& bodies = resources_.get<BodyStore>();
+  std::unique_ptr<BodyWriter> body_series;
+  if (opt.write_files && bodies.any(BodyMotion::Free)) {
+    body_series = std::make_unique<BodyWriter>(opt.out_dir, bodies);
+    body_series->write(bodies, clock.time);
+  }
 
   double next_output = desc_.output.every, next_snapshot = desc_.output.snapshot_every;
   const double eps = 1e-9 * desc_.end_time;
@@ -152,6 +160,7 @@ RunResult Simulation::run(const RunOptions& opt) {
           for (const auto& [n, v] : obs.values) row.push_back(v);
           obs_csv.row(row);
         }
+        if (body_series) body_series->write(bodies, clock.time);
         while (next_output <= clock.time + eps) next_output += desc_.output.every;
       }
       if (snapshots && (clock.time >= next_snapshot - eps || clock.time >= desc_.end_time - eps)) {

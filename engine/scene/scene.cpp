@@ -116,6 +116,7 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
     k.wall_layers = static_cast<int>(t.get_int("wall_layers", 1, Bounds::closed(1, 4), "layers whose pressure is solved"));
     k.dummy_layers = static_cast<int>(t.get_int("dummy_layers", 2, Bounds::closed(0, 6), "layers behind them"));
     k.open_top = t.get_bool("open_top", true, "no layers above the interior");
+    k.material = t.get_string("material", "", "name of its [material.<name>] table (rigid-body contact)");
     d.tanks.push_back(k);
   }
   for (auto& t : root.tables("solid_box", "solid boxes (obstacles, gates)")) {
@@ -130,26 +131,63 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
     s.motion_start = t.get_real("motion_start", 0.0, Bounds::non_negative(), "time the motion starts [s]");
     s.motion_end = t.get_real("motion_end", d.end_time, Bounds::non_negative(), "time the motion stops [s]");
     if (s.motion_end < s.motion_start) t.fail("motion_end", "must not be before motion_start");
+    s.material = t.get_string("material", "", "name of its [material.<name>] table (rigid-body contact)");
     d.solid_boxes.push_back(s);
   }
-  for (auto& t : root.tables("floe", "free rigid cuboids made of particles (ice floes)")) {
-    FloeBox f;
-    f.label = t.get_string("label", fmt::format("floe{}", d.floes.size()), "name of the floe (output column `label`)");
+  // What a floe and an array of floes share: shape, mass, material, initial motion.
+  auto read_floe_body = [&](ConfigTable& t, FloeBox& f) {
     f.size = t.require_vector("size", dim, "edge lengths in the floe's frame [m]");
-    f.centre = t.require_vector("centre", dim, "centre of the cuboid [m]");
-    f.rotation_deg = t.get_vector("rotation_deg", 3, Vec3::Zero(), "rotation about x, then y, then z (fixed axes) [deg]");
-    if (dim == 2 && (f.rotation_deg.x() != 0.0 || f.rotation_deg.z() != 0.0))
-      t.fail("rotation_deg", "a 2D floe can only turn about y: give [0, angle, 0]");
+    for (int a = 0; a < 3; ++a)
+      if (!(dim == 2 && a == 1) && !(f.size[a] > 0.0)) t.fail("size", "every edge must be positive");
     const auto density = t.optional_real("density", Bounds::positive(), "density of the floe [kg/m^3]");
-    const auto mass = t.optional_real("mass", Bounds::positive(), "mass of the floe [kg] (3D; per metre of depth in 2D)");
+    const auto mass = t.optional_real("mass", Bounds::positive(), "mass of one floe [kg] (3D; per metre of depth in 2D)");
     if (density.has_value() == mass.has_value()) t.fail("density", "give exactly one of density and mass");
     f.density = density.value_or(0.0), f.mass = mass.value_or(0.0);
     f.material = t.require_string("material", "name of its [material.<name>] table");
     f.velocity = t.get_vector("velocity", dim, Vec3::Zero(), "initial velocity of the centre of mass [m/s]");
     f.angular_velocity = t.get_vector("angular_velocity", 3, Vec3::Zero(), "initial angular velocity [rad/s]");
-    for (int a = 0; a < 3; ++a)
-      if (!(dim == 2 && a == 1) && !(f.size[a] > 0.0)) t.fail("size", "every edge must be positive");
+  };
+  for (auto& t : root.tables("floe", "free rigid cuboids made of particles (ice floes)")) {
+    FloeBox f;
+    f.label = t.get_string("label", fmt::format("floe{}", d.floes.size()), "name of the floe (output column `label`)");
+    read_floe_body(t, f);
+    f.centre = t.require_vector("centre", dim, "centre of the cuboid [m]");
+    f.rotation_deg = t.get_vector("rotation_deg", 3, Vec3::Zero(), "rotation about x, then y, then z (fixed axes) [deg]");
+    if (dim == 2 && (f.rotation_deg.x() != 0.0 || f.rotation_deg.z() != 0.0))
+      t.fail("rotation_deg", "a 2D floe can only turn about y: give [0, angle, 0]");
+    f.from_array = false, f.table_index = d.floes.size();
     d.floes.push_back(f);
+  }
+  // Rows (across, y) x columns (along, x) of equal floes with equal gaps, as in the experiment.
+  // The spacing of the centres is the floe's size *on the lattice* plus the gap, so the gap
+  // survives the rounding of the size to whole particles at any l0. Labels: a letter per row
+  // (A at the smallest y), a number per column (1 at the smallest x, the most upstream).
+  std::size_t array_index = 0;
+  for (auto& t : root.tables("floe_array", "rows x columns of equal floes separated by gaps (the experiment's arrays)")) {
+    FloeBox f;
+    read_floe_body(t, f);
+    const long rows = t.get_int("rows", 1, Bounds::closed(1, 26), "floes across the tank (y), labelled A, B, ...");
+    const long cols = t.get_int("columns", 1, Bounds::closed(1, 1000), "floes along the tank (x), numbered 1, 2, ...");
+    if (dim == 2 && rows != 1) t.fail("rows", "a 2D array has one row");
+    const Vec3 centre = t.require_vector("centre", dim, "centre of the whole array [m]");
+    const double gap = t.require_real("gap", Bounds::positive(), "clear gap between neighbouring floes [m]");
+    const double gap_y = t.get_real("gap_across", gap, Bounds::positive(), "gap between rows if it differs [m]");
+    const std::string prefix = t.get_string("label_prefix", "", "text put before every label (e.g. \"ice_\")");
+    const double l0 = d.info.spacing;
+    auto on_lattice = [&](double extent) { return static_cast<double>(std::max(1L, std::lround(extent / l0))) * l0; };
+    const double pitch_x = on_lattice(f.size.x()) + gap, pitch_y = dim == 2 ? 0.0 : on_lattice(f.size.y()) + gap_y;
+    for (long r = 0; r < rows; ++r)
+      for (long c = 0; c < cols; ++c) {
+        FloeBox g = f;
+        g.label = prefix + std::string(1, static_cast<char>('A' + r)) + std::to_string(c + 1);
+        g.centre = centre + Vec3((static_cast<double>(c) - 0.5 * static_cast<double>(cols - 1)) * pitch_x,
+                                 (static_cast<double>(r) - 0.5 * static_cast<double>(rows - 1)) * pitch_y, 0.0);
+        for (const auto& o : d.floes)
+          if (o.label == g.label) t.fail("label_prefix", fmt::format("floe label '{}' is used twice; give a label_prefix", g.label));
+        g.from_array = true, g.table_index = array_index;
+        d.floes.push_back(g);
+      }
+    ++array_index;
   }
   auto out = root.table("output", "what is written and how often");
   d.output.every = out.get_real("every", 0.02, Bounds::positive(), "simulated seconds between outputs");
@@ -179,6 +217,7 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
     const Index body = static_cast<Index>(bodies.bodies.size());
     Body tank_body;
     tank_body.label = k.label;
+    tank_body.material = k.material;
     bodies.bodies.push_back(std::move(tank_body));
     const int L = k.wall_layers + k.dummy_layers;
     const auto n = lattice_counts(tanks[ti], "max", k.max - k.min, l0, dim);
@@ -209,6 +248,7 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
     const Index body = static_cast<Index>(bodies.bodies.size());
     Body b;
     b.label = s.label;
+    b.material = s.material;
     if (s.velocity.squaredNorm() > 0.0) {
       b.motion = BodyMotion::Prescribed;
       b.prescribed.push_back({s.motion_start, s.motion_end, s.velocity});
@@ -243,7 +283,11 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
     std::string label;
   };
   std::vector<FloeFrame> frames;
-  auto floe_tables = root.tables("floe", "");
+  auto single_floe_tables = root.tables("floe", "");
+  auto floe_array_tables = root.tables("floe_array", "");
+  auto floe_table = [&](const FloeBox& f) -> ConfigTable& {
+    return f.from_array ? floe_array_tables[f.table_index] : single_floe_tables[f.table_index];
+  };
   const Index first_floe_body = static_cast<Index>(bodies.bodies.size());
   for (std::size_t fi = 0; fi < d.floes.size(); ++fi) {
     const FloeBox& f = d.floes[fi];
@@ -257,7 +301,12 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
                                  Eigen::AngleAxisd(f.rotation_deg.x() * M_PI / 180.0, Vec3::UnitX());
     b.orientation = q.normalized();
     const Mat3 rot = b.orientation.toRotationMatrix();
-    const auto n = lattice_counts(floe_tables[fi], "size", f.size, l0, dim);
+    const auto n = lattice_counts(floe_table(f), "size", f.size, l0, dim);
+    for (int a = 0; a < 3; ++a)
+      if (!(dim == 2 && a == 1) && n[static_cast<std::size_t>(a)] < 3)
+        floe_table(f).fail("size", fmt::format("floe '{}' is only {} particle(s) across along {} at l0 = {} m; a floe needs at "
+                                               "least 3 (a wall shell around inner particles): use a smaller spacing",
+                                               f.label, n[static_cast<std::size_t>(a)], "xyz"[a], l0));
     const double cells = static_cast<double>(n[0] * n[1] * n[2]);
     const double volume = cells * std::pow(l0, dim);
     b.mass = f.mass > 0.0 ? f.mass : f.density * volume;
@@ -296,7 +345,7 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
   for (const auto& p : solid) {
     if (p.kind != ParticleKind::FloeWall) continue;
     const Body& b = bodies.bodies[static_cast<std::size_t>(p.body)];
-    auto& table = floe_tables[static_cast<std::size_t>(p.body - first_floe_body)];
+    auto& table = floe_table(d.floes[static_cast<std::size_t>(p.body - first_floe_body)]);
     for (std::size_t k = 0; k < frames.size(); ++k)
       if (frames[k].label != b.label && inside_floe(p.r, frames[k]))
         table.fail("centre", fmt::format("floes '{}' and '{}' overlap at the start (particles closer than {:.2g} l0); "

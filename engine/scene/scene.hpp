@@ -28,6 +28,7 @@ struct Tank {
   Vec3 min, max;  ///< interior
   int wall_layers = 1, dummy_layers = 2;
   bool open_top = true;
+  std::string material;  ///< name of a [material.<name>] table (needed when floes touch it)
 };
 
 /// A solid box (obstacle, gate): its outer layer is wall, its inside dummy; it may move with a
@@ -38,6 +39,7 @@ struct SolidBox {
   int min_layers = 3;
   Vec3 velocity = Vec3::Zero();
   double motion_start = 0.0, motion_end = 0.0;
+  std::string material;  ///< name of a [material.<name>] table (needed when floes touch it)
 };
 
 /// One `[[observable]]` entry; its other keys belong to the system `observe/<type>`.
@@ -50,6 +52,8 @@ struct FloeBox {
   Vec3 rotation_deg = Vec3::Zero();  ///< about x, then y, then z (fixed axes) [degrees]
   double density = 0.0, mass = 0.0;  ///< one of them is given
   Vec3 velocity = Vec3::Zero(), angular_velocity = Vec3::Zero();
+  bool from_array = false;      ///< declared by a [[floe_array]] (else a [[floe]])
+  std::size_t table_index = 0;  ///< which one, for messages
 };
 
 struct ObservableSpec {

@@ -53,6 +53,18 @@ void StepContext::fail_message(const std::string& message) const {
   throw NumericalError(fmt::format("step {}, t = {:.6g} s, system {}: {}", c.step, c.time, system_.name(), message));
 }
 
+std::unique_ptr<StepContext> StepContext::nested(const System& inner, AccessList access) const {
+  for (const auto& a : access.items()) {
+    const Access* mine = access_.find(a.name);
+    if (!mine || (a.write && !mine->write))
+      throw std::logic_error(fmt::format("system '{}' runs '{}', which {} '{}': '{}' must declare it too", system_.name(),
+                                         inner.name(), a.write ? "writes" : "reads", a.name, system_.name()));
+  }
+  auto c = std::make_unique<StepContext>(store_, resources_, scene_, diag_, inner, std::move(access));
+  c->profiler_ = profiler_;
+  return c;
+}
+
 void StepContext::permute(std::size_t begin, std::span<const Index> perm) {
   check(Structural::kName, true);
   store_.permute(begin, perm);

@@ -12,6 +12,7 @@
 #include "engine/store/resources.hpp"
 
 #include <map>
+#include <memory>
 #include <mutex>
 #include <span>
 #include <string>
@@ -86,6 +87,7 @@ class Diagnostics {
 };
 
 class System;
+class Profiler;
 
 /// The door through which a running system reaches the store; checks its declarations.
 class StepContext {
@@ -107,6 +109,12 @@ class StepContext {
   const R& resource() const {
     check(R::kName, false);
     return resources_.get<R>();
+  }
+  /// True if the (declared) resource exists; read() of a missing resource throws.
+  template <ResourceType R>
+  bool has() const {
+    check(R::kName, false);
+    return resources_.has<R>();
   }
   template <ResourceType R>
   R& resource_mut() {
@@ -134,6 +142,14 @@ class StepContext {
   /// Reorders particles (a structural change); only for systems declaring Structural.
   void permute(std::size_t begin, std::span<const Index> perm);
 
+  /// A context for a system that runs inside this one (the inner graph of a sub-cycle): same
+  /// store and resources. Its access must be part of this system's declaration, so the edges
+  /// of the outer graph stay true; throws std::logic_error otherwise.
+  std::unique_ptr<StepContext> nested(const System& inner, AccessList access) const;
+  /// The run's profiler (null in bare tests); inner graphs record their systems in it.
+  Profiler* profiler() const { return profiler_; }
+  void set_profiler(Profiler* p) { profiler_ = p; }
+
  private:
   void check(std::string_view name, bool write) const;
   ParticleStore& store_;
@@ -142,6 +158,7 @@ class StepContext {
   Diagnostics& diag_;
   const System& system_;
   AccessList access_;
+  Profiler* profiler_ = nullptr;
 };
 
 /// Ordering token for a structural change (reordering particles): a write of it is a barrier.

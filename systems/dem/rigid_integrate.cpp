@@ -3,6 +3,7 @@
 
 #include "engine/store/body_store.hpp"
 #include "engine/store/core_components.hpp"
+#include "systems/components/dem.hpp"
 
 #include <Eigen/LU>
 
@@ -15,6 +16,7 @@ using engine::Vec3;
 
 void RigidIntegrate::declare(engine::AccessList& a) const {
   a.read<engine::Clock>()
+      .read<DemSubStep>()
       .read<engine::BodyOffset>()
       .read<engine::ParticleId>()
       .write<engine::BodyStore>()
@@ -35,7 +37,9 @@ void RigidIntegrate::advance(engine::Body& b, const Vec3& gravity, double dt) {
 }
 
 void RigidIntegrate::run(engine::StepContext& ctx) {
-  const double dt = ctx.clock().dt;
+  // Inside dem/subcycle the step is the sub-step.
+  const double sub_dt = ctx.has<DemSubStep>() ? ctx.resource<DemSubStep>().dt : 0.0;
+  const double dt = sub_dt > 0 ? sub_dt : ctx.clock().dt;
   auto& bodies = ctx.resource_mut<engine::BodyStore>();
   const auto offset = ctx.read<engine::BodyOffset>();
   auto pos = ctx.write<engine::Position>();

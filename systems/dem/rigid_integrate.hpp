@@ -16,6 +16,7 @@ namespace systems::dem {
 /// v + w x (R offset). Forces and torques are taken from the body record (hydrodynamic and
 /// contact parts, held over the step); gravity is added here. Units: SI.
 /// Semi-implicit (symplectic) Euler: velocities first, then positions with the new velocities.
+/// Inside dem/subcycle the step is the sub-step dt_s of Eq. 33 (resource DemSubStep).
 class RigidIntegrate final : public engine::SystemBase<RigidIntegrate> {
  public:
   static constexpr std::string_view kName = "dem/rigid_integrate";

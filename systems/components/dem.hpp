@@ -1,0 +1,81 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// @file Components and resources of the rigid-body (DEM) systems.
+#include "engine/core/types.hpp"
+#include "engine/store/component.hpp"
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
+
+namespace systems {
+
+using engine::Index;
+using engine::Vec3;
+
+/// Outward unit normal of a solid's wall particle, in its body's frame for free bodies and in
+/// the world frame for fixed and prescribed solids (which translate but never turn) [1].
+/// Found once from the particle's same-body neighbours (see dem/wall_normals.hpp); used for the
+/// contact normal (paper rules after Eq. 19) and for the hydrodynamic force (Eqs. 30-31).
+struct WallNormal : engine::Component<Vec3> {
+  static constexpr std::string_view kName = "wall_normal";
+  static constexpr std::string_view kUnits = "1";
+  static constexpr bool kOutput = true;
+};
+/// 1 where a wall particle lies on a face of its solid (not on an edge or a corner), else 0.
+struct FaceFlag : engine::Component<std::uint8_t> {
+  static constexpr std::string_view kName = "face";
+  static constexpr std::string_view kUnits = "1";
+  static constexpr bool kOutput = true;
+};
+
+/// The sub-step being computed inside dem/subcycle: Delta t_s = Delta t_f / N_dt (Eq. 33).
+/// Outside a sub-cycle dt = 0 and systems use the step's dt.
+struct DemSubStep {
+  static constexpr std::string_view kName = "dem_substep";
+  double dt = 0.0;    ///< [s]
+  double time = 0.0;  ///< time at the start of this sub-step [s]
+  long index = 0, count = 1;
+};
+
+/// Candidate contact pairs for one fluid step, built by dem/contact_search with a skin that
+/// covers the motion over the step, evaluated every sub-step by dem/contact_force.
+/// A slot is one floe-wall particle k and one other body q: the particles of q near k are
+/// partners[first .. last); the closest of them at the sub-step is the contact partner l.
+struct ContactCandidates {
+  static constexpr std::string_view kName = "contact_candidates";
+  struct Slot {
+    Index k = 0;               ///< floe-wall particle
+    Index body_k = 0, body_q = 0;
+    Index first = 0, last = 0;  ///< range in partners
+    Index group = 0;            ///< index of the body pair (body_k, body_q) in groups
+  };
+  std::vector<Slot> slots;
+  std::vector<Index> partners;
+  std::vector<Vec3> tangential;                   ///< per slot: tangential spring displacement delta_t [m]
+  std::vector<std::uint64_t> keys;                ///< per slot: k << 32 | body_q (to carry delta_t over rebuilds)
+  std::vector<std::pair<Index, Index>> groups;    ///< body pairs with candidates
+  std::vector<Vec3> com_at_build;                 ///< per body, when built
+  std::vector<Eigen::Quaterniond> q_at_build;     ///< per body, when built
+  double skin = 0.0;              ///< [m]
+  double substep_limit = 1e300;   ///< Eq. 33 bound for these candidates [s]
+  long builds = 0;
+  bool empty() const { return slots.empty(); }
+};
+
+/// First contact of each body, in sub-step resolution (for rebound ratio and contact time):
+/// velocity of the centre of mass at the sub-step the contact began and the one it ended.
+struct ContactLog {
+  static constexpr std::string_view kName = "contact_log";
+  struct Entry {
+    bool touching = false;
+    int contacts_begun = 0, contacts_ended = 0;
+    double first_begin = -1.0, first_end = -1.0;  ///< [s]
+    Vec3 velocity_before = Vec3::Zero(), velocity_after = Vec3::Zero();
+    Vec3 normal = Vec3::Zero();  ///< mean contact normal of the first contact (on the body)
+  };
+  std::vector<Entry> bodies;
+  long active_pairs = 0;  ///< pairs in contact at the last sub-step
+};
+
+}  // namespace systems

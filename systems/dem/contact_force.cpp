@@ -1,0 +1,200 @@
+// SPDX-License-Identifier: MIT
+#include "systems/dem/contact_force.hpp"
+
+#include "engine/store/body_store.hpp"
+#include "engine/store/core_components.hpp"
+#include "systems/dem/contact_search.hpp"
+
+#include <oneapi/tbb/parallel_for.h>
+
+#include <cmath>
+
+namespace systems::dem {
+
+using engine::BodyMotion;
+using engine::Vec3;
+
+ContactForce::ContactForce(engine::SystemArgs& args) {
+  max_overlap_fraction_ = args.params.get_real("max_overlap", 0.5, engine::Bounds::open_closed(0.0, 1.0),
+                                               "overlap (in l0) beyond which a contact is a penetration failure");
+}
+
+void ContactForce::declare(engine::AccessList& a) const {
+  a.read<engine::Clock>()
+      .read<engine::Position>()
+      .read<engine::Velocity>()
+      .read<engine::Kind>()
+      .read<engine::BodyId>()
+      .read<engine::BodyOffset>()
+      .read<engine::ParticleId>()
+      .read<WallNormal>()
+      .read<FaceFlag>()
+      .read<DemSubStep>()
+      .write<ContactSearchState>()
+      .write<ContactCandidates>()
+      .write<ContactLog>()
+      .write<engine::BodyStore>();
+}
+
+void ContactForce::run(engine::StepContext& ctx) {
+  auto& bodies = ctx.resource_mut<engine::BodyStore>().bodies;
+  auto& cand = ctx.resource_mut<ContactCandidates>();
+  auto& state = ctx.resource_mut<ContactSearchState>();
+  auto& log = ctx.resource_mut<ContactLog>();
+  const DemSubStep sub = ctx.has<DemSubStep>() ? ctx.resource<DemSubStep>() : DemSubStep{};
+  const double dt = sub.dt > 0 ? sub.dt : ctx.clock().dt;
+  const double now = sub.dt > 0 ? sub.time : ctx.clock().time;
+  if (log.bodies.size() != bodies.size()) log.bodies.assign(bodies.size(), {});
+  for (auto& b : bodies)
+    if (b.motion == BodyMotion::Free) b.force_contact.setZero(), b.torque_contact.setZero();
+  std::vector<char> touching(bodies.size(), 0);
+  auto record_log = [&] {
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
+      auto& e = log.bodies[b];
+      if (touching[b] && !e.touching) {
+        if (e.contacts_begun++ == 0) e.first_begin = now, e.velocity_before = bodies[b].velocity;
+      } else if (!touching[b] && e.touching) {
+        if (e.contacts_ended++ == 0) e.first_end = now, e.velocity_after = bodies[b].velocity;
+      }
+      e.touching = touching[b];
+    }
+  };
+  if (cand.empty()) {  // no candidates: no contact work
+    log.active_pairs = 0;
+    record_log();
+    return;
+  }
+  // A body that moved more than half its skin since the search: search again.
+  bool stale = false;
+  for (std::size_t b = 0; b < bodies.size() && !stale; ++b) {
+    if (bodies[b].motion != BodyMotion::Free || b >= cand.com_at_build.size()) continue;
+    const double turn = bodies[b].orientation.angularDistance(cand.q_at_build[b]);
+    stale = (bodies[b].com - cand.com_at_build[b]).norm() + turn * state.radius[b] > 0.5 * state.skin[b];
+  }
+  if (stale) ContactSearch::build(ctx, state, cand, dt * static_cast<double>(std::max(1L, sub.count - sub.index)));
+
+  const auto pos = ctx.read<engine::Position>();
+  const auto vel = ctx.read<engine::Velocity>();
+  const auto bid = ctx.read<engine::BodyId>();
+  const auto normal = ctx.read<WallNormal>();
+  const auto face = ctx.read<FaceFlag>();
+  const double l0 = state.l0;
+  const std::size_t ns = cand.slots.size();
+  if (scratch_.size() < ns) scratch_.resize(ns);
+  auto world_normal = [&](Index i) {
+    const auto si = static_cast<std::size_t>(i);
+    const auto& b = bodies[static_cast<std::size_t>(bid[si])];
+    return b.motion == BodyMotion::Free ? Vec3(b.orientation * normal[si]) : normal[si];
+  };
+
+  // Pass 1: partner, normal and overlap of every slot.
+  oneapi::tbb::parallel_for(std::size_t{0}, ns, [&](std::size_t i) {
+    const auto& sl = cand.slots[i];
+    auto& sc = scratch_[i];
+    const Vec3 rk = pos[static_cast<std::size_t>(sl.k)];
+    double best = 1e300;
+    Index l = -1;
+    for (Index x = sl.first; x < sl.last; ++x) {
+      const Index c = cand.partners[static_cast<std::size_t>(x)];
+      const double d2 = (pos[static_cast<std::size_t>(c)] - rk).squaredNorm();
+      if (d2 < best) best = d2, l = c;
+    }
+    sc.partner = l;
+    sc.overlap = 0.0;
+    const Vec3 rkl = rk - pos[static_cast<std::size_t>(l)];
+    Vec3 n;
+    double gap;
+    const bool l_face = face[static_cast<std::size_t>(l)] != 0, k_face = face[static_cast<std::size_t>(sl.k)] != 0;
+    if (l_face || k_face) {
+      n = l_face ? world_normal(l) : Vec3(-world_normal(sl.k));
+      gap = rkl.dot(n);
+      if ((rkl - gap * n).squaredNorm() > l0 * l0 || gap <= 0.0) n = rkl.normalized(), gap = rkl.norm();  // off the face
+    } else {
+      gap = rkl.norm();
+      n = rkl / gap;
+    }
+    if (gap < l0) sc.overlap = l0 - gap, sc.normal = n;
+  });
+  // Pairs in contact per body pair (the mass share of one pair).
+  active_per_group_.assign(cand.groups.size(), 0);
+  long active = 0;
+  double deepest = 0.0;
+  std::size_t deepest_slot = 0;
+  for (std::size_t i = 0; i < ns; ++i)
+    if (scratch_[i].overlap > 0.0) {
+      ++active_per_group_[static_cast<std::size_t>(cand.slots[i].group)];
+      ++active;
+      if (scratch_[i].overlap > deepest) deepest = scratch_[i].overlap, deepest_slot = i;
+    }
+  if (deepest > max_overlap_fraction_ * l0) {
+    const auto& sl = cand.slots[deepest_slot];
+    ctx.fail("body '{}' penetrates body '{}': overlap {:.3g} l0 at particle {} (more than {} l0); the sub-step or the "
+             "stiffness is too small for this impact",
+             bodies[static_cast<std::size_t>(sl.body_k)].label, bodies[static_cast<std::size_t>(sl.body_q)].label,
+             deepest / l0, ctx.read<engine::ParticleId>()[static_cast<std::size_t>(sl.k)], max_overlap_fraction_);
+  }
+
+  // Pass 2: forces (Eqs. 19-24).
+  const double l_kl = 0.5 * l0;
+  const double sqrt_l = std::sqrt(l_kl), quart_l = std::sqrt(sqrt_l);
+  oneapi::tbb::parallel_for(std::size_t{0}, ns, [&](std::size_t i) {
+    const auto& sl = cand.slots[i];
+    auto& sc = scratch_[i];
+    if (!(sc.overlap > 0.0)) {
+      cand.tangential[i].setZero();
+      sc.force.setZero();
+      return;
+    }
+    const auto& bp = bodies[static_cast<std::size_t>(sl.body_k)];
+    const auto& bq = bodies[static_cast<std::size_t>(sl.body_q)];
+    const bool q_free = bq.motion == BodyMotion::Free;
+    const PairMaterial m = state.materials.pair(static_cast<std::size_t>(sl.body_k), static_cast<std::size_t>(sl.body_q), q_free);
+    const double reduced = q_free ? bp.mass * bq.mass / (bp.mass + bq.mass) : bp.mass;
+    const double m_kl = reduced / static_cast<double>(active_per_group_[static_cast<std::size_t>(sl.group)]);
+    const double k_n = 4.0 / 3.0 * m.modulus * sqrt_l;
+    const double c_n = m.damping_ratio * std::sqrt(6.0 * m_kl * m.modulus * sqrt_l);
+    const Vec3& n = sc.normal;
+    const double d = sc.overlap;
+    const Vec3 u_rel = vel[static_cast<std::size_t>(sl.k)] - vel[static_cast<std::size_t>(sc.partner)];
+    const double rate = -u_rel.dot(n);
+    const Vec3 f_n = (k_n * d * std::sqrt(d) + c_n * std::sqrt(std::sqrt(d)) * rate) * n;
+    // Tangential spring in the current tangent plane, then stick or slide.
+    const Vec3 v_t = u_rel - u_rel.dot(n) * n;
+    Vec3& spring = cand.tangential[i];
+    spring -= spring.dot(n) * n;
+    spring += v_t * dt;
+    const double k_t = 2.0 / 7.0 * k_n * sqrt_l, c_t = 2.0 / 7.0 * c_n * quart_l;
+    Vec3 f_t = -(k_t * spring + c_t * v_t);
+    const double limit = m.friction * f_n.norm();
+    if (f_t.norm() > limit) {
+      const double speed = v_t.norm();
+      f_t = speed > 0.0 ? Vec3(-limit * std::tanh(8.0 * speed) * v_t / speed) : Vec3::Zero();
+      const double len = spring.norm();
+      if (len > 0.0) spring *= (k_t > 0.0 ? limit / k_t : 0.0) / len;
+    }
+    sc.force = f_n + f_t;
+    sc.midpoint = 0.5 * (pos[static_cast<std::size_t>(sl.k)] + pos[static_cast<std::size_t>(sc.partner)]);
+  });
+  // Sum per body in slot order (deterministic), Eqs. 25-27.
+  for (std::size_t i = 0; i < ns; ++i) {
+    const auto& sc = scratch_[i];
+    if (!(sc.overlap > 0.0)) continue;
+    const auto& sl = cand.slots[i];
+    auto& bp = bodies[static_cast<std::size_t>(sl.body_k)];
+    bp.force_contact += sc.force;
+    bp.torque_contact += (sc.midpoint - bp.com).cross(sc.force);
+    touching[static_cast<std::size_t>(sl.body_k)] = 1;
+    auto& bq = bodies[static_cast<std::size_t>(sl.body_q)];
+    if (bq.motion == BodyMotion::Free) {
+      bq.force_contact -= sc.force;
+      bq.torque_contact -= (sc.midpoint - bq.com).cross(sc.force);
+      touching[static_cast<std::size_t>(sl.body_q)] = 1;
+    }
+  }
+  log.active_pairs = active;
+  record_log();
+  ctx.report("dem_pairs", static_cast<double>(active));
+  ctx.report("dem_max_overlap_l0", deepest / l0);
+}
+
+}  // namespace systems::dem

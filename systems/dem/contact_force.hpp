@@ -1,0 +1,75 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+#include "engine/system/registry.hpp"
+#include "systems/components/dem.hpp"
+
+namespace systems::dem {
+
+/// Contact forces between the wall particles of different bodies, one sub-step (paper §4.2,
+/// Eqs. 19-27). For each candidate slot (floe-wall particle k of body p, other body q):
+///
+/// Partner and normal. l = the particle of q closest to k. The contact normal n_c (pointing
+/// from q towards k) follows the paper's rules: (1) l is a face particle -> n_c = n_l; (2) else
+/// k is a face particle -> n_c = -n_k; (3) else n_c = (r_k - r_l)/|r_k - r_l|. With a face
+/// normal the gap is measured along it, d = (r_k - r_l).n_c, so a face is a flat plane and a
+/// particle sliding over it feels no bumps from the lattice (the reason for face normals,
+/// Amaro Jr et al. 2019); a face rule is used only while k lies within l0 of l sideways,
+/// beyond that the face has ended and rule 3 applies. Rule 3 uses d = |r_k - r_l|.
+/// Overlap delta = l0 - d (particles of diameter l0), rate delta' = -(u_k - u_l).n_c.
+///
+/// Normal force on k (Eq. 19, Tsuji-type damped Hertz):
+///   F_n = (k_n delta^(3/2) + c_n delta^(1/4) delta') n_c,
+///   k_n = 4/3 E_kl sqrt(l_kl),  c_n = xi_n sqrt(6 m_kl E_kl sqrt(l_kl)),  l_kl = l0/2  (Eq. 20).
+/// The force is not clipped at zero: the contact ends when the overlap does, which is the form
+/// whose restitution is e(alpha) = exp(-pi alpha / sqrt(5 - alpha^2)) with alpha = c_n /
+/// sqrt(m_kl k_n) = sqrt(4.5) xi_n (see ../shared/validation, analytic_damped_hertz_*).
+///
+/// m_kl. Eq. 20 is written for one pair of spheres; a floe touches a face with many pairs at
+/// once. We read m_kl as the pair's share of the bodies' reduced mass, m_kl = m*_pq / N_pq
+/// (m*_pq = m_p m_q/(m_p + m_q), m_p for a fixed or forced q, N_pq = pairs between p and q
+/// in contact at this sub-step). Then a contact patch of N pairs moves exactly like one Hertz
+/// contact of the two bodies: the contact time follows t_c = 2.87 (m_kl^2/(l_kl E^2 v))^(1/5)
+/// and the restitution depends on xi_n alone, not on l0 or on how many particles touch. With
+/// the body mass itself (N = 1) a flat impact of a 2 mm floe would be damped sqrt(1296) times
+/// harder than a corner impact.
+///
+/// Tangential force (Eqs. 21-24): relative tangential velocity v_t = u_rel - (u_rel.n_c) n_c,
+/// spring displacement delta_t accumulated over the contact (kept in the tangent plane):
+///   F_L = -(k_t delta_t + c_t v_t),  k_t = 2/7 k_n sqrt(l_kl),  c_t = 2/7 c_n l_kl^(1/4)    (22)
+///   F_C = -mu_kl |F_n| tanh(8 |v_t|) v_t/|v_t|   (tanh argument in s/m, as the paper)    (21)
+/// The factors sqrt(l_kl) and l_kl^(1/4) make the units right: k_n [N/m^1.5] sqrt(m) = N/m
+/// for a spring on a displacement, c_n [N s/m^1.25] m^(1/4) = N s/m for a dashpot on a
+/// velocity; without them (as in the authors' code) k_t and c_t would carry the units of
+/// the Hertz constants and F_L would not be a force. We keep them.
+/// Eq. 24 takes the smaller of the two. Read literally, a body at rest has F_C = 0 < |F_L| and
+/// feels no friction at all: a floe on a 15 deg slope with mu = 0.41 creeps at 0.1 m/s. We
+/// therefore compare |F_L| with the Coulomb limit mu |F_n|: the contact sticks with F_L while
+/// |F_L| <= mu |F_n|, else it slides with F_C (Cundall-Strack); while sliding the spring is
+/// shortened to |delta_t| = mu |F_n| / k_t so it sticks again smoothly. mu_kl: mean of the
+/// two (Eq. 23, theta = 1), the wall's own mu for a fixed or forced l.
+///
+/// Force and torque (Eqs. 25-27): +F on p, -F on q, each with the torque about its centre of
+/// mass of the force at the pair midpoint (r_k + r_l)/2, which keeps the total angular
+/// momentum. A pair overlapping by more than half a spacing is a numerical failure (body
+/// penetration) naming both bodies and the particle. Units: SI.
+class ContactForce final : public engine::SystemBase<ContactForce> {
+ public:
+  static constexpr std::string_view kName = "dem/contact_force";
+  static constexpr engine::Phase kPhase = engine::Phase::Rigid;
+  explicit ContactForce(engine::SystemArgs& args);
+  void declare(engine::AccessList& a) const override;
+  void run(engine::StepContext& ctx) override;
+
+ private:
+  struct Scratch {
+    Index partner = -1;
+    Vec3 normal = Vec3::Zero();
+    double overlap = 0.0;
+    Vec3 force = Vec3::Zero(), midpoint = Vec3::Zero();
+  };
+  std::vector<Scratch> scratch_;
+  std::vector<Index> active_per_group_;
+  double max_overlap_fraction_;
+};
+
+}  // namespace systems::dem

@@ -1,0 +1,295 @@
+// SPDX-License-Identifier: MIT
+#include "systems/dem/contact_search.hpp"
+
+#include "engine/store/core_components.hpp"
+#include "systems/dem/wall_normals.hpp"
+
+#include <fmt/format.h>
+#include <oneapi/tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace systems::dem {
+
+using engine::BodyMotion;
+using engine::ParticleKind;
+using engine::Vec3;
+
+std::uint64_t cell_key(long i, long j, long k) {
+  constexpr long bias = 1L << 20;
+  return (static_cast<std::uint64_t>(i + bias) << 42) | (static_cast<std::uint64_t>(j + bias) << 21) |
+         static_cast<std::uint64_t>(k + bias);
+}
+
+namespace {
+std::array<long, 3> cell_of(const Vec3& r, double h) {
+  return {static_cast<long>(std::floor(r.x() / h)), static_cast<long>(std::floor(r.y() / h)),
+          static_cast<long>(std::floor(r.z() / h))};
+}
+}  // namespace
+
+ContactSearch::ContactSearch(engine::SystemArgs& args) : materials_(Materials::read(args)) {
+  min_impact_speed_ = args.params.get_real("min_impact_speed", 1e-3, engine::Bounds::positive(),
+                                           "floor of the relative speed in Eq. 33 [m/s]");
+}
+
+std::string ContactSearch::describe() const {
+  return fmt::format("reach 1.5 l0, skin <= 0.25 l0, Eq. 33 speed floor {} m/s", min_impact_speed_);
+}
+
+void ContactSearch::declare(engine::AccessList& a) const {
+  a.read<engine::Clock>()
+      .read<engine::Position>()
+      .read<engine::Velocity>()
+      .read<engine::Kind>()
+      .read<engine::BodyId>()
+      .read<engine::BodyOffset>()
+      .read<engine::BodyStore>()
+      .write<WallNormal>()
+      .write<FaceFlag>()
+      .write<ContactSearchState>()
+      .write<ContactCandidates>();
+}
+
+void ContactSearch::setup(engine::StepContext& ctx) {
+  const auto& bodies = ctx.resource<engine::BodyStore>();
+  const auto pos = ctx.read<engine::Position>();
+  const auto kind = ctx.read<engine::Kind>();
+  compute_wall_normals(bodies, pos, ctx.read<engine::BodyOffset>(), kind, ctx.scene().spacing, ctx.scene().dimension,
+                       ctx.write<WallNormal>(), ctx.write<FaceFlag>());
+  auto& s = ctx.resource_mut<ContactSearchState>();
+  s.materials = materials_;
+  s.l0 = ctx.scene().spacing;
+  s.reach = 1.5 * s.l0;
+  s.cell = 2.0 * s.l0;  // reach + two skins <= 2 l0: the 27 cells around k hold every candidate
+  s.coarse = 4.0 * s.l0;
+  s.dimension = ctx.scene().dimension;
+  s.min_impact_speed = min_impact_speed_;
+  s.radius.assign(bodies.bodies.size(), 0.0);
+  s.skin.assign(bodies.bodies.size(), 0.0);
+  const auto offset = ctx.read<engine::BodyOffset>();
+  // Fixed walls: a fine grid of their wall particles and a dilated coarse occupancy set.
+  std::vector<std::pair<std::uint64_t, Index>> keyed;
+  for (std::size_t b = 0; b < bodies.bodies.size(); ++b) {
+    const auto& body = bodies.bodies[b];
+    for (Index i : body.particles) {
+      const auto si = static_cast<std::size_t>(i);
+      if (body.motion == BodyMotion::Free) s.radius[b] = std::max(s.radius[b], offset[si].norm());
+      if (body.motion != BodyMotion::Fixed || static_cast<ParticleKind>(kind[si]) != ParticleKind::Wall) continue;
+      const auto c = cell_of(pos[si], s.cell);
+      keyed.emplace_back(cell_key(c[0], c[1], c[2]), i);
+      const auto cc = cell_of(pos[si], s.coarse);
+      for (long dx = -1; dx <= 1; ++dx)
+        for (long dy = -1; dy <= 1; ++dy)
+          for (long dz = -1; dz <= 1; ++dz) s.static_coarse.insert(cell_key(cc[0] + dx, cc[1] + dy, cc[2] + dz));
+    }
+  }
+  std::sort(keyed.begin(), keyed.end());
+  s.static_particles.resize(keyed.size());
+  for (std::size_t i = 0; i < keyed.size(); ++i) {
+    s.static_particles[i] = keyed[i].second;
+    auto [it, fresh] = s.static_cells.try_emplace(keyed[i].first, static_cast<Index>(i), static_cast<Index>(i + 1));
+    if (!fresh) it->second.second = static_cast<Index>(i + 1);
+  }
+}
+
+void ContactSearch::run(engine::StepContext& ctx) {
+  auto& s = ctx.resource_mut<ContactSearchState>();
+  auto& c = ctx.resource_mut<ContactCandidates>();
+  build(ctx, s, c, ctx.clock().dt);
+  ctx.report("dem_candidates", static_cast<double>(c.slots.size()));
+}
+
+void ContactSearch::build(engine::StepContext& ctx, ContactSearchState& s, ContactCandidates& out, double horizon) {
+  const auto& bodies = ctx.resource<engine::BodyStore>().bodies;
+  const auto pos = ctx.read<engine::Position>();
+  const auto vel = ctx.read<engine::Velocity>();
+  const auto kind = ctx.read<engine::Kind>();
+  const auto bid = ctx.read<engine::BodyId>();
+  const std::size_t nb = bodies.size();
+  const double l0 = s.l0;
+
+  // Per moving body: bounding box of its wall particles, its skin.
+  std::vector<Vec3> lo(nb, Vec3::Constant(1e300)), hi(nb, Vec3::Constant(-1e300));
+  std::vector<char> moving(nb, 0);
+  for (std::size_t b = 0; b < nb; ++b) {
+    const auto& body = bodies[b];
+    if (body.motion == BodyMotion::Fixed) continue;
+    moving[b] = 1;
+    for (Index i : body.particles) {
+      const auto si = static_cast<std::size_t>(i);
+      const auto k = static_cast<ParticleKind>(kind[si]);
+      if (k != ParticleKind::Wall && k != ParticleKind::FloeWall) continue;
+      lo[b] = lo[b].cwiseMin(pos[si]), hi[b] = hi[b].cwiseMax(pos[si]);
+    }
+    const double speed = body.motion == BodyMotion::Free ? body.velocity.norm() + body.angular_velocity.norm() * s.radius[b]
+                                                        : body.prescribed_velocity(ctx.clock().time).norm();
+    s.skin[b] = std::min(2.0 * speed * horizon + 0.05 * l0, 0.25 * l0);
+  }
+  // Broad phase among moving bodies (each pair with a free body), and free bodies vs fixed walls.
+  std::vector<char> near_moving(nb, 0), near_fixed(nb, 0);
+  for (std::size_t p = 0; p < nb; ++p) {
+    if (bodies[p].motion != BodyMotion::Free) continue;
+    for (std::size_t q = 0; q < nb; ++q) {
+      if (q == p || !moving[q]) continue;
+      const double pad = s.reach + s.skin[p] + s.skin[q];
+      bool overlap = true;
+      for (int a = 0; a < 3; ++a)
+        if (lo[p][a] - pad > hi[q][a] || lo[q][a] > hi[p][a] + pad) overlap = false;
+      if (overlap) near_moving[p] = near_moving[q] = 1;
+    }
+    const auto c0 = cell_of(lo[p] - Vec3::Constant(s.reach + s.skin[p]), s.coarse);
+    const auto c1 = cell_of(hi[p] + Vec3::Constant(s.reach + s.skin[p]), s.coarse);
+    for (long i = c0[0]; i <= c1[0] && !near_fixed[p]; ++i)
+      for (long j = c0[1]; j <= c1[1] && !near_fixed[p]; ++j)
+        for (long k = c0[2]; k <= c1[2] && !near_fixed[p]; ++k)
+          if (s.static_coarse.count(cell_key(i, j, k))) near_fixed[p] = 1;
+  }
+  // Grid of the wall particles of the moving bodies that are near another moving body.
+  std::vector<std::pair<std::uint64_t, Index>> dyn;
+  for (std::size_t b = 0; b < nb; ++b) {
+    if (!near_moving[b]) continue;
+    for (Index i : bodies[b].particles) {
+      const auto si = static_cast<std::size_t>(i);
+      const auto k = static_cast<ParticleKind>(kind[si]);
+      if (k != ParticleKind::Wall && k != ParticleKind::FloeWall) continue;
+      const auto c = cell_of(pos[si], s.cell);
+      dyn.emplace_back(cell_key(c[0], c[1], c[2]), i);
+    }
+  }
+  std::sort(dyn.begin(), dyn.end());
+  auto dyn_range = [&](std::uint64_t key) {
+    auto first = std::lower_bound(dyn.begin(), dyn.end(), std::pair<std::uint64_t, Index>{key, -1});
+    auto last = first;
+    while (last != dyn.end() && last->first == key) ++last;
+    return std::pair{first, last};
+  };
+
+  // Narrow phase: the floe-wall particles of free bodies near something, in blocks (in order,
+  // so the result does not depend on the number of threads).
+  std::vector<Index> work;
+  for (std::size_t b = 0; b < nb; ++b) {
+    if (bodies[b].motion != BodyMotion::Free || !(near_moving[b] || near_fixed[b])) continue;
+    for (Index i : bodies[b].particles)
+      if (static_cast<ParticleKind>(kind[static_cast<std::size_t>(i)]) == ParticleKind::FloeWall) work.push_back(i);
+  }
+  constexpr std::size_t kBlock = 512;
+  const std::size_t nblocks = (work.size() + kBlock - 1) / kBlock;
+  struct BlockOut {
+    std::vector<ContactCandidates::Slot> slots;
+    std::vector<Index> partners;
+  };
+  std::vector<BlockOut> blocks(nblocks);
+  const int ylo = s.dimension == 3 ? -1 : 0, yhi = s.dimension == 3 ? 1 : 0;
+  oneapi::tbb::parallel_for(std::size_t{0}, nblocks, [&](std::size_t bi) {
+    auto& o = blocks[bi];
+    std::vector<std::pair<Index, Index>> found;  // (body q, particle l)
+    for (std::size_t w = bi * kBlock; w < std::min(work.size(), (bi + 1) * kBlock); ++w) {
+      const Index k = work[w];
+      const auto sk = static_cast<std::size_t>(k);
+      const Index p = bid[sk];
+      const auto up = static_cast<std::size_t>(p);
+      const Vec3 rk = pos[sk];
+      found.clear();
+      const auto c = cell_of(rk, s.cell);
+      for (long dx = -1; dx <= 1; ++dx)
+        for (long dy = ylo; dy <= yhi; ++dy)
+          for (long dz = -1; dz <= 1; ++dz) {
+            const auto key = cell_key(c[0] + dx, c[1] + dy, c[2] + dz);
+            if (near_fixed[up]) {
+              auto it = s.static_cells.find(key);
+              if (it != s.static_cells.end())
+                for (Index x = it->second.first; x < it->second.second; ++x) {
+                  const Index l = s.static_particles[static_cast<std::size_t>(x)];
+                  const double r = s.reach + s.skin[up];
+                  if ((pos[static_cast<std::size_t>(l)] - rk).squaredNorm() < r * r) found.emplace_back(bid[static_cast<std::size_t>(l)], l);
+                }
+            }
+            if (near_moving[up]) {
+              auto [first, last] = dyn_range(key);
+              for (auto it = first; it != last; ++it) {
+                const Index l = it->second;
+                const Index q = bid[static_cast<std::size_t>(l)];
+                const auto uq = static_cast<std::size_t>(q);
+                if (q == p || (bodies[uq].motion == BodyMotion::Free && q < p)) continue;  // floe pairs once
+                const double r = s.reach + s.skin[up] + s.skin[uq];
+                if ((pos[static_cast<std::size_t>(l)] - rk).squaredNorm() < r * r) found.emplace_back(q, l);
+              }
+            }
+          }
+      if (found.empty()) continue;
+      std::sort(found.begin(), found.end());
+      for (std::size_t a = 0; a < found.size();) {
+        std::size_t e = a;
+        ContactCandidates::Slot slot;
+        slot.k = k, slot.body_k = p, slot.body_q = found[a].first;
+        slot.first = static_cast<Index>(o.partners.size());
+        while (e < found.size() && found[e].first == found[a].first) o.partners.push_back(found[e++].second);
+        slot.last = static_cast<Index>(o.partners.size());
+        o.slots.push_back(slot);
+        a = e;
+      }
+    }
+  });
+
+  // Concatenate, keep the tangential springs of pairs that were candidates before.
+  std::vector<std::pair<std::uint64_t, Vec3>> previous;
+  previous.reserve(out.slots.size());
+  for (std::size_t i = 0; i < out.slots.size(); ++i)
+    if (out.tangential[i].squaredNorm() > 0.0) previous.emplace_back(out.keys[i], out.tangential[i]);
+  std::sort(previous.begin(), previous.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  out.slots.clear(), out.partners.clear(), out.keys.clear(), out.tangential.clear(), out.groups.clear();
+  for (auto& b : blocks) {
+    const auto shift = static_cast<Index>(out.partners.size());
+    for (auto sl : b.slots) {
+      sl.first += shift, sl.last += shift;
+      out.slots.push_back(sl);
+    }
+    out.partners.insert(out.partners.end(), b.partners.begin(), b.partners.end());
+  }
+  std::vector<std::pair<std::pair<Index, Index>, Index>> group_of;  // sorted (body pair) -> group
+  for (auto& sl : out.slots) {
+    const std::uint64_t key = (static_cast<std::uint64_t>(sl.k) << 32) | static_cast<std::uint32_t>(sl.body_q);
+    out.keys.push_back(key);
+    auto it = std::lower_bound(previous.begin(), previous.end(), key, [](const auto& a, std::uint64_t k) { return a.first < k; });
+    out.tangential.push_back(it != previous.end() && it->first == key ? it->second : Vec3::Zero());
+    const std::pair<Index, Index> bp{sl.body_k, sl.body_q};
+    auto g = std::lower_bound(group_of.begin(), group_of.end(), bp, [](const auto& a, const auto& b) { return a.first < b; });
+    if (g == group_of.end() || g->first != bp) {
+      g = group_of.insert(g, {bp, static_cast<Index>(out.groups.size())});
+      out.groups.push_back(bp);
+    }
+    sl.group = g->second;
+  }
+  // Eq. 33 over the candidates: pairs per body pair give the mass share of one pair.
+  std::vector<Index> per_group(out.groups.size(), 0);
+  std::vector<double> speed(out.groups.size(), 0.0);
+  for (const auto& sl : out.slots) {
+    ++per_group[static_cast<std::size_t>(sl.group)];
+    for (Index x = sl.first; x < sl.last; ++x) {
+      const Index l = out.partners[static_cast<std::size_t>(x)];
+      speed[static_cast<std::size_t>(sl.group)] =
+          std::max(speed[static_cast<std::size_t>(sl.group)], (vel[static_cast<std::size_t>(sl.k)] - vel[static_cast<std::size_t>(l)]).norm());
+    }
+  }
+  out.substep_limit = 1e300;
+  for (std::size_t g = 0; g < out.groups.size(); ++g) {
+    const auto [p, q] = out.groups[g];
+    const auto& bp = bodies[static_cast<std::size_t>(p)];
+    const auto& bq = bodies[static_cast<std::size_t>(q)];
+    const bool q_free = bq.motion == BodyMotion::Free;
+    const double reduced = q_free ? bp.mass * bq.mass / (bp.mass + bq.mass) : bp.mass;
+    const double m_kl = reduced / static_cast<double>(per_group[g]);
+    const double e_kl = s.materials.pair(static_cast<std::size_t>(p), static_cast<std::size_t>(q), q_free).modulus;
+    const double v = std::max(speed[g], s.min_impact_speed);
+    const double t_c = 2.87 * std::pow(m_kl * m_kl / (0.5 * l0 * e_kl * e_kl * v), 0.2);
+    out.substep_limit = std::min(out.substep_limit, t_c / 100.0);
+  }
+  out.com_at_build.resize(nb), out.q_at_build.resize(nb);
+  for (std::size_t b = 0; b < nb; ++b) out.com_at_build[b] = bodies[b].com, out.q_at_build[b] = bodies[b].orientation;
+  ++out.builds;
+}
+
+}  // namespace systems::dem

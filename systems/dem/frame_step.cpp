@@ -1,0 +1,45 @@
+// SPDX-License-Identifier: MIT
+#include "systems/dem/frame_step.hpp"
+
+#include "engine/store/body_store.hpp"
+#include "engine/store/core_components.hpp"
+
+#include <fmt/format.h>
+
+namespace systems::dem {
+
+FrameStep::FrameStep(engine::SystemArgs& a) : l0_(a.scene.spacing) {
+  auto time = a.root.table("time", "time stepping");
+  dt_max_ = time.get_real("dt", 1.25e-4, engine::Bounds::positive(),
+                          "outer step dt_f of a dry DEM scene [s] (paper's fluid step: 1.25e-4 s)");
+  courant_ = time.get_real("body_courant", 0.1, engine::Bounds::open_closed(0.0, 0.5),
+                           "largest particle travel per outer step, in l0");
+}
+
+std::string FrameStep::describe() const {
+  return fmt::format("dt_f = min({:.4g} s, {} l0 / fastest body particle)", dt_max_, courant_);
+}
+
+void FrameStep::declare(engine::AccessList& a) const {
+  a.read<engine::BodyStore>().read<engine::BodyOffset>().write<engine::Clock>();
+}
+
+void FrameStep::setup(engine::StepContext& ctx) {
+  const auto& bodies = ctx.resource<engine::BodyStore>().bodies;
+  const auto offset = ctx.read<engine::BodyOffset>();
+  radius_.assign(bodies.size(), 0.0);
+  for (std::size_t b = 0; b < bodies.size(); ++b)
+    for (auto i : bodies[b].particles) radius_[b] = std::max(radius_[b], offset[static_cast<std::size_t>(i)].norm());
+}
+
+void FrameStep::run(engine::StepContext& ctx) {
+  const auto& bodies = ctx.resource<engine::BodyStore>().bodies;
+  double fastest = 0.0;
+  for (std::size_t b = 0; b < bodies.size(); ++b)
+    if (bodies[b].motion == engine::BodyMotion::Free)
+      fastest = std::max(fastest, bodies[b].velocity.norm() + bodies[b].angular_velocity.norm() * radius_[b]);
+  ctx.resource_mut<engine::Clock>().dt = fastest > 0 ? std::min(dt_max_, courant_ * l0_ / fastest) : dt_max_;
+  ctx.report("max_body_speed", fastest);
+}
+
+}  // namespace systems::dem

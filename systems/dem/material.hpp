@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// @file Contact materials of the solids (paper Table 3) and the pair rules of Eqs. 20 and 23.
+///
+///   [material.polypropylene]
+///   youngs_modulus = 3.3e9   # E [Pa]
+///   poisson_ratio  = 0.40    # nu, in [0, 0.5)
+///   friction       = 0.412   # mu
+///   damping_ratio  = 0.05    # xi_n of Eq. 19 (paper Table 4)
+///
+/// Every floe names its material; so must every tank and solid box of a scene with floes.
+#include "engine/scene/scene.hpp"
+#include "engine/store/body_store.hpp"
+#include "engine/system/registry.hpp"
+
+#include <string>
+#include <vector>
+
+namespace systems::dem {
+
+struct Material {
+  std::string name;
+  double youngs_modulus = 0.0, poisson_ratio = 0.0, friction = 0.0, damping_ratio = 0.0;
+};
+
+/// The pair constants of one contact k-l (l of body q, k of a free body p).
+struct PairMaterial {
+  double modulus = 0.0;  ///< E_kl of Eq. 20: 1 / ((1 - nu_k^2)/E_k + (1 - nu_l^2)/E_l) [Pa]
+  double friction = 0.0;       ///< mu_kl, Eq. 23 with theta = 1 (mu_l for a fixed or forced l)
+  double damping_ratio = 0.0;  ///< xi_n, same rule as the friction
+};
+
+class Materials {
+ public:
+  /// Reads the [material.<name>] tables the scene's solids name (SceneError for a missing or bad
+  /// one, or a solid without a material).
+  static Materials read(engine::SystemArgs& args);
+  /// Material of body index b (the order of build_particles: tanks, solid boxes, floes).
+  const Material& of_body(std::size_t b) const { return materials_[body_material_[b]]; }
+  PairMaterial pair(std::size_t body_k, std::size_t body_l, bool l_is_free) const;
+  std::size_t body_count() const { return body_material_.size(); }
+
+ private:
+  std::vector<Material> materials_;
+  std::vector<std::size_t> body_material_;
+};
+
+}  // namespace systems::dem

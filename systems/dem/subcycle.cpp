@@ -1,0 +1,134 @@
+// SPDX-License-Identifier: MIT
+#include "systems/dem/subcycle.hpp"
+
+#include "engine/scene/scene.hpp"
+#include "engine/store/body_store.hpp"
+#include "systems/components/dem.hpp"
+#include "systems/dem/material.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace systems::dem {
+
+SubCycle::SubCycle(engine::SystemArgs& args) {
+  const auto names = args.params.get_string_list("systems", {"dem/contact_force", "dem/rigid_integrate"},
+                                                 "systems of the inner graph, run every sub-step");
+  auto tables = args.root.table("system", "");
+  inner_params_.reserve(names.size());
+  for (const auto& n : names) {
+    if (n == kName) args.params.fail("systems", "dem/subcycle cannot run itself");
+    inner_params_.push_back(tables.table(n, "parameters of this system"));
+    engine::SystemArgs a{inner_params_.back(), args.root, args.scene, args.description, args.registry};
+    inner_.push_back(args.registry.create(n, a, args.params.scene().file() + ": [system.\"dem/subcycle\"] systems"));
+  }
+  max_substeps_ = args.params.get_int("max_substeps", 100000, engine::Bounds::closed(1, 1e9),
+                                      "most sub-steps in one fluid step before the run stops");
+  const auto given = args.params.optional_real("substep", engine::Bounds::positive(),
+                                               "fixed sub-step dt_s [s] (default: from Eq. 33 at every step)");
+  if (!given) return;
+  substep_ = *given;
+  // Eq. 33 for the stiffest contact the scene can have: a floe landing flat (its largest face,
+  // N pairs) on each solid it could touch, at `impact_speed`.
+  const auto& d = args.description;
+  const double l0 = args.scene.spacing;
+  const double height = args.scene.domain_max.z() - args.scene.domain_min.z();
+  double fastest = 0.0;
+  for (const auto& f : d.floes) fastest = std::max(fastest, f.velocity.norm());
+  const double v = args.params.get_real("impact_speed", fastest + std::sqrt(2.0 * args.scene.gravity.norm() * height),
+                                        engine::Bounds::positive(),
+                                        "impact speed the by-hand substep is checked at [m/s] (default: the fastest "
+                                        "initial speed + free fall over the domain height)");
+  const Materials materials = Materials::read(args);
+  const std::size_t first_floe = d.tanks.size() + d.solid_boxes.size();
+  const int dim = args.scene.dimension;
+  double limit = 1e300;
+  std::string worst;
+  for (std::size_t i = 0; i < d.floes.size(); ++i) {
+    const auto& f = d.floes[i];
+    std::array<double, 3> n{};
+    double cells = 1.0;
+    for (int a = 0; a < 3; ++a) {
+      n[static_cast<std::size_t>(a)] = dim == 2 && a == 1 ? 1.0 : static_cast<double>(std::max(1L, std::lround(f.size[a] / l0)));
+      cells *= n[static_cast<std::size_t>(a)];
+    }
+    std::sort(n.begin(), n.end());
+    const double face = dim == 3 ? n[1] * n[2] : n[2];
+    const double mass = f.mass > 0 ? f.mass : f.density * cells * std::pow(l0, dim);
+    for (std::size_t b = 0; b < materials.body_count(); ++b) {
+      if (b == first_floe + i) continue;
+      const bool other_free = b >= first_floe;
+      double reduced = mass;
+      if (other_free) {
+        const auto& g = d.floes[b - first_floe];
+        double gcells = 1.0;
+        for (int a = 0; a < 3; ++a) gcells *= dim == 2 && a == 1 ? 1.0 : static_cast<double>(std::max(1L, std::lround(g.size[a] / l0)));
+        const double gm = g.mass > 0 ? g.mass : g.density * gcells * std::pow(l0, dim);
+        reduced = mass * gm / (mass + gm);
+      }
+      const double e = materials.pair(first_floe + i, b, other_free).modulus;
+      const double m_kl = reduced / face;
+      const double t_c = 2.87 * std::pow(m_kl * m_kl / (0.5 * l0 * e * e * v), 0.2);
+      if (t_c / 100.0 < limit) limit = t_c / 100.0, worst = f.label;
+    }
+  }
+  if (substep_ > limit)
+    args.params.fail("substep", fmt::format("{:.4g} s breaks Eq. 33: a flat impact of floe '{}' at {:.3g} m/s lasts t_c = {:.4g} s, "
+                                            "and a contact needs at least 100 sub-steps (dt_s <= {:.4g} s); lower substep or "
+                                            "leave it out to take dt_s from Eq. 33 at every step",
+                                            substep_, worst, v, 100.0 * limit, limit));
+}
+
+SubCycle::~SubCycle() = default;
+
+std::string SubCycle::describe() const {
+  std::string s = "inner graph:";
+  for (const auto& i : inner_) s += fmt::format(" {}", i->name());
+  return s + (substep_ > 0 ? fmt::format(", fixed dt_s = {:.4g} s", substep_) : ", dt_s from Eq. 33");
+}
+
+void SubCycle::declare(engine::AccessList& a) const {
+  for (const auto& s : inner_) s->declare(a);
+  a.read<engine::Clock>().read<ContactCandidates>().write<DemSubStep>();
+}
+
+void SubCycle::setup(engine::StepContext& ctx) {
+  ctx.resource_mut<DemSubStep>() = DemSubStep{};
+  std::vector<engine::StepGraph::Node> nodes;
+  for (const auto& s : inner_) {
+    engine::AccessList access;
+    s->declare(access);
+    inner_contexts_.push_back(ctx.nested(*s, access));
+    const int slot = ctx.profiler() ? ctx.profiler()->add_system(fmt::format("{} > {}", kName, s->name())) : -1;
+    nodes.push_back({s.get(), inner_contexts_.back().get(), slot});
+  }
+  graph_ = std::make_unique<engine::StepGraph>(std::move(nodes), ctx.profiler());
+  for (std::size_t i = 0; i < inner_.size(); ++i) inner_[i]->setup(*inner_contexts_[i]);
+}
+
+void SubCycle::run(engine::StepContext& ctx) {
+  const auto& clock = ctx.clock();
+  const auto& cand = ctx.resource<ContactCandidates>();
+  long count = 1;
+  if (!cand.empty()) {
+    const double limit = substep_ > 0 ? substep_ : cand.substep_limit;
+    const double needed = std::ceil(clock.dt / limit - 1e-9);
+    if (needed > static_cast<double>(max_substeps_))
+      ctx.fail("Eq. 33 asks for {:.0f} sub-steps of {:.3g} s in this step of {:.3g} s, more than max_substeps = {} "
+               "(a very stiff or very light contact); raise max_substeps or lower the outer dt",
+               needed, limit, clock.dt, max_substeps_);
+    count = std::max(1L, static_cast<long>(needed));
+  }
+  auto& sub = ctx.resource_mut<DemSubStep>();
+  const double dt_s = clock.dt / static_cast<double>(count);
+  for (long i = 0; i < count; ++i) {
+    sub = DemSubStep{dt_s, clock.time + static_cast<double>(i) * dt_s, i, count};
+    graph_->run();
+  }
+  sub = DemSubStep{};
+  ctx.report("dem_substeps", static_cast<double>(count));
+  ctx.report("dem_substep_s", dt_s);
+}
+
+}  // namespace systems::dem

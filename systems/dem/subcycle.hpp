@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+#include "engine/graph/step_graph.hpp"
+#include "engine/system/registry.hpp"
+
+#include <memory>
+#include <vector>
+
+namespace systems::dem {
+
+/// The rigid-body sub-cycle (paper §4.4, Eq. 33, Fig. 6): one system of the outer graph that
+/// runs a persistent inner graph (by default dem/contact_force -> dem/rigid_integrate) N_dt
+/// times per fluid step, with dt_s = dt_f / N_dt.
+///   * Candidate contacts exist (dem/contact_search): N_dt = ceil(dt_f / dt_lim), dt_lim the
+///     Eq. 33 bound min t_c / 100 of the candidates, or the `substep` given by hand.
+///   * None: N_dt = 1 and the contact system has nothing to do.
+/// The hydrodynamic force and torque in the body records (and gravity) stay fixed over the
+/// sub-steps; the contact force is recomputed at every one. More than `max_substeps` sub-steps
+/// in one step is a numerical failure naming the step. A `substep` that breaks Eq. (33) for a
+/// flat impact at `impact_speed` is refused when the scene is loaded.
+class SubCycle final : public engine::SystemBase<SubCycle> {
+ public:
+  static constexpr std::string_view kName = "dem/subcycle";
+  static constexpr engine::Phase kPhase = engine::Phase::Rigid;
+  explicit SubCycle(engine::SystemArgs& args);
+  ~SubCycle() override;
+  void declare(engine::AccessList& a) const override;
+  void setup(engine::StepContext& ctx) override;
+  void run(engine::StepContext& ctx) override;
+  std::string describe() const override;
+
+ private:
+  std::vector<engine::ConfigTable> inner_params_;
+  std::vector<std::unique_ptr<engine::System>> inner_;
+  std::vector<std::unique_ptr<engine::StepContext>> inner_contexts_;
+  std::unique_ptr<engine::StepGraph> graph_;
+  double substep_ = 0.0;
+  long max_substeps_ = 100000;
+};
+
+}  // namespace systems::dem

@@ -1,0 +1,64 @@
+// SPDX-License-Identifier: MIT
+#include "systems/dem/wall_normals.hpp"
+
+#include "engine/store/particle_store.hpp"
+
+#include <cmath>
+#include <unordered_set>
+
+namespace systems::dem {
+
+using engine::Vec3;
+
+namespace {
+std::uint64_t pack(long i, long j, long k) {
+  constexpr long bias = 1L << 20;  // +-1e6 lattice cells per axis
+  return (static_cast<std::uint64_t>(i + bias) << 42) | (static_cast<std::uint64_t>(j + bias) << 21) |
+         static_cast<std::uint64_t>(k + bias);
+}
+}  // namespace
+
+void compute_wall_normals(const engine::BodyStore& bodies, std::span<const Vec3> position, std::span<const Vec3> body_offset,
+                          std::span<const std::uint8_t> kind, double l0, int dimension, std::span<Vec3> normal,
+                          std::span<std::uint8_t> face) {
+  std::fill(normal.begin(), normal.end(), Vec3::Zero());
+  std::fill(face.begin(), face.end(), std::uint8_t{0});
+  const int face_count = dimension == 3 ? 13 : 5;
+  for (const auto& b : bodies.bodies) {
+    if (b.particles.empty()) continue;
+    const bool free = b.motion == engine::BodyMotion::Free;
+    auto coord = [&](engine::Index i) { return free ? body_offset[static_cast<std::size_t>(i)] : position[static_cast<std::size_t>(i)]; };
+    const Vec3 ref = coord(b.particles.front());
+    auto cell = [&](engine::Index i) {
+      const Vec3 c = (coord(i) - ref) / l0;
+      return std::array<long, 3>{std::lround(c.x()), std::lround(c.y()), std::lround(c.z())};
+    };
+    std::unordered_set<std::uint64_t> occupied;
+    occupied.reserve(b.particles.size() * 2);
+    for (engine::Index i : b.particles) {
+      const auto c = cell(i);
+      occupied.insert(pack(c[0], c[1], c[2]));
+    }
+    for (engine::Index i : b.particles) {
+      const auto k = static_cast<engine::ParticleKind>(kind[static_cast<std::size_t>(i)]);
+      if (k != engine::ParticleKind::Wall && k != engine::ParticleKind::FloeWall) continue;
+      const auto c = cell(i);
+      int count = 0;
+      Vec3 sum = Vec3::Zero();
+      for (long dx = -1; dx <= 1; ++dx)
+        for (long dy = (dimension == 3 ? -1 : 0); dy <= (dimension == 3 ? 1 : 0); ++dy)
+          for (long dz = -1; dz <= 1; ++dz) {
+            const long r2 = dx * dx + dy * dy + dz * dz;
+            if (r2 == 0 || r2 > 2) continue;
+            if (!occupied.count(pack(c[0] + dx, c[1] + dy, c[2] + dz))) continue;
+            ++count;
+            sum += Vec3(static_cast<double>(dx), static_cast<double>(dy), static_cast<double>(dz));
+          }
+      const auto si = static_cast<std::size_t>(i);
+      if (sum.squaredNorm() > 0.0) normal[si] = -sum.normalized();
+      face[si] = count == face_count ? 1 : 0;
+    }
+  }
+}
+
+}  // namespace systems::dem
