@@ -58,9 +58,11 @@ struct ContactCandidates {
   std::vector<Vec3> com_at_build;                 ///< per body, when built
   std::vector<Eigen::Quaterniond> q_at_build;     ///< per body, when built
   double skin = 0.0;              ///< [m]
-  double substep_limit = 1e300;   ///< Eq. 33 bound for these candidates [s]
+  double substep_limit = 1e300;   ///< Eq. 33 bound for the pairs that can touch in the step [s]
+  long can_touch = 0;             ///< slots whose gap can close within the step (0: one sub-step)
   long builds = 0;
   bool empty() const { return slots.empty(); }
+  bool contact_possible() const { return can_touch > 0; }
 };
 
 /// First contact of each body, in sub-step resolution (for rebound ratio and contact time):

@@ -59,19 +59,13 @@ void ContactForce::run(engine::StepContext& ctx) {
       e.touching = touching[b];
     }
   };
-  if (cand.empty()) {  // no candidates: no contact work
+  if (!cand.contact_possible()) {  // nothing can touch in this step: no contact work
     log.active_pairs = 0;
     record_log();
     return;
   }
   // A body that moved more than half its skin since the search: search again.
-  bool stale = false;
-  for (std::size_t b = 0; b < bodies.size() && !stale; ++b) {
-    if (bodies[b].motion != BodyMotion::Free || b >= cand.com_at_build.size()) continue;
-    const double turn = bodies[b].orientation.angularDistance(cand.q_at_build[b]);
-    stale = (bodies[b].com - cand.com_at_build[b]).norm() + turn * state.radius[b] > 0.5 * state.skin[b];
-  }
-  if (stale) ContactSearch::build(ctx, state, cand, dt * static_cast<double>(std::max(1L, sub.count - sub.index)));
+  if (candidates_stale(bodies, state, cand)) ContactSearch::build(ctx, state, cand, dt * static_cast<double>(std::max(1L, sub.count - sub.index)));
 
   const auto pos = ctx.read<engine::Position>();
   const auto vel = ctx.read<engine::Velocity>();
@@ -81,14 +75,9 @@ void ContactForce::run(engine::StepContext& ctx) {
   const double l0 = state.l0;
   const std::size_t ns = cand.slots.size();
   if (scratch_.size() < ns) scratch_.resize(ns);
-  auto world_normal = [&](Index i) {
-    const auto si = static_cast<std::size_t>(i);
-    const auto& b = bodies[static_cast<std::size_t>(bid[si])];
-    return b.motion == BodyMotion::Free ? Vec3(b.orientation * normal[si]) : normal[si];
-  };
 
   // Pass 1: partner, normal and overlap of every slot.
-  oneapi::tbb::parallel_for(std::size_t{0}, ns, [&](std::size_t i) {
+  for_each_slot(ns, [&](std::size_t i) {
     const auto& sl = cand.slots[i];
     auto& sc = scratch_[i];
     const Vec3 rk = pos[static_cast<std::size_t>(sl.k)];
@@ -101,18 +90,11 @@ void ContactForce::run(engine::StepContext& ctx) {
     }
     sc.partner = l;
     sc.overlap = 0.0;
-    const Vec3 rkl = rk - pos[static_cast<std::size_t>(l)];
-    Vec3 n;
-    double gap;
-    const bool l_face = face[static_cast<std::size_t>(l)] != 0, k_face = face[static_cast<std::size_t>(sl.k)] != 0;
-    if (l_face || k_face) {
-      n = l_face ? world_normal(l) : Vec3(-world_normal(sl.k));
-      gap = rkl.dot(n);
-      if ((rkl - gap * n).squaredNorm() > l0 * l0 || gap <= 0.0) n = rkl.normalized(), gap = rkl.norm();  // off the face
-    } else {
-      gap = rkl.norm();
-      n = rkl / gap;
-    }
+    const auto sl_ = static_cast<std::size_t>(l), sk_ = static_cast<std::size_t>(sl.k);
+    const auto g = pair_geometry(rk, pos[sl_], face[sk_] != 0, face[sl_] != 0, world_normal(bodies[static_cast<std::size_t>(sl.body_k)], normal[sk_]),
+                                 world_normal(bodies[static_cast<std::size_t>(sl.body_q)], normal[sl_]), l0);
+    const Vec3& n = g.normal;
+    const double gap = g.gap;
     if (gap < l0) sc.overlap = l0 - gap, sc.normal = n;
   });
   // Pairs in contact per body pair (the mass share of one pair).
@@ -134,10 +116,27 @@ void ContactForce::run(engine::StepContext& ctx) {
              deepest / l0, ctx.read<engine::ParticleId>()[static_cast<std::size_t>(sl.k)], max_overlap_fraction_);
   }
 
-  // Pass 2: forces (Eqs. 19-24).
+  // Constants per body pair (Eqs. 19-23), then pass 2: forces.
   const double l_kl = 0.5 * l0;
   const double sqrt_l = std::sqrt(l_kl), quart_l = std::sqrt(sqrt_l);
-  oneapi::tbb::parallel_for(std::size_t{0}, ns, [&](std::size_t i) {
+  groups_.resize(cand.groups.size());
+  for (std::size_t g = 0; g < cand.groups.size(); ++g) {
+    if (active_per_group_[g] == 0) continue;
+    const auto [p, q] = cand.groups[g];
+    const auto& bp = bodies[static_cast<std::size_t>(p)];
+    const auto& bq = bodies[static_cast<std::size_t>(q)];
+    const bool q_free = bq.motion == BodyMotion::Free;
+    const PairMaterial m = state.materials.pair(static_cast<std::size_t>(p), static_cast<std::size_t>(q), q_free);
+    const double reduced = q_free ? bp.mass * bq.mass / (bp.mass + bq.mass) : bp.mass;
+    const double m_kl = reduced / static_cast<double>(active_per_group_[g]);
+    auto& c = groups_[g];
+    c.k_n = 4.0 / 3.0 * m.modulus * sqrt_l;
+    c.c_n = m.damping_ratio * std::sqrt(6.0 * m_kl * m.modulus * sqrt_l);
+    c.k_t = 2.0 / 7.0 * c.k_n * sqrt_l;
+    c.c_t = 2.0 / 7.0 * c.c_n * quart_l;
+    c.friction = m.friction;
+  }
+  for_each_slot(ns, [&](std::size_t i) {
     const auto& sl = cand.slots[i];
     auto& sc = scratch_[i];
     if (!(sc.overlap > 0.0)) {
@@ -145,14 +144,8 @@ void ContactForce::run(engine::StepContext& ctx) {
       sc.force.setZero();
       return;
     }
-    const auto& bp = bodies[static_cast<std::size_t>(sl.body_k)];
-    const auto& bq = bodies[static_cast<std::size_t>(sl.body_q)];
-    const bool q_free = bq.motion == BodyMotion::Free;
-    const PairMaterial m = state.materials.pair(static_cast<std::size_t>(sl.body_k), static_cast<std::size_t>(sl.body_q), q_free);
-    const double reduced = q_free ? bp.mass * bq.mass / (bp.mass + bq.mass) : bp.mass;
-    const double m_kl = reduced / static_cast<double>(active_per_group_[static_cast<std::size_t>(sl.group)]);
-    const double k_n = 4.0 / 3.0 * m.modulus * sqrt_l;
-    const double c_n = m.damping_ratio * std::sqrt(6.0 * m_kl * m.modulus * sqrt_l);
+    const auto& c = groups_[static_cast<std::size_t>(sl.group)];
+    const double k_n = c.k_n, c_n = c.c_n, k_t = c.k_t, c_t = c.c_t;
     const Vec3& n = sc.normal;
     const double d = sc.overlap;
     const Vec3 u_rel = vel[static_cast<std::size_t>(sl.k)] - vel[static_cast<std::size_t>(sc.partner)];
@@ -163,9 +156,8 @@ void ContactForce::run(engine::StepContext& ctx) {
     Vec3& spring = cand.tangential[i];
     spring -= spring.dot(n) * n;
     spring += v_t * dt;
-    const double k_t = 2.0 / 7.0 * k_n * sqrt_l, c_t = 2.0 / 7.0 * c_n * quart_l;
     Vec3 f_t = -(k_t * spring + c_t * v_t);
-    const double limit = m.friction * f_n.norm();
+    const double limit = c.friction * f_n.norm();
     if (f_t.norm() > limit) {
       const double speed = v_t.norm();
       f_t = speed > 0.0 ? Vec3(-limit * std::tanh(8.0 * speed) * v_t / speed) : Vec3::Zero();

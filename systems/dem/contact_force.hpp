@@ -67,7 +67,11 @@ class ContactForce final : public engine::SystemBase<ContactForce> {
     double overlap = 0.0;
     Vec3 force = Vec3::Zero(), midpoint = Vec3::Zero();
   };
+  struct GroupConstants {
+    double k_n = 0, c_n = 0, k_t = 0, c_t = 0, friction = 0;
+  };
   std::vector<Scratch> scratch_;
+  std::vector<GroupConstants> groups_;
   std::vector<Index> active_per_group_;
   double max_overlap_fraction_;
 };

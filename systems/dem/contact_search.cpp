@@ -95,11 +95,26 @@ void ContactSearch::setup(engine::StepContext& ctx) {
   }
 }
 
+bool candidates_stale(const std::vector<engine::Body>& bodies, const ContactSearchState& s, const ContactCandidates& c) {
+  if (c.com_at_build.size() != bodies.size()) return true;
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    if (bodies[b].motion == BodyMotion::Fixed) continue;
+    const double turn = bodies[b].orientation.angularDistance(c.q_at_build[b]);
+    if ((bodies[b].com - c.com_at_build[b]).norm() + turn * s.radius[b] > 0.5 * s.skin[b]) return true;
+  }
+  return false;
+}
+
 void ContactSearch::run(engine::StepContext& ctx) {
   auto& s = ctx.resource_mut<ContactSearchState>();
   auto& c = ctx.resource_mut<ContactCandidates>();
-  build(ctx, s, c, ctx.clock().dt);
+  // Like a Verlet list: the candidates stay valid while no body has moved more than half its
+  // skin; a resting pile is searched once. The Eq. 33 bound is refreshed every step.
+  const auto& bodies = ctx.resource<engine::BodyStore>().bodies;
+  if (candidates_stale(bodies, s, c)) build(ctx, s, c, ctx.clock().dt);
+  else plan(ctx, s, c, ctx.clock().dt);
   ctx.report("dem_candidates", static_cast<double>(c.slots.size()));
+  ctx.report("dem_searches", static_cast<double>(c.builds));
 }
 
 void ContactSearch::build(engine::StepContext& ctx, ContactSearchState& s, ContactCandidates& out, double horizon) {
@@ -263,19 +278,47 @@ void ContactSearch::build(engine::StepContext& ctx, ContactSearchState& s, Conta
     }
     sl.group = g->second;
   }
-  // Eq. 33 over the candidates: pairs per body pair give the mass share of one pair.
+  out.com_at_build.resize(nb), out.q_at_build.resize(nb);
+  for (std::size_t b = 0; b < nb; ++b) out.com_at_build[b] = bodies[b].com, out.q_at_build[b] = bodies[b].orientation;
+  ++out.builds;
+  plan(ctx, s, out, horizon);
+}
+
+void ContactSearch::plan(engine::StepContext& ctx, const ContactSearchState& s, ContactCandidates& out, double horizon) {
+  const auto& bodies = ctx.resource<engine::BodyStore>().bodies;
+  const auto pos = ctx.read<engine::Position>();
+  const auto vel = ctx.read<engine::Velocity>();
+  const double l0 = s.l0;
+  // Which slots can touch within the horizon: gap (as dem/contact_force measures it) minus l0
+  // under twice the closing distance. Eq. 33 is taken over those: pairs per body pair give the
+  // mass share of one pair.
+  const auto normal = ctx.read<WallNormal>();
+  const auto face = ctx.read<FaceFlag>();
   std::vector<Index> per_group(out.groups.size(), 0);
   std::vector<double> speed(out.groups.size(), 0.0);
+  out.can_touch = 0;
   for (const auto& sl : out.slots) {
-    ++per_group[static_cast<std::size_t>(sl.group)];
+    const auto sk = static_cast<std::size_t>(sl.k);
+    const Vec3 nk = world_normal(bodies[static_cast<std::size_t>(sl.body_k)], normal[sk]);
+    const auto& bq = bodies[static_cast<std::size_t>(sl.body_q)];
+    bool can = false;
+    double fastest = 0.0;
     for (Index x = sl.first; x < sl.last; ++x) {
-      const Index l = out.partners[static_cast<std::size_t>(x)];
-      speed[static_cast<std::size_t>(sl.group)] =
-          std::max(speed[static_cast<std::size_t>(sl.group)], (vel[static_cast<std::size_t>(sl.k)] - vel[static_cast<std::size_t>(l)]).norm());
+      const auto l = static_cast<std::size_t>(out.partners[static_cast<std::size_t>(x)]);
+      const double u = (vel[sk] - vel[l]).norm();
+      const auto geo = pair_geometry(pos[sk], pos[l], face[sk] != 0, face[l] != 0, nk, world_normal(bq, normal[l]), l0);
+      const double closing = 2.0 * u * horizon + 0.02 * l0;  // u includes the rotation
+      if (geo.gap - l0 < closing) can = true;
+      fastest = std::max(fastest, u);
     }
+    if (!can) continue;
+    ++out.can_touch;
+    ++per_group[static_cast<std::size_t>(sl.group)];
+    speed[static_cast<std::size_t>(sl.group)] = std::max(speed[static_cast<std::size_t>(sl.group)], fastest);
   }
   out.substep_limit = 1e300;
   for (std::size_t g = 0; g < out.groups.size(); ++g) {
+    if (per_group[g] == 0) continue;
     const auto [p, q] = out.groups[g];
     const auto& bp = bodies[static_cast<std::size_t>(p)];
     const auto& bq = bodies[static_cast<std::size_t>(q)];
@@ -287,9 +330,6 @@ void ContactSearch::build(engine::StepContext& ctx, ContactSearchState& s, Conta
     const double t_c = 2.87 * std::pow(m_kl * m_kl / (0.5 * l0 * e_kl * e_kl * v), 0.2);
     out.substep_limit = std::min(out.substep_limit, t_c / 100.0);
   }
-  out.com_at_build.resize(nb), out.q_at_build.resize(nb);
-  for (std::size_t b = 0; b < nb; ++b) out.com_at_build[b] = bodies[b].com, out.q_at_build[b] = bodies[b].orientation;
-  ++out.builds;
 }
 
 }  // namespace systems::dem

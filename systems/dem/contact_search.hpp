@@ -5,6 +5,9 @@
 #include "systems/components/dem.hpp"
 #include "systems/dem/material.hpp"
 
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/parallel_for.h>
+
 #include <unordered_map>
 #include <unordered_set>
 
@@ -53,13 +56,58 @@ class ContactSearch final : public engine::SystemBase<ContactSearch> {
 
   /// Rebuilds `out` for the motion over the next `horizon` seconds (shared with contact_force).
   static void build(engine::StepContext& ctx, ContactSearchState& state, ContactCandidates& out, double horizon);
+  /// Marks the slots that can touch within `horizon` and evaluates Eq. 33 for them.
+  static void plan(engine::StepContext& ctx, const ContactSearchState& state, ContactCandidates& out, double horizon);
 
  private:
   Materials materials_;
   double min_impact_speed_;
 };
 
+/// Contact normal (from the body of l towards k) and gap of a pair k-l by the paper's three
+/// rules (see dem/contact_force.hpp); n_k, n_l are the world-frame wall normals.
+struct PairGeometry {
+  Vec3 normal;
+  double gap;
+};
+inline PairGeometry pair_geometry(const Vec3& rk, const Vec3& rl, bool k_face, bool l_face, const Vec3& n_k, const Vec3& n_l,
+                                  double l0) {
+  const Vec3 rkl = rk - rl;
+  if (l_face || k_face) {
+    const Vec3 n = l_face ? n_l : Vec3(-n_k);
+    const double gap = rkl.dot(n);
+    if (gap > 0.0 && (rkl - gap * n).squaredNorm() <= l0 * l0) return {n, gap};  // else: off the face
+  }
+  const double d = rkl.norm();
+  return {rkl / d, d};
+}
+
+/// World-frame wall normal of particle i.
+inline Vec3 world_normal(const engine::Body& b, const Vec3& n) {
+  return b.motion == engine::BodyMotion::Free ? Vec3(b.orientation * n) : n;
+}
+
+/// True when a moving body has travelled more than half its skin since the candidates were built.
+bool candidates_stale(const std::vector<engine::Body>& bodies, const ContactSearchState& s, const ContactCandidates& c);
+
+/// Runs f(i) for i in [0, n): serially for short loops (a contact patch of a few hundred pairs
+/// costs less than waking the other thread), in parallel blocks otherwise.
+template <class F>
+void for_each_slot(std::size_t n, F&& f);
+
 /// Packs integer cell coordinates into one key.
 std::uint64_t cell_key(long i, long j, long k);
+
+template <class F>
+void for_each_slot(std::size_t n, F&& f) {
+  constexpr std::size_t kSerialBelow = 4096, kGrain = 1024;
+  if (n < kSerialBelow) {
+    for (std::size_t i = 0; i < n; ++i) f(i);
+    return;
+  }
+  oneapi::tbb::parallel_for(oneapi::tbb::blocked_range<std::size_t>(0, n, kGrain), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) f(i);
+  });
+}
 
 }  // namespace systems::dem

@@ -36,6 +36,7 @@ class SubCycle final : public engine::SystemBase<SubCycle> {
   std::unique_ptr<engine::StepGraph> graph_;
   double substep_ = 0.0;
   long max_substeps_ = 100000;
+  bool chain_ = false;
 };
 
 }  // namespace systems::dem
