@@ -24,7 +24,8 @@ floe_add_test_suite(test_systems
   systems/test_mps_operators.cpp
   systems/test_collision.cpp
   systems/test_aggregation_amg.cpp
-  systems/test_rigid_integrate.cpp)
+  systems/test_rigid_integrate.cpp
+  systems/test_dem_contact.cpp)
 floe_add_test_suite(test_cli
   cli/test_scene_errors.cpp)
 floe_add_test_suite(test_physics

@@ -15,6 +15,9 @@ using engine::BodyMotion;
 using engine::Vec3;
 
 ContactForce::ContactForce(engine::SystemArgs& args) {
+  literal_eq24_ = args.params.get_choice("tangential", "coulomb_limit", {"coulomb_limit", "paper_min"},
+                                        "coulomb_limit: stick on the spring while |F_L| <= mu |F_n|, else slide at mu |F_n|; "
+                                        "paper_min: Eq. 24 as written (no static friction: bodies creep)") == "paper_min";
   max_overlap_fraction_ = args.params.get_real("max_overlap", 0.5, engine::Bounds::open_closed(0.0, 1.0),
                                                "overlap (in l0) beyond which a contact is a penetration failure");
 }
@@ -158,11 +161,16 @@ void ContactForce::run(engine::StepContext& ctx) {
     spring += v_t * dt;
     Vec3 f_t = -(k_t * spring + c_t * v_t);
     const double limit = c.friction * f_n.norm();
-    if (f_t.norm() > limit) {
+    if (literal_eq24_) {
+      // Eq. 24 as written: the smaller of the tanh-regularised Coulomb force and F_L.
       const double speed = v_t.norm();
-      f_t = speed > 0.0 ? Vec3(-limit * std::tanh(8.0 * speed) * v_t / speed) : Vec3::Zero();
-      const double len = spring.norm();
-      if (len > 0.0) spring *= (k_t > 0.0 ? limit / k_t : 0.0) / len;
+      const Vec3 f_c = speed > 0.0 ? Vec3(-limit * std::tanh(8.0 * speed) * v_t / speed) : Vec3::Zero();
+      if (f_c.norm() <= f_t.norm()) f_t = f_c;
+    } else if (f_t.norm() > limit) {
+      // Sliding: the Coulomb force mu |F_n| against the trial force, and the spring reset to
+      // the value that gives it, so the contact sticks again as soon as the slip stops.
+      f_t *= limit / f_t.norm();
+      spring = k_t > 0.0 ? Vec3(-(f_t + c_t * v_t) / k_t) : Vec3::Zero();
     }
     sc.force = f_n + f_t;
     sc.midpoint = 0.5 * (pos[static_cast<std::size_t>(sl.k)] + pos[static_cast<std::size_t>(sc.partner)]);

@@ -42,11 +42,17 @@ namespace systems::dem {
 /// velocity; without them (as in the authors' code) k_t and c_t would carry the units of
 /// the Hertz constants and F_L would not be a force. We keep them.
 /// Eq. 24 takes the smaller of the two. Read literally, a body at rest has F_C = 0 < |F_L| and
-/// feels no friction at all: a floe on a 15 deg slope with mu = 0.41 creeps at 0.1 m/s. We
-/// therefore compare |F_L| with the Coulomb limit mu |F_n|: the contact sticks with F_L while
-/// |F_L| <= mu |F_n|, else it slides with F_C (Cundall-Strack); while sliding the spring is
-/// shortened to |delta_t| = mu |F_n| / k_t so it sticks again smoothly. mu_kl: mean of the
-/// two (Eq. 23, theta = 1), the wall's own mu for a fixed or forced l.
+/// feels no friction at all: a floe on a 15 deg slope with mu = 0.41 creeps down at the speed
+/// where mu |F_n| tanh(8 v) balances its weight, about 0.1 m/s (measured: 9 cm in 1 s). So by
+/// default (`tangential = "coulomb_limit"`) the spring F_L acts while |F_L| <= mu |F_n| (the
+/// contact sticks) and beyond that the contact slides with the Coulomb force mu |F_n| against
+/// F_L (Cundall-Strack, the history model of LAMMPS and LIGGGHTS); the spring is then reset to
+/// delta_t = -(F_t + c_t v_t) / k_t, the value that gives the applied force, so the contact
+/// sticks again once the slip stops. The spring makes the force continuous at v_t = 0, which
+/// is what the tanh of Eq. 21 was for, so the tanh is not needed here (and with the stiff k_t
+/// of Eq. 22 it cannot hold a body: any slip faster than mu |F_n| / (k_t dt_s) ~ 0.4 mm/s
+/// stays a slip at the tiny tanh force). `tangential = "paper_min"` gives Eq. 24 as written.
+/// mu_kl: mean of the two (Eq. 23, theta = 1), the wall's own mu for a fixed or forced l.
 ///
 /// Force and torque (Eqs. 25-27): +F on p, -F on q, each with the torque about its centre of
 /// mass of the force at the pair midpoint (r_k + r_l)/2, which keeps the total angular
@@ -74,6 +80,7 @@ class ContactForce final : public engine::SystemBase<ContactForce> {
   std::vector<GroupConstants> groups_;
   std::vector<Index> active_per_group_;
   double max_overlap_fraction_;
+  bool literal_eq24_ = false;
 };
 
 }  // namespace systems::dem

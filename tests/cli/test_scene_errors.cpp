@@ -29,6 +29,12 @@ min = [0.0, 0.0]
 max = [0.1, 0.1]
 )";
 
+std::string replaced_in(std::string s, const std::string& from, const std::string& to) {
+  const auto at = s.find(from);
+  REQUIRE(at != std::string::npos);
+  s.replace(at, from.size(), to);
+  return s;
+}
 std::string replaced(const std::string& from, const std::string& to) {
   std::string s = kGood;
   const auto at = s.find(from);
@@ -120,12 +126,77 @@ TEST_CASE("NumericalFailure.names_step_time_and_system_and_exits_1") {
 }
 
 TEST_CASE("SceneErrors.floes_overlapping_or_outside_the_tank_or_with_two_masses") {
-  const std::string floe_a = "[[floe]]\nlabel = \"A1\"\nsize = [0.04, 0.02]\ncentre = [0.05, 0.15]\ndensity = 868.0\nmaterial = \"pp\"\n";
+  const std::string floe_a = "[[floe]]\nlabel = \"A1\"\nsize = [0.04, 0.03]\ncentre = [0.05, 0.15]\ndensity = 868.0\nmaterial = \"pp\"\n";
   expect_input_error("floes_overlap.toml",
-                     kGood + floe_a + "[[floe]]\nlabel = \"A2\"\nsize = [0.04, 0.02]\ncentre = [0.08, 0.15]\ndensity = 868.0\nmaterial = \"pp\"\n",
+                     kGood + floe_a + "[[floe]]\nlabel = \"A2\"\nsize = [0.04, 0.03]\ncentre = [0.08, 0.15]\ndensity = 868.0\nmaterial = \"pp\"\n",
                      "floes 'A1' and 'A2' overlap at the start");
   expect_input_error("floe_outside.toml",
-                     kGood + "[[floe]]\nlabel = \"B1\"\nsize = [0.04, 0.02]\ncentre = [0.01, 0.15]\ndensity = 868.0\nmaterial = \"pp\"\n",
+                     kGood + "[[floe]]\nlabel = \"B1\"\nsize = [0.04, 0.03]\ncentre = [0.01, 0.15]\ndensity = 868.0\nmaterial = \"pp\"\n",
                      "floe 'B1' reaches outside the interior of tank 'tank0'");
   expect_input_error("floe_two_masses.toml", kGood + floe_a + "mass = 0.1\n", "give exactly one of density and mass");
+}
+
+namespace {
+// A dry DEM scene: one floe above the floor of a plexiglass tank.
+const std::string kDem = R"(dimension = 3
+spacing = 0.005
+end_time = 0.01
+solver = "dem"
+[domain]
+min = [-0.05, -0.05, -0.05]
+max = [0.15, 0.15, 0.15]
+[[tank]]
+label = "tank"
+min = [0.0, 0.0, 0.0]
+max = [0.1, 0.1, 0.1]
+material = "plexiglass"
+[[floe]]
+label = "F"
+size = [0.03, 0.03, 0.015]
+centre = [0.05, 0.05, 0.03]
+density = 868.0
+material = "pp"
+[material.plexiglass]
+youngs_modulus = 1.0e9
+poisson_ratio = 0.37
+friction = 0.412
+[material.pp]
+youngs_modulus = 3.3e9
+poisson_ratio = 0.40
+friction = 0.412
+)";
+}  // namespace
+
+TEST_CASE("SceneErrors.dem_materials_substep_and_thin_floes") {
+  {
+    const auto r = run_floe("check " + write_temp("dem_good.toml", kDem));
+    CAPTURE(r.output);
+    CHECK(r.exit_code == 0);
+  }
+  expect_input_error("nu_half.toml", replaced_in(kDem, "poisson_ratio = 0.40", "poisson_ratio = 0.5"),
+                     "[material.pp] poisson_ratio");
+  expect_input_error("nu_half.toml", replaced_in(kDem, "poisson_ratio = 0.40", "poisson_ratio = 0.5"), "accepted: a number in (-1, 0.5)");
+  expect_input_error("e_zero.toml", replaced_in(kDem, "youngs_modulus = 3.3e9", "youngs_modulus = 0.0"),
+                     "[material.pp] youngs_modulus");
+  expect_input_error("e_negative.toml", replaced_in(kDem, "youngs_modulus = 1.0e9", "youngs_modulus = -1.0e9"),
+                     "[material.plexiglass] youngs_modulus");
+  expect_input_error("no_material.toml", replaced_in(kDem, "material = \"plexiglass\"\n", ""), "tank 'tank' has no material");
+  expect_input_error("missing_material.toml", replaced_in(kDem, "material = \"pp\"", "material = \"ice\""),
+                     "[material.ice] youngs_modulus");
+  // Eq. 33 for a flat landing of F (36 pairs, 2.6 g each) at the free-fall speed over the domain
+  // (1.98 m/s) gives t_c ~ 5.6e-5 s, so dt_s must be under ~5.6e-7 s.
+  expect_input_error("substep.toml", kDem + "[system.\"dem/subcycle\"]\nsubstep = 1e-5\n", "breaks Eq. 33");
+  {
+    const auto r = run_floe("check " + write_temp("substep_ok.toml", kDem + "[system.\"dem/subcycle\"]\nsubstep = 2e-7\n"));
+    CAPTURE(r.output);
+    CHECK(r.exit_code == 0);
+  }
+  expect_input_error("thin_floe.toml", replaced_in(kDem, "size = [0.03, 0.03, 0.015]", "size = [0.03, 0.03, 0.01]"),
+                     "floe 'F' is only 2 particle(s) across along z");
+  expect_input_error("floes_overlap_dem.toml",
+                     kDem + "[[floe]]\nlabel = \"G\"\nsize = [0.03, 0.03, 0.015]\ncentre = [0.06, 0.05, 0.035]\n"
+                            "density = 868.0\nmaterial = \"pp\"\n",
+                     "floes 'F' and 'G' overlap at the start");
+  expect_input_error("floe_outside_dem.toml", replaced_in(kDem, "centre = [0.05, 0.05, 0.03]", "centre = [0.05, 0.05, 0.005]"),
+                     "floe 'F' reaches outside the interior of tank 'tank'");
 }

@@ -35,14 +35,14 @@ dt = 1e-4
 const char* kTwoFloes = R"(
 [[floe]]
 label = "A"
-size = [0.04, 0.02, 0.01]
+size = [0.04, 0.02, 0.015]
 centre = [0.0, 0.0, 0.0]
 density = 868.0
 material = "polypropylene"
 velocity = [0.3, -0.2, 0.1]
 [[floe]]
 label = "B"
-size = [0.04, 0.02, 0.01]
+size = [0.04, 0.02, 0.015]
 centre = [0.2, 0.1, 0.0]
 rotation_deg = [10.0, 35.0, -20.0]
 density = 868.0
@@ -55,17 +55,17 @@ TEST_CASE("RigidBody.inertia_from_particles_is_the_cuboid_s_and_identical_floes_
   auto sim = floe_test::load_text(floe_scene(kTwoFloes));
   const auto& b = sim->resources().get<BodyStore>().bodies;
   REQUIRE(b.size() == 2);
-  const double m = 868.0 * 0.04 * 0.02 * 0.01;
+  const double m = 868.0 * 0.04 * 0.02 * 0.015;
   CHECK(b[0].mass == doctest::Approx(m).epsilon(1e-12));
-  const double a = 0.04, w = 0.02, h = 0.01;
+  const double a = 0.04, w = 0.02, h = 0.015;
   CHECK(b[0].inertia_body(0, 0) == doctest::Approx(m / 12 * (w * w + h * h)).epsilon(1e-12));
   CHECK(b[0].inertia_body(1, 1) == doctest::Approx(m / 12 * (a * a + h * h)).epsilon(1e-12));
   CHECK(b[0].inertia_body(2, 2) == doctest::Approx(m / 12 * (a * a + w * w)).epsilon(1e-12));
   CHECK(std::abs(b[0].inertia_body(0, 1)) < 1e-15);
   CHECK((b[0].inertia_body - b[1].inertia_body).norm() < 1e-15);  // the rotated twin: same body inertia
-  // Kinds: a 8 x 4 x 2 lattice has 64 particles, all on the shell (2 layers thick).
-  CHECK(sim->store().range(ParticleKind::FloeWall).size() == 128);
-  CHECK(sim->store().range(ParticleKind::FloeInner).size() == 0);
+  // Kinds: an 8 x 4 x 3 lattice has 96 particles, 6 x 2 x 1 = 12 of them inside the shell.
+  CHECK(sim->store().range(ParticleKind::FloeWall).size() == 2 * 84);
+  CHECK(sim->store().range(ParticleKind::FloeInner).size() == 2 * 12);
 }
 
 TEST_CASE("RigidBody.free_body_without_forces_moves_uniformly_and_stays_rigid") {

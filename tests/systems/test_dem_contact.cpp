@@ -1,0 +1,278 @@
+// SPDX-License-Identifier: MIT
+// Rigid-body contact (paper §4.2) against closed forms: face detection and normals, the
+// duration and restitution of a damped Hertz impact, friction on a slope, momentum in a
+// floe-floe collision, and the Eq. 33 sub-cycle.
+//
+// Reference for the impacts: a floe landing flat on N = 16 pairs at once moves like one Hertz
+// contact of mass m_kl = m / N (dem/contact_force.hpp), so
+//   t_c = 2.87 (m_kl^2 / (l_kl E_kl^2 v))^(1/5) x tau(alpha) / tau(0),
+//   e   = e(alpha), alpha = sqrt(4.5) xi_n,
+// with tau and e from ../shared/validation/analytic_damped_hertz_restitution_vs_alpha.csv
+// (contact ended at zero overlap, as floe does). Tolerances are the issue's: 5 % on t_c, 0.02
+// on e. The sub-step is t_c / 100 (Eq. 33), so t_c is resolved to 1 %.
+#include "engine/store/body_store.hpp"
+#include "engine/store/core_components.hpp"
+#include "systems/components/dem.hpp"
+#include "tests/support/scene_runner.hpp"
+
+#include <doctest/doctest.h>
+#include <fmt/format.h>
+
+#include <cmath>
+
+using namespace engine;
+
+namespace {
+
+constexpr double kL0 = 0.005;
+const double kPairModulus = 1.0 / ((1 - 0.37 * 0.37) / 1.0e9 + (1 - 0.40 * 0.40) / 3.3e9);  // PP on plexiglass, Eq. 20
+
+std::string materials(double xi, bool tank = true) {
+  return fmt::format(R"({1}
+[material.pp]
+youngs_modulus = 3.3e9
+poisson_ratio = 0.40
+friction = 0.412
+damping_ratio = {0}
+)",
+                     xi, tank ? fmt::format("\n[material.plexiglass]\nyoungs_modulus = 1.0e9\npoisson_ratio = 0.37\n"
+                                            "friction = 0.412\ndamping_ratio = {}", xi)
+                              : "");
+}
+
+/// A 2 x 2 x 1.5 cm floe (4 x 4 x 3 particles) in a plexiglass tank; `floe_extra` adds keys to it.
+std::string box_scene(double end_time, double dt, const std::string& gravity, const std::string& centre,
+                      const std::string& floe_extra, double xi, double tank_length = 0.1) {
+  return fmt::format(R"(
+dimension = 3
+spacing = {}
+end_time = {}
+solver = "dem"
+gravity = {}
+[time]
+dt = {}
+[domain]
+min = [-0.05, -0.05, -0.05]
+max = [{}, 0.15, 0.15]
+[[tank]]
+label = "tank"
+min = [0.0, 0.0, 0.0]
+max = [{}, 0.1, 0.1]
+material = "plexiglass"
+[[floe]]
+label = "F"
+size = [0.02, 0.02, 0.015]
+centre = {}
+density = 868.0
+material = "pp"
+{}
+{}
+[[observable]]
+type = "rebound_ratio"
+name = "e"
+[[observable]]
+type = "contact_time"
+name = "t_c"
+)",
+                     kL0, end_time, gravity, dt, tank_length + 0.05, tank_length, centre, floe_extra, materials(xi));
+}
+
+struct Impact {
+  double e, t_c, substep;
+  long max_substeps;
+};
+
+/// A floe 0.5 mm above the floor moving down at v without gravity.
+Impact impact(double xi, double v, double dt) {
+  const double gap = 0.0005;
+  const double end = gap / v + 4e-4;
+  auto sim = floe_test::load_text(box_scene(end, dt, "[0.0, 0.0, 0.0]", fmt::format("[0.05, 0.05, {}]", 0.0075 + gap),
+                                            fmt::format("velocity = [0.0, 0.0, {}]", -v), xi));
+  auto& clock = sim->resources().get<Clock>();
+  Impact r{0, 0, 1e300, 0};
+  while (clock.time < clock.end_time - 1e-12) {
+    sim->step();
+    const long n = static_cast<long>(sim->diagnostics().get("dem_substeps", 1));
+    if (n > 1) r.substep = std::min(r.substep, sim->diagnostics().get("dem_substep_s")), r.max_substeps = std::max(r.max_substeps, n);
+  }
+  sim->observe();
+  const auto& obs = sim->resources().get<Observables>().values;
+  for (const auto& [name, value] : obs) (name == "e" ? r.e : r.t_c) = value;
+  return r;
+}
+
+/// Linear interpolation in the damped-Hertz table: column 1 = e, column 2 = tau.
+double hertz_table(double alpha, int column) {
+  const auto c = floe_test::read_columns(std::string(FLOE_SOURCE_DIR) + "/tests/data/analytic_damped_hertz_restitution_vs_alpha.csv",
+                                         {"alpha", "e_sep_at_zero_overlap", "tau_contact"});
+  for (std::size_t i = 0; i + 1 < c[0].size(); ++i)
+    if (alpha >= c[0][i] && alpha <= c[0][i + 1]) {
+      const double s = (alpha - c[0][i]) / (c[0][i + 1] - c[0][i]);
+      return c[static_cast<std::size_t>(column)][i] + s * (c[static_cast<std::size_t>(column)][i + 1] - c[static_cast<std::size_t>(column)][i]);
+    }
+  FAIL("alpha outside the table");
+  return 0;
+}
+
+}  // namespace
+
+TEST_CASE("DemContact.faces_and_outward_normals_from_the_neighbour_count") {
+  auto sim = floe_test::load_text(box_scene(1e-3, 1e-4, "[0.0, 0.0, 0.0]", "[0.05, 0.05, 0.05]", "", 0.05));
+  sim->step();  // setup computes the normals
+  auto& store = sim->store();
+  const auto normal = store.column<systems::WallNormal>();
+  const auto face = store.column<systems::FaceFlag>();
+  const auto off = store.column<BodyOffset>();
+  const auto wall = store.range(ParticleKind::FloeWall);
+  // 4 x 4 x 3 lattice: 48 particles, 2 x 2 x 1 inside, 44 on the shell. Face particles are the
+  // interiors of the six faces: 2 (4 - 2)(4 - 2) + 4 (4 - 2)(3 - 2) = 8 + 8 = 16.
+  REQUIRE(wall.size() == 44);
+  int faces = 0;
+  for (Index i = wall.begin; i < wall.end; ++i) {
+    const auto si = static_cast<std::size_t>(i);
+    CHECK(normal[si].norm() == doctest::Approx(1.0));
+    CHECK(normal[si].dot(off[si]) > 0.0);  // outward
+    if (!face[si]) continue;
+    ++faces;
+    // A face normal is an axis: the one along which the particle is outermost.
+    int axis = 0;
+    const Vec3 rel = off[si].cwiseQuotient(Vec3(0.0075, 0.0075, 0.005));
+    rel.cwiseAbs().maxCoeff(&axis);
+    CHECK(std::abs(normal[si][axis]) == doctest::Approx(1.0));
+  }
+  CHECK(faces == 16);
+  // The tank floor's wall layer below the floe faces up.
+  const auto pos = store.column<Position>();
+  const auto tank_wall = store.range(ParticleKind::Wall);
+  int floor_faces = 0;
+  for (Index i = tank_wall.begin; i < tank_wall.end; ++i) {
+    const auto si = static_cast<std::size_t>(i);
+    if (pos[si].z() < 0 && pos[si].x() > 0.02 && pos[si].x() < 0.08 && pos[si].y() > 0.02 && pos[si].y() < 0.08) {
+      CHECK(face[si] == 1);
+      CHECK(normal[si].z() == doctest::Approx(1.0));
+      ++floor_faces;
+    }
+  }
+  CHECK(floor_faces == 144);
+}
+
+TEST_CASE("DemContact.hertz_impact_duration_within_5_percent_and_rebound_within_0.02_of_damped_hertz") {
+  const double m = 868.0 * 0.02 * 0.02 * 0.015, pairs = 16.0, l_kl = 0.5 * kL0;
+  for (double xi : {0.0, 0.05, 0.2, 0.4})
+    for (double v : {0.2, 1.0, 3.0}) {
+      const Impact r = impact(xi, v, 1.25e-4);
+      const double alpha = std::sqrt(4.5) * xi;
+      const double m_kl = m / pairs;
+      const double t_c0 = 2.87 * std::pow(m_kl * m_kl / (l_kl * kPairModulus * kPairModulus * v), 0.2);
+      const double t_c = t_c0 * hertz_table(alpha, 2) / hertz_table(0.0, 2);
+      const double e = hertz_table(alpha, 1);
+      CAPTURE(xi);
+      CAPTURE(v);
+      MESSAGE(fmt::format("xi_n {} v {} m/s: t_c {:.4e} s (Hertz {:.4e}, {:+.2f} %), e {:.4f} (damped Hertz {:.4f}, closed form {:.4f}), "
+                          "{} sub-steps per step",
+                          xi, v, r.t_c, t_c, 100 * (r.t_c / t_c - 1), r.e, e,
+                          std::exp(-M_PI * alpha / std::sqrt(5 - alpha * alpha)), r.max_substeps));
+      CHECK(std::abs(r.t_c / t_c - 1.0) < 0.05);
+      CHECK(std::abs(r.e - e) < 0.02);
+    }
+}
+
+TEST_CASE("DemContact.subcycled_impact_rebounds_as_one_stepped_at_the_substep") {
+  const Impact sub = impact(0.05, 1.0, 1e-4);
+  REQUIRE(sub.max_substeps > 10);
+  // The same impact with the outer step equal to (a bit under) the Eq. 33 sub-step: one
+  // sub-step per step.
+  const Impact direct = impact(0.05, 1.0, 0.95 * sub.substep);
+  MESSAGE(fmt::format("sub-cycled ({} sub-steps of {:.3g} s): e = {:.5f}; dt_f = dt_s: e = {:.5f} ({} sub-steps per step)",
+                      sub.max_substeps, sub.substep, sub.e, direct.e, std::max(1L, direct.max_substeps)));
+  CHECK(direct.max_substeps <= 1);
+  CHECK(std::abs(sub.e / direct.e - 1.0) < 0.01);
+  CHECK(std::abs(sub.t_c / direct.t_c - 1.0) < 0.02);
+}
+
+TEST_CASE("DemContact.no_contact_means_one_substep_and_no_contact_work") {
+  auto sim = floe_test::load_text(box_scene(0.02, 1.25e-4, "[0.0, 0.0, -9.81]", "[0.05, 0.05, 0.06]", "", 0.05));
+  auto& clock = sim->resources().get<Clock>();
+  while (clock.time < clock.end_time - 1e-12) {
+    sim->step();
+    CHECK(sim->diagnostics().get("dem_substeps", -1) == 1.0);
+  }
+  CHECK(sim->diagnostics().get("dem_pairs", 0.0) == 0.0);
+  // Free fall: z = z0 - g t^2 / 2 to the symplectic-Euler error g dt t / 2.
+  const auto& b = sim->resources().get<BodyStore>().bodies.back();
+  CHECK(std::abs(b.com.z() - (0.06 - 0.5 * 9.81 * clock.time * clock.time)) < 0.5 * 9.81 * 1.25e-4 * clock.time + 1e-12);
+}
+
+TEST_CASE("DemContact.slides_at_g_sin_minus_mu_cos_above_the_friction_angle_and_sticks_below") {
+  auto tilted = [](double deg) {
+    const double t = deg * M_PI / 180.0;
+    return fmt::format("[{}, 0.0, {}]", 9.81 * std::sin(t), -9.81 * std::cos(t));
+  };
+  // 30 deg > atan(0.412) = 22.4 deg. Floe resting on the floor (it spans z = 0 to 0.015 m).
+  auto slide = floe_test::load_text(box_scene(0.6, 1.25e-4, tilted(30), "[0.03, 0.05, 0.0075]", "", 0.05, 0.4) +
+                                    "[[observable]]\ntype = \"slide_accel\"\nname = \"a\"\ndirection = [1.0, 0.0, 0.0]\n"
+                                    "t_begin = 0.3\nt_end = 0.6\n");
+  const auto s = floe_test::run_and_observe(*slide, 0.01);
+  const double a = s.values.at("a").back();
+  const double expected = 9.81 * (std::sin(M_PI / 6) - 0.412 * std::cos(M_PI / 6));
+  MESSAGE(fmt::format("30 deg: a = {:.4f} m/s^2, g (sin - mu cos) = {:.4f} m/s^2 ({:+.2f} %)", a, expected, 100 * (a / expected - 1)));
+  CHECK(std::abs(a / expected - 1.0) < 0.02);
+
+  // 15 deg < friction angle: stays put (the literal Eq. 24 would let it creep at ~0.1 m/s).
+  auto stick = floe_test::load_text(box_scene(1.0, 1.25e-4, tilted(15), "[0.03, 0.05, 0.0075]", "", 0.05, 0.4) +
+                                    "[[observable]]\ntype = \"drift\"\nname = \"drift\"\n");
+  const auto k = floe_test::run_and_observe(*stick, 0.01);
+  const double drift = k.values.at("drift").back();
+  MESSAGE(fmt::format("15 deg: drift over 1 s = {:.3e} m = {:.2e} l0", drift, drift / kL0));
+  CHECK(drift < 0.01 * kL0);
+}
+
+TEST_CASE("DemContact.floe_floe_collision_keeps_momentum_and_angular_momentum") {
+  // Zero gravity, no walls nearby: an off-centre oblique hit of two unequal floes, B turned.
+  const std::string scene = fmt::format(R"(
+dimension = 3
+spacing = {}
+end_time = 0.03
+solver = "dem"
+gravity = [0.0, 0.0, 0.0]
+[domain]
+min = [-1.0, -1.0, -1.0]
+max = [1.0, 1.0, 1.0]
+[[floe]]
+label = "A"
+size = [0.03, 0.03, 0.015]
+centre = [0.0, 0.0, 0.0]
+density = 868.0
+material = "pp"
+velocity = [0.8, 0.1, 0.0]
+angular_velocity = [0.0, 0.0, 2.0]
+[[floe]]
+label = "B"
+size = [0.02, 0.04, 0.015]
+centre = [0.03, 0.012, 0.004]
+rotation_deg = [0.0, 0.0, 20.0]
+density = 500.0
+material = "pp"
+{})",
+                                        kL0, materials(0.1, false));
+  auto sim = floe_test::load_text(scene);
+  auto& bodies = sim->resources().get<BodyStore>().bodies;
+  auto momentum = [&] {
+    Vec3 p = Vec3::Zero(), l = Vec3::Zero();
+    for (const auto& b : bodies) p += b.mass * b.velocity, l += b.com.cross(b.mass * b.velocity) + b.angular_momentum;
+    return std::pair{p, l};
+  };
+  const auto [p0, l0] = momentum();
+  auto& clock = sim->resources().get<Clock>();
+  double touched = 0;
+  while (clock.time < clock.end_time - 1e-12) {
+    sim->step();
+    touched = std::max(touched, sim->diagnostics().get("dem_pairs", 0.0));
+  }
+  const auto [p1, l1] = momentum();
+  REQUIRE(touched > 0);                                                    // they did collide
+  CHECK((bodies[1].velocity - Vec3::Zero()).norm() > 0.05);               // B was set moving
+  MESSAGE(fmt::format("|dp|/|p| = {:.2e}, |dL|/|L| = {:.2e}", (p1 - p0).norm() / p0.norm(), (l1 - l0).norm() / l0.norm()));
+  CHECK((p1 - p0).norm() < 1e-12 * p0.norm());
+  CHECK((l1 - l0).norm() < 1e-10 * l0.norm());
+}
