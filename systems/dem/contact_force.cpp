@@ -79,26 +79,32 @@ void ContactForce::run(engine::StepContext& ctx) {
   const std::size_t ns = cand.slots.size();
   if (scratch_.size() < ns) scratch_.resize(ns);
 
-  // Pass 1: partner, normal and overlap of every slot.
+  // Pass 1: partner (the candidate at the smallest distance), normal and overlap of every slot.
+  axes_.resize(bodies.size());
+  for (std::size_t b = 0; b < bodies.size(); ++b) axes_[b] = body_axes(bodies[b]);
   for_each_slot(ns, [&](std::size_t i) {
     const auto& sl = cand.slots[i];
     auto& sc = scratch_[i];
-    const Vec3 rk = pos[static_cast<std::size_t>(sl.k)];
-    double best = 1e300;
+    const auto sk = static_cast<std::size_t>(sl.k);
+    const auto& bk = bodies[static_cast<std::size_t>(sl.body_k)];
+    const auto& bq = bodies[static_cast<std::size_t>(sl.body_q)];
+    const Vec3 rk = pos[sk];
+    const Vec3 nk = world_normal(bk, normal[sk]);
+    const bool k_face = face[sk] != 0;
+    const auto& ak = axes_[static_cast<std::size_t>(sl.body_k)];
+    const auto& aq = axes_[static_cast<std::size_t>(sl.body_q)];
+    PairGeometry best{Vec3::Zero(), 1e300};
     Index l = -1;
     for (Index x = sl.first; x < sl.last; ++x) {
       const Index c = cand.partners[static_cast<std::size_t>(x)];
-      const double d2 = (pos[static_cast<std::size_t>(c)] - rk).squaredNorm();
-      if (d2 < best) best = d2, l = c;
+      const auto sc_ = static_cast<std::size_t>(c);
+      if ((pos[sc_] - rk).squaredNorm() > 2.25 * l0 * l0) continue;  // beyond reach: cannot touch
+      const auto g = pair_geometry(rk, pos[sc_], k_face, face[sc_] != 0, nk, world_normal(bq, normal[sc_]), ak, aq, l0);
+      if (g.gap < best.gap) best = g, l = c;
     }
     sc.partner = l;
     sc.overlap = 0.0;
-    const auto sl_ = static_cast<std::size_t>(l), sk_ = static_cast<std::size_t>(sl.k);
-    const auto g = pair_geometry(rk, pos[sl_], face[sk_] != 0, face[sl_] != 0, world_normal(bodies[static_cast<std::size_t>(sl.body_k)], normal[sk_]),
-                                 world_normal(bodies[static_cast<std::size_t>(sl.body_q)], normal[sl_]), l0);
-    const Vec3& n = g.normal;
-    const double gap = g.gap;
-    if (gap < l0) sc.overlap = l0 - gap, sc.normal = n;
+    if (l >= 0 && best.gap < l0) sc.overlap = l0 - best.gap, sc.normal = best.normal;
   });
   // Pairs in contact per body pair (the mass share of one pair).
   active_per_group_.assign(cand.groups.size(), 0);

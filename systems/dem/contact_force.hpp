@@ -8,14 +8,18 @@ namespace systems::dem {
 /// Contact forces between the wall particles of different bodies, one sub-step (paper §4.2,
 /// Eqs. 19-27). For each candidate slot (floe-wall particle k of body p, other body q):
 ///
-/// Partner and normal. l = the particle of q closest to k. The contact normal n_c (pointing
-/// from q towards k) follows the paper's rules: (1) l is a face particle -> n_c = n_l; (2) else
-/// k is a face particle -> n_c = -n_k; (3) else n_c = (r_k - r_l)/|r_k - r_l|. With a face
-/// normal the gap is measured along it, d = (r_k - r_l).n_c, so a face is a flat plane and a
-/// particle sliding over it feels no bumps from the lattice (the reason for face normals,
-/// Amaro Jr et al. 2019); a face rule is used only while k lies within l0 of l sideways,
-/// beyond that the face has ended and rule 3 applies. Rule 3 uses d = |r_k - r_l|.
-/// Overlap delta = l0 - d (particles of diameter l0), rate delta' = -(u_k - u_l).n_c.
+/// Partner and normal. Each candidate l of body q gives a distance d_kl and a normal by the
+/// paper's three rules, with each face particle standing for the square tile of its face
+/// (see pair_geometry in dem/contact_search.hpp): (1) l face: distance to l's tile, normal
+/// n_l; (2) else k face: distance from l to k's tile, normal -n_k; (3) else the spheres'
+/// centre distance and direction. The partner is the candidate with the smallest d, the
+/// overlap delta = l0 - d (particles of diameter l0), the rate delta' = -(u_k - u_l).n_c.
+/// Inside a face this is the paper's rule exactly, over a flat face: a floe slides on a
+/// lattice of wall particles without bumps (the reason for face normals, Amaro Jr et al.
+/// 2019). Both simpler readings failed a test here: the centre distance everywhere makes the
+/// face bumpy (sliding acceleration 22 % low on a 30 deg slope), and the height above an
+/// unbounded face plane jumps where a face ends (a 100-floe pile gained energy and pumped a
+/// floe to 670 rad/s in one step).
 ///
 /// Normal force on k (Eq. 19, Tsuji-type damped Hertz):
 ///   F_n = (k_n delta^(3/2) + c_n delta^(1/4) delta') n_c,
@@ -77,6 +81,7 @@ class ContactForce final : public engine::SystemBase<ContactForce> {
     double k_n = 0, c_n = 0, k_t = 0, c_t = 0, friction = 0;
   };
   std::vector<Scratch> scratch_;
+  std::vector<engine::Mat3> axes_;
   std::vector<GroupConstants> groups_;
   std::vector<Index> active_per_group_;
   double max_overlap_fraction_;

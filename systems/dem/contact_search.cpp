@@ -299,14 +299,16 @@ void ContactSearch::plan(engine::StepContext& ctx, const ContactSearchState& s, 
   out.can_touch = 0;
   for (const auto& sl : out.slots) {
     const auto sk = static_cast<std::size_t>(sl.k);
-    const Vec3 nk = world_normal(bodies[static_cast<std::size_t>(sl.body_k)], normal[sk]);
+    const auto& bk = bodies[static_cast<std::size_t>(sl.body_k)];
     const auto& bq = bodies[static_cast<std::size_t>(sl.body_q)];
+    const Vec3 nk = world_normal(bk, normal[sk]);
+    const engine::Mat3 ak = body_axes(bk), aq = body_axes(bq);
     bool can = false;
     double fastest = 0.0;
     for (Index x = sl.first; x < sl.last; ++x) {
       const auto l = static_cast<std::size_t>(out.partners[static_cast<std::size_t>(x)]);
       const double u = (vel[sk] - vel[l]).norm();
-      const auto geo = pair_geometry(pos[sk], pos[l], face[sk] != 0, face[l] != 0, nk, world_normal(bq, normal[l]), l0);
+      const auto geo = pair_geometry(pos[sk], pos[l], face[sk] != 0, face[l] != 0, nk, world_normal(bq, normal[l]), ak, aq, l0);
       const double closing = 2.0 * u * horizon + 0.02 * l0;  // u includes the rotation
       if (geo.gap - l0 < closing) can = true;
       fastest = std::max(fastest, u);

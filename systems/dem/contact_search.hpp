@@ -64,20 +64,45 @@ class ContactSearch final : public engine::SystemBase<ContactSearch> {
   double min_impact_speed_;
 };
 
-/// Contact normal (from the body of l towards k) and gap of a pair k-l by the paper's three
-/// rules (see dem/contact_force.hpp); n_k, n_l are the world-frame wall normals.
+/// Distance of a pair k-l and the contact normal (unit, pointing from the body of l towards
+/// k, the direction of the force on k). Each wall particle stands for a piece of its solid's
+/// surface (paper §4.2 rules after Eq. 19):
+///   (1) l is a face particle: the square tile of side l0 it covers on its face (normal n_l,
+///       edges along the body axes R_l); distance from r_k to the tile;
+///   (2) else k is a face particle: distance from r_l to k's own tile (normal -n_k on k);
+///   (3) else: two spheres, |r_k - r_l|.
+/// Inside a face the tiles make a flat plane: the distance is the height above it and the
+/// normal the face normal (exactly the paper's rules 1-2), so a floe slides without bumps;
+/// past the last tile the distance grows smoothly around the tile's edge. Each rule is a
+/// continuous function of the positions, and the contact partner is the candidate at the
+/// smallest distance, so the overlap l0 - d never jumps when the partner changes (a jump
+/// injects elastic energy; see dem/contact_force.hpp). A particle behind the tile's plane
+/// (through the wall layer) gets d = 0, an overlap of l0: a penetration failure.
 struct PairGeometry {
   Vec3 normal;
   double gap;
 };
-inline PairGeometry pair_geometry(const Vec3& rk, const Vec3& rl, bool k_face, bool l_face, const Vec3& n_k, const Vec3& n_l,
-                                  double l0) {
-  const Vec3 rkl = rk - rl;
-  if (l_face || k_face) {
-    const Vec3 n = l_face ? n_l : Vec3(-n_k);
-    const double gap = rkl.dot(n);
-    if (gap > 0.0 && (rkl - gap * n).squaredNorm() <= l0 * l0) return {n, gap};  // else: off the face
+inline PairGeometry tile_distance(const Vec3& point, const Vec3& centre, const Vec3& n, const engine::Mat3& axes, double l0) {
+  const Vec3 w = point - centre;
+  const double height = w.dot(n);
+  if (height <= 0.0) return {n, 0.0};
+  Vec3 v = height * n;
+  for (int a = 0; a < 3; ++a) {
+    const double along = w.dot(axes.col(a));
+    const double excess = std::abs(along) - 0.5 * l0;
+    if (excess > 0.0 && std::abs(axes.col(a).dot(n)) < 0.5) v += std::copysign(excess, along) * axes.col(a);
   }
+  const double d = v.norm();
+  return {v / d, d};
+}
+inline PairGeometry pair_geometry(const Vec3& rk, const Vec3& rl, bool k_face, bool l_face, const Vec3& n_k, const Vec3& n_l,
+                                  const engine::Mat3& axes_k, const engine::Mat3& axes_l, double l0) {
+  if (l_face) return tile_distance(rk, rl, n_l, axes_l, l0);
+  if (k_face) {
+    const PairGeometry g = tile_distance(rl, rk, n_k, axes_k, l0);
+    return {-g.normal, g.gap};
+  }
+  const Vec3 rkl = rk - rl;
   const double d = rkl.norm();
   return {rkl / d, d};
 }
@@ -85,6 +110,10 @@ inline PairGeometry pair_geometry(const Vec3& rk, const Vec3& rl, bool k_face, b
 /// World-frame wall normal of particle i.
 inline Vec3 world_normal(const engine::Body& b, const Vec3& n) {
   return b.motion == engine::BodyMotion::Free ? Vec3(b.orientation * n) : n;
+}
+/// Axes of a body's lattice in the world (identity for fixed and forced solids).
+inline engine::Mat3 body_axes(const engine::Body& b) {
+  return b.motion == engine::BodyMotion::Free ? engine::Mat3(b.orientation.toRotationMatrix()) : engine::Mat3::Identity();
 }
 
 /// True when a moving body has travelled more than half its skin since the candidates were built.

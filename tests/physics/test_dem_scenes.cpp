@@ -1,0 +1,93 @@
+// SPDX-License-Identifier: MIT
+// The dry DEM scenes of scenes/ as shipped, against closed forms: the drop and the head-on
+// collision (t_c within 5 %, rebound within 0.02 of the damped-Hertz relation, see
+// tests/systems/test_dem_contact.cpp for the reference) and the 3 x 3 array at rest for 2 s.
+#include "engine/store/body_store.hpp"
+#include "engine/store/core_components.hpp"
+#include "tests/support/scene_runner.hpp"
+
+#include <doctest/doctest.h>
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace {
+constexpr double kL0 = 0.005;
+const double kPpOnPlexiglass = 1.0 / ((1 - 0.37 * 0.37) / 1.0e9 + (1 - 0.40 * 0.40) / 3.3e9);
+const double kPpOnPp = 1.0 / (2 * (1 - 0.40 * 0.40) / 3.3e9);
+// xi_n = 0.05 -> alpha = sqrt(4.5) 0.05 = 0.1061: e and tau(alpha)/tau(0) interpolated in
+// ../shared/validation/analytic_damped_hertz_restitution_vs_alpha.csv (0.1 -> 0.868805,
+// 3.26638; 0.2 -> 0.754181, 3.32131; tau(0) = 3.21807).
+const double kAlpha = std::sqrt(4.5) * 0.05;
+const double kE = 0.868805 + (kAlpha - 0.1) / 0.1 * (0.754181 - 0.868805);
+const double kTauRatio = (3.26638 + (kAlpha - 0.1) / 0.1 * (3.32131 - 3.26638)) / 3.21807;
+
+double hertz_time(double m_kl, double modulus, double v) {
+  return 2.87 * std::pow(m_kl * m_kl / (0.5 * kL0 * modulus * modulus * v), 0.2) * kTauRatio;
+}
+
+/// Particles of body `b` on its face whose outward normal is +axis (sign > 0) or -axis.
+double face_particles(engine::Simulation& sim, std::size_t b, int axis, double sign) {
+  const auto& body = sim.resources().get<engine::BodyStore>().bodies[b];
+  const auto off = sim.store().column<engine::BodyOffset>();
+  double extreme = -1e300;
+  for (auto i : body.particles) extreme = std::max(extreme, sign * off[static_cast<std::size_t>(i)][axis]);
+  double n = 0;
+  for (auto i : body.particles) n += sign * off[static_cast<std::size_t>(i)][axis] > extreme - 1e-9 ? 1 : 0;
+  return n;
+}
+
+std::map<std::string, double> observables(engine::Simulation& sim) {
+  auto& clock = sim.resources().get<engine::Clock>();
+  while (clock.time < clock.end_time - 1e-12) sim.step();
+  sim.observe();
+  std::map<std::string, double> m;
+  for (const auto& [n, v] : sim.resources().get<engine::Observables>().values) m[n] = v;
+  return m;
+}
+}  // namespace
+
+TEST_CASE("DemScenes.drop_rebound_and_contact_time_match_damped_hertz") {
+  auto sim = floe_test::load_scene("dem_drop_3d.toml");
+  const auto& floe = sim->resources().get<engine::BodyStore>().bodies.back();
+  const double mass = floe.mass;  // 868 kg/m^3 x the floe's volume on the lattice
+  const double pairs = face_particles(*sim, 1, 2, -1.0);  // lands flat on its bottom face
+  const auto o = observables(*sim);
+  // Impact speed after the 2 cm fall (the symplectic-Euler error of the fall, ~ g dt / 2 =
+  // 0.6 mm/s, is negligible).
+  const double v = std::sqrt(2 * 9.81 * 0.02), t_c = hertz_time(mass / pairs, kPpOnPlexiglass, v);
+  MESSAGE(fmt::format("drop: e = {:.4f} (damped Hertz {:.4f}), t_c = {:.4e} s (Hertz {:.4e} s, {:+.2f} %)", o.at("rebound_ratio"), kE,
+                      o.at("contact_time_s"), t_c, 100 * (o.at("contact_time_s") / t_c - 1)));
+  CHECK(std::abs(o.at("rebound_ratio") - kE) < 0.02);
+  CHECK(std::abs(o.at("contact_time_s") / t_c - 1) < 0.05);
+}
+
+TEST_CASE("DemScenes.head_on_collision_rebound_and_contact_time_match_damped_hertz") {
+  auto sim = floe_test::load_scene("dem_head_on_3d.toml");
+  const double mass = sim->resources().get<engine::BodyStore>().bodies.back().mass;
+  const double pairs = face_particles(*sim, 1, 0, 1.0);  // A's +x face meets B's -x face
+  const auto o = observables(*sim);
+  // Reduced mass m/2, v_rel = 1 m/s.
+  const double t_c = hertz_time(0.5 * mass / pairs, kPpOnPp, 1.0);
+  MESSAGE(fmt::format("head-on: e = {:.4f} (damped Hertz {:.4f}), t_c = {:.4e} s (Hertz {:.4e} s, {:+.2f} %)", o.at("rebound_ratio"),
+                      kE, o.at("contact_time_s"), t_c, 100 * (o.at("contact_time_s") / t_c - 1)));
+  CHECK(std::abs(o.at("rebound_ratio") - kE) < 0.02);
+  CHECK(std::abs(o.at("contact_time_s") / t_c - 1) < 0.05);
+}
+
+TEST_CASE("DemScenes.array9_rests_for_2_s_without_creep_or_energy_gain") {
+  auto sim = floe_test::load_scene("dem_array9_rest_3d.toml");
+  REQUIRE(sim->scene().end_time == 2.0);
+  double weight_l0 = 0;
+  for (const auto& b : sim->resources().get<engine::BodyStore>().bodies) weight_l0 += b.mass * 9.81 * kL0;
+  const auto s = floe_test::run_and_observe(*sim, 0.01);
+  const double drift = s.values.at("max_drift_m").back(), gain = s.values.at("energy_gain_J").back();
+  MESSAGE(fmt::format("3 x 3 array, 2 s: max drift {:.3e} m = {:.2e} l0, energy gain {:.3e} J = {:.2e} M g l0", drift, drift / kL0, gain,
+                      gain / weight_l0));
+  // The settling under the weight is delta = (m g / (N k_n))^(2/3) ~ 0.2 um; creeping at even
+  // 1e-5 m/s would give 2e-5 m = 0.004 l0 in 2 s, so 0.01 l0 separates rest from creep.
+  CHECK(drift < 0.01 * kL0);
+  // Contacts only store (elastic) or dissipate energy: the floes' mechanical energy may not
+  // rise above its start; allow a thousandth of lifting the array by one spacing.
+  CHECK(gain < 1e-3 * weight_l0);
+}
