@@ -129,7 +129,7 @@ std::uint64_t cell_key(long i, long j, long k);
 
 template <class F>
 void for_each_slot(std::size_t n, F&& f) {
-  constexpr std::size_t kSerialBelow = 4096, kGrain = 1024;
+  constexpr std::size_t kSerialBelow = 2048, kGrain = 512;
   if (n < kSerialBelow) {
     for (std::size_t i = 0; i < n; ++i) f(i);
     return;

@@ -6,6 +6,8 @@
 #include "systems/components/dem.hpp"
 
 #include <Eigen/LU>
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/parallel_for.h>
 
 #include <cmath>
 
@@ -44,19 +46,29 @@ void RigidIntegrate::run(engine::StepContext& ctx) {
   const auto offset = ctx.read<engine::BodyOffset>();
   auto pos = ctx.write<engine::Position>();
   auto vel = ctx.write<engine::Velocity>();
-  for (auto& b : bodies.bodies) {
-    if (b.motion != engine::BodyMotion::Free) continue;
+  // Bodies in parallel, and the particles of a large body in parallel too (oneTBB nests).
+  auto& all = bodies.bodies;
+  oneapi::tbb::parallel_for(std::size_t{0}, all.size(), [&](std::size_t bi) {
+    auto& b = all[bi];
+    if (b.motion != engine::BodyMotion::Free) return;
     advance(b, gravity_, dt);
     if (!b.com.allFinite() || !b.angular_velocity.allFinite())
       ctx.fail("body '{}' has a non-finite state (centre of mass or angular velocity)", b.label);
     const Mat3 r = b.orientation.toRotationMatrix();
-    for (engine::Index i : b.particles) {
-      const auto si = static_cast<std::size_t>(i);
+    auto place = [&](std::size_t p) {
+      const auto si = static_cast<std::size_t>(b.particles[p]);
       const Vec3 arm = r * offset[si];
       pos[si] = b.com + arm;
       vel[si] = b.velocity + b.angular_velocity.cross(arm);
+    };
+    if (b.particles.size() < 8192) {
+      for (std::size_t p = 0; p < b.particles.size(); ++p) place(p);
+    } else {
+      oneapi::tbb::parallel_for(oneapi::tbb::blocked_range<std::size_t>(0, b.particles.size(), 4096), [&](const auto& range) {
+        for (std::size_t p = range.begin(); p != range.end(); ++p) place(p);
+      });
     }
-  }
+  });
 }
 
 }  // namespace systems::dem

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <fstream>
 
 namespace {
 constexpr double kL0 = 0.005;
@@ -90,4 +91,25 @@ TEST_CASE("DemScenes.array9_rests_for_2_s_without_creep_or_energy_gain") {
   // Contacts only store (elastic) or dissipate energy: the floes' mechanical energy may not
   // rise above its start; allow a thousandth of lifting the array by one spacing.
   CHECK(gain < 1e-3 * weight_l0);
+}
+
+TEST_CASE("DemScenes.dry_scene_builds_no_fluid_task_and_writes_the_body_series") {
+  auto sim = floe_test::load_scene("dem_head_on_3d.toml");
+  for (const auto& n : sim->system_names()) CHECK(n.rfind("mps/", 0) == std::string::npos);
+  const std::string out = floe_test::write_temp("keep", "") + "_run";
+  const auto r = floe_test::run_floe("run " + std::string(FLOE_SOURCE_DIR) + "/scenes/dem_head_on_3d.toml --out " + out +
+                                     " --set end_time=0.01 --set output.every=0.005");
+  CAPTURE(r.output);
+  REQUIRE(r.exit_code == 0);
+  std::ifstream csv(out + "/bodies.csv");
+  std::string header, row;
+  std::getline(csv, header);
+  CHECK(header == "t,body,label,x,y,z,vx,vy,vz,qw,qx,qy,qz,wx,wy,wz,fhx,fhy,fhz,fcx,fcy,fcz");
+  int rows = 0;
+  while (std::getline(csv, row)) ++rows;
+  CHECK(rows == 2 * 3);  // two floes at t = 0, 0.005, 0.01
+  const auto x = floe_test::read_columns(out + "/bodies.csv", {"t", "x", "vx"});
+  CHECK(x[1][0] == doctest::Approx(0.1025));  // A starts where the scene puts it
+  CHECK(x[2][0] == doctest::Approx(0.5));
+  CHECK(std::ifstream(out + "/bodies.h5").good());
 }
