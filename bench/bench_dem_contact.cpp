@@ -2,7 +2,7 @@
 // Cost of the rigid-body contact: outer steps of the resting 3 x 3 array (scenes/
 // dem_array9_rest_3d.toml, 9 floes on the floor, every bottom particle in contact) after it
 // has settled, at two spacings (4x the pairs at half the spacing). Counters: pairs in contact,
-// sub-steps per step, and ns per pair-sub-step = step time / (sub-steps x pairs), the cost of
+// sub-steps per step, and s_per_pair_substep = step time / (sub-steps x pairs), the cost of
 // one contact sub-step per contact pair including the sub-cycle's Newton-Euler and particle
 // placement. A falling floe with no contact gives the floor: one sub-step and no pair work.
 #include "bench/bench_common.hpp"
@@ -26,9 +26,9 @@ void BM_Array9Rest_step(benchmark::State& state) {
   state.counters["pairs"] = pairs / it;
   state.counters["substeps"] = substeps / it;
   state.counters["particles"] = static_cast<double>(sim->store().size());
-  // seconds per iteration / (substeps x pairs) per iteration, in ns
-  state.counters["ns_per_pair_substep"] =
-      benchmark::Counter(1e-9 * substeps / it * pairs / it, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  // time per step / (sub-steps x pairs per step): seconds per pair-sub-step
+  state.counters["s_per_pair_substep"] =
+      benchmark::Counter(substeps / it * pairs / it, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 void BM_FreeFall_step(benchmark::State& state) {
