@@ -329,7 +329,7 @@ void ContactSearch::plan(engine::StepContext& ctx, const ContactSearchState& s, 
     const double m_kl = reduced / static_cast<double>(per_group[g]);
     const double e_kl = s.materials.pair(static_cast<std::size_t>(p), static_cast<std::size_t>(q), q_free).modulus;
     const double v = std::max(speed[g], s.min_impact_speed);
-    const double t_c = 2.87 * std::pow(m_kl * m_kl / (0.5 * l0 * e_kl * e_kl * v), 0.2);
+    const double t_c = hertz_contact_time(m_kl, 0.5 * l0, e_kl, v);
     out.substep_limit = std::min(out.substep_limit, t_c / 100.0);
   }
 }

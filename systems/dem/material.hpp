@@ -13,6 +13,7 @@
 #include "engine/store/body_store.hpp"
 #include "engine/system/registry.hpp"
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,12 @@ struct PairMaterial {
   double friction = 0.0;       ///< mu_kl, Eq. 23 with theta = 1 (mu_l for a fixed or forced l)
   double damping_ratio = 0.0;  ///< xi_n, same rule as the friction
 };
+
+/// Duration of an undamped Hertz impact, t_c = 2.87 (m^2 / (R E^2 v))^(1/5) [s] (Johnson 1985;
+/// paper Eq. 33 with R = l_kl): mass m [kg], radius R [m], modulus E [Pa], normal speed v [m/s].
+inline double hertz_contact_time(double mass, double radius, double modulus, double speed) {
+  return 2.87 * std::pow(mass * mass / (radius * modulus * modulus * speed), 0.2);
+}
 
 class Materials {
  public:

@@ -45,31 +45,30 @@ SubCycle::SubCycle(engine::SystemArgs& args) {
   const int dim = args.scene.dimension;
   double limit = 1e300;
   std::string worst;
+  // Particles per axis of a floe on the lattice, sorted, and its mass (as build_particles).
+  auto lattice = [&](const engine::FloeBox& f) {
+    std::array<double, 3> n{};
+    for (int a = 0; a < 3; ++a)
+      n[static_cast<std::size_t>(a)] = dim == 2 && a == 1 ? 1.0 : static_cast<double>(std::max(1L, std::lround(f.size[a] / l0)));
+    std::sort(n.begin(), n.end());
+    return n;
+  };
+  auto mass_of = [&](const engine::FloeBox& f) {
+    const auto n = lattice(f);
+    return f.mass > 0 ? f.mass : f.density * n[0] * n[1] * n[2] * std::pow(l0, dim);
+  };
   for (std::size_t i = 0; i < d.floes.size(); ++i) {
     const auto& f = d.floes[i];
-    std::array<double, 3> n{};
-    double cells = 1.0;
-    for (int a = 0; a < 3; ++a) {
-      n[static_cast<std::size_t>(a)] = dim == 2 && a == 1 ? 1.0 : static_cast<double>(std::max(1L, std::lround(f.size[a] / l0)));
-      cells *= n[static_cast<std::size_t>(a)];
-    }
-    std::sort(n.begin(), n.end());
-    const double face = dim == 3 ? n[1] * n[2] : n[2];
-    const double mass = f.mass > 0 ? f.mass : f.density * cells * std::pow(l0, dim);
+    const auto n = lattice(f);
+    const double face = dim == 3 ? n[1] * n[2] : n[2];  // its largest face
+    const double mass = mass_of(f);
     for (std::size_t b = 0; b < materials.body_count(); ++b) {
       if (b == first_floe + i) continue;
       const bool other_free = b >= first_floe;
-      double reduced = mass;
-      if (other_free) {
-        const auto& g = d.floes[b - first_floe];
-        double gcells = 1.0;
-        for (int a = 0; a < 3; ++a) gcells *= dim == 2 && a == 1 ? 1.0 : static_cast<double>(std::max(1L, std::lround(g.size[a] / l0)));
-        const double gm = g.mass > 0 ? g.mass : g.density * gcells * std::pow(l0, dim);
-        reduced = mass * gm / (mass + gm);
-      }
+      const double other = other_free ? mass_of(d.floes[b - first_floe]) : 0.0;
+      const double reduced = other_free ? mass * other / (mass + other) : mass;
       const double e = materials.pair(first_floe + i, b, other_free).modulus;
-      const double m_kl = reduced / face;
-      const double t_c = 2.87 * std::pow(m_kl * m_kl / (0.5 * l0 * e * e * v), 0.2);
+      const double t_c = hertz_contact_time(reduced / face, 0.5 * l0, e, v);
       if (t_c / 100.0 < limit) limit = t_c / 100.0, worst = f.label;
     }
   }
