@@ -19,6 +19,7 @@ add_library(floe_systems STATIC
   dem/contact_search.cpp
   dem/contact_force.cpp
   dem/subcycle.cpp
+  couple/pressure_force.cpp
   observe/probe_pressure.cpp
   observe/surge_front.cpp
   observe/water_level.cpp
@@ -28,6 +29,7 @@ add_library(floe_systems STATIC
   observe/slide_accel.cpp
   observe/drift.cpp
   observe/energy_gain.cpp
+  observe/draft.cpp
 )
 add_library(floe::systems ALIAS floe_systems)
 target_link_libraries(floe_systems PUBLIC floe_engine)

@@ -4,6 +4,7 @@
 
 #include "engine/scene/scene.hpp"
 
+#include "systems/couple/pressure_force.hpp"
 #include "systems/dem/contact_force.hpp"
 #include "systems/dem/contact_search.hpp"
 #include "systems/dem/frame_step.hpp"
@@ -20,6 +21,7 @@
 #include "systems/mps/time_step.hpp"
 #include "systems/neighbour/cell_list.hpp"
 #include "systems/observe/contact_time.hpp"
+#include "systems/observe/draft.hpp"
 #include "systems/observe/drift.hpp"
 #include "systems/observe/energy_gain.hpp"
 #include "systems/observe/probe_pressure.hpp"
@@ -41,6 +43,7 @@ void register_builtin(engine::SystemRegistry& r) {
   r.add<dem::ContactSearch>("candidate contact pairs and the Eq. 33 sub-step limit");
   r.add<dem::ContactForce>("Hertz normal + friction contact forces, Eqs. 19-27");
   r.add<dem::SubCycle>("rigid-body sub-cycle: an inner graph run N_dt times, Eq. 33");
+  r.add<couple::PressureForce>("pressure force and torque on floes, Eqs. 30-31");
   r.add<mps::Collision>("collision of close particles, Eqs. 11-13");
   r.add<mps::NumberDensityOp>("particle number density, Eq. 9");
   r.add<mps::FreeSurfaceNpcd>("NPCD free-surface detection, Eqs. 28-29");
@@ -56,6 +59,7 @@ void register_builtin(engine::SystemRegistry& r) {
   r.add<observe::SlideAccel>("sliding acceleration of a floe along a direction");
   r.add<observe::Drift>("largest displacement of a floe from its start");
   r.add<observe::EnergyGain>("largest gain of the floes' mechanical energy");
+  r.add<observe::Draft>("draft of a floating floe");
 
   // The MPS fluid step (paper §4.1, Fig. 6), with only what the scene needs.
   r.set_pipeline(
@@ -66,9 +70,13 @@ void register_builtin(engine::SystemRegistry& r) {
         for (const char* n : {"mps/collision", "mps/number_density", "mps/free_surface", "mps/pressure_poisson",
                               "mps/pressure_gradient", "mps/correction"})
           s.emplace_back(n);
+        // Floes (paper §4.4, Fig. 6): pressure force from this step's pressure, then the DEM
+        // sub-cycle moves them; their particles are the moving boundary of the next step.
+        if (d.has_floes())
+          for (const char* n : {"couple/pressure_force", "dem/contact_search", "dem/subcycle"}) s.emplace_back(n);
         return s;
       },
-      "MPS fluid with fixed and prescribed-motion walls");
+      "MPS fluid with fixed and prescribed-motion walls, and floes coupled to it");
 
   // Rigid floes without fluid (paper §4.2): no MPS task at all.
   r.set_pipeline(

@@ -25,7 +25,8 @@ floe_add_test_suite(test_systems
   systems/test_collision.cpp
   systems/test_aggregation_amg.cpp
   systems/test_rigid_integrate.cpp
-  systems/test_dem_contact.cpp)
+  systems/test_dem_contact.cpp
+  systems/test_pressure_force.cpp)
 floe_add_test_suite(test_cli
   cli/test_scene_errors.cpp)
 floe_add_test_suite(test_physics

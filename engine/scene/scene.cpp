@@ -155,6 +155,7 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
     f.rotation_deg = t.get_vector("rotation_deg", 3, Vec3::Zero(), "rotation about x, then y, then z (fixed axes) [deg]");
     if (dim == 2 && (f.rotation_deg.x() != 0.0 || f.rotation_deg.z() != 0.0))
       t.fail("rotation_deg", "a 2D floe can only turn about y: give [0, angle, 0]");
+    f.fixed = t.get_bool("fixed", false, "hold the floe in place: the fluid's force on it is computed, it does not move");
     f.from_array = false, f.table_index = d.floes.size();
     d.floes.push_back(f);
   }
@@ -294,7 +295,7 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
     const Index body = static_cast<Index>(bodies.bodies.size());
     Body b;
     b.label = f.label;
-    b.motion = BodyMotion::Free;
+    b.motion = f.fixed ? BodyMotion::Fixed : BodyMotion::Free;
     b.material = f.material;
     const Eigen::Quaterniond q = Eigen::AngleAxisd(f.rotation_deg.z() * M_PI / 180.0, Vec3::UnitZ()) *
                                  Eigen::AngleAxisd(f.rotation_deg.y() * M_PI / 180.0, Vec3::UnitY()) *

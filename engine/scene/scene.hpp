@@ -52,6 +52,7 @@ struct FloeBox {
   Vec3 rotation_deg = Vec3::Zero();  ///< about x, then y, then z (fixed axes) [degrees]
   double density = 0.0, mass = 0.0;  ///< one of them is given
   Vec3 velocity = Vec3::Zero(), angular_velocity = Vec3::Zero();
+  bool fixed = false;           ///< held in place: it feels the fluid but does not move
   bool from_array = false;      ///< declared by a [[floe_array]] (else a [[floe]])
   std::size_t table_index = 0;  ///< which one, for messages
 };

@@ -107,14 +107,10 @@ inline PairGeometry pair_geometry(const Vec3& rk, const Vec3& rl, bool k_face, b
   return {rkl / d, d};
 }
 
-/// World-frame wall normal of particle i.
-inline Vec3 world_normal(const engine::Body& b, const Vec3& n) {
-  return b.motion == engine::BodyMotion::Free ? Vec3(b.orientation * n) : n;
-}
-/// Axes of a body's lattice in the world (identity for fixed and forced solids).
-inline engine::Mat3 body_axes(const engine::Body& b) {
-  return b.motion == engine::BodyMotion::Free ? engine::Mat3(b.orientation.toRotationMatrix()) : engine::Mat3::Identity();
-}
+/// World-frame wall normal of a particle of body b (tanks and boxes never turn: identity).
+inline Vec3 world_normal(const engine::Body& b, const Vec3& n) { return b.orientation * n; }
+/// Axes of a body's lattice in the world.
+inline engine::Mat3 body_axes(const engine::Body& b) { return b.orientation.toRotationMatrix(); }
 
 /// True when a moving body has travelled more than half its skin since the candidates were built.
 bool candidates_stale(const std::vector<engine::Body>& bodies, const ContactSearchState& s, const ContactCandidates& c);

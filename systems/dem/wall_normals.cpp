@@ -26,8 +26,10 @@ void compute_wall_normals(const engine::BodyStore& bodies, std::span<const Vec3>
   const int face_count = dimension == 3 ? 13 : 5;
   for (const auto& b : bodies.bodies) {
     if (b.particles.empty()) continue;
-    const bool free = b.motion == engine::BodyMotion::Free;
-    auto coord = [&](engine::Index i) { return free ? body_offset[static_cast<std::size_t>(i)] : position[static_cast<std::size_t>(i)]; };
+    // Floes (free or held) are lattices in their own frame; tanks and boxes in the world's.
+    const auto first_kind = static_cast<engine::ParticleKind>(kind[static_cast<std::size_t>(b.particles.front())]);
+    const bool floe = first_kind == engine::ParticleKind::FloeWall || first_kind == engine::ParticleKind::FloeInner;
+    auto coord = [&](engine::Index i) { return floe ? body_offset[static_cast<std::size_t>(i)] : position[static_cast<std::size_t>(i)]; };
     const Vec3 ref = coord(b.particles.front());
     auto cell = [&](engine::Index i) {
       const Vec3 c = (coord(i) - ref) / l0;

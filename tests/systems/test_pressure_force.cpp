@@ -1,0 +1,76 @@
+// SPDX-License-Identifier: MIT
+// The pressure force on a floe (paper Eq. 30-31), on prescribed pressure fields: a uniform
+// pressure on a closed body gives no net force and no torque (whatever its orientation), and a
+// pressure rising with depth pushes it up and gives no torque about its centre.
+#include "engine/store/body_store.hpp"
+#include "engine/store/core_components.hpp"
+#include "systems/components/mps.hpp"
+#include "tests/support/scene_runner.hpp"
+
+#include <doctest/doctest.h>
+#include <fmt/format.h>
+
+using namespace engine;
+
+namespace {
+std::unique_ptr<Simulation> held_floe(const std::string& rotation) {
+  return floe_test::load_text(fmt::format(R"(
+dimension = 3
+spacing = 0.005
+end_time = 1.0
+gravity = [0.0, 0.0, 0.0]
+systems = ["dem/frame_step", "dem/contact_search", "couple/pressure_force"]
+[domain]
+min = [-1.0, -1.0, -1.0]
+max = [1.0, 1.0, 1.0]
+[[floe]]
+label = "F"
+size = [0.04, 0.03, 0.02]
+centre = [0.0, 0.0, 0.0]
+rotation_deg = {}
+density = 868.0
+material = "pp"
+fixed = true
+[material.pp]
+youngs_modulus = 3.3e9
+poisson_ratio = 0.40
+friction = 0.412
+)",
+                                          rotation));
+}
+}  // namespace
+
+TEST_CASE("PressureForce.uniform_pressure_gives_no_net_force_or_torque_on_a_closed_floe") {
+  for (const char* rot : {"[0.0, 0.0, 0.0]", "[20.0, -35.0, 50.0]"}) {
+    auto sim = held_floe(rot);
+    auto& p = sim->store().column<systems::Pressure>();
+    std::fill(p.begin(), p.end(), 1000.0);
+    sim->step();
+    const auto& b = sim->resources().get<BodyStore>().bodies.front();
+    // Scale: the force of 1000 Pa on one face, 1000 x 0.04 x 0.03 = 1.2 N.
+    CAPTURE(rot);
+    CHECK(b.force_hydro.norm() < 1e-12 * 1.2);
+    CHECK(b.torque_hydro.norm() < 1e-12 * 1.2 * 0.05);
+  }
+}
+
+TEST_CASE("PressureForce.pressure_growing_with_depth_pushes_the_floe_up_without_torque") {
+  auto sim = held_floe("[0.0, 0.0, 0.0]");
+  auto& p = sim->store().column<systems::Pressure>();
+  const auto& pos = sim->store().column<Position>();
+  for (std::size_t i = 0; i < p.size(); ++i) p[i] = 1000.0 * 9.81 * (0.05 - pos[i].z());
+  sim->step();
+  const auto& b = sim->resources().get<BodyStore>().bodies.front();
+  // Gauss on the particles' own lattice: the wall layer sits l0/2 inside the cuboid, so the
+  // sum is rho g times the volume between the bottom and top particle layers over the faces'
+  // projected area (with edges and corners counted by their normals' vertical part); it must
+  // lie between that of the face particles alone and the full cuboid.
+  const double full = 1000.0 * 9.81 * 0.04 * 0.03 * 0.02;
+  MESSAGE(fmt::format("F_h = ({:.3g}, {:.3g}, {:.4f}) N, full cuboid rho g V = {:.4f} N", b.force_hydro.x(), b.force_hydro.y(),
+                      b.force_hydro.z(), full));
+  CHECK(b.force_hydro.z() > 0.5 * full);
+  CHECK(b.force_hydro.z() < full);
+  CHECK(std::abs(b.force_hydro.x()) < 1e-12 * full);
+  CHECK(std::abs(b.force_hydro.y()) < 1e-12 * full);
+  CHECK(b.torque_hydro.norm() < 1e-12 * full * 0.05);
+}
