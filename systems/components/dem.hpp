@@ -22,6 +22,14 @@ struct WallNormal : engine::Component<Vec3> {
   static constexpr std::string_view kUnits = "1";
   static constexpr bool kOutput = true;
 };
+/// Sum of the outward unit normals of the lattice-cell faces a wall particle exposes (no
+/// same-body neighbour across them), in the same frame as WallNormal [1]: one axis on a face,
+/// two on an edge, three at a corner. Times l0^(d-1) it is the particle's share of the body's
+/// surface as an area vector, so the shares add up to a closed surface (sum = 0).
+struct WallArea : engine::Component<Vec3> {
+  static constexpr std::string_view kName = "wall_area";
+  static constexpr std::string_view kUnits = "1";
+};
 /// 1 where a wall particle lies on a face of its solid (not on an edge or a corner), else 0.
 struct FaceFlag : engine::Component<std::uint8_t> {
   static constexpr std::string_view kName = "face";

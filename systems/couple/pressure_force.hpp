@@ -6,9 +6,20 @@ namespace systems::couple {
 
 /// Hydrodynamic force and torque on each floe from the pressure of its wall particles (paper
 /// §4.4, Eqs. 30-31):
-///   F_h = - sum_k P_k (l0)^(d-1) n_k,    T_h = - sum_k P_k (l0)^(d-1) (r_k - r_cm) x n_k,
-/// over the floe-wall particles k of the body, n_k their outward unit normal (WallNormal,
-/// turned with the body), (l0)^(d-1) the surface each stands for (per metre of depth in 2D).
+///   F_h = - sum_k P_k (l0)^(d-1) n_k,    T_h = - sum_k (r_k - r_cm) x P_k (l0)^(d-1) n_k.
+/// Two discretisation details the paper leaves open, both exact for a hydrostatic field:
+///  * the surface: each wall particle contributes the lattice-cell faces it exposes (WallArea:
+///    one outward axis on a face, two on an edge, three at a corner), so the contributions close
+///    the surface and a uniform pressure gives no force; one area l0^(d-1) along the bisector at
+///    edges and corners, as written, misses part of the faces' area;
+///  * where the pressure acts: P_k is the solution at the particle, half a spacing inside the
+///    floe; on each exposed face it is carried to the face centre with the pressure gradient of
+///    the fluid moving with the wall, grad P = rho_f (g - a_body) (the moving-wall pressure
+///    condition of Adami, Hu & Adams 2012): P_face = P_k + rho_f (g - a_body).n_face l0/2, with
+///    a_body = g + (F_h + F_c)/m from the last step (0 for a held floe), on wet particles
+///    (P_k > 0) only. Taking P_k at the centre instead puts the bottom and top a spacing closer
+///    together: a block of height H feels (H - l0)/H of its buoyancy (tests/systems/
+///    test_pressure_force.cpp measures both on a prescribed field).
 /// Runs after the pressure of the step is known and before dem/subcycle, which holds F_h and
 /// T_h fixed over the sub-steps (Eq. 33). Viscous shear on the floe is neglected, as in the
 /// paper. Units: N, N m (N/m, N m/m in 2D).
@@ -16,13 +27,14 @@ class PressureForce final : public engine::SystemBase<PressureForce> {
  public:
   static constexpr std::string_view kName = "couple/pressure_force";
   static constexpr engine::Phase kPhase = engine::Phase::Rigid;
-  explicit PressureForce(engine::SystemArgs& a) : l0_(a.scene.spacing), dim_(a.scene.dimension) {}
+  explicit PressureForce(engine::SystemArgs& a);
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
 
  private:
-  double l0_;
+  double l0_, density_;
   int dim_;
+  engine::Vec3 gravity_;
 };
 
 }  // namespace systems::couple

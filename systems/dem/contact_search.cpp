@@ -49,6 +49,7 @@ void ContactSearch::declare(engine::AccessList& a) const {
       .read<engine::BodyStore>()
       .write<WallNormal>()
       .write<FaceFlag>()
+      .write<WallArea>()
       .write<ContactSearchState>()
       .write<ContactCandidates>();
 }
@@ -58,7 +59,7 @@ void ContactSearch::setup(engine::StepContext& ctx) {
   const auto pos = ctx.read<engine::Position>();
   const auto kind = ctx.read<engine::Kind>();
   compute_wall_normals(bodies, pos, ctx.read<engine::BodyOffset>(), kind, ctx.scene().spacing, ctx.scene().dimension,
-                       ctx.write<WallNormal>(), ctx.write<FaceFlag>());
+                       ctx.write<WallNormal>(), ctx.write<FaceFlag>(), ctx.write<WallArea>());
   auto& s = ctx.resource_mut<ContactSearchState>();
   s.materials = materials_;
   s.l0 = ctx.scene().spacing;

@@ -20,8 +20,9 @@ std::uint64_t pack(long i, long j, long k) {
 
 void compute_wall_normals(const engine::BodyStore& bodies, std::span<const Vec3> position, std::span<const Vec3> body_offset,
                           std::span<const std::uint8_t> kind, double l0, int dimension, std::span<Vec3> normal,
-                          std::span<std::uint8_t> face) {
+                          std::span<std::uint8_t> face, std::span<Vec3> area) {
   std::fill(normal.begin(), normal.end(), Vec3::Zero());
+  std::fill(area.begin(), area.end(), Vec3::Zero());
   std::fill(face.begin(), face.end(), std::uint8_t{0});
   const int face_count = dimension == 3 ? 13 : 5;
   for (const auto& b : bodies.bodies) {
@@ -58,6 +59,13 @@ void compute_wall_normals(const engine::BodyStore& bodies, std::span<const Vec3>
           }
       const auto si = static_cast<std::size_t>(i);
       if (sum.squaredNorm() > 0.0) normal[si] = -sum.normalized();
+      for (int a = 0; a < 3; ++a) {
+        if (dimension == 2 && a == 1) continue;
+        std::array<long, 3> step{0, 0, 0};
+        step[static_cast<std::size_t>(a)] = 1;
+        if (!occupied.count(pack(c[0] + step[0], c[1] + step[1], c[2] + step[2]))) area[si][a] += 1.0;
+        if (!occupied.count(pack(c[0] - step[0], c[1] - step[1], c[2] - step[2]))) area[si][a] -= 1.0;
+      }
       face[si] = count == face_count ? 1 : 0;
     }
   }

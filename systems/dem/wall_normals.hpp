@@ -22,11 +22,13 @@
 
 namespace systems::dem {
 
-/// Fills normal[i] and face[i] for every Wall and FloeWall particle of every body (others get
+/// Fills normal[i], face[i] and area[i] (the exposed cell faces, see WallArea) for every Wall
+/// and FloeWall particle of every body (others get
 /// zero). A floe's lattice is its body offsets (its own frame, whatever its motion), a tank's
 /// or box's the world positions.
 void compute_wall_normals(const engine::BodyStore& bodies, std::span<const engine::Vec3> position,
                           std::span<const engine::Vec3> body_offset, std::span<const std::uint8_t> kind, double l0,
-                          int dimension, std::span<engine::Vec3> normal, std::span<std::uint8_t> face);
+                          int dimension, std::span<engine::Vec3> normal, std::span<std::uint8_t> face,
+                          std::span<engine::Vec3> area);
 
 }  // namespace systems::dem
