@@ -33,4 +33,5 @@ floe_add_test_suite(test_physics
   physics/test_threads.cpp
   physics/test_hydrostatic.cpp
   physics/test_dam_break.cpp
-  physics/test_dem_scenes.cpp)
+  physics/test_dem_scenes.cpp
+  physics/test_float.cpp)
