@@ -128,6 +128,7 @@ void ContactForce::run(engine::StepContext& ctx) {
   // Constants per body pair (Eqs. 19-23), then pass 2: forces.
   const double l_kl = 0.5 * l0;
   const double sqrt_l = std::sqrt(l_kl), quart_l = std::sqrt(sqrt_l);
+  const double depth = pair_depth(state.dimension, l0);
   groups_.resize(cand.groups.size());
   for (std::size_t g = 0; g < cand.groups.size(); ++g) {
     if (active_per_group_[g] == 0) continue;
@@ -137,7 +138,7 @@ void ContactForce::run(engine::StepContext& ctx) {
     const bool q_free = bq.motion == BodyMotion::Free;
     const PairMaterial m = state.materials.pair(static_cast<std::size_t>(p), static_cast<std::size_t>(q), q_free);
     const double reduced = q_free ? bp.mass * bq.mass / (bp.mass + bq.mass) : bp.mass;
-    const double m_kl = reduced / static_cast<double>(active_per_group_[g]);
+    const double m_kl = reduced * depth / static_cast<double>(active_per_group_[g]);
     auto& c = groups_[g];
     c.k_n = 4.0 / 3.0 * m.modulus * sqrt_l;
     c.c_n = m.damping_ratio * std::sqrt(6.0 * m_kl * m.modulus * sqrt_l);
@@ -178,7 +179,7 @@ void ContactForce::run(engine::StepContext& ctx) {
       f_t *= limit / f_t.norm();
       spring = k_t > 0.0 ? Vec3(-(f_t + c_t * v_t) / k_t) : Vec3::Zero();
     }
-    sc.force = f_n + f_t;
+    sc.force = (f_n + f_t) / depth;  // per metre of depth in 2D
     sc.midpoint = 0.5 * (pos[static_cast<std::size_t>(sl.k)] + pos[static_cast<std::size_t>(sc.partner)]);
   });
   // Sum per body in slot order (deterministic), Eqs. 25-27.

@@ -58,6 +58,9 @@ namespace systems::dem {
 /// stays a slip at the tiny tanh force). `tangential = "paper_min"` gives Eq. 24 as written.
 /// mu_kl: mean of the two (Eq. 23, theta = 1), the wall's own mu for a fixed or forced l.
 ///
+/// 2D: masses and forces are per metre of depth; a pair stands for the 1/l0 pairs per metre
+/// along y (m_kl = m* l0 / N, force / l0), so a 2D slice behaves as the 3D contact it cuts.
+///
 /// Force and torque (Eqs. 25-27): +F on p, -F on q, each with the torque about its centre of
 /// mass of the force at the pair midpoint (r_k + r_l)/2, which keeps the total angular
 /// momentum. A pair overlapping by more than half a spacing is a numerical failure (body

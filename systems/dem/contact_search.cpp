@@ -327,7 +327,7 @@ void ContactSearch::plan(engine::StepContext& ctx, const ContactSearchState& s, 
     const auto& bq = bodies[static_cast<std::size_t>(q)];
     const bool q_free = bq.motion == BodyMotion::Free;
     const double reduced = q_free ? bp.mass * bq.mass / (bp.mass + bq.mass) : bp.mass;
-    const double m_kl = reduced / static_cast<double>(per_group[g]);
+    const double m_kl = reduced * pair_depth(s.dimension, l0) / static_cast<double>(per_group[g]);
     const double e_kl = s.materials.pair(static_cast<std::size_t>(p), static_cast<std::size_t>(q), q_free).modulus;
     const double v = std::max(speed[g], s.min_impact_speed);
     const double t_c = hertz_contact_time(m_kl, 0.5 * l0, e_kl, v);

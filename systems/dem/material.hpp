@@ -37,6 +37,11 @@ inline double hertz_contact_time(double mass, double radius, double modulus, dou
   return 2.87 * std::pow(mass * mass / (radius * modulus * modulus * speed), 0.2);
 }
 
+/// In 2D, masses and forces are per metre of depth. A 2D contact pair stands for the row of
+/// sphere pairs along y, 1/l0 of them per metre: one pair carries the mass share m l0 / N
+/// [kg], and its force [N] counts 1/l0 times [N/m]. Returns the slice depth, l0 in 2D, 1 m in 3D.
+inline double pair_depth(int dimension, double l0) { return dimension == 2 ? l0 : 1.0; }
+
 class Materials {
  public:
   /// Reads the [material.<name>] tables the scene's solids name (SceneError for a missing or bad

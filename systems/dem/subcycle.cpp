@@ -68,7 +68,7 @@ SubCycle::SubCycle(engine::SystemArgs& args) {
       const double other = other_free ? mass_of(d.floes[b - first_floe]) : 0.0;
       const double reduced = other_free ? mass * other / (mass + other) : mass;
       const double e = materials.pair(first_floe + i, b, other_free).modulus;
-      const double t_c = hertz_contact_time(reduced / face, 0.5 * l0, e, v);
+      const double t_c = hertz_contact_time(reduced * pair_depth(dim, l0) / face, 0.5 * l0, e, v);
       if (t_c / 100.0 < limit) limit = t_c / 100.0, worst = f.label;
     }
   }

@@ -19,6 +19,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <map>
 
 using namespace engine;
 
@@ -275,4 +276,53 @@ material = "pp"
   MESSAGE(fmt::format("|dp|/|p| = {:.2e}, |dL|/|L| = {:.2e}", (p1 - p0).norm() / p0.norm(), (l1 - l0).norm() / l0.norm()));
   CHECK((p1 - p0).norm() < 1e-12 * p0.norm());
   CHECK((l1 - l0).norm() < 1e-10 * l0.norm());
+}
+
+TEST_CASE("DemContact.a_2d_slice_lands_like_the_3d_contact_it_cuts") {
+  // 2D: mass and force per metre of depth; each pair stands for 1/l0 pairs per metre, so the
+  // Hertz time uses m_kl = (m per metre) l0 / N with N the bottom particles of the section.
+  auto sim = floe_test::load_text(fmt::format(R"(
+dimension = 2
+spacing = {}
+end_time = 0.1
+solver = "dem"
+[time]
+dt = 1.25e-4
+[domain]
+min = [-0.05, -0.05]
+max = [0.20, 0.20]
+[[tank]]
+label = "tank"
+min = [0.0, 0.0]
+max = [0.15, 0.15]
+material = "plexiglass"
+[[floe]]
+label = "F"
+size = [0.0725, 0.0195]
+centre = [0.075, 0.03]
+density = 868.0
+material = "pp"
+{}
+[[observable]]
+type = "rebound_ratio"
+name = "e"
+[[observable]]
+type = "contact_time"
+name = "t_c"
+)",
+                                              kL0, materials(0.05)));
+  const double mass = sim->resources().get<BodyStore>().bodies.back().mass;  // kg per metre
+  auto& clock = sim->resources().get<Clock>();
+  while (clock.time < clock.end_time - 1e-12) sim->step();
+  sim->observe();
+  std::map<std::string, double> o;
+  for (const auto& [n, v] : sim->resources().get<Observables>().values) o[n] = v;
+  const double pairs = 14.0, v = std::sqrt(2 * 9.81 * 0.02), alpha = std::sqrt(4.5) * 0.05;
+  const double m_kl = mass * kL0 / pairs;
+  const double t_c = 2.87 * std::pow(m_kl * m_kl / (0.5 * kL0 * kPairModulus * kPairModulus * v), 0.2) * hertz_table(alpha, 2) /
+                     hertz_table(0.0, 2);
+  MESSAGE(fmt::format("2D drop: e = {:.4f} (damped Hertz {:.4f}), t_c = {:.4e} s (Hertz {:.4e} s, {:+.2f} %)", o["e"],
+                      hertz_table(alpha, 1), o["t_c"], t_c, 100 * (o["t_c"] / t_c - 1)));
+  CHECK(std::abs(o["t_c"] / t_c - 1) < 0.05);
+  CHECK(std::abs(o["e"] - hertz_table(alpha, 1)) < 0.02);
 }
