@@ -28,7 +28,8 @@ floe_add_test_suite(test_systems
   systems/test_dem_contact.cpp
   systems/test_pressure_force.cpp)
 floe_add_test_suite(test_cli
-  cli/test_scene_errors.cpp)
+  cli/test_scene_errors.cpp
+  cli/test_tools.cpp)
 floe_add_test_suite(test_physics
   physics/test_threads.cpp
   physics/test_hydrostatic.cpp

@@ -1,0 +1,27 @@
+// SPDX-License-Identifier: MIT
+// The plotting tools run on a real run directory and write what they say they write.
+#include "tests/support/scene_runner.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+TEST_CASE("Tools.plot_bodies_writes_the_png_and_the_displacement_table") {
+  const std::string out = floe_test::write_temp("plot", "") + "_run";
+  const auto r = floe_test::run_floe("run " + std::string(FLOE_SOURCE_DIR) + "/scenes/dem_head_on_3d.toml --out " + out);
+  REQUIRE(r.exit_code == 0);
+  const std::string cmd = "/usr/bin/python3 " + std::string(FLOE_SOURCE_DIR) + "/tools/plot_bodies.py " + out + " 0.05 2>&1";
+  std::string text;
+  if (FILE* p = popen(cmd.c_str(), "r")) {
+    char buf[512];
+    while (fgets(buf, sizeof buf, p)) text += buf;
+    CHECK(pclose(p) == 0);
+  }
+  CAPTURE(text);
+  CHECK(std::ifstream(out + "/bodies.png").good());
+  // A starts at x = 0.1025 m moving +x at 0.5 m/s; it bounces back after 5 ms.
+  CHECK(text.find("       A    0.1025") != std::string::npos);
+  CHECK(text.find("       B    0.1875") != std::string::npos);
+}
