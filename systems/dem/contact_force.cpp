@@ -28,7 +28,6 @@ void ContactForce::declare(engine::AccessList& a) const {
       .read<engine::Velocity>()
       .read<engine::Kind>()
       .read<engine::BodyId>()
-      .read<engine::BodyOffset>()
       .read<engine::ParticleId>()
       .read<WallNormal>()
       .read<FaceFlag>()
@@ -50,7 +49,8 @@ void ContactForce::run(engine::StepContext& ctx) {
   if (log.bodies.size() != bodies.size()) log.bodies.assign(bodies.size(), {});
   for (auto& b : bodies)
     if (b.motion == BodyMotion::Free) b.force_contact.setZero(), b.torque_contact.setZero();
-  std::vector<char> touching(bodies.size(), 0);
+  auto& touching = touching_;  // per body: a pair in contact this sub-step (no allocation per sub-step)
+  touching.assign(bodies.size(), 0);
   auto record_log = [&] {
     for (std::size_t b = 0; b < bodies.size(); ++b) {
       auto& e = log.bodies[b];
@@ -72,7 +72,6 @@ void ContactForce::run(engine::StepContext& ctx) {
 
   const auto pos = ctx.read<engine::Position>();
   const auto vel = ctx.read<engine::Velocity>();
-  const auto bid = ctx.read<engine::BodyId>();
   const auto normal = ctx.read<WallNormal>();
   const auto face = ctx.read<FaceFlag>();
   const double l0 = state.l0;

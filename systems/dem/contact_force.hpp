@@ -85,6 +85,7 @@ class ContactForce final : public engine::SystemBase<ContactForce> {
   };
   std::vector<Scratch> scratch_;
   std::vector<engine::Mat3> axes_;
+  std::vector<char> touching_;
   std::vector<GroupConstants> groups_;
   std::vector<Index> active_per_group_;
   double max_overlap_fraction_;
