@@ -30,6 +30,9 @@ add_library(floe_systems STATIC
   observe/drift.cpp
   observe/energy_gain.cpp
   observe/draft.cpp
+  observe/max_displacement.cpp
+  observe/front_arrival.cpp
+  observe/surface_profile.cpp
 )
 add_library(floe::systems ALIAS floe_systems)
 target_link_libraries(floe_systems PUBLIC floe_engine)

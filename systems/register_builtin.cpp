@@ -24,9 +24,12 @@
 #include "systems/observe/draft.hpp"
 #include "systems/observe/drift.hpp"
 #include "systems/observe/energy_gain.hpp"
+#include "systems/observe/front_arrival.hpp"
+#include "systems/observe/max_displacement.hpp"
 #include "systems/observe/probe_pressure.hpp"
 #include "systems/observe/rebound_ratio.hpp"
 #include "systems/observe/slide_accel.hpp"
+#include "systems/observe/surface_profile.hpp"
 #include "systems/observe/surge_front.hpp"
 #include "systems/observe/volume_error.hpp"
 #include "systems/observe/water_level.hpp"
@@ -60,6 +63,9 @@ void register_builtin(engine::SystemRegistry& r) {
   r.add<observe::Drift>("largest displacement of a floe from its start");
   r.add<observe::EnergyGain>("largest gain of the floes' mechanical energy");
   r.add<observe::Draft>("draft of a floating floe");
+  r.add<observe::MaxDisplacement>("largest displacement of every floe along an axis over a window");
+  r.add<observe::FrontArrival>("time the surge front reaches a wall");
+  r.add<observe::SurfaceProfile>("free-surface profile along x at given times (CSV)");
 
   // The MPS fluid step (paper §4.1, Fig. 6), with only what the scene needs.
   r.set_pipeline(

@@ -42,6 +42,7 @@ Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, const std::vector<std::
   auto& clock = resources_.emplace<Clock>();
   clock.end_time = desc_.end_time;
   resources_.emplace<Observables>();
+  resources_.emplace<ObservedTables>();
 
   std::vector<std::string> names = desc_.systems.empty()
                                        ? registry.pipeline(desc_.solver, desc_, cfg_->file() + ": solver")
@@ -160,6 +161,13 @@ RunResult Simulation::run(const RunOptions& opt) {
           for (const auto& [n, v] : obs.values) row.push_back(v);
           obs_csv.row(row);
         }
+        auto& tables = resources_.get<ObservedTables>().pending;
+        if (opt.write_files)
+          for (const auto& tab : tables) {
+            CsvWriter w(opt.out_dir + "/" + tab.file, tab.columns);
+            for (const auto& r : tab.rows) w.row(r);
+          }
+        tables.clear();
         if (body_series) body_series->write(bodies, clock.time);
         while (next_output <= clock.time + eps) next_output += desc_.output.every;
       }

@@ -147,11 +147,39 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
     f.velocity = t.get_vector("velocity", dim, Vec3::Zero(), "initial velocity of the centre of mass [m/s]");
     f.angular_velocity = t.get_vector("angular_velocity", 3, Vec3::Zero(), "initial angular velocity [rad/s]");
   };
+  // Where a floe starts: `centre` (dim components), or, with `waterline` and `draft_ratio`, the
+  // horizontal position only, the height following from floating at that draft. The bottom is
+  // put on the nearest plane of the fluid lattice (k l0 above the lowest fluid block), so the
+  // water under the floe is packed like the water around it and the floe starts without a gap.
+  const double l0 = d.info.spacing;
+  auto read_centre = [&](ConfigTable& t, const FloeBox& f) -> Vec3 {
+    const auto waterline = t.optional_real("waterline", {}, "z of the still-water surface the floe floats in at t = 0 [m]; "
+                                                            "with it, `centre` gives the horizontal position only");
+    if (!waterline) return t.require_vector("centre", dim, "centre of the cuboid [m]");
+    const double ratio = t.require_real("draft_ratio", Bounds::open_closed(0.0, 1.0),
+                                        "fraction of the floe's height below the waterline at t = 0 (its density over the "
+                                        "water's, Archimedes: 0.868 for polypropylene in fresh water)");
+    const auto c = t.get_real_list("centre", {}, {}, "horizontal position of the centre [m] (x, y; x in 2D)");
+    if (c.size() != static_cast<std::size_t>(dim - 1))
+      t.fail("centre", fmt::format("with `waterline` give the horizontal position only: {} number{}", dim - 1, dim == 2 ? "" : "s"));
+    const double height = static_cast<double>(std::max(1L, std::lround(f.size.z() / l0))) * l0;
+    double bottom = *waterline - ratio * height;
+    if (!d.fluid_blocks.empty()) {
+      double z0 = d.fluid_blocks.front().min.z();
+      for (const auto& b : d.fluid_blocks) z0 = std::min(z0, b.min.z());
+      bottom = z0 + std::round((bottom - z0) / l0) * l0;
+    }
+    const Vec3 centre(c[0], dim == 2 ? 0.0 : c[1], bottom + 0.5 * height);
+    d.notes.push_back(fmt::format("{}: bottom at z = {:.5g} m, draft {:.4g} m (Archimedes {:.4g} m; the bottom sits on the "
+                                  "fluid lattice)",
+                                  t.path(), bottom, *waterline - bottom, ratio * height));
+    return centre;
+  };
   for (auto& t : root.tables("floe", "free rigid cuboids made of particles (ice floes)")) {
     FloeBox f;
     f.label = t.get_string("label", fmt::format("floe{}", d.floes.size()), "name of the floe (output column `label`)");
     read_floe_body(t, f);
-    f.centre = t.require_vector("centre", dim, "centre of the cuboid [m]");
+    f.centre = read_centre(t, f);
     f.rotation_deg = t.get_vector("rotation_deg", 3, Vec3::Zero(), "rotation about x, then y, then z (fixed axes) [deg]");
     if (dim == 2 && (f.rotation_deg.x() != 0.0 || f.rotation_deg.z() != 0.0))
       t.fail("rotation_deg", "a 2D floe can only turn about y: give [0, angle, 0]");
@@ -170,17 +198,38 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
     const long rows = t.get_int("rows", 1, Bounds::closed(1, 26), "floes across the tank (y), labelled A, B, ...");
     const long cols = t.get_int("columns", 1, Bounds::closed(1, 1000), "floes along the tank (x), numbered 1, 2, ...");
     if (dim == 2 && rows != 1) t.fail("rows", "a 2D array has one row");
-    const Vec3 centre = t.require_vector("centre", dim, "centre of the whole array [m]");
+    const std::string first_row = t.get_string("first_row", "A", "letter of the first row (a 2D section through the "
+                                                                  "middle row of a 3D array: \"B\")");
+    if (first_row.size() != 1 || first_row[0] < 'A' || first_row[0] + rows - 1 > 'Z')
+      t.fail("first_row", "one capital letter, leaving a letter for every row");
     const double gap = t.require_real("gap", Bounds::positive(), "clear gap between neighbouring floes [m]");
     const double gap_y = t.get_real("gap_across", gap, Bounds::positive(), "gap between rows if it differs [m]");
     const std::string prefix = t.get_string("label_prefix", "", "text put before every label (e.g. \"ice_\")");
-    const double l0 = d.info.spacing;
+    // The floes' edges are whole particles; where rounding would make the array longer than the
+    // region it must fit in (the reservoir), each floe loses particles along that axis.
+    auto fit_axis = [&](const char* key, int axis, long count, double gap_here) {
+      long n = std::max(1L, std::lround(f.size[axis] / l0));
+      const auto range = t.get_real_list(key, {}, {}, "the array must fit between these two coordinates [m] (the "
+                                                      "reservoir); floes lose particles along this axis until it does");
+      if (range.empty()) return n;
+      if (range.size() != 2 || !(range[1] > range[0])) t.fail(key, "two coordinates, the lower first");
+      const double room = range[1] - range[0] - static_cast<double>(count - 1) * gap_here;
+      const long n0 = n;
+      while (n > 3 && static_cast<double>(count * n) * l0 > room) --n;
+      if (n != n0)
+        d.notes.push_back(fmt::format("{}: floes {} particles ({:.4g} m) along {} instead of {}, to fit `{}`", t.path(), n,
+                                      static_cast<double>(n) * l0, "xyz"[axis], n0, key));
+      return n;
+    };
+    f.size.x() = static_cast<double>(fit_axis("fit_x", 0, cols, gap)) * l0;
+    if (dim == 3) f.size.y() = static_cast<double>(fit_axis("fit_y", 1, rows, gap_y)) * l0;
+    const Vec3 centre = read_centre(t, f);
     auto on_lattice = [&](double extent) { return static_cast<double>(std::max(1L, std::lround(extent / l0))) * l0; };
     const double pitch_x = on_lattice(f.size.x()) + gap, pitch_y = dim == 2 ? 0.0 : on_lattice(f.size.y()) + gap_y;
     for (long r = 0; r < rows; ++r)
       for (long c = 0; c < cols; ++c) {
         FloeBox g = f;
-        g.label = prefix + std::string(1, static_cast<char>('A' + r)) + std::to_string(c + 1);
+        g.label = prefix + std::string(1, static_cast<char>(first_row[0] + r)) + std::to_string(c + 1);
         g.centre = centre + Vec3((static_cast<double>(c) - 0.5 * static_cast<double>(cols - 1)) * pitch_x,
                                  (static_cast<double>(r) - 0.5 * static_cast<double>(rows - 1)) * pitch_y, 0.0);
         for (const auto& o : d.floes)

@@ -74,4 +74,16 @@ struct Observables {
   }
 };
 
+/// Tables an observer produces at one moment (a free-surface profile at t = 0.41 s): the engine
+/// writes each to DIR/<file>.csv after the observe pass that filled it, and empties the list.
+struct ObservedTables {
+  static constexpr std::string_view kName = "observed_tables";
+  struct Table {
+    std::string file;  ///< name inside the output directory, e.g. "profile_0.41.csv"
+    std::vector<std::string> columns;
+    std::vector<std::vector<double>> rows;
+  };
+  std::vector<Table> pending;
+};
+
 }  // namespace engine

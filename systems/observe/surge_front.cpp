@@ -5,6 +5,9 @@
 #include "systems/mps/parallel.hpp"
 #include "systems/observe/fluid_neighbours.hpp"
 
+#include <cmath>
+#include <limits>
+
 namespace systems::observe {
 
 using engine::ParticleKind;
@@ -23,17 +26,22 @@ void SurgeFront::declare(engine::AccessList& a) const {
   a.read<engine::Position>().read<Interactions>().write<engine::Observables>();
 }
 
-void SurgeFront::run(engine::StepContext& ctx) {
+double front_x(engine::StepContext& ctx, double z_lo, double z_hi, long min_neighbours, double l0) {
   const auto pos = ctx.read<engine::Position>();
   const auto& inter = ctx.resource<Interactions>();
   const auto fluid = ctx.range(ParticleKind::Fluid);
   const double x = parallel_max(fluid.begin, fluid.end, [&](Index i) {
     const auto si = static_cast<std::size_t>(i);
-    if (pos[si].z() - bed_z_ > band_) return -1e300;
-    if (fluid_neighbours(inter, si, fluid) < min_neighbours_) return -1e300;
+    if (pos[si].z() < z_lo || pos[si].z() > z_hi) return -1e300;
+    if (fluid_neighbours(inter, si, fluid) < min_neighbours) return -1e300;
     return pos[si].x();
   });
-  ctx.resource_mut<engine::Observables>().set(name_, x > -1e299 ? x + 0.5 * l0_ - origin_x_ : 0.0);
+  return x > -1e299 ? x + 0.5 * l0 : std::numeric_limits<double>::quiet_NaN();
+}
+
+void SurgeFront::run(engine::StepContext& ctx) {
+  const double x = front_x(ctx, -std::numeric_limits<double>::infinity(), bed_z_ + band_, min_neighbours_, l0_);
+  ctx.resource_mut<engine::Observables>().set(name_, std::isnan(x) ? 0.0 : x - origin_x_);
 }
 
 }  // namespace systems::observe

@@ -6,6 +6,11 @@
 
 namespace systems::observe {
 
+/// Leading edge of the water [m]: the largest x of a fluid particle with z in [z_lo, z_hi] and at
+/// least `min_neighbours` fluid neighbours, plus l0/2; NaN if there is none. Shared by
+/// observe/surge_front and observe/front_arrival.
+double front_x(engine::StepContext& ctx, double z_lo, double z_hi, long min_neighbours, double l0);
+
 /// Surge-front position [m]: the largest x reached by fluid on the bed, measured from the back
 /// wall, leading edge = last particle centre + l0/2 (so the column's own edge reads its width at
 /// t = 0). Fluid counts if it lies within `band` l0 of the bed and has at least `min_neighbours`

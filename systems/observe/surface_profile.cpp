@@ -1,0 +1,71 @@
+// SPDX-License-Identifier: MIT
+#include "systems/observe/surface_profile.hpp"
+
+#include "engine/scene/scene.hpp"
+#include "engine/store/core_components.hpp"
+#include "systems/components/mps.hpp"
+#include "systems/observe/fluid_neighbours.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace systems::observe {
+
+SurfaceProfile::SurfaceProfile(engine::SystemArgs& a) : l0_(a.scene.spacing) {
+  times_ = a.params.get_real_list("times", {0.41, 0.83, 1.50}, engine::Bounds::non_negative(),
+                                  "times of the profiles [s] (paper Fig. 7: 0.41, 0.83, 1.50)");
+  if (times_.empty()) a.params.fail("times", "give at least one time");
+  if (!std::is_sorted(times_.begin(), times_.end())) a.params.fail("times", "list the times in increasing order");
+  const auto& tanks = a.description.tanks;
+  const double x0 = tanks.empty() ? 0.0 : tanks.front().min.x(), x1 = tanks.empty() ? 0.0 : tanks.front().max.x();
+  if (tanks.empty() && !(a.params.has("x_min") && a.params.has("x_max")))
+    a.params.fail("x_min", "give x_min and x_max: the scene has no tank");
+  x_min_ = a.params.get_real("x_min", x0, {}, "start of the profile [m] (default: the first tank's upstream end)");
+  x_max_ = a.params.get_real("x_max", x1, {}, "end of the profile [m] (default: the first tank's downstream end)");
+  if (!(x_max_ > x_min_ + l0_)) a.params.fail("x_max", "must lie more than one spacing beyond x_min");
+  bed_z_ = a.params.get_real("bed_z", tanks.empty() ? 0.0 : tanks.front().min.z(), {}, "height of the bed [m]");
+  max_gap_ = a.params.get_real("max_gap", 2.5, engine::Bounds::positive(),
+                               "a vertical gap wider than this, in l0, ends the water column (splash above it)") * l0_;
+  min_neighbours_ = a.params.get_int("min_neighbours", 3, engine::Bounds::closed(0, 1000),
+                                     "fewest fluid neighbours within r_e for a particle to count (not spray)");
+}
+
+void SurfaceProfile::declare(engine::AccessList& a) const {
+  a.read<engine::Position>().read<Interactions>().read<engine::Clock>().write<engine::ObservedTables>();
+}
+
+void SurfaceProfile::run(engine::StepContext& ctx) {
+  const double t = ctx.clock().time;  // observers run after the step, the clock already advanced
+  if (next_ >= times_.size() || t < times_[next_] - 1e-9) return;
+  const auto pos = ctx.read<engine::Position>();
+  const auto& inter = ctx.resource<Interactions>();
+  const auto fluid = ctx.range(engine::ParticleKind::Fluid);
+  const auto columns = static_cast<std::size_t>(std::ceil((x_max_ - x_min_) / l0_ - 1e-9));
+  std::vector<std::vector<double>> heights(columns);
+  for (Index i = fluid.begin; i < fluid.end; ++i) {
+    const auto si = static_cast<std::size_t>(i);
+    const double c = std::floor((pos[si].x() - x_min_) / l0_);
+    if (c < 0.0 || c >= static_cast<double>(columns)) continue;
+    if (fluid_neighbours(inter, si, fluid) < min_neighbours_) continue;
+    heights[static_cast<std::size_t>(c)].push_back(pos[si].z());
+  }
+  engine::ObservedTables::Table table{fmt::format("profile_{:.2f}.csv", times_[next_]), {"x", "z"}, {}};
+  for (std::size_t c = 0; c < columns; ++c) {
+    auto& h = heights[c];
+    std::sort(h.begin(), h.end());
+    double top = bed_z_;
+    // The column starts at the bed: its lowest particle must be within one gap of it.
+    if (!h.empty() && h.front() - bed_z_ <= max_gap_) {
+      std::size_t k = 0;
+      while (k + 1 < h.size() && h[k + 1] - h[k] <= max_gap_) ++k;
+      top = h[k] + 0.5 * l0_;
+    }
+    table.rows.push_back({x_min_ + (static_cast<double>(c) + 0.5) * l0_, top});
+  }
+  ctx.resource_mut<engine::ObservedTables>().pending.push_back(std::move(table));
+  while (next_ < times_.size() && t >= times_[next_] - 1e-9) ++next_;
+}
+
+}  // namespace systems::observe

@@ -1,0 +1,32 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+#include "engine/system/registry.hpp"
+
+#include <vector>
+
+namespace systems::observe {
+
+/// Free-surface profile seen from the front at given times: z of the water surface along x
+/// (paper Figs. 7 and 17), written to DIR/profile_<t>.csv (columns x,z; t with two decimals,
+/// e.g. profile_0.41.csv). Fluid is projected on the x–z plane (all y) and binned in columns
+/// one spacing wide; in each column the surface is the top of the water connected to the bed:
+/// walking up from the lowest connected particle, a vertical gap wider than `max_gap` l0 ends
+/// the column, so splash and water thrown over a floe do not count. Only particles with at
+/// least `min_neighbours` fluid neighbours count (isolated drops are splash too). A column
+/// without water reads the bed height.
+class SurfaceProfile final : public engine::SystemBase<SurfaceProfile> {
+ public:
+  static constexpr std::string_view kName = "observe/surface_profile";
+  static constexpr engine::Phase kPhase = engine::Phase::Observe;
+  explicit SurfaceProfile(engine::SystemArgs& a);
+  void declare(engine::AccessList& a) const override;
+  void run(engine::StepContext& ctx) override;
+
+ private:
+  std::vector<double> times_;
+  std::size_t next_ = 0;  ///< first time not yet written
+  double x_min_ = 0.0, x_max_ = 0.0, bed_z_ = 0.0, max_gap_ = 0.0, l0_ = 0.0;
+  long min_neighbours_ = 3;
+};
+
+}  // namespace systems::observe
