@@ -35,4 +35,5 @@ floe_add_test_suite(test_physics
   physics/test_hydrostatic.cpp
   physics/test_dam_break.cpp
   physics/test_dem_scenes.cpp
-  physics/test_float.cpp)
+  physics/test_float.cpp
+  physics/test_paper_cases.cpp)

@@ -5,7 +5,7 @@ set -euo pipefail
 packages=(build-essential cmake ninja-build pkg-config
           libtbb-dev libeigen3-dev libhdf5-dev libfmt-dev doctest-dev libbenchmark-dev
           libtomlplusplus-dev libcli11-dev
-          python3 python3-numpy python3-matplotlib)
+          python3 python3-numpy python3-matplotlib python3-h5py)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

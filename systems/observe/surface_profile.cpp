@@ -26,9 +26,9 @@ SurfaceProfile::SurfaceProfile(engine::SystemArgs& a) : l0_(a.scene.spacing) {
   x_max_ = a.params.get_real("x_max", x1, {}, "end of the profile [m] (default: the first tank's downstream end)");
   if (!(x_max_ > x_min_ + l0_)) a.params.fail("x_max", "must lie more than one spacing beyond x_min");
   bed_z_ = a.params.get_real("bed_z", tanks.empty() ? 0.0 : tanks.front().min.z(), {}, "height of the bed [m]");
-  max_gap_ = a.params.get_real("max_gap", 2.5, engine::Bounds::positive(),
+  max_gap_ = a.params.get_real("max_gap", 4.0, engine::Bounds::positive(),
                                "a vertical gap wider than this, in l0, ends the water column (splash above it)") * l0_;
-  min_neighbours_ = a.params.get_int("min_neighbours", 3, engine::Bounds::closed(0, 1000),
+  min_neighbours_ = a.params.get_int("min_neighbours", 4, engine::Bounds::closed(0, 1000),
                                      "fewest fluid neighbours within r_e for a particle to count (not spray)");
 }
 
@@ -43,13 +43,25 @@ void SurfaceProfile::run(engine::StepContext& ctx) {
   const auto& inter = ctx.resource<Interactions>();
   const auto fluid = ctx.range(engine::ParticleKind::Fluid);
   const auto columns = static_cast<std::size_t>(std::ceil((x_max_ - x_min_) / l0_ - 1e-9));
-  std::vector<std::vector<double>> heights(columns);
+  // Per column: heights of connected fluid (+1 as the flag) and of floe particles (0), which fill
+  // the column like water so a floe riding on the water does not cut it.
+  std::vector<std::vector<std::pair<double, int>>> heights(columns);
+  auto column = [&](double x) {
+    const double c = std::floor((x - x_min_) / l0_);
+    return c < 0.0 || c >= static_cast<double>(columns) ? columns : static_cast<std::size_t>(c);
+  };
   for (Index i = fluid.begin; i < fluid.end; ++i) {
     const auto si = static_cast<std::size_t>(i);
-    const double c = std::floor((pos[si].x() - x_min_) / l0_);
-    if (c < 0.0 || c >= static_cast<double>(columns)) continue;
-    if (fluid_neighbours(inter, si, fluid) < min_neighbours_) continue;
-    heights[static_cast<std::size_t>(c)].push_back(pos[si].z());
+    const std::size_t c = column(pos[si].x());
+    if (c == columns || fluid_neighbours(inter, si, fluid) < min_neighbours_) continue;
+    heights[c].emplace_back(pos[si].z(), 1);
+  }
+  for (auto kind : {engine::ParticleKind::FloeWall, engine::ParticleKind::FloeInner}) {
+    const auto r = ctx.range(kind);
+    for (Index i = r.begin; i < r.end; ++i) {
+      const auto si = static_cast<std::size_t>(i);
+      if (const std::size_t c = column(pos[si].x()); c != columns) heights[c].emplace_back(pos[si].z(), 0);
+    }
   }
   engine::ObservedTables::Table table{fmt::format("profile_{:.2f}.csv", times_[next_]), {"x", "z"}, {}};
   for (std::size_t c = 0; c < columns; ++c) {
@@ -57,10 +69,11 @@ void SurfaceProfile::run(engine::StepContext& ctx) {
     std::sort(h.begin(), h.end());
     double top = bed_z_;
     // The column starts at the bed: its lowest particle must be within one gap of it.
-    if (!h.empty() && h.front() - bed_z_ <= max_gap_) {
-      std::size_t k = 0;
-      while (k + 1 < h.size() && h[k + 1] - h[k] <= max_gap_) ++k;
-      top = h[k] + 0.5 * l0_;
+    if (!h.empty() && h.front().first - bed_z_ <= max_gap_) {
+      for (std::size_t k = 0; k < h.size(); ++k) {
+        if (k > 0 && h[k].first - h[k - 1].first > max_gap_) break;
+        if (h[k].second) top = h[k].first + 0.5 * l0_;
+      }
     }
     table.rows.push_back({x_min_ + (static_cast<double>(c) + 0.5) * l0_, top});
   }

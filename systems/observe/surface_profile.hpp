@@ -10,10 +10,12 @@ namespace systems::observe {
 /// (paper Figs. 7 and 17), written to DIR/profile_<t>.csv (columns x,z; t with two decimals,
 /// e.g. profile_0.41.csv). Fluid is projected on the x–z plane (all y) and binned in columns
 /// one spacing wide; in each column the surface is the top of the water connected to the bed:
-/// walking up from the lowest connected particle, a vertical gap wider than `max_gap` l0 ends
-/// the column, so splash and water thrown over a floe do not count. Only particles with at
-/// least `min_neighbours` fluid neighbours count (isolated drops are splash too). A column
-/// without water reads the bed height.
+/// walking up from the bed, a vertical gap wider than `max_gap` l0 (default 4) ends the column,
+/// so splash above the water does not count; a floe's particles fill the column like water
+/// (the water under and on a floe is one column). Only fluid particles with at least
+/// `min_neighbours` (default 4) fluid neighbours count: drops and thin spray are splash too.
+/// A column without water reads the bed height. A cavity under a breaking front taller than
+/// the gap also ends the column: the profile then reads the water below it.
 class SurfaceProfile final : public engine::SystemBase<SurfaceProfile> {
  public:
   static constexpr std::string_view kName = "observe/surface_profile";
