@@ -101,7 +101,6 @@ def plot_profiles(run, title):
         ax.plot(xs, zs, label=f"t = {t} s")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("free surface z [m]")
-    ax.set_aspect("equal")
     ax.set_ylim(bottom=0.0)
     ax.legend(fontsize=8)
     ax.set_title(title + ": free surface seen from the front (splash excluded)", fontsize=9)
@@ -130,7 +129,8 @@ def plot_frames(run, count, title):
         for ax, name in zip(axes, picks):
             g = f[name]
             pos, kind = g["position"][:], g["kind"][:]
-            for k, colour, size in ((0, "tab:blue", 0.3), (1, "0.55", 0.2), (3, "tab:red", 0.6), (4, "salmon", 0.6)):
+            # walls first, so the side walls of a 3D tank do not hide the water in projection
+            for k, colour, size in ((1, "0.8", 0.1), (0, "tab:blue", 0.3), (4, "salmon", 0.6), (3, "tab:red", 0.6)):
                 sel = kind == k
                 ax.scatter(pos[sel, 0], pos[sel, 2], s=size, c=colour, linewidths=0)
             ax.set_aspect("equal")

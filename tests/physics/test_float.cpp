@@ -5,6 +5,7 @@
 // weight within 2 %. Averages over [0.5, 1.5] s: the 2D tank barely damps the heave (about
 // +-1.5 mm, period ~0.27 s), so one sample is not the equilibrium; several periods are.
 #include "engine/store/body_store.hpp"
+#include "engine/store/core_components.hpp"
 #include "tests/support/scene_runner.hpp"
 
 #include <doctest/doctest.h>
@@ -39,6 +40,138 @@ TEST_CASE("Float.block_in_still_water_settles_at_its_draft_and_the_pressure_forc
   const double archimedes = 868.0 / 1000.0 * height;
   MESSAGE(fmt::format("mean draft {:.3f} mm (Archimedes {:.3f} mm, {:+.2f} l0); mean F_h {:.4f} N/m vs weight {:.4f} N/m ({:+.2f} %)",
                       1e3 * draft, 1e3 * archimedes, (draft - archimedes) / l0, force, weight, 100 * (force / weight - 1)));
+  CHECK(std::abs(draft - archimedes) < l0);
+  CHECK(std::abs(force / weight - 1) < 0.02);
+}
+
+namespace {
+struct HeldForce {
+  double mean, standard_error, archimedes;
+};
+// Mean F_h,z on the held block of scenes/float_held_2d.toml over [t0, t1] (10 sub-windows
+// give the standard error), and rho g A_sub from the block's particles.
+HeldForce held_block_force(double l0, double t0, double t1) {
+  auto sim = floe_test::load_scene("float_held_2d.toml", {fmt::format("spacing={}", l0), fmt::format("end_time={}", t1)});
+  const auto& body = sim->resources().get<engine::BodyStore>().bodies.back();
+  REQUIRE(body.motion == engine::BodyMotion::Fixed);
+  const auto& pos = sim->store().column<engine::Position>();
+  double bottom = 1e300, left = 1e300, right = -1e300;
+  for (engine::Index i : body.particles) {
+    bottom = std::min(bottom, pos[static_cast<std::size_t>(i)].z() - 0.5 * l0);
+    left = std::min(left, pos[static_cast<std::size_t>(i)].x() - 0.5 * l0);
+    right = std::max(right, pos[static_cast<std::size_t>(i)].x() + 0.5 * l0);
+  }
+  auto& clock = sim->resources().get<engine::Clock>();
+  const double window = (t1 - t0) / 10;
+  std::vector<double> sum(10, 0.0), count(10, 0.0);
+  while (clock.time < clock.end_time - 1e-12) {
+    sim->step();
+    if (clock.time <= t0) continue;
+    const auto k = std::min<std::size_t>(9, static_cast<std::size_t>((clock.time - t0) / window));
+    sum[k] += body.force_hydro.z(), count[k] += 1;
+  }
+  double mean = 0, var = 0;
+  for (std::size_t k = 0; k < 10; ++k) mean += sum[k] / count[k] / 10;
+  for (std::size_t k = 0; k < 10; ++k) var += std::pow(sum[k] / count[k] - mean, 2) / 9;
+  return {mean, std::sqrt(var / 10), 1000.0 * 9.81 * (right - left) * (0.10 - bottom)};
+}
+}  // namespace
+
+// A block held fixed in still water (scenes/float_held_2d.toml, 7.25 x 1.95 cm, bottom 17.5 mm
+// below the surface) feels the weight of the water it displaces, rho g A_sub, within 2 %. The
+// fluid puts P = 0 at its surface particles' centres, half a spacing below the water line, so
+// the force falls short at about first order in l0: over [0.3, 0.6] s (after the tank's
+// start-up ringing), -8.6 % at 5 mm, -3.4 % at 2.5 mm, -1.2 % at 1.25 mm (docs/validation.md).
+// The test runs 1.25 mm (80 particles over the depth). The instantaneous force is noisy (MPS
+// pressure noise), so the mean's standard error, from ten sub-windows, must be below 1 % for
+// the 2 % tolerance to test the physics rather than the noise.
+TEST_CASE("Float.held_block_feels_the_archimedes_force_of_its_submerged_volume") {
+  const auto h = held_block_force(0.00125, 0.3, 0.6);
+  MESSAGE(fmt::format("held block, l0 = 1.25 mm: F_h,z {:.4f} +- {:.4f} N/m vs rho g A_sub {:.4f} N/m ({:+.2f} % +- {:.2f} %)",
+                      h.mean, h.standard_error, h.archimedes, 100 * (h.mean / h.archimedes - 1),
+                      100 * h.standard_error / h.archimedes));
+  CHECK(h.standard_error / h.archimedes < 0.01);
+  CHECK(std::abs(h.mean / h.archimedes - 1) < 0.02);
+}
+
+// The same block height in 3D (8 particles of 2.5 mm, 868 kg/m^3), on a footprint of 10 x 10
+// particles in a 7.5 x 7.5 cm tank 6 cm deep so that the test runs in CI; the draft depends on
+// the densities and the height only. Released at 17.5 mm (Archimedes: 17.36 mm); averaged
+// over [0.3, 0.8] s, after the tank's start-up ringing and over about two heave periods.
+TEST_CASE("Float.block_in_still_water_3d_settles_at_its_draft") {
+  const std::string scene = R"(
+format = 1
+dimension = 3
+spacing = 0.0025
+end_time = 0.8
+gravity = [0.0, 0.0, -9.81]
+[domain]
+min = [-0.02, -0.02, -0.02]
+max = [0.095, 0.095, 0.14]
+[fluid]
+density = 1000.0
+viscosity = 1.0e-6
+[time]
+courant = 0.2
+max_velocity = 2.43
+[[tank]]
+min = [0.0, 0.0, 0.0]
+max = [0.075, 0.075, 0.12]
+material = "plexiglass"
+[[fluid_block]]
+min = [0.0, 0.0, 0.0]
+max = [0.075, 0.075, 0.06]
+[[floe]]
+label = "B1"
+size = [0.025, 0.025, 0.0195]
+waterline = 0.06
+draft_ratio = 0.868
+centre = [0.0375, 0.0375]
+density = 868.0
+material = "polypropylene"
+[material.plexiglass]
+youngs_modulus = 1.0e9
+poisson_ratio = 0.37
+friction = 0.412
+[material.polypropylene]
+youngs_modulus = 3.3e9
+poisson_ratio = 0.40
+friction = 0.412
+[output]
+every = 0.01
+snapshots = false
+[[observable]]
+type = "draft"
+name = "draft_m"
+gauge_x = 0.01
+gauge_y = 0.0375
+)";
+  auto sim = floe_test::load_text(scene);
+  const auto& body = sim->resources().get<engine::BodyStore>().bodies.back();
+  const double l0 = sim->scene().info.spacing, height = 8 * l0, weight = body.mass * 9.81;
+  auto& clock = sim->resources().get<engine::Clock>();
+  double draft = 0, force = 0, lo = 1e300, hi = -1e300;
+  int n = 0;
+  double next = 0.01;
+  while (clock.time < clock.end_time - 1e-12) {
+    sim->step();
+    if (clock.time >= next - 1e-12) {
+      next += 0.01;
+      sim->observe();
+      if (clock.time < 0.3) continue;
+      for (const auto& [name, v] : sim->resources().get<engine::Observables>().values)
+        if (name == "draft_m") draft += v, lo = std::min(lo, v), hi = std::max(hi, v);
+      force += body.force_hydro.z();
+      ++n;
+    }
+  }
+  REQUIRE(n > 40);
+  draft /= n, force /= n;
+  const double archimedes = 868.0 / 1000.0 * height;
+  MESSAGE(fmt::format("3D: mean draft {:.3f} mm (range {:.2f}-{:.2f}; Archimedes {:.3f} mm, {:+.2f} l0); mean F_h {:.5f} N vs weight "
+                      "{:.5f} N ({:+.2f} %)",
+                      1e3 * draft, 1e3 * lo, 1e3 * hi, 1e3 * archimedes, (draft - archimedes) / l0, force, weight,
+                      100 * (force / weight - 1)));
   CHECK(std::abs(draft - archimedes) < l0);
   CHECK(std::abs(force / weight - 1) < 0.02);
 }
