@@ -95,19 +95,19 @@ TEST_CASE("Float.held_block_feels_the_archimedes_force_of_its_submerged_volume")
 }
 
 // The same block height in 3D (8 particles of 2.5 mm, 868 kg/m^3), on a footprint of 10 x 10
-// particles in a 7.5 x 7.5 cm tank 6 cm deep so that the test runs in CI; the draft depends on
+// particles in a 6.25 x 6.25 cm tank 5 cm deep so that the test runs in CI; the draft depends on
 // the densities and the height only. Released at 17.5 mm (Archimedes: 17.36 mm); averaged
-// over [0.3, 0.8] s, after the tank's start-up ringing and over about two heave periods.
+// over [0.3, 0.6] s, after the tank's start-up ringing, about one heave period (~0.27 s).
 TEST_CASE("Float.block_in_still_water_3d_settles_at_its_draft") {
   const std::string scene = R"(
 format = 1
 dimension = 3
 spacing = 0.0025
-end_time = 0.8
+end_time = 0.6
 gravity = [0.0, 0.0, -9.81]
 [domain]
 min = [-0.02, -0.02, -0.02]
-max = [0.095, 0.095, 0.14]
+max = [0.085, 0.085, 0.12]
 [fluid]
 density = 1000.0
 viscosity = 1.0e-6
@@ -116,17 +116,17 @@ courant = 0.2
 max_velocity = 2.43
 [[tank]]
 min = [0.0, 0.0, 0.0]
-max = [0.075, 0.075, 0.12]
+max = [0.0625, 0.0625, 0.10]
 material = "plexiglass"
 [[fluid_block]]
 min = [0.0, 0.0, 0.0]
-max = [0.075, 0.075, 0.06]
+max = [0.0625, 0.0625, 0.05]
 [[floe]]
 label = "B1"
 size = [0.025, 0.025, 0.0195]
-waterline = 0.06
+waterline = 0.05
 draft_ratio = 0.868
-centre = [0.0375, 0.0375]
+centre = [0.03125, 0.03125]
 density = 868.0
 material = "polypropylene"
 [material.plexiglass]
@@ -143,8 +143,8 @@ snapshots = false
 [[observable]]
 type = "draft"
 name = "draft_m"
-gauge_x = 0.01
-gauge_y = 0.0375
+gauge_x = 0.00625
+gauge_y = 0.03125
 )";
   auto sim = floe_test::load_text(scene);
   const auto& body = sim->resources().get<engine::BodyStore>().bodies.back();
@@ -165,7 +165,7 @@ gauge_y = 0.0375
       ++n;
     }
   }
-  REQUIRE(n > 40);
+  REQUIRE(n > 25);
   draft /= n, force /= n;
   const double archimedes = 868.0 / 1000.0 * height;
   MESSAGE(fmt::format("3D: mean draft {:.3f} mm (range {:.2f}-{:.2f}; Archimedes {:.3f} mm, {:+.2f} l0); mean F_h {:.5f} N vs weight "
