@@ -98,6 +98,17 @@ void SceneConfig::set_override(const std::string& assignment) {
       t->insert(parts[i], toml::table{});
       child = t->get(parts[i]);
     }
+    // An array of tables is indexed by the next part: --set floe.0.density=990.
+    if (auto* arr = child->as_array(); arr && i + 2 < parts.size()) {
+      const std::string& idx = parts[i + 1];
+      const bool number = !idx.empty() && idx.find_first_not_of("0123456789") == std::string::npos;
+      if (!number || std::stoul(idx) >= arr->size() || !arr->get(std::stoul(idx))->is_table())
+        scene_error("--set {}: '{}' has {} table(s); index it from 0 (e.g. {}.0.{})", key, parts[i], arr->size(), parts[i],
+                    parts.back());
+      t = arr->get(std::stoul(idx))->as_table();
+      ++i;
+      continue;
+    }
     if (!child->is_table())
       scene_error("--set {}: '{}' is {}, not a table", key, parts[i], type_name(*child));
     t = child->as_table();

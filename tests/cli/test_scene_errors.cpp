@@ -200,3 +200,18 @@ TEST_CASE("SceneErrors.dem_materials_substep_and_thin_floes") {
   expect_input_error("floe_outside_dem.toml", replaced_in(kDem, "centre = [0.05, 0.05, 0.03]", "centre = [0.05, 0.05, 0.005]"),
                      "floe 'F' reaches outside the interior of tank 'tank'");
 }
+
+TEST_CASE("SceneErrors.set_indexes_an_array_of_tables") {
+  const std::string scene = std::string(FLOE_SOURCE_DIR) + "/scenes/dem_drop_3d.toml";
+  // The override reaches the first floe: a 3-particle-thin floe is refused with its key.
+  const auto thin = run_floe("check " + scene + " --set floe.0.size=[0.0725,0.0725,0.005]");
+  CAPTURE(thin.output);
+  CHECK(thin.exit_code == 2);
+  CHECK(thin.output.find("[floe[0]] size: floe 'floe' is only 1 particle(s) across") != std::string::npos);
+  const auto ok = run_floe("check " + scene + " --set floe.0.density=990");
+  CHECK(ok.exit_code == 0);
+  const auto past = run_floe("check " + scene + " --set floe.1.density=990");
+  CAPTURE(past.output);
+  CHECK(past.exit_code == 2);
+  CHECK(past.output.find("'floe' has 1 table(s); index it from 0") != std::string::npos);
+}
