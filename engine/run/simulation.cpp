@@ -119,6 +119,8 @@ RunResult Simulation::run(const RunOptions& opt) {
 
   std::unique_ptr<SnapshotWriter> snapshots;
   CsvWriter diag_csv, obs_csv;
+  std::vector<std::string> diag_columns;
+  bool diag_warned = false;
   if (opt.write_files) {
     fs::create_directories(opt.out_dir);
     if (desc_.output.snapshots) snapshots = std::make_unique<SnapshotWriter>(opt.out_dir);
@@ -142,11 +144,20 @@ RunResult Simulation::run(const RunOptions& opt) {
       if (opt.write_files && (clock.step % desc_.output.diagnostics_every == 0 || clock.step == 1)) {
         if (!diag_csv.is_open()) {
           std::vector<std::string> header{"step", "t", "dt"};
-          for (const auto& [n, v] : diagnostics_.values()) header.push_back(n);
+          for (const auto& [n, v] : diagnostics_.values()) header.push_back(n), diag_columns.push_back(n);
           diag_csv = CsvWriter(opt.out_dir + "/diagnostics.csv", header);
         }
+        // The columns are fixed by the first row; a diagnostic a system first reports later
+        // cannot get a column (the file is already written): say so once, keep rows aligned.
         std::vector<double> row{static_cast<double>(clock.step), clock.time, clock.dt};
-        for (const auto& [n, v] : diagnostics_.values()) row.push_back(v);
+        for (const auto& n : diag_columns) row.push_back(diagnostics_.get(n, std::nan("")));
+        if (diagnostics_.values().size() > diag_columns.size() && !diag_warned) {
+          diag_warned = true;
+          for (const auto& [n, v] : diagnostics_.values())
+            if (std::find(diag_columns.begin(), diag_columns.end(), n) == diag_columns.end())
+              fmt::print(stderr, "floe: diagnostic '{}' was first reported at step {}, after diagnostics.csv's header: "
+                                 "it is not in the file (its system should report it from step 1)\n", n, clock.step);
+        }
         diag_csv.row(row);
       }
       if (clock.time >= next_output - eps || clock.time >= desc_.end_time - eps) {

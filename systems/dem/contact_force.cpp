@@ -65,6 +65,8 @@ void ContactForce::run(engine::StepContext& ctx) {
   if (!cand.contact_possible()) {  // nothing can touch in this step: no contact work
     log.active_pairs = 0;
     record_log();
+    ctx.report("dem_pairs", 0.0);  // reported every step, so diagnostics.csv has the columns
+    ctx.report("dem_max_overlap_l0", 0.0);
     return;
   }
   // A body that moved more than half its skin since the search: search again.
