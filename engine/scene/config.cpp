@@ -87,7 +87,12 @@ void SceneConfig::set_override(const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     scene_error("--set '{}': expected KEY=VALUE, e.g. --set spacing=0.004", assignment);
-  const std::string key = assignment.substr(0, eq), value = assignment.substr(eq + 1);
+  std::string key = assignment.substr(0, eq);
+  const std::string value = assignment.substr(eq + 1);
+  // KEY+=VALUE appends to an array (an array of tables takes an inline table):
+  // --set 'observable+={type = "energy_gain", name = "energy_gain_J"}'.
+  const bool append = key.size() > 1 && key.back() == '+';
+  if (append) key.pop_back();
   std::vector<std::string> parts;
   std::stringstream ss(key);
   for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
@@ -118,6 +123,20 @@ void SceneConfig::set_override(const std::string& assignment) {
     parsed = toml::parse("v = " + value);
   } catch (const toml::parse_error&) {
     parsed = toml::table{{"v", value}};  // not a TOML value: take it as a string
+  }
+  if (append) {
+    toml::node* target = t->get(parts.back());
+    if (!target) {
+      t->insert(parts.back(), toml::array{});
+      target = t->get(parts.back());
+    }
+    auto* arr = target->as_array();
+    if (!arr) scene_error("--set {}+=: '{}' is {}, not an array", key, parts.back(), type_name(*target));
+    const toml::node& v = *parsed.get("v");
+    if (!arr->empty() && arr->front().type() != v.type())
+      scene_error("--set {}+=: '{}' holds {}, the value is {}", key, parts.back(), type_name(arr->front()), type_name(v));
+    arr->push_back(v);
+    return;
   }
   t->insert_or_assign(parts.back(), *parsed.get("v"));
 }

@@ -6,6 +6,7 @@
 #include <doctest/doctest.h>
 
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 using floe_test::run_floe;
@@ -214,4 +215,22 @@ TEST_CASE("SceneErrors.set_indexes_an_array_of_tables") {
   CAPTURE(past.output);
   CHECK(past.exit_code == 2);
   CHECK(past.output.find("'floe' has 1 table(s); index it from 0") != std::string::npos);
+}
+
+TEST_CASE("SceneErrors.set_appends_to_an_array") {
+  const std::string scene = std::string(FLOE_SOURCE_DIR) + "/scenes/dem_drop_3d.toml";
+  const std::string out = write_temp("append", "") + "_run";
+  // An observable added from the command line is computed and reported like a declared one.
+  const auto r = run_floe("run " + scene + " --set 'observable+={type = \"energy_gain\", name = \"gain_J\"}' --out " + out);
+  CAPTURE(r.output);
+  REQUIRE(r.exit_code == 0);
+  std::ifstream f(out + "/summary.json");
+  const std::string summary((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  CHECK(summary.find("\"gain_J\": 0") != std::string::npos);
+  const auto wrong = run_floe("check " + scene + " --set 'observable+=3'");
+  CHECK(wrong.exit_code == 2);
+  CHECK(wrong.output.find("'observable' holds a table, the value is an integer") != std::string::npos);
+  const auto scalar = run_floe("check " + scene + " --set 'spacing+=3'");
+  CHECK(scalar.exit_code == 2);
+  CHECK(scalar.output.find("'spacing' is a number, not an array") != std::string::npos);
 }
