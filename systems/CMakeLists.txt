@@ -32,6 +32,7 @@ add_library(floe_systems STATIC
   observe/draft.cpp
   observe/max_displacement.cpp
   observe/front_arrival.cpp
+  observe/fluid_energy.cpp
   observe/surface_profile.cpp
 )
 add_library(floe::systems ALIAS floe_systems)

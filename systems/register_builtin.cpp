@@ -24,6 +24,7 @@
 #include "systems/observe/draft.hpp"
 #include "systems/observe/drift.hpp"
 #include "systems/observe/energy_gain.hpp"
+#include "systems/observe/fluid_energy.hpp"
 #include "systems/observe/front_arrival.hpp"
 #include "systems/observe/max_displacement.hpp"
 #include "systems/observe/probe_pressure.hpp"
@@ -65,6 +66,7 @@ void register_builtin(engine::SystemRegistry& r) {
   r.add<observe::Draft>("draft of a floating floe");
   r.add<observe::MaxDisplacement>("largest displacement of every floe along an axis over a window");
   r.add<observe::FrontArrival>("time the surge front reaches a wall");
+  r.add<observe::FluidEnergy>("mechanical energy of the water and its largest gain");
   r.add<observe::SurfaceProfile>("free-surface profile along x at given times (CSV)");
 
   // The MPS fluid step (paper §4.1, Fig. 6), with only what the scene needs.
