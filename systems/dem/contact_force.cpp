@@ -65,8 +65,7 @@ void ContactForce::run(engine::StepContext& ctx) {
   if (!cand.contact_possible()) {  // nothing can touch in this step: no contact work
     log.active_pairs = 0;
     record_log();
-    ctx.report("dem_pairs", 0.0);  // reported every step, so diagnostics.csv has the columns
-    ctx.report("dem_max_overlap_l0", 0.0);
+    report_step_extremes(ctx, sub, 0, 0.0);  // every step, so diagnostics.csv has the columns
     return;
   }
   // A body that moved more than half its skin since the search: search again.
@@ -201,8 +200,17 @@ void ContactForce::run(engine::StepContext& ctx) {
   }
   log.active_pairs = active;
   record_log();
-  ctx.report("dem_pairs", static_cast<double>(active));
-  ctx.report("dem_max_overlap_l0", deepest / l0);
+  report_step_extremes(ctx, sub, active, deepest / l0);
+}
+
+// The diagnostics are per fluid step: the most pairs and the deepest overlap over its sub-steps
+// (a contact shorter than the step would otherwise be missed by the last sub-step's values).
+void ContactForce::report_step_extremes(engine::StepContext& ctx, const DemSubStep& sub, long pairs, double overlap_l0) {
+  if (sub.index == 0) step_pairs_ = 0, step_overlap_l0_ = 0.0;
+  step_pairs_ = std::max(step_pairs_, pairs);
+  step_overlap_l0_ = std::max(step_overlap_l0_, overlap_l0);
+  ctx.report("dem_pairs", static_cast<double>(step_pairs_));
+  ctx.report("dem_max_overlap_l0", step_overlap_l0_);
 }
 
 }  // namespace systems::dem

@@ -86,6 +86,9 @@ class ContactForce final : public engine::SystemBase<ContactForce> {
   std::vector<Scratch> scratch_;
   std::vector<engine::Mat3> axes_;
   std::vector<char> touching_;
+  long step_pairs_ = 0;
+  double step_overlap_l0_ = 0.0;
+  void report_step_extremes(engine::StepContext& ctx, const DemSubStep& sub, long pairs, double overlap_l0);
   std::vector<GroupConstants> groups_;
   std::vector<Index> active_per_group_;
   double max_overlap_fraction_;
