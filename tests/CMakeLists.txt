@@ -37,3 +37,5 @@ floe_add_test_suite(test_physics
   physics/test_dem_scenes.cpp
   physics/test_float.cpp
   physics/test_paper_cases.cpp)
+floe_add_test_suite(test_stability
+  stability/test_stability.cpp)
