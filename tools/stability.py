@@ -1,8 +1,9 @@
 #!/usr/bin/python3
 """Runs the stability suite (scenes/stability/suite.toml) and writes docs/stability.md.
 
-Usage: tools/stability.py [SUITE] [--all] [--only NAME[,NAME...]] [--out DIR] [--doc FILE]
+Usage: tools/stability.py [SUITE] [--all] [--only NAME[,NAME...]] [--out DIR] [--doc FILE] [--report]
   --all    also the cases marked expensive (the 100-floe pile)
+  --report rewrite the document from the last runs in DIR without running them again
   DIR defaults to runs/stability, FILE to docs/stability.md (not written with --only).
 
 For each case: did it finish (status, exit code, the failure message), and from its
@@ -54,22 +55,45 @@ def run_case(case, out_root, floe):
     t0 = time.time()
     proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     wall = time.time() - t0
+    os.makedirs(out, exist_ok=True)  # a refused run writes nothing of its own
+    with open(os.path.join(out, "floe_output.txt"), "w") as f:
+        f.write(f"{proc.returncode}\n{wall}\n{proc.stdout}")
+    return measure(case, out)
+
+
+def measure(case, out):
+    """The case's outcome and metrics from its run directory (floe_output.txt and the files)."""
+    with open(os.path.join(out, "floe_output.txt")) as f:
+        rc = int(f.readline())
+        wall = float(f.readline())
+        stdout = f.read()
     summary = {}
     if os.path.exists(os.path.join(out, "summary.json")):
         with open(os.path.join(out, "summary.json")) as f:
             summary = json.load(f)
     diag = read_csv(os.path.join(out, "diagnostics.csv"))
     obs = read_csv(os.path.join(out, "observables.csv"))
-    rc = proc.returncode
     outcome = {0: "stable", 1: "stops", 2: "refused"}.get(rc, f"crash (exit {rc})")
     message = ""
     if rc != 0:
-        lines = [line for line in proc.stdout.splitlines() if line.startswith("floe:")]
-        message = lines[-1] if lines else proc.stdout.strip().splitlines()[-1] if proc.stdout.strip() else ""
+        lines = [line for line in stdout.splitlines() if line.startswith("floe:")]
+        message = lines[-1] if lines else stdout.strip().splitlines()[-1] if stdout.strip() else ""
+        message = message.replace(str(ROOT) + "/", "")
     nan = any(isinstance(v, str) and v.strip().lower() in ("nan", "-nan", "inf", "-inf")
               for r in diag for k, v in r.items() if k not in ("dem_pairs",))
     gains = [max(column(obs, k)) for k in (obs[0].keys() if obs else []) if (k.endswith("_gain") or k == "energy_gain_J") and column(obs, k)]
     energy = column(obs, "energy_J")
+    times = column(obs, "t")
+    # Growth after the start-up (t >= 0.5 s): the largest rise of the water's energy over its
+    # lowest value before, so a slow creep up is caught, not hidden by the start's transient.
+    late = None
+    if energy and len(times) == len(energy):
+        low = math.inf
+        for t, e in zip(times, energy):
+            if t < 0.5:
+                continue
+            low = min(low, e)
+            late = max(late if late is not None else 0.0, e - low)
     vol = [abs(v) for v in column(obs, "volume_error")]
     ppe = column(diag, "ppe_iterations")
     result = {
@@ -77,6 +101,7 @@ def run_case(case, out_root, floe):
         "steps": summary.get("steps"), "simulated_s": summary.get("simulated_time_s"), "wall_s": wall,
         "energy_gain": max(gains) if gains else None,
         "energy_gain_rel": (max(gains) / abs(energy[0]) if gains and energy and energy[0] else None),
+        "late_growth": late,
         "max_overlap_l0": max(column(diag, "dem_max_overlap_l0"), default=None),
         "max_pnd_error": max(column(diag, "mean_pnd_error"), default=None),
         "max_volume_error": max(vol) if vol else None,
@@ -115,6 +140,8 @@ def write_doc(path, results, commit):
     ]
     for r in results:
         gain = fmt(r["energy_gain"], ".3g") + (f" ({r['energy_gain_rel']:.2%})" if r["energy_gain_rel"] is not None else "")
+        if r.get("late_growth") is not None:
+            gain += f"; after 0.5 s {r['late_growth']:.3g}"
         ppe = "—" if r["ppe_median"] is None else f"{r['ppe_median']:.0f} / {r['ppe_max']:.0f}"
         lines.append(f"| `{r['name']}` | {r['expect']} | {r['outcome']} | {'yes' if r['pass'] else '**no**'} | {gain} | "
                      f"{fmt(r['max_overlap_l0'], '.3g')} | {fmt(r['max_pnd_error'], '.3g')} | {fmt(r['max_volume_error'], '.2%')} | "
@@ -123,6 +150,15 @@ def write_doc(path, results, commit):
     for r in results:
         extra = f" — {r['message']}" if r["message"] else ""
         lines.append(f"- `{r['name']}`: {r['shows']}{extra}")
+    lines += ["", "The limits floe holds (each a clear message naming step, time, system and particle or body):", "",
+              "- a fixed `[time] dt` above C_r l0 / u_max is refused at load (exit 2); the adaptive dt follows",
+              "  C_r l0 / max(u_max, max|u|) every step, and a fixed dt that lets max|u| dt exceed l0 stops the run;",
+              "- the DEM sub-step follows Eq. 33 every fluid step over the pairs that can touch; a hand-given",
+              "  `substep` breaking Eq. 33 is refused at load; more than `max_substeps` (1e5) in one step, or a",
+              "  penetration deeper than 0.5 l0, stops the run naming the bodies;",
+              "- a particle leaving `[domain]` or a non-finite position or velocity stops the run; the PPE not",
+              "  converging within `max_iterations` stops it with its residual;",
+              "- every stop writes summary.json (status numerical_failure) and a last snapshot, exit 1."]
     with open(path, "w") as f:
         f.write("\n".join(lines) + "\n")
 
@@ -144,6 +180,9 @@ def main():
     os.makedirs(out, exist_ok=True)
     results = []
     for c in cases:
+        if "--report" in args:  # the metrics of the last runs, without running again
+            results.append(measure(c, os.path.join(out, c["name"])))
+            continue
         print(f"[stability] {c['name']} ...", flush=True)
         r = run_case(c, out, floe)
         results.append(r)

@@ -13,30 +13,43 @@
 
 #include <cmath>
 
+namespace {
+/// Steps a floating-block scene to its end, sampling every 0.01 s from t_from on: the mean,
+/// lowest and highest draft (observable draft_m) and the mean vertical pressure force.
+struct FloatStats {
+  double draft = 0, lo = 1e300, hi = -1e300, force = 0;
+  int samples = 0;
+};
+FloatStats float_stats(engine::Simulation& sim, double t_from) {
+  const auto& body = sim.resources().get<engine::BodyStore>().bodies.back();
+  auto& clock = sim.resources().get<engine::Clock>();
+  FloatStats s;
+  double next = 0.01;
+  while (clock.time < clock.end_time - 1e-12) {
+    sim.step();
+    if (clock.time < next - 1e-12) continue;
+    next += 0.01;
+    sim.observe();
+    if (clock.time < t_from) continue;
+    for (const auto& [name, v] : sim.resources().get<engine::Observables>().values)
+      if (name == "draft_m") s.draft += v, s.lo = std::min(s.lo, v), s.hi = std::max(s.hi, v);
+    s.force += body.force_hydro.z();
+    ++s.samples;
+  }
+  if (s.samples > 0) s.draft /= s.samples, s.force /= s.samples;
+  return s;
+}
+}  // namespace
+
 TEST_CASE("Float.block_in_still_water_settles_at_its_draft_and_the_pressure_force_carries_its_weight") {
   auto sim = floe_test::load_scene("float_rest_2d.toml");
   const auto& body = sim->resources().get<engine::BodyStore>().bodies.back();
   const double l0 = sim->scene().info.spacing;
   // The block's height and mass on the lattice (8 particles of 2.5 mm, 868 kg/m^3).
   const double height = 8 * l0, weight = body.mass * 9.81;
-  auto& clock = sim->resources().get<engine::Clock>();
-  double draft = 0, force = 0;
-  int n = 0;
-  double next = 0.01;
-  while (clock.time < clock.end_time - 1e-12) {
-    sim->step();
-    if (clock.time >= next - 1e-12) {
-      next += 0.01;
-      sim->observe();
-      if (clock.time < 0.5) continue;
-      for (const auto& [name, v] : sim->resources().get<engine::Observables>().values)
-        if (name == "draft_m") draft += v;
-      force += body.force_hydro.z();
-      ++n;
-    }
-  }
-  REQUIRE(n > 90);
-  draft /= n, force /= n;
+  const auto st = float_stats(*sim, 0.5);
+  REQUIRE(st.samples > 90);
+  const double draft = st.draft, force = st.force;
   const double archimedes = 868.0 / 1000.0 * height;
   MESSAGE(fmt::format("mean draft {:.3f} mm (Archimedes {:.3f} mm, {:+.2f} l0); mean F_h {:.4f} N/m vs weight {:.4f} N/m ({:+.2f} %)",
                       1e3 * draft, 1e3 * archimedes, (draft - archimedes) / l0, force, weight, 100 * (force / weight - 1)));
@@ -149,24 +162,9 @@ gauge_y = 0.03125
   auto sim = floe_test::load_text(scene);
   const auto& body = sim->resources().get<engine::BodyStore>().bodies.back();
   const double l0 = sim->scene().info.spacing, height = 8 * l0, weight = body.mass * 9.81;
-  auto& clock = sim->resources().get<engine::Clock>();
-  double draft = 0, force = 0, lo = 1e300, hi = -1e300;
-  int n = 0;
-  double next = 0.01;
-  while (clock.time < clock.end_time - 1e-12) {
-    sim->step();
-    if (clock.time >= next - 1e-12) {
-      next += 0.01;
-      sim->observe();
-      if (clock.time < 0.3) continue;
-      for (const auto& [name, v] : sim->resources().get<engine::Observables>().values)
-        if (name == "draft_m") draft += v, lo = std::min(lo, v), hi = std::max(hi, v);
-      force += body.force_hydro.z();
-      ++n;
-    }
-  }
-  REQUIRE(n > 25);
-  draft /= n, force /= n;
+  const auto st = float_stats(*sim, 0.3);
+  REQUIRE(st.samples > 25);
+  const double draft = st.draft, force = st.force, lo = st.lo, hi = st.hi;
   const double archimedes = 868.0 / 1000.0 * height;
   MESSAGE(fmt::format("3D: mean draft {:.3f} mm (range {:.2f}-{:.2f}; Archimedes {:.3f} mm, {:+.2f} l0); mean F_h {:.5f} N vs weight "
                       "{:.5f} N ({:+.2f} %)",
