@@ -183,6 +183,8 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
     f.rotation_deg = t.get_vector("rotation_deg", 3, Vec3::Zero(), "rotation about x, then y, then z (fixed axes) [deg]");
     if (dim == 2 && (f.rotation_deg.x() != 0.0 || f.rotation_deg.z() != 0.0))
       t.fail("rotation_deg", "a 2D floe can only turn about y: give [0, angle, 0]");
+    if (t.has("waterline") && f.rotation_deg != Vec3::Zero())
+      t.fail("rotation_deg", "a floe placed by `waterline` floats level: leave rotation_deg out or give `centre` in full");
     f.fixed = t.get_bool("fixed", false, "hold the floe in place: the fluid's force on it is computed, it does not move");
     f.from_array = false, f.table_index = d.floes.size();
     d.floes.push_back(f);

@@ -234,3 +234,22 @@ TEST_CASE("SceneErrors.set_appends_to_an_array") {
   CHECK(scalar.exit_code == 2);
   CHECK(scalar.output.find("'spacing' is a number, not an array") != std::string::npos);
 }
+
+TEST_CASE("SceneErrors.floating_floe_placement") {
+  const std::string scene = std::string(FLOE_SOURCE_DIR) + "/scenes/float_rest_2d.toml";
+  // With `waterline`, `centre` is the horizontal position only.
+  auto r = run_floe("check " + scene + " --set floe.0.waterline=0.1 --set floe.0.draft_ratio=0.868");
+  CAPTURE(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("[floe[0]] centre: with `waterline` give the horizontal position only: 1 number") != std::string::npos);
+  r = run_floe("check " + scene + " --set floe.0.waterline=0.1 --set 'floe.0.centre=[0.15]'");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("draft_ratio") != std::string::npos);
+  r = run_floe("check " + scene +
+               " --set floe.0.waterline=0.1 --set floe.0.draft_ratio=0.868 --set 'floe.0.centre=[0.15]' --set 'floe.0.rotation_deg=[0, 10, 0]'");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("a floe placed by `waterline` floats level") != std::string::npos);
+  r = run_floe("check " + std::string(FLOE_SOURCE_DIR) + "/scenes/paper_case1_2d.toml --set 'floe_array.0.first_row=\"b\"'");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("first_row: one capital letter") != std::string::npos);
+}
