@@ -25,3 +25,24 @@ TEST_CASE("Tools.plot_bodies_writes_the_png_and_the_displacement_table") {
   CHECK(text.find("       A    0.1025") != std::string::npos);
   CHECK(text.find("       B    0.1875") != std::string::npos);
 }
+
+TEST_CASE("Tools.paper_report_writes_the_plots_and_the_table_against_the_paper") {
+  const std::string out = floe_test::write_temp("paper_report", "") + "_run";
+  const auto r = floe_test::run_floe("run " + std::string(FLOE_SOURCE_DIR) +
+                                     "/scenes/paper_case1_2d.toml --set spacing=0.006 --set end_time=0.5 --set output.snapshot_every=0.25 --out " + out);
+  REQUIRE(r.exit_code == 0);
+  const std::string cmd = "/usr/bin/python3 " + std::string(FLOE_SOURCE_DIR) + "/tools/paper_report.py " + out + " --frames 2 2>&1";
+  std::string text;
+  if (FILE* p = popen(cmd.c_str(), "r")) {
+    char buf[512];
+    while (fgets(buf, sizeof buf, p)) text += buf;
+    CHECK(pclose(p) == 0);
+  }
+  CAPTURE(text);
+  for (const char* f : {"/report_trajectories.png", "/report_profiles.png", "/report_frames.png", "/report.md"})
+    CHECK(std::ifstream(out + f).good());
+  // B1 against the paper's numbers for case 1 (experiment 0.18 m, model 0.30 m), the front against 0.41 s.
+  CHECK(text.find("| max_dx_B1 |") != std::string::npos);
+  CHECK(text.find("| 0.18 | 0.3 (t ~ 1.5 s) |") != std::string::npos);
+  CHECK(text.find("|  | 0.41 |") != std::string::npos);
+}
