@@ -8,17 +8,25 @@
 #include <fstream>
 #include <string>
 
-TEST_CASE("Tools.plot_bodies_writes_the_png_and_the_displacement_table") {
-  const std::string out = floe_test::write_temp("plot", "") + "_run";
-  const auto r = floe_test::run_floe("run " + std::string(FLOE_SOURCE_DIR) + "/scenes/dem_head_on_3d.toml --out " + out);
-  REQUIRE(r.exit_code == 0);
-  const std::string cmd = "/usr/bin/python3 " + std::string(FLOE_SOURCE_DIR) + "/tools/plot_bodies.py " + out + " 0.05 2>&1";
+namespace {
+/// Runs tools/ARGS with the system Python; returns its output, checks it exits 0.
+std::string run_tool(const std::string& args) {
+  const std::string cmd = "/usr/bin/python3 " + std::string(FLOE_SOURCE_DIR) + "/tools/" + args + " 2>&1";
   std::string text;
   if (FILE* p = popen(cmd.c_str(), "r")) {
     char buf[512];
     while (fgets(buf, sizeof buf, p)) text += buf;
     CHECK(pclose(p) == 0);
   }
+  return text;
+}
+}  // namespace
+
+TEST_CASE("Tools.plot_bodies_writes_the_png_and_the_displacement_table") {
+  const std::string out = floe_test::write_temp("plot", "") + "_run";
+  const auto r = floe_test::run_floe("run " + std::string(FLOE_SOURCE_DIR) + "/scenes/dem_head_on_3d.toml --out " + out);
+  REQUIRE(r.exit_code == 0);
+  const std::string text = run_tool("plot_bodies.py " + out + " 0.05");
   CAPTURE(text);
   CHECK(std::ifstream(out + "/bodies.png").good());
   // A starts at x = 0.1025 m moving +x at 0.5 m/s; it bounces back after 5 ms.
@@ -31,13 +39,7 @@ TEST_CASE("Tools.paper_report_writes_the_plots_and_the_table_against_the_paper")
   const auto r = floe_test::run_floe("run " + std::string(FLOE_SOURCE_DIR) +
                                      "/scenes/paper_case1_2d.toml --set spacing=0.006 --set end_time=0.5 --set output.snapshot_every=0.25 --out " + out);
   REQUIRE(r.exit_code == 0);
-  const std::string cmd = "/usr/bin/python3 " + std::string(FLOE_SOURCE_DIR) + "/tools/paper_report.py " + out + " --frames 2 2>&1";
-  std::string text;
-  if (FILE* p = popen(cmd.c_str(), "r")) {
-    char buf[512];
-    while (fgets(buf, sizeof buf, p)) text += buf;
-    CHECK(pclose(p) == 0);
-  }
+  const std::string text = run_tool("paper_report.py " + out + " --frames 2");
   CAPTURE(text);
   for (const char* f : {"/report_trajectories.png", "/report_profiles.png", "/report_frames.png", "/report.md"})
     CHECK(std::ifstream(out + f).good());
