@@ -26,13 +26,14 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 # (blocks, H_do [m]) -> targets. Each: observable, experiment range (lo, hi) or None, model value
-# or None, the time the model reaches it [s] or None. From the paper's text (SPEC.md).
+# or None, the time the model reaches it [s] or None, the time of the experiment's range [s]
+# (None: the end of the 1.5 s window). From the paper's text (SPEC.md).
 TARGETS = {
-    (4, 0.0): [("max_dx_B1", (0.18, 0.18), 0.30, 1.5), ("front_at_wall_s", None, 0.41, None)],
-    (4, 0.010): [("max_dx_B1", (0.20, 0.26), 0.28, 1.1)],
-    (4, 0.025): [("max_dx_B1", (0.18, 0.26), 0.23, 1.1)],
-    (4, 0.050): [("max_dx_B1", (0.08, 0.11), 0.12, 0.8)],
-    (9, 0.0): [("max_dx_C1", (0.08, 0.22), None, 1.2), ("max_dx_C2", (0.33, 0.43), None, 1.2)],
+    (4, 0.0): [("max_dx_B1", (0.18, 0.18), 0.30, 1.5, 1.5), ("front_at_wall_s", None, 0.41, None, None)],
+    (4, 0.010): [("max_dx_B1", (0.20, 0.26), 0.28, 1.1, None)],
+    (4, 0.025): [("max_dx_B1", (0.18, 0.26), 0.23, 1.1, None)],
+    (4, 0.050): [("max_dx_B1", (0.08, 0.11), 0.12, 0.8, None)],
+    (9, 0.0): [("max_dx_C1", (0.08, 0.22), None, None, 1.2), ("max_dx_C2", (0.33, 0.43), None, None, 1.2)],
 }
 DEPTHS = [0.0, 0.010, 0.025, 0.050]
 
@@ -64,14 +65,14 @@ def plot_trajectories(run, series, targets, title):
         x0 = s["x"][0]
         (line,) = ax[0].plot(s["t"], [x - x0 for x in s["x"]], label=label)
         ax[1].plot(s["t"], s["z"], color=line.get_color(), label=label)
-        for name, exp, model, t_model in targets:
+        for name, exp, model, t_model, t_exp in targets:
             if name != f"max_dx_{label}":
                 continue
             if model is not None:
                 ax[0].plot([t_model or 1.5], [model], "o", color=line.get_color(), markersize=8,
                            markerfacecolor="none", label=f"{label}: paper's model {model} m")
             if exp is not None:
-                ax[0].errorbar([1.5], [0.5 * (exp[0] + exp[1])], yerr=[[0.5 * (exp[1] - exp[0])]], fmt="s",
+                ax[0].errorbar([t_exp or 1.5], [0.5 * (exp[0] + exp[1])], yerr=[[0.5 * (exp[1] - exp[0])]], fmt="s",
                                color=line.get_color(), capsize=6, label=f"{label}: experiment {exp[0]}-{exp[1]} m")
     ax[0].axvline(1.5, color="0.6", lw=0.8, ls="--")
     ax[0].set_ylabel("x(t) - x(0) [m]")
@@ -178,7 +179,8 @@ def main():
     by_name = {t[0]: t for t in targets}
     for name, value in obs.items():
         t = by_name.get(name)
-        exp = "" if not t or not t[1] else (f"{t[1][0]}" if t[1][0] == t[1][1] else f"{t[1][0]}-{t[1][1]}")
+        exp = "" if not t or not t[1] else (f"{t[1][0]}" if t[1][0] == t[1][1] else f"{t[1][0]}-{t[1][1]}") + \
+            (f" (t ~ {t[4]} s)" if t and t[4] and t[4] != 1.5 else "")
         model = "" if not t or t[2] is None else f"{t[2]}" + (f" (t ~ {t[3]} s)" if t[3] else "")
         shown = "never" if value is None else (f"{value:.4f}" if isinstance(value, float) and not math.isnan(value) else str(value))
         lines.append(f"| {name} | {shown} | {exp} | {model} |")
