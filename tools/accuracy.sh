@@ -8,7 +8,7 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"
 [ -x build/floe ] || { echo "accuracy: build/floe is missing: run tools/run_tests.sh first" >&2; exit 2; }
-expensive=(paper_case1_3d)
+expensive=(paper_case1_3d hydrostatic_3d)
 mkdir -p docs/accuracy
 for f in scenes/studies/*.toml; do
   name="$(basename "$f" .toml)"
