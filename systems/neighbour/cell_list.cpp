@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: MIT
 #include "systems/neighbour/cell_list.hpp"
 
+#include "engine/core/error.hpp"
 #include "engine/store/core_components.hpp"
+
+#include <fmt/format.h>
 
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/parallel_for.h>
@@ -26,6 +29,10 @@ CellList::CellList(engine::SystemArgs& a) : dim_(a.scene.dimension) {
                             "cells across one cutoff (cells of cutoff / k, a (2k + 1)^d stencil)");
   cell_ = cutoff_ / static_cast<double>(reach_);
   gravity_ = a.scene.gravity.norm();
+  l0_ = a.scene.spacing;
+  park_ = a.params.get_choice("escaped_fluid", "stop", {"stop", "park"},
+                              "a fluid particle leaving [domain]: stop the run (numerical failure) or park it at rest "
+                              "below the domain's contents, out of the flow, and count it (fluid_parked)") == "park";
   origin_ = a.scene.domain_min - Vec3::Constant(reach_ * cell_);
   for (int d = 0; d < 3; ++d)
     n_[d] = (dim_ == 2 && d == 1) ? 1
@@ -39,9 +46,65 @@ std::string CellList::describe() const {
   return fmt::format("cutoff {:.4g} m (skin {:.3g} m), {} x {} x {} cells", cutoff_, skin_, n_[0], n_[1], n_[2]);
 }
 
+void CellList::setup(engine::StepContext& ctx) {
+  if (!park_) return;
+  // Spots one cutoff apart (rows in 2D, layers in 3D) from half a spacing above the domain's
+  // floor, all more than a cutoff below every particle, so parked ones stay out of every list.
+  const auto pos = ctx.read<engine::Position>();
+  double lowest = 1e300;
+  for (const auto& p : pos) lowest = std::min(lowest, p.z());
+  const Vec3 lo = ctx.scene().domain_min, hi = ctx.scene().domain_max;
+  const double z = lo.z() + 0.5 * l0_, pitch = 1.05 * cutoff_;
+  if (lowest - z <= pitch)
+    throw engine::SceneError(fmt::format(
+        "[system.\"neighbour/cell_list\"] escaped_fluid = \"park\" needs room below the lowest particle (z = {:.4g} m) "
+        "for the parked fluid: lower [domain] min z to at most {:.4g} m",
+        lowest, lowest - pitch - 0.5 * l0_));
+  // Layers of spots from the floor up, as many as fit more than a cutoff below the lowest one.
+  for (double zl = z; lowest - zl > pitch; zl += pitch)
+    for (double y = dim_ == 2 ? 0.0 : lo.y() + 0.5 * l0_; y <= (dim_ == 2 ? 0.0 : hi.y() - 0.5 * l0_); y += pitch) {
+      for (double x = lo.x() + 0.5 * l0_; x <= hi.x() - 0.5 * l0_; x += pitch) spots_.emplace_back(x, y, zl);
+      if (dim_ == 2) break;
+    }
+}
+
+bool CellList::park_escaped(engine::StepContext& ctx) {
+  auto pos = ctx.write<engine::Position>();
+  auto vel = ctx.write<engine::Velocity>();
+  const auto id = ctx.read<engine::ParticleId>();
+  const auto fluid = ctx.range(ParticleKind::Fluid);
+  const Vec3 lo = ctx.scene().domain_min, hi = ctx.scene().domain_max;
+  bool moved = false;
+  for (Index i = fluid.begin; i < fluid.end; ++i) {
+    const auto si = static_cast<std::size_t>(i);
+    const Vec3& p = pos[si];
+    if (!p.allFinite()) continue;  // stays a numerical failure
+    bool inside = true;
+    for (int d = 0; d < 3 && inside; ++d)
+      if (!(dim_ == 2 && d == 1)) inside = p[d] >= lo[d] && p[d] <= hi[d];
+    if (inside) continue;
+    std::size_t spot = parked_.size();
+    for (const auto& [pid, s] : parked_)
+      if (pid == id[si]) spot = s;
+    if (spot == parked_.size()) {
+      if (spot >= spots_.size())
+        ctx.fail("fluid particle {} left the domain at ({:.5g}, {:.5g}, {:.5g}) m and all {} parking spots are taken", id[si], p.x(),
+                 p.y(), p.z(), spots_.size());
+      parked_.emplace_back(id[si], spot);
+      if (parked_.size() <= 5)
+        fmt::print(stderr, "floe: t = {:.4f} s: fluid particle {} left the domain at ({:.4g}, {:.4g}, {:.4g}) m; parked{}\n",
+                   ctx.clock().time, id[si], p.x(), p.y(), p.z(), parked_.size() == 5 ? " (further ones: fluid_parked)" : "");
+    }
+    pos[si] = spots_[spot];
+    vel[si].setZero();
+    moved = true;
+  }
+  return moved;
+}
+
 void CellList::declare(engine::AccessList& a) const {
   a.read<engine::Clock>()
-      .read<engine::Velocity>()
+      .write<engine::Velocity>()  // only to park escaped fluid at rest
       .read<engine::ParticleId>()
       .write<engine::Position>()  // reordered with every column when sorting
       .write<engine::Structural>()
@@ -76,6 +139,10 @@ void CellList::bin(engine::StepContext& ctx) {
         return found;
       },
       [](long a, long b) { return a < 0 ? b : (b < 0 ? a : std::min(a, b)); });
+  if (bad >= 0 && park_ && park_escaped(ctx)) {
+    bin(ctx);  // again, with the parked particles on their spots
+    return;
+  }
   if (bad >= 0) {
     const auto id = ctx.read<engine::ParticleId>()[static_cast<std::size_t>(bad)];
     const Vec3& p = pos[static_cast<std::size_t>(bad)];
@@ -205,6 +272,7 @@ void CellList::run(engine::StepContext& ctx) {
   }
   if (rebuild) build(ctx);
   ctx.report("neighbour_builds", static_cast<double>(ctx.resource<NeighbourList>().builds));
+  if (park_) ctx.report("fluid_parked", static_cast<double>(parked_.size()));
 }
 
 }  // namespace systems::neighbour

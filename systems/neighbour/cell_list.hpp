@@ -17,7 +17,14 @@ namespace systems::neighbour {
 /// force a build most steps: the skin is sized for correctness, the build for speed: positions
 /// are copied in cell order and each (y, z) row of the stencil is one contiguous span). Every `sort_every` builds the fluid particles are
 /// reordered by cell (all columns), which keeps neighbours close in memory.
-/// A particle outside the domain is a numerical failure naming its id and position.
+/// A particle outside the domain is a numerical failure naming its id and position, unless
+/// `escaped_fluid = "park"`: a fluid particle that left the domain (splash thrown out of an
+/// open tank) is then taken out of the flow — put at rest on its own spot of a row along the
+/// bottom of the domain, more than a cutoff from every other particle, where it has no
+/// neighbours (P = 0, no force on anything) — and counted in the diagnostic `fluid_parked`
+/// (the first few are named on stderr). The loader refuses "park" when the domain leaves no
+/// such room below the lowest particle. DualSPHysics likewise excludes particles leaving its
+/// domain; floe keeps them, so the particle count and the output layout do not change.
 /// Units: lengths in m. Reference: the cell-linked list of Koshizuka & Oka (1996) and Verlet
 /// (1967) lists; the skin test follows LAMMPS's "neigh_modify check yes".
 class CellList final : public engine::SystemBase<CellList> {
@@ -34,6 +41,13 @@ class CellList final : public engine::SystemBase<CellList> {
 
  private:
   void bin(engine::StepContext& ctx);
+  void setup(engine::StepContext& ctx) override;
+  /// Moves escaped fluid particles to their parking spots; true if it moved any.
+  bool park_escaped(engine::StepContext& ctx);
+  bool park_ = false;
+  std::vector<Vec3> spots_;                           // parking spots, in use order
+  std::vector<std::pair<std::int32_t, std::size_t>> parked_;  // particle id -> spot
+  double l0_ = 0.0;
   double cutoff_ = 0.0, skin_ = 0.0, cell_ = 0.0;
   long sort_every_ = 8;
   long reach_ = 2;  // cells per cutoff

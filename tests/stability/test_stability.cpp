@@ -144,3 +144,27 @@ TEST_CASE("Stability.a_one_metre_column_collapses_within_the_courant_limit") {
   CHECK(speed > 3.0);
   CHECK(std::abs(o.at("volume_error")) < 0.02);
 }
+
+// Splash thrown out of an open tank: nine particles shot up at 3 m/s leave the top of [domain].
+// By default that stops the run naming the particle; with escaped_fluid = "park" they are taken
+// out of the flow (at rest below the tank, counted in fluid_parked) and the run finishes with
+// the tank's water undisturbed: its bed pressure stays within 5 % of rho g h.
+TEST_CASE("Stability.fluid_leaving_the_domain_stops_the_run_or_is_parked") {
+  const std::string splash =
+      "--set spacing=0.01 --set end_time=0.5 --set 'fluid_block+={min = [0.05, 0.2], max = [0.08, 0.23], velocity = [0.0, 3.0]}' "
+      "--set 'domain.min=[-0.03, -0.1]' ";
+  const auto stop = run_scene("escape_stop", "scenes/hydrostatic_2d.toml", splash);
+  CAPTURE(stop.cmd.output);
+  CHECK(stop.cmd.exit_code == 1);
+  CHECK(stop.cmd.output.find("(fluid) left the domain or is not finite") != std::string::npos);
+  const auto park = run_scene("escape_park", "scenes/hydrostatic_2d.toml", splash + "--set system.neighbour/cell_list.escaped_fluid=park");
+  CAPTURE(park.cmd.output);
+  REQUIRE(park.cmd.exit_code == 0);
+  CHECK(column_max(park.dir, "fluid_parked") == 9);
+  CHECK(observables(park.dir).at("p_bed_Pa") == doctest::Approx(1000.0 * 9.81 * 0.15).epsilon(0.05));
+  // No room below the tank for the parked fluid: refused at load, saying how much to lower it.
+  const auto tight =
+      run_scene("escape_tight", "scenes/hydrostatic_2d.toml", "--set spacing=0.01 --set system.neighbour/cell_list.escaped_fluid=park");
+  CHECK(tight.cmd.exit_code == 2);
+  CHECK(tight.cmd.output.find("needs room below the lowest particle") != std::string::npos);
+}
