@@ -76,7 +76,8 @@ def measure(case, out):
     outcome = {0: "stable", 1: "stops", 2: "refused"}.get(rc, f"crash (exit {rc})")
     message = ""
     if rc != 0:
-        lines = [line for line in stdout.splitlines() if line.startswith("floe:")]
+        lines = [line for line in stdout.splitlines() if line.startswith(("floe: numerical failure", "floe: input error"))] or \
+            [line for line in stdout.splitlines() if line.startswith("floe:")]
         message = lines[-1] if lines else stdout.strip().splitlines()[-1] if stdout.strip() else ""
         message = message.replace(str(ROOT) + "/", "")
     nan = any(isinstance(v, str) and v.strip().lower() in ("nan", "-nan", "inf", "-inf")
