@@ -12,7 +12,6 @@
 
 #include <cmath>
 #include <fstream>
-#include <regex>
 #include <set>
 #include <sstream>
 
@@ -67,20 +66,6 @@ void check_case_at_t0(int c, int dim, double l0) {
   if (dim == 3) CHECK(ext["B1"].lo.y() - ext["A1"].hi.y() == doctest::Approx(gap).epsilon(1e-6));
 }
 
-std::map<std::string, double> summary_observables(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  const std::string text = ss.str();
-  std::map<std::string, double> out;
-  const auto at = text.find("\"observables\"");
-  REQUIRE(at != std::string::npos);
-  const std::regex entry("\"([A-Za-z0-9_]+)\": (-?[0-9.eE+-]+|null)");
-  for (auto it = std::sregex_iterator(text.begin() + static_cast<long>(at), text.end(), entry); it != std::sregex_iterator(); ++it)
-    out[(*it)[1]] = (*it)[2] == "null" ? std::nan("") : std::stod((*it)[2]);
-  return out;
-}
-
 }  // namespace
 
 TEST_CASE("PaperCases.every_case_starts_as_the_experiment_at_any_spacing") {
@@ -109,7 +94,7 @@ TEST_CASE("PaperCases.case1_2d_coarse_B1_displacement_and_front_arrival_fall_in_
                                      "--set output.snapshots=false --out " + out);
   CAPTURE(r.output);
   REQUIRE(r.exit_code == 0);
-  const auto obs = summary_observables(out + "/summary.json");
+  const auto obs = floe_test::summary_observables(out);
   REQUIRE(obs.count("max_dx_B1"));
   REQUIRE(obs.count("max_dx_B2"));
   REQUIRE(obs.count("front_at_wall_s"));

@@ -12,23 +12,12 @@
 #include <fstream>
 #include <iterator>
 #include <map>
-#include <regex>
 
 namespace {
 
 std::string source(const std::string& rel) { return std::string(FLOE_SOURCE_DIR) + "/" + rel; }
 
-std::map<std::string, double> observables(const std::string& dir) {
-  std::ifstream f(dir + "/summary.json");
-  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  std::map<std::string, double> out;
-  const auto at = text.find("\"observables\"");
-  if (at == std::string::npos) return out;
-  const std::regex entry("\"([A-Za-z0-9_]+)\": (-?[0-9.eE+-]+|null)");
-  for (auto it = std::sregex_iterator(text.begin() + static_cast<long>(at), text.end(), entry); it != std::sregex_iterator(); ++it)
-    out[(*it)[1]] = (*it)[2] == "null" ? std::nan("") : std::stod((*it)[2]);
-  return out;
-}
+std::map<std::string, double> observables(const std::string& dir) { return floe_test::summary_observables(dir); }
 
 /// Largest value of a diagnostics.csv column; NaN anywhere in it fails the test.
 double column_max(const std::string& dir, const std::string& name) {

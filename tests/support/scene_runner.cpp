@@ -4,6 +4,7 @@
 #include "systems/register_builtin.hpp"
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -51,6 +52,31 @@ std::string write_temp(const std::string& filename, const std::string& text) {
   const auto path = dir / filename;
   std::ofstream(path) << text;
   return path.string();
+}
+
+std::map<std::string, double> summary_observables(const std::string& run_dir) {
+  std::ifstream f(run_dir + "/summary.json");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string text = ss.str();
+  std::map<std::string, double> out;
+  std::size_t at = text.find("\"observables\": {");
+  if (at == std::string::npos) return out;
+  const std::size_t end = text.find('}', at);
+  at = text.find('{', at) + 1;
+  // Entries `"name": value` separated by commas (floe writes numbers or null).
+  while (at < end) {
+    const std::size_t q0 = text.find('"', at);
+    if (q0 == std::string::npos || q0 > end) break;
+    const std::size_t q1 = text.find('"', q0 + 1);
+    const std::size_t colon = text.find(':', q1);
+    std::size_t stop = text.find_first_of(",}", colon);
+    std::string value = text.substr(colon + 1, stop - colon - 1);
+    value.erase(0, value.find_first_not_of(" \n"));
+    out[text.substr(q0 + 1, q1 - q0 - 1)] = value.rfind("null", 0) == 0 ? std::nan("") : std::stod(value);
+    at = stop + 1;
+  }
+  return out;
 }
 
 std::vector<std::vector<double>> read_columns(const std::string& path, const std::vector<std::string>& columns) {

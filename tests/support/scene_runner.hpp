@@ -28,6 +28,8 @@ Command run_floe(const std::string& args);
 /// Writes `text` to a fresh file in a temporary directory and returns its path.
 std::string write_temp(const std::string& filename, const std::string& text);
 
+/// The "observables" object of a run's summary.json (name -> value; `null` reads NaN).
+std::map<std::string, double> summary_observables(const std::string& run_dir);
 /// Reads a CSV with '#' comment lines; returns the columns named in `columns`.
 std::vector<std::vector<double>> read_columns(const std::string& path, const std::vector<std::string>& columns);
 
