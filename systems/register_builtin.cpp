@@ -76,12 +76,16 @@ void register_builtin(engine::SystemRegistry& r) {
         std::vector<std::string> s{"mps/time_step", "neighbour/cell_list", "mps/prediction"};
         if (d.has_moving_solids()) s.push_back("motion/prescribed");
         for (const char* n : {"mps/collision", "mps/number_density", "mps/free_surface", "mps/pressure_poisson",
-                              "mps/pressure_gradient", "mps/correction"})
+                              "mps/pressure_gradient"})
           s.emplace_back(n);
-        // Floes (paper §4.4, Fig. 6): pressure force from this step's pressure, then the DEM
-        // sub-cycle moves them; their particles are the moving boundary of the next step.
+        // Floes (paper §4.4, Fig. 6): pressure force from this step's pressure, taken before the
+        // correction moves the fluid (the conservative form's pairs are the gradient's, at the
+        // same positions); then the DEM sub-cycle moves them; their particles are the moving
+        // boundary of the next step.
+        if (d.has_floes()) s.emplace_back("couple/pressure_force");
+        s.emplace_back("mps/correction");
         if (d.has_floes())
-          for (const char* n : {"couple/pressure_force", "dem/contact_search", "dem/subcycle"}) s.emplace_back(n);
+          for (const char* n : {"dem/contact_search", "dem/subcycle"}) s.emplace_back(n);
         return s;
       },
       "MPS fluid with fixed and prescribed-motion walls, and floes coupled to it");

@@ -6,6 +6,7 @@
 #include "systems/components/dem.hpp"
 #include "systems/components/mps.hpp"
 #include "systems/mps/kernel.hpp"
+#include "systems/mps/pressure_gradient.hpp"
 
 #include <cmath>
 
@@ -14,13 +15,67 @@ namespace systems::couple {
 using engine::Mat3;
 
 PressureForce::PressureForce(engine::SystemArgs& a)
-    : l0_(a.scene.spacing), density_(mps::FluidParameters::read(a).density), dim_(a.scene.dimension), gravity_(a.scene.gravity) {}
+    : l0_(a.scene.spacing), dim_(a.scene.dimension), gravity_(a.scene.gravity) {
+  const auto fluid = mps::FluidParameters::read(a);
+  density_ = fluid.density, n0_ = fluid.kernel.n0;
+  auto gradient_params = a.root.table("system", "").table("mps/pressure_gradient", "");
+  pair_reaction_ = mps::PressureGradientOp::read_conservative(gradient_params);
+}
 
 void PressureForce::declare(engine::AccessList& a) const {
   a.read<engine::Position>().read<engine::Kind>().read<Pressure>().read<WallArea>().write<engine::BodyStore>();
+  if (pair_reaction_) a.read<Interactions>();
 }
 
 void PressureForce::run(engine::StepContext& ctx) {
+  if (pair_reaction_) {
+    pair_reaction(ctx);
+  } else {
+    wall_pressure(ctx);
+  }
+  Vec3 total = Vec3::Zero();
+  for (const auto& b : ctx.resource<engine::BodyStore>().bodies) total += b.force_hydro;
+  ctx.report("floe_force_x", total.x());
+  if (dim_ == 3) ctx.report("floe_force_y", total.y());
+  ctx.report("floe_force_z", total.z());
+}
+
+void PressureForce::pair_reaction(engine::StepContext& ctx) {
+  auto& bodies = ctx.resource_mut<engine::BodyStore>().bodies;
+  const auto& inter = ctx.resource<Interactions>();
+  const auto pos = ctx.read<engine::Position>();
+  const auto p = ctx.read<Pressure>();
+  const auto fluid = ctx.range(engine::ParticleKind::Fluid);
+  const auto floe_wall = ctx.range(engine::ParticleKind::FloeWall);
+  const auto floe_all = ctx.range(engine::ParticleKind::FloeWall, engine::ParticleKind::FloeInner);
+  // Which body each floe particle belongs to (bodies keep their rows, but rebuild: it is cheap).
+  body_of_.assign(static_cast<std::size_t>(floe_all.size()), -1);
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    for (engine::Index i : bodies[b].particles)
+      if (floe_all.contains(i)) body_of_[static_cast<std::size_t>(i - floe_all.begin)] = static_cast<int>(b);
+    bodies[b].force_hydro = bodies[b].torque_hydro = Vec3::Zero();
+  }
+  // Serial over fluid rows in row order: the sums are the same digits on any number of threads,
+  // and fluid-floe pairs are a small part of the step (the row scan is a few ms at 10^5 rows).
+  const double to_force = std::pow(l0_, dim_) * dim_ / n0_;  // the reaction: +V d/n0 (pair term)
+  for (engine::Index i = fluid.begin; i < fluid.end; ++i) {
+    const auto si = static_cast<std::size_t>(i);
+    for (std::size_t k = inter.begin(si); k < inter.end(si); ++k) {
+      const engine::Index j = inter.index[k];
+      if (!floe_all.contains(j)) continue;
+      const int b = body_of_[static_cast<std::size_t>(j - floe_all.begin)];
+      if (b < 0) continue;
+      const auto sj = static_cast<std::size_t>(j);
+      const bool has_p = floe_wall.contains(j);  // inner particles mirror P_i
+      const Vec3 f = to_force * mps::PressureGradientOp::conservative_pair(p[si], p[sj], has_p, pos[sj] - pos[si], inter.weight[k]);
+      auto& body = bodies[static_cast<std::size_t>(b)];
+      body.force_hydro += f;
+      body.torque_hydro += (pos[sj] - body.com).cross(f);
+    }
+  }
+}
+
+void PressureForce::wall_pressure(engine::StepContext& ctx) {
   auto& bodies = ctx.resource_mut<engine::BodyStore>().bodies;
   const auto pos = ctx.read<engine::Position>();
   const auto kind = ctx.read<engine::Kind>();

@@ -2,6 +2,8 @@
 #pragma once
 #include "engine/system/registry.hpp"
 
+#include <vector>
+
 namespace systems::couple {
 
 /// Hydrodynamic force and torque on each floe from the pressure of its wall particles (paper
@@ -23,17 +25,29 @@ namespace systems::couple {
 /// Runs after the pressure of the step is known and before dem/subcycle, which holds F_h and
 /// T_h fixed over the sub-steps (Eq. 33). Viscous shear on the floe is neglected, as in the
 /// paper. Units: N, N m (N/m, N m/m in 2D).
+///
+/// With `[system."mps/pressure_gradient"] form = "conservative"` the floe instead takes the
+/// reaction of the fluid's pair forces: F_h = sum over fluid i and floe particles j (wall and
+/// inner) of l0^d d/n0 (P_i + P~_j) w_ij r_ij / |r_ij|^2, T_h = sum (r_j - r_cm) x that, the
+/// same pair terms the fluid's momentum equation uses, so the fluid's force from the floes is
+/// minus theirs to round-off (action and reaction; Eqs. 30-31 and Eq. 18 are not pairwise, so
+/// the paper's coupling balances only approximately). Either way the run reports the floes'
+/// total force as `floe_force_{x,y,z}`.
 class PressureForce final : public engine::SystemBase<PressureForce> {
  public:
   static constexpr std::string_view kName = "couple/pressure_force";
-  static constexpr engine::Phase kPhase = engine::Phase::Rigid;
+  static constexpr engine::Phase kPhase = engine::Phase::Correct;  // before mps/correction moves the fluid
   explicit PressureForce(engine::SystemArgs& a);
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
 
  private:
-  double l0_, density_;
+  void wall_pressure(engine::StepContext& ctx);
+  void pair_reaction(engine::StepContext& ctx);
+  double l0_, density_, n0_;
   int dim_;
+  bool pair_reaction_ = false;
+  std::vector<int> body_of_;  ///< per floe particle (from the first floe row): its body, or -1
   engine::Vec3 gravity_;
 };
 

@@ -6,11 +6,23 @@
 
 #include <Eigen/LU>
 
+#include <cmath>
+
 namespace systems::mps {
 constexpr double kDetTol = 1e-3;  // det(C) relative to (tr C / 3)^3 below which C counts as singular
 
 PressureGradientOp::PressureGradientOp(engine::SystemArgs& a) : fluid_(FluidParameters::read(a)) {
   stabilise_ = a.params.get_bool("minimum_pressure", true, "use P^_i = min over the neighbourhood (Eq. 18)");
+  conservative_ = read_conservative(a.params);
+  if (conservative_ && a.params.has("minimum_pressure"))
+    a.params.fail("minimum_pressure", "applies to form = \"corrected\" only (the conservative form has no P^_i)");
+  volume_ = std::pow(a.scene.spacing, a.scene.dimension);
+}
+
+bool PressureGradientOp::read_conservative(engine::ConfigTable& params) {
+  return params.get_choice("form", "corrected", {"corrected", "conservative"},
+                           "corrected: Eq. 18 (paper); conservative: momentum-conserving pair form, "
+                           "floes take the pairs' reaction") == "conservative";
 }
 
 void PressureGradientOp::declare(engine::AccessList& a) const {
@@ -56,9 +68,35 @@ void PressureGradientOp::run(engine::StepContext& ctx) {
   const auto floe = ctx.range(engine::ParticleKind::FloeWall);
   const int dim = ctx.scene().dimension;
   const double n0 = fluid_.kernel.n0;
+  if (!conservative_) {
+    parallel_range(fluid.begin, fluid.end, [&](Index i) {
+      grad[static_cast<std::size_t>(i)] = gradient(static_cast<std::size_t>(i), pos, p, inter, rows, floe, dim, n0, stabilise_);
+    });
+    return;
+  }
+  const auto floe_all = ctx.range(engine::ParticleKind::FloeWall, engine::ParticleKind::FloeInner);
+  floe_share_.resize(static_cast<std::size_t>(fluid.size()));
+  const double to_force = -volume_ * dim / n0;  // force on i = -V <grad P>_i
   parallel_range(fluid.begin, fluid.end, [&](Index i) {
-    grad[static_cast<std::size_t>(i)] = gradient(static_cast<std::size_t>(i), pos, p, inter, rows, floe, dim, n0, stabilise_);
+    const auto si = static_cast<std::size_t>(i);
+    Vec3 g = Vec3::Zero(), from_floes = Vec3::Zero();
+    for (std::size_t k = inter.begin(si); k < inter.end(si); ++k) {
+      const Index j = inter.index[k];
+      const auto sj = static_cast<std::size_t>(j);
+      const bool has_p = rows.contains(j) || floe.contains(j);
+      const Vec3 t = conservative_pair(p[si], p[sj], has_p, pos[sj] - pos[si], inter.weight[k]);
+      g += t;
+      if (floe_all.contains(j)) from_floes += t;
+    }
+    grad[si] = (dim / n0) * g;
+    floe_share_[static_cast<std::size_t>(i - fluid.begin)] = to_force * from_floes;
   });
+  if (floe_all.size() == 0) return;
+  Vec3 total = Vec3::Zero();  // fixed order: the same digits on any number of threads
+  for (const Vec3& f : floe_share_) total += f;
+  ctx.report("fluid_force_from_floes_x", total.x());
+  if (dim == 3) ctx.report("fluid_force_from_floes_y", total.y());
+  ctx.report("fluid_force_from_floes_z", total.z());
 }
 
 }  // namespace systems::mps

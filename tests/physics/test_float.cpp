@@ -39,10 +39,9 @@ FloatStats float_stats(engine::Simulation& sim, double t_from) {
   if (s.samples > 0) s.draft /= s.samples, s.force /= s.samples;
   return s;
 }
-}  // namespace
 
-TEST_CASE("Float.block_in_still_water_settles_at_its_draft_and_the_pressure_force_carries_its_weight") {
-  auto sim = floe_test::load_scene("float_rest_2d.toml");
+void check_block_floats(const std::vector<std::string>& overrides, const char* what) {
+  auto sim = floe_test::load_scene("float_rest_2d.toml", overrides);
   const auto& body = sim->resources().get<engine::BodyStore>().bodies.back();
   const double l0 = sim->scene().info.spacing;
   // The block's height and mass on the lattice (8 particles of 2.5 mm, 868 kg/m^3).
@@ -51,10 +50,21 @@ TEST_CASE("Float.block_in_still_water_settles_at_its_draft_and_the_pressure_forc
   REQUIRE(st.samples > 90);
   const double draft = st.draft, force = st.force;
   const double archimedes = 868.0 / 1000.0 * height;
-  MESSAGE(fmt::format("mean draft {:.3f} mm (Archimedes {:.3f} mm, {:+.2f} l0); mean F_h {:.4f} N/m vs weight {:.4f} N/m ({:+.2f} %)",
-                      1e3 * draft, 1e3 * archimedes, (draft - archimedes) / l0, force, weight, 100 * (force / weight - 1)));
+  MESSAGE(fmt::format("{}: mean draft {:.3f} mm (Archimedes {:.3f} mm, {:+.2f} l0); mean F_h {:.4f} N/m vs weight {:.4f} N/m ({:+.2f} %)",
+                      what, 1e3 * draft, 1e3 * archimedes, (draft - archimedes) / l0, force, weight, 100 * (force / weight - 1)));
   CHECK(std::abs(draft - archimedes) < l0);
   CHECK(std::abs(force / weight - 1) < 0.02);
+}
+}  // namespace
+
+TEST_CASE("Float.block_in_still_water_settles_at_its_draft_and_the_pressure_force_carries_its_weight") {
+  check_block_floats({}, "Eq. 18 + Eq. 30 (paper)");
+}
+
+// The momentum-conserving form (test_action_reaction.cpp) changes the fluid's momentum equation
+// near every wall and floe and the floe's force; it has to float the block as well.
+TEST_CASE("Float.block_floats_at_its_draft_with_the_conservative_pair_coupling") {
+  check_block_floats({"system.mps/pressure_gradient.form=\"conservative\""}, "conservative pair form");
 }
 
 namespace {

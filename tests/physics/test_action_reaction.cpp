@@ -1,0 +1,61 @@
+// SPDX-License-Identifier: MIT
+// Action and reaction between the fluid and a floe (issue: "the total force the fluid gets from a
+// floe equals minus the force the floe gets, within round-off, at every step").
+//
+// The paper's coupling cannot meet this by construction: the floe's force is Eq. 30 on its wall
+// pressures while the fluid feels the floe through the corrected gradient of Eq. 18, which is
+// not a sum of pair forces (C_i^-1 and P^_i belong to particle i alone), so there is no "force of
+// the floe on the fluid" to compare; its force is checked against the weight and Archimedes
+// instead (test_float.cpp). With `[system."mps/pressure_gradient"] form = "conservative"` the fluid's
+// pressure term is a sum of antisymmetric pair forces and the floe takes their reaction
+// (couple/pressure_force), so the two totals must agree to round-off; the floe must still float
+// in that mode (test_float.cpp holds it to the paper coupling's buoyancy test).
+#include "engine/core/error.hpp"
+#include "engine/store/body_store.hpp"
+#include "engine/store/core_components.hpp"
+#include "tests/support/scene_runner.hpp"
+
+#include <doctest/doctest.h>
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace {
+const char* kConservative = "system.mps/pressure_gradient.form=\"conservative\"";
+}
+
+TEST_CASE("Coupling.conservative_form_fluid_and_floe_forces_are_equal_and_opposite_at_every_step") {
+  // 0.4 s of the floating block at 5 mm: the block heaves, the fluid sloshes, the force swings
+  // between 0 and twice the weight, so every step is a different balance.
+  auto sim = floe_test::load_scene("float_rest_2d.toml", {"spacing=0.005", "end_time=0.4", kConservative});
+  const auto& body = sim->resources().get<engine::BodyStore>().bodies.back();
+  const double weight = body.mass * 9.81;
+  auto& clock = sim->resources().get<engine::Clock>();
+  auto& diag = sim->diagnostics();
+  // Round-off: each total sums ~10^3 pair terms, none above the weight, in a different order
+  // (per fluid row vs per body), so they differ by ~1e-13 of the weight; one pair term left
+  // out or counted with the wrong pressure is >= 1e-5 of it. 1e-10 separates the two.
+  const double tolerance = 1e-10 * weight;
+  int steps = 0, loaded = 0;
+  double worst = 0.0;
+  while (clock.time < clock.end_time - 1e-12) {
+    sim->step();
+    ++steps;
+    const double fx = diag.get("floe_force_x", std::nan("")), fz = diag.get("floe_force_z", std::nan(""));
+    const double gx = diag.get("fluid_force_from_floes_x", std::nan("")), gz = diag.get("fluid_force_from_floes_z", std::nan(""));
+    REQUIRE(std::isfinite(fx + fz + gx + gz));
+    REQUIRE(fx == doctest::Approx(body.force_hydro.x()).epsilon(1e-14));
+    if (std::abs(fz) > 0.1 * weight) ++loaded;
+    worst = std::max({worst, std::abs(fx + gx), std::abs(fz + gz)});
+    if (std::abs(fx + gx) > tolerance || std::abs(fz + gz) > tolerance)
+      FAIL(fmt::format("step {} (t = {:.5f} s): floe force ({:.9g}, {:.9g}) N/m, fluid's force from the floe ({:.9g}, {:.9g}) N/m",
+                       clock.step, clock.time, fx, fz, gx, gz));
+  }
+  MESSAGE(fmt::format("{} steps, largest |F_floe + F_fluid| = {:.3g} of the weight", steps, worst / weight));
+  CHECK(loaded > steps / 2);  // the comparison was made on a floe the water carries, not at 0 = 0
+}
+
+TEST_CASE("Coupling.conservative_form_needs_no_minimum_pressure") {
+  CHECK_THROWS_WITH_AS(floe_test::load_scene("float_rest_2d.toml", {kConservative, "system.mps/pressure_gradient.minimum_pressure=true"}),
+                       doctest::Contains("minimum_pressure"), engine::SceneError);
+}
