@@ -17,7 +17,9 @@ A study file (TOML; see scenes/studies/*.toml):
   [[reference]]                               # one per observable compared
   observable = "p_bed_Pa"                     # a key of summary.json "observables" ...
   value = 1471.5                              # ... against this number (its mean over the output
-  average_from = 0.5                          #   times t >= average_from if given), or
+  average_from = 0.5                          #   times t >= average_from if given, up to
+  # average_to = 1.0                          #   average_to if given; or its least-squares
+  # slope_from = 0.1, slope_to = 0.2          #   rate of change over [slope_from, slope_to]), or
   # csv = "../shared/validation/FILE.csv"     # ... observables.csv's column against a curve:
   # x = "T", y = "Z"                          #   reference columns; t = x * x_scale,
   # x_scale = 0.0539, y_scale = 0.05715       #   value = y * y_scale; x_min / x_max bound it
@@ -75,6 +77,8 @@ def read_study(path):
     for i, r in enumerate(s["reference"]):
         if "observable" not in r or ("value" in r) == ("csv" in r):
             fail(f"{path}: reference[{i}] needs 'observable' and exactly one of 'value' and 'csv'")
+        if ("slope_from" in r) != ("slope_to" in r):
+            fail(f"{path}: reference[{i}] needs both 'slope_from' and 'slope_to' (the window of the rate, s)")
     return s
 
 
@@ -96,8 +100,21 @@ def interpolate(xs, ys, x):
 
 def error_of(ref, run_dir, summary, study_dir):
     name = ref["observable"]
+    if "value" in ref and "slope_from" in ref:
+        rows = [r for r in read_csv(os.path.join(run_dir, "observables.csv"))
+                if ref["slope_from"] <= float(r["t"]) <= ref["slope_to"]]
+        if len(rows) < 2 or name not in rows[0]:
+            return None, None
+        ts = [float(r["t"]) for r in rows]
+        vs = [float(r[name]) for r in rows]
+        tm, vm = sum(ts) / len(ts), sum(vs) / len(vs)
+        den = sum((t - tm) ** 2 for t in ts)
+        v = sum((t - tm) * (x - vm) for t, x in zip(ts, vs)) / den  # least-squares rate
+        return v, abs(v - ref["value"]) / abs(ref["value"])
     if "value" in ref and "average_from" in ref:
-        rows = [r for r in read_csv(os.path.join(run_dir, "observables.csv")) if float(r["t"]) >= ref["average_from"]]
+        t_to = ref.get("average_to", math.inf)
+        rows = [r for r in read_csv(os.path.join(run_dir, "observables.csv"))
+                if ref["average_from"] <= float(r["t"]) <= t_to]
         if not rows or name not in rows[0]:
             return None, None
         v = sum(float(r[name]) for r in rows) / len(rows)

@@ -17,7 +17,12 @@ SurgeFront::SurgeFront(engine::SystemArgs& a) : l0_(a.scene.spacing) {
   name_ = a.params.require_string("name", "");
   origin_x_ = a.params.get_real("origin_x", 0.0, {}, "x of the back wall the front is measured from [m]");
   bed_z_ = a.params.get_real("bed_z", 0.0, {}, "height of the bed [m]");
-  band_ = a.params.get_real("band", 3.0, engine::Bounds::positive(), "height above the bed that counts, in l0") * l0_;
+  const double band = a.params.get_real("band", 3.0, engine::Bounds::positive(), "height of the band that counts, in l0") * l0_;
+  const double still = a.params.get_real("still_depth", 0.0, engine::Bounds::non_negative(),
+                                         "depth of still water ahead of the front [m] (0: a dry bed)");
+  // On a wet bed the front is the bore: water higher than the still layer by more than l0.
+  z_lo_ = still > 0.0 ? bed_z_ + still + l0_ : -std::numeric_limits<double>::infinity();
+  z_hi_ = (still > 0.0 ? z_lo_ : bed_z_) + band;
   min_neighbours_ = a.params.get_int("min_neighbours", 3, engine::Bounds::closed(0, 1000),
                                      "fewest fluid neighbours within r_e for a particle to count (not spray)");
 }
@@ -40,7 +45,7 @@ double front_x(engine::StepContext& ctx, double z_lo, double z_hi, long min_neig
 }
 
 void SurgeFront::run(engine::StepContext& ctx) {
-  const double x = front_x(ctx, -std::numeric_limits<double>::infinity(), bed_z_ + band_, min_neighbours_, l0_);
+  const double x = front_x(ctx, z_lo_, z_hi_, min_neighbours_, l0_);
   ctx.resource_mut<engine::Observables>().set(name_, std::isnan(x) ? 0.0 : x - origin_x_);
 }
 

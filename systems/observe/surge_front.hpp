@@ -14,7 +14,8 @@ double front_x(engine::StepContext& ctx, double z_lo, double z_hi, long min_neig
 /// Surge-front position [m]: the largest x reached by fluid on the bed, measured from the back
 /// wall, leading edge = last particle centre + l0/2 (so the column's own edge reads its width at
 /// t = 0). Fluid counts if it lies within `band` l0 of the bed and has at least `min_neighbours`
-/// fluid neighbours within r_e: isolated spray does not.
+/// fluid neighbours within r_e: isolated spray does not. On a wet bed (`still_depth` > 0) the
+/// front is the bore's: fluid in a band of `band` l0 starting l0 above the still water.
 class SurgeFront final : public engine::SystemBase<SurgeFront> {
  public:
   static constexpr std::string_view kName = "observe/surge_front";
@@ -25,7 +26,7 @@ class SurgeFront final : public engine::SystemBase<SurgeFront> {
 
  private:
   std::string name_;
-  double origin_x_ = 0.0, bed_z_ = 0.0, band_ = 0.0, l0_ = 0.0;
+  double origin_x_ = 0.0, bed_z_ = 0.0, z_lo_ = 0.0, z_hi_ = 0.0, l0_ = 0.0;
   long min_neighbours_ = 3;
 };
 
