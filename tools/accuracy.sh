@@ -1,17 +1,25 @@
 #!/usr/bin/env bash
 # Regenerates docs/accuracy.md: runs every study in scenes/studies/ (tools/study.py) and gathers
 # their tables and plots, with the machine and commit that produced them.
-# Usage: tools/accuracy.sh [--all | --only NAME]   (without --all the expensive 3D studies are
-#        skipped, their last results stay in docs/accuracy/ if present; --only reruns one study
-#        and gathers them all again)
+# Usage: tools/accuracy.sh [--all | --only NAME | --gather]   (without --all the expensive 3D
+#        studies are skipped, their last results stay in docs/accuracy/ if present; --only reruns
+#        one study and gathers them all again; --gather copies the studies already run under
+#        runs/studies/ and gathers, running nothing)
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"
 [ -x build/floe ] || { echo "accuracy: build/floe is missing: run tools/run_tests.sh first" >&2; exit 2; }
-expensive=(paper_case1_3d hydrostatic_3d)
+expensive=(paper_case1_3d)
 mkdir -p docs/accuracy
 for f in scenes/studies/*.toml; do
   name="$(basename "$f" .toml)"
+  if [ "${1:-}" = "--gather" ]; then
+    if [ -f "runs/studies/$name/study.md" ]; then
+      cp "runs/studies/$name/study.md" "docs/accuracy/$name.md"
+      cp "runs/studies/$name/study.png" "docs/accuracy/$name.png"
+    fi
+    continue
+  fi
   if [ "${1:-}" = "--only" ] && [ "${2:-}" != "$name" ]; then continue; fi
   if [ "${1:-}" != "--all" ] && [ "${1:-}" != "--only" ] && [[ " ${expensive[*]} " == *" $name "* ]]; then continue; fi
   /usr/bin/python3 tools/study.py "$f" --out "runs/studies/$name"

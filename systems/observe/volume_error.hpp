@@ -9,7 +9,10 @@ namespace systems::observe {
 /// Relative fluid volume error: the mean of n0 / n_i - 1 over the fluid particles off the free
 /// surface. Particles carry fixed mass, so this is the relative change of the fluid's volume
 /// (the initial lattice reads exactly 0); surface particles are left out because their number
-/// density is deficient by construction, not by compression.
+/// density is deficient by construction, not by compression. So are particles with n_i < n0/2
+/// that NPCD (Eq. 28) keeps off the surface because their few neighbours sit symmetrically
+/// (a one-particle sheet, two particles either side of a thin jet): their n_i counts missing
+/// neighbours, not expansion, and one of them alone (n_i -> 0) would swamp the mean.
 class VolumeError final : public engine::SystemBase<VolumeError> {
  public:
   static constexpr std::string_view kName = "observe/volume_error";

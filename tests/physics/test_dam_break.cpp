@@ -83,3 +83,58 @@ TEST_CASE("DamBreak.martin_moyce_n2_1_front_between_the_experiment_and_ritter") 
     if (ref[1][i] >= 0.5 && ref[1][i] <= 3.0) CHECK(interp(ref[1][i], T, Z) >= ref[0][i] - 0.15);
   CHECK(max_abs(s.values.at("volume_error")) < 0.01);
 }
+
+namespace {
+/// Least-squares rate of an observable over [t0, t1] of a series.
+double rate(const floe_test::Series& s, const std::string& name, double t0, double t1) {
+  double st = 0, sv = 0, n = 0;
+  for (std::size_t k = 0; k < s.t.size(); ++k)
+    if (s.t[k] >= t0 && s.t[k] <= t1) st += s.t[k], sv += s.values.at(name)[k], ++n;
+  REQUIRE(n > 10);
+  const double tm = st / n, vm = sv / n;
+  double num = 0, den = 0;
+  for (std::size_t k = 0; k < s.t.size(); ++k)
+    if (s.t[k] >= t0 && s.t[k] <= t1) num += (s.t[k] - tm) * (s.values.at(name)[k] - vm), den += (s.t[k] - tm) * (s.t[k] - tm);
+  return num / den;
+}
+double mean(const floe_test::Series& s, const std::string& name, double t0, double t1) {
+  double sum = 0, n = 0;
+  for (std::size_t k = 0; k < s.t.size(); ++k)
+    if (s.t[k] >= t0 && s.t[k] <= t1) sum += s.values.at(name)[k], ++n;
+  REQUIRE(n > 10);
+  return sum / n;
+}
+}  // namespace
+
+// The paper's tank with the gate removed at once onto 5 cm of still water
+// (scenes/dambreak_instant_wet50_2d.toml, as scenes/studies/stoker_wet50_2d.toml) against Stoker
+// (../shared/validation/analytic_dambreak_ritter_stoker_summary_h0_0.15m.csv): the bore's speed
+// over [0.15, 0.35] s, 1.136 m/s, and the depth behind it 10 cm downstream of the dam over
+// [0.15, 0.25] s, h_m = 0.0924 m. The validation notes expect Navier-Stokes bores within about
+// 5-10 % of Stoker; measured (docs/accuracy.md) 2.7 % and 3.9 % at 5 mm, 3.7 % and 0.0 % at
+// 2.5 mm. Asserted at 5 mm: both within 10 %. (Thinner layers, 1 and 2.5 cm, are outside
+// that: the collapse's jet runs over them 40-70 % faster than Stoker's bore in this short
+// tank, at every spacing; docs/accuracy.md.)
+TEST_CASE("DamBreak.instant_onto_5cm_of_water_gives_stokers_bore_speed_and_depth") {
+  auto sim = floe_test::load_scene("dambreak_instant_wet50_2d.toml", {"spacing=0.005"});
+  const auto s = floe_test::run_and_observe(*sim, 0.0025);
+  const double speed = rate(s, "front_x_m", 0.15, 0.35), depth = mean(s, "level_dam10_m", 0.15, 0.25);
+  MESSAGE("bore speed " << speed << " m/s (Stoker 1.13642), depth " << depth << " m (Stoker 0.0924288)");
+  CHECK(std::abs(speed / 1.13642 - 1) < 0.10);
+  CHECK(std::abs(depth / 0.0924288 - 1) < 0.10);
+}
+
+// The same on a dry bed (scenes/dambreak_instant_dry_2d.toml) against Ritter's 2 sqrt(g h0) =
+// 2.426 m/s over [0.10, 0.20] s: measured and Navier-Stokes fronts run 20-40 % slower than
+// Ritter's ideal one (validation notes: the jet-like tip on the bed). Measured 1.72 / 1.82 /
+// 1.84 m/s at 5 / 2.5 / 1.25 mm (29 / 25 / 24 % slower). Asserted at 5 mm: between 0.60 and
+// 0.85 of Ritter, the 20-40 % band widened by 5 % each side for the coarse rung (5 % slower
+// than the finest). A front still falling as a column, or one running at Ritter's speed, fails.
+TEST_CASE("DamBreak.instant_dry_front_runs_20_to_40_percent_slower_than_ritter") {
+  auto sim = floe_test::load_scene("dambreak_instant_dry_2d.toml", {"spacing=0.005"});
+  const auto s = floe_test::run_and_observe(*sim, 0.0025);
+  const double speed = rate(s, "front_x_m", 0.10, 0.20);
+  MESSAGE("front speed " << speed << " m/s = " << speed / 2.42611 << " of Ritter's");
+  CHECK(speed / 2.42611 > 0.60);
+  CHECK(speed / 2.42611 < 0.85);
+}

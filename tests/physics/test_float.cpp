@@ -121,7 +121,8 @@ TEST_CASE("Float.held_block_feels_the_archimedes_force_of_its_submerged_volume")
 // particles in a 6.25 x 6.25 cm tank 5 cm deep so that the test runs in CI; the draft depends on
 // the densities and the height only. Released at 17.5 mm (Archimedes: 17.36 mm); averaged
 // over [0.3, 0.6] s, after the tank's start-up ringing, about one heave period (~0.27 s).
-TEST_CASE("Float.block_in_still_water_3d_settles_at_its_draft") {
+namespace {
+void check_block_floats_3d(const std::vector<std::string>& overrides, const char* what) {
   const std::string scene = R"(
 format = 1
 dimension = 3
@@ -169,17 +170,24 @@ name = "draft_m"
 gauge_x = 0.00625
 gauge_y = 0.03125
 )";
-  auto sim = floe_test::load_text(scene);
+  auto sim = floe_test::load_text(scene, overrides);
   const auto& body = sim->resources().get<engine::BodyStore>().bodies.back();
   const double l0 = sim->scene().info.spacing, height = 8 * l0, weight = body.mass * 9.81;
   const auto st = float_stats(*sim, 0.3);
   REQUIRE(st.samples > 25);
   const double draft = st.draft, force = st.force, lo = st.lo, hi = st.hi;
   const double archimedes = 868.0 / 1000.0 * height;
-  MESSAGE(fmt::format("3D: mean draft {:.3f} mm (range {:.2f}-{:.2f}; Archimedes {:.3f} mm, {:+.2f} l0); mean F_h {:.5f} N vs weight "
+  MESSAGE(fmt::format("3D, {}: mean draft {:.3f} mm (range {:.2f}-{:.2f}; Archimedes {:.3f} mm, {:+.2f} l0); mean F_h {:.5f} N vs weight "
                       "{:.5f} N ({:+.2f} %)",
-                      1e3 * draft, 1e3 * lo, 1e3 * hi, 1e3 * archimedes, (draft - archimedes) / l0, force, weight,
+                      what, 1e3 * draft, 1e3 * lo, 1e3 * hi, 1e3 * archimedes, (draft - archimedes) / l0, force, weight,
                       100 * (force / weight - 1)));
   CHECK(std::abs(draft - archimedes) < l0);
   CHECK(std::abs(force / weight - 1) < 0.02);
+}
+}  // namespace
+
+TEST_CASE("Float.block_in_still_water_3d_settles_at_its_draft") { check_block_floats_3d({}, "Eq. 18 + Eq. 30 (paper)"); }
+
+TEST_CASE("Float.block_floats_at_its_draft_in_3d_with_the_conservative_pair_coupling") {
+  check_block_floats_3d({"system.mps/pressure_gradient.form=\"conservative\""}, "conservative pair form");
 }
