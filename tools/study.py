@@ -35,6 +35,7 @@ neighbouring rungs p = log(e_i / e_i+1) / log(k_i / k_i+1), the cheapest run wit
 target_error, and where the error stops falling: the modelling floor).
 """
 import csv
+import datetime
 import json
 import math
 import os
@@ -222,10 +223,19 @@ def write_plot(out, study, rows):
     plt.close(fig)
 
 
+def commit():
+    try:
+        return subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True,
+                              text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
 def write_summary(out, study, rows):
     target = study.get("target_error")
     lines = [f"## {study['name']}", "", study.get("description", "").strip(), "",
-             f"Scene `{study['scene']}`, overrides `{' '.join(study.get('set', [])) or 'none'}`.", ""]
+             f"Scene `{study['scene']}`, overrides `{' '.join(study.get('set', [])) or 'none'}`; run at commit "
+             f"{commit()} on {datetime.date.today().isoformat()}, {os.cpu_count()} cores.", ""]
     refs = {r["observable"]: r for r in study["reference"]}
     for (knob, obs), rs in ladders(rows).items():
         ref = refs[obs]

@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 namespace {
@@ -47,4 +48,48 @@ TEST_CASE("Tools.paper_report_writes_the_plots_and_the_table_against_the_paper")
   CHECK(text.find("| max_dx_B1 |") != std::string::npos);
   CHECK(text.find("| 0.18 | 0.3 (t ~ 1.5 s) |") != std::string::npos);
   CHECK(text.find("|  | 0.41 |") != std::string::npos);
+}
+
+TEST_CASE("Tools.study_runs_a_ladder_and_reports_rates_means_and_orders") {
+  // Two coarse rungs of the Stoker study (the bore's speed as a least-squares rate, the depth
+  // behind it as a windowed mean): the tool must run both, write its three files, and find both
+  // errors within the 10 % the physics test asserts at 5 mm (measured 4.0 % and 7.7 % at 10 mm).
+  const std::string study = floe_test::write_temp("mini_study.toml", R"(
+name = "mini_stoker"
+target_error = 0.1
+scene = "scenes/dambreak_instant_wet50_2d.toml"
+set = ["output.every=0.0025"]
+[[knob]]
+name = "spacing"
+key = "spacing"
+values = [0.01, 0.0075]
+[[reference]]
+observable = "front_x_m"
+value = 1.13642
+slope_from = 0.15
+slope_to = 0.35
+[[reference]]
+observable = "level_dam10_m"
+value = 0.0924288
+average_from = 0.15
+average_to = 0.25
+)");
+  const std::string out = study + "_out";
+  const std::string text = run_tool("study.py " + study + " --out " + out + " --floe " + std::string(FLOE_EXE));
+  CAPTURE(text);
+  for (const char* f : {"/study.csv", "/study.png", "/study.md"}) CHECK(std::ifstream(out + f).good());
+  std::ifstream csv(out + "/study.csv");
+  std::string line;
+  int rows = 0;
+  std::getline(csv, line);  // header
+  while (std::getline(csv, line)) {
+    ++rows;
+    CAPTURE(line);
+    CHECK(line.find(",done") != std::string::npos);
+  }
+  CHECK(rows == 4);  // 2 rungs x 2 observables
+  std::ifstream md(out + "/study.md");
+  const std::string summary((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  CHECK(summary.find("observed order between neighbouring rungs") != std::string::npos);
+  CHECK(summary.find("cheapest run within 0.1: spacing = 0.01") != std::string::npos);
 }
