@@ -26,7 +26,8 @@ floe_add_test_suite(test_systems
   systems/test_aggregation_amg.cpp
   systems/test_rigid_integrate.cpp
   systems/test_dem_contact.cpp
-  systems/test_pressure_force.cpp)
+  systems/test_pressure_force.cpp
+  systems/test_observers.cpp)
 floe_add_test_suite(test_cli
   cli/test_scene_errors.cpp
   cli/test_tools.cpp)

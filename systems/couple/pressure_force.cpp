@@ -67,12 +67,19 @@ void PressureForce::pair_reaction(engine::StepContext& ctx) {
       if (b < 0) continue;
       const auto sj = static_cast<std::size_t>(j);
       const bool has_p = floe_wall.contains(j);  // inner particles mirror P_i
-      const Vec3 f = to_force * mps::PressureGradientOp::conservative_pair(p[si], p[sj], has_p, pos[sj] - pos[si], inter.weight[k]);
+      const Vec3 f = to_force * mps::PressureGradientOp::conservative_pair(p[si], p[sj], has_p, pos[sj] - pos[si], inter.weight[k], l0_);
       auto& body = bodies[static_cast<std::size_t>(b)];
       body.force_hydro += f;
       body.torque_hydro += (pos[sj] - body.com).cross(f);
     }
   }
+}
+
+Vec3 PressureForce::mean_acceleration(const engine::StepContext& ctx, std::size_t body) const {
+  const auto& b = ctx.resource<engine::BodyStore>().bodies[body];
+  if (b.motion != engine::BodyMotion::Free || body >= last_velocity_.size()) return Vec3::Zero();
+  const double span = ctx.clock().time - last_time_;
+  return span > 0.0 ? Vec3((b.velocity - last_velocity_[body]) / span) : Vec3::Zero();
 }
 
 void PressureForce::wall_pressure(engine::StepContext& ctx) {
@@ -87,7 +94,7 @@ void PressureForce::wall_pressure(engine::StepContext& ctx) {
                                    engine::ParticleKind::FloeWall)
       continue;  // tanks and boxes: their force is not needed
     // Pressure gradient of the fluid moving with the wall, in the body frame.
-    const Vec3 g_eff = b.motion == engine::BodyMotion::Free && b.mass > 0 ? Vec3(-(b.force_hydro + b.force_contact) / b.mass) : gravity_;
+    const Vec3 g_eff = gravity_ - mean_acceleration(ctx, static_cast<std::size_t>(&b - bodies.data()));
     const Mat3 r = b.orientation.toRotationMatrix();
     const Vec3 head = density_ * 0.5 * l0_ * (r.transpose() * g_eff);  // rho (g - a) l0/2, body frame
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
@@ -106,6 +113,10 @@ void PressureForce::wall_pressure(engine::StepContext& ctx) {
     }
     b.force_hydro = f, b.torque_hydro = t;
   }
+  // The velocities this step's pressure was solved with: the next step's mean acceleration.
+  last_velocity_.resize(bodies.size());
+  for (std::size_t i = 0; i < bodies.size(); ++i) last_velocity_[i] = bodies[i].velocity;
+  last_time_ = ctx.clock().time;
 }
 
 }  // namespace systems::couple

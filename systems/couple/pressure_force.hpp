@@ -17,9 +17,16 @@ namespace systems::couple {
 ///  * where the pressure acts: P_k is the solution at the particle, half a spacing inside the
 ///    floe; on each exposed face it is carried to the face centre with the pressure gradient of
 ///    the fluid moving with the wall, grad P = rho_f (g - a_body) (the moving-wall pressure
-///    condition of Adami, Hu & Adams 2012): P_face = P_k + rho_f (g - a_body).n_face l0/2, with
-///    a_body = g + (F_h + F_c)/m from the last step (0 for a held floe), on wet particles
-///    (P_k > 0) only. Taking P_k at the centre instead puts the bottom and top a spacing closer
+///    condition of Adami, Hu & Adams 2012): P_face = P_k + rho_f (g - a_body).n_face l0/2 on
+///    wet particles (P_k > 0) only, with a_body the body's mean acceleration over the last
+///    fluid step, (v(t_n) - v(t_n-1)) / (t_n - t_n-1) (0 at the first step and for a held
+///    floe). That is the wall motion this step's pressure was solved against: the PPE sees the
+///    body only through its particles' positions and velocities at the step's start. It is
+///    g + (F_h + mean F_c)/m with the contact force averaged over the sub-steps; the contact
+///    force of the last DEM sub-step alone (used before) turned a contact spike shorter than
+///    the fluid step, which the fluid never saw, into a hydrodynamic force for the whole next
+///    step whenever the step happened to end inside the spike. The centre-of-mass
+///    acceleration only: the rotation's part at the face is neglected. Taking P_k at the centre instead puts the bottom and top a spacing closer
 ///    together: a block of height H feels (H - l0)/H of its buoyancy (tests/systems/
 ///    test_pressure_force.cpp measures both on a prescribed field).
 /// Runs after the pressure of the step is known and before dem/subcycle, which holds F_h and
@@ -44,6 +51,10 @@ class PressureForce final : public engine::SystemBase<PressureForce> {
  private:
   void wall_pressure(engine::StepContext& ctx);
   void pair_reaction(engine::StepContext& ctx);
+  /// Mean acceleration of body `body` over the last fluid step [m/s^2] (0 without history).
+  engine::Vec3 mean_acceleration(const engine::StepContext& ctx, std::size_t body) const;
+  std::vector<engine::Vec3> last_velocity_;  ///< per body: its velocity at the last run
+  double last_time_ = 0.0;           ///< clock time of the last run [s]
   double l0_, density_, n0_;
   int dim_;
   bool pair_reaction_ = false;

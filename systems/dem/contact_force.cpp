@@ -127,7 +127,10 @@ void ContactForce::run(engine::StepContext& ctx) {
 
   // Constants per body pair (Eqs. 19-23), then pass 2: forces.
   const double l_kl = 0.5 * l0;
-  const double sqrt_l = std::sqrt(l_kl), quart_l = std::sqrt(sqrt_l);
+  const double sqrt_l = std::sqrt(l_kl);
+  // Eq. 22's factors are the paper's sqrt(l0) and l0^(1/4) (not l_kl = l0/2: the paper writes
+  // l^0 there and l^0_kl in k_n, c_n); see the class documentation.
+  const double sqrt_l0 = std::sqrt(l0), quart_l0 = std::sqrt(sqrt_l0);
   const double depth = pair_depth(state.dimension, l0);
   groups_.resize(cand.groups.size());
   for (std::size_t g = 0; g < cand.groups.size(); ++g) {
@@ -142,8 +145,8 @@ void ContactForce::run(engine::StepContext& ctx) {
     auto& c = groups_[g];
     c.k_n = 4.0 / 3.0 * m.modulus * sqrt_l;
     c.c_n = m.damping_ratio * std::sqrt(6.0 * m_kl * m.modulus * sqrt_l);
-    c.k_t = 2.0 / 7.0 * c.k_n * sqrt_l;
-    c.c_t = 2.0 / 7.0 * c.c_n * quart_l;
+    c.k_t = 2.0 / 7.0 * c.k_n * sqrt_l0;
+    c.c_t = 2.0 / 7.0 * c.c_n * quart_l0;
     c.friction = m.friction;
   }
   for_each_slot(ns, [&](std::size_t i) {
@@ -164,7 +167,7 @@ void ContactForce::run(engine::StepContext& ctx) {
     // Tangential spring in the current tangent plane, then stick or slide.
     const Vec3 v_t = u_rel - u_rel.dot(n) * n;
     Vec3& spring = cand.tangential[i];
-    spring -= spring.dot(n) * n;
+    carry_spring_to_tangent_plane(spring, n);
     spring += v_t * dt;
     Vec3 f_t = -(k_t * spring + c_t * v_t);
     const double limit = c.friction * f_n.norm();

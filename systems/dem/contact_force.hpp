@@ -38,13 +38,17 @@ namespace systems::dem {
 /// harder than a corner impact.
 ///
 /// Tangential force (Eqs. 21-24): relative tangential velocity v_t = u_rel - (u_rel.n_c) n_c,
-/// spring displacement delta_t accumulated over the contact (kept in the tangent plane):
-///   F_L = -(k_t delta_t + c_t v_t),  k_t = 2/7 k_n sqrt(l_kl),  c_t = 2/7 c_n l_kl^(1/4)    (22)
+/// spring displacement delta_t accumulated over the contact (turned into the current tangent
+/// plane at its length, carry_spring_to_tangent_plane):
+///   F_L = -(k_t delta_t + c_t v_t),  k_t = 2/7 k_n sqrt(l0),  c_t = 2/7 c_n l0^(1/4)        (22)
 ///   F_C = -mu_kl |F_n| tanh(8 |v_t|) v_t/|v_t|   (tanh argument in s/m, as the paper)    (21)
-/// The factors sqrt(l_kl) and l_kl^(1/4) make the units right: k_n [N/m^1.5] sqrt(m) = N/m
-/// for a spring on a displacement, c_n [N s/m^1.25] m^(1/4) = N s/m for a dashpot on a
-/// velocity; without them (as in the authors' code) k_t and c_t would carry the units of
-/// the Hertz constants and F_L would not be a force. We keep them.
+/// The factors sqrt(l0) and l0^(1/4) are the paper's, as written: l0, the particle spacing, not
+/// l_kl = l0/2 of k_n and c_n (the paper writes l^0_kl in Eq. 19's constants and l^0 in
+/// Eq. 22's; the SPEC makes the paper the reference where it is explicit). They make the units
+/// right: k_n [N/m^1.5] sqrt(m) = N/m for a spring on a displacement, c_n [N s/m^1.25] m^(1/4)
+/// = N s/m for a dashpot on a velocity. (Until this was reviewed floe used l_kl here, which
+/// gave k_t 1/sqrt(2) and c_t 2^(-1/4) of the paper's; measured by
+/// DemContact.static_friction_spring_has_the_stiffness_of_eq22.)
 /// Eq. 24 takes the smaller of the two. Read literally, a body at rest has F_C = 0 < |F_L| and
 /// feels no friction at all: a floe on a 15 deg slope with mu = 0.41 creeps down at the speed
 /// where mu |F_n| tanh(8 v) balances its weight, about 0.1 m/s (measured: 9 cm in 1 s). So by
@@ -54,7 +58,7 @@ namespace systems::dem {
 /// delta_t = -(F_t + c_t v_t) / k_t, the value that gives the applied force, so the contact
 /// sticks again once the slip stops. The spring makes the force continuous at v_t = 0, which
 /// is what the tanh of Eq. 21 was for, so the tanh is not needed here (and with the stiff k_t
-/// of Eq. 22 it cannot hold a body: any slip faster than mu |F_n| / (k_t dt_s) ~ 0.4 mm/s
+/// of Eq. 22 it cannot hold a body: any slip faster than mu |F_n| / (k_t dt_s) ~ 0.3 mm/s
 /// stays a slip at the tiny tanh force). `tangential = "paper_min"` gives Eq. 24 as written.
 /// mu_kl: mean of the two (Eq. 23, theta = 1), the wall's own mu for a fixed or forced l.
 ///
@@ -65,6 +69,20 @@ namespace systems::dem {
 /// mass of the force at the pair midpoint (r_k + r_l)/2, which keeps the total angular
 /// momentum. A pair overlapping by more than half a spacing is a numerical failure (body
 /// penetration) naming both bodies and the particle. Units: SI.
+/// Carries the tangential spring delta_t of a contact into the tangent plane of the current
+/// normal n (unit): the normal part is removed and the rest scaled back to the spring's old
+/// length, so a contact whose normal turns keeps its stored tangential force instead of losing
+/// a factor cos(turn) at every sub-step (the rule of LAMMPS's and LIGGGHTS's history models).
+/// A spring along n has no tangential part left: it becomes zero.
+inline void carry_spring_to_tangent_plane(Vec3& spring, const Vec3& n) {
+  const double length = spring.norm();
+  if (length == 0.0) return;
+  spring -= spring.dot(n) * n;
+  const double projected = spring.norm();
+  if (projected > 1e-12 * length) spring *= length / projected;
+  else spring.setZero();
+}
+
 class ContactForce final : public engine::SystemBase<ContactForce> {
  public:
   static constexpr std::string_view kName = "dem/contact_force";

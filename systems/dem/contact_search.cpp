@@ -78,7 +78,10 @@ void ContactSearch::setup(engine::StepContext& ctx) {
     for (Index i : body.particles) {
       const auto si = static_cast<std::size_t>(i);
       if (body.motion == BodyMotion::Free) s.radius[b] = std::max(s.radius[b], offset[si].norm());
-      if (body.motion != BodyMotion::Fixed || static_cast<ParticleKind>(kind[si]) != ParticleKind::Wall) continue;
+      // Fixed solids: tank and box walls, and the wall shell of a held floe (`fixed = true`),
+      // which a free floe must hit like any fixed solid.
+      const auto k = static_cast<ParticleKind>(kind[si]);
+      if (body.motion != BodyMotion::Fixed || (k != ParticleKind::Wall && k != ParticleKind::FloeWall)) continue;
       const auto c = cell_of(pos[si], s.cell);
       keyed.emplace_back(cell_key(c[0], c[1], c[2]), i);
       const auto cc = cell_of(pos[si], s.coarse);

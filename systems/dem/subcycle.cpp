@@ -3,7 +3,9 @@
 
 #include "engine/scene/scene.hpp"
 #include "engine/store/body_store.hpp"
+#include "engine/store/core_components.hpp"
 #include "systems/components/dem.hpp"
+#include "systems/dem/contact_search.hpp"
 #include "systems/dem/material.hpp"
 
 #include <fmt/format.h>
@@ -59,12 +61,13 @@ SubCycle::SubCycle(engine::SystemArgs& args) {
   };
   for (std::size_t i = 0; i < d.floes.size(); ++i) {
     const auto& f = d.floes[i];
+    if (f.fixed) continue;  // a held floe does not move: it is the solid others land on
     const auto n = lattice(f);
     const double face = dim == 3 ? n[1] * n[2] : n[2];  // its largest face
     const double mass = mass_of(f);
     for (std::size_t b = 0; b < materials.body_count(); ++b) {
       if (b == first_floe + i) continue;
-      const bool other_free = b >= first_floe;
+      const bool other_free = b >= first_floe && !d.floes[b - first_floe].fixed;
       const double other = other_free ? mass_of(d.floes[b - first_floe]) : 0.0;
       const double reduced = other_free ? mass * other / (mass + other) : mass;
       const double e = materials.pair(first_floe + i, b, other_free).modulus;
@@ -89,7 +92,18 @@ std::string SubCycle::describe() const {
 
 void SubCycle::declare(engine::AccessList& a) const {
   for (const auto& s : inner_) s->declare(a);
-  a.read<engine::Clock>().read<ContactCandidates>().write<DemSubStep>();
+  // The sub-cycle itself searches again when a body has left its skin (ContactSearch::build).
+  a.read<engine::Clock>()
+      .read<engine::Position>()
+      .read<engine::Velocity>()
+      .read<engine::Kind>()
+      .read<engine::BodyId>()
+      .read<WallNormal>()
+      .read<FaceFlag>()
+      .write<engine::BodyStore>()
+      .write<ContactSearchState>()
+      .write<ContactCandidates>()
+      .write<DemSubStep>();
 }
 
 void SubCycle::setup(engine::StepContext& ctx) {
@@ -110,29 +124,52 @@ void SubCycle::setup(engine::StepContext& ctx) {
   for (std::size_t i = 0; i < inner_.size(); ++i) inner_[i]->setup(*inner_contexts_[i]);
 }
 
+long SubCycle::substeps_for(engine::StepContext& ctx, double span, double limit) const {
+  const double needed = std::ceil(span / limit - 1e-9);
+  if (needed > static_cast<double>(max_substeps_))
+    ctx.fail("Eq. 33 asks for {:.0f} sub-steps of {:.3g} s in this step of {:.3g} s, more than max_substeps = {} "
+             "(a very stiff or very light contact); raise max_substeps or lower the outer dt",
+             needed, limit, ctx.clock().dt, max_substeps_);
+  return std::max(1L, static_cast<long>(needed));
+}
+
 void SubCycle::run(engine::StepContext& ctx) {
   const auto& clock = ctx.clock();
-  const auto& cand = ctx.resource<ContactCandidates>();
-  long count = 1;
-  if (cand.contact_possible()) {
-    const double limit = substep_ > 0 ? substep_ : cand.substep_limit;
-    const double needed = std::ceil(clock.dt / limit - 1e-9);
-    if (needed > static_cast<double>(max_substeps_))
-      ctx.fail("Eq. 33 asks for {:.0f} sub-steps of {:.3g} s in this step of {:.3g} s, more than max_substeps = {} "
-               "(a very stiff or very light contact); raise max_substeps or lower the outer dt",
-               needed, limit, clock.dt, max_substeps_);
-    count = std::max(1L, static_cast<long>(needed));
-  }
+  auto& cand = ctx.resource_mut<ContactCandidates>();
+  auto& state = ctx.resource_mut<ContactSearchState>();
+  const auto& bodies = ctx.resource<engine::BodyStore>().bodies;
+  auto limit = [&] { return substep_ > 0 ? substep_ : cand.substep_limit; };
+  // Sub-steps left, their length, and where they start: N_dt is planned over what is left of
+  // the step, and planned again whenever the candidates are rebuilt inside the cycle (a body
+  // left its skin): the new candidates can hold a faster or lighter contact, whose Eq. 33
+  // bound is lower than the one the step started with.
+  long count = cand.contact_possible() ? substeps_for(ctx, clock.dt, limit()) : 1;
+  double dt_s = clock.dt / static_cast<double>(count), start = clock.time, worst_ratio = 0.0;
+  long done = 0, total = 0, replans = 0;
   auto& sub = ctx.resource_mut<DemSubStep>();
-  const double dt_s = clock.dt / static_cast<double>(count);
-  for (long i = 0; i < count; ++i) {
-    sub = DemSubStep{dt_s, clock.time + static_cast<double>(i) * dt_s, i, count};
+  while (done < count) {
+    if (done > 0 && cand.contact_possible() && candidates_stale(bodies, state, cand)) {
+      const double left = static_cast<double>(count - done) * dt_s;
+      ContactSearch::build(ctx, state, cand, left);
+      if (cand.contact_possible() && dt_s > limit() * (1.0 + 1e-9)) {
+        start += static_cast<double>(done) * dt_s;
+        count = substeps_for(ctx, left, limit()), done = 0;
+        dt_s = left / static_cast<double>(count);
+        ++replans;
+      }
+    }
+    if (cand.contact_possible()) worst_ratio = std::max(worst_ratio, dt_s / limit());
+    sub = DemSubStep{dt_s, start + static_cast<double>(done) * dt_s, done, count};
     if (chain_) graph_->run_serial();
     else graph_->run();
+    ++done, ++total;
   }
   sub = DemSubStep{};
-  ctx.report("dem_substeps", static_cast<double>(count));
+  ctx.report("dem_substeps", static_cast<double>(total));
   ctx.report("dem_substep_s", dt_s);
+  // Largest dt_s / (Eq. 33 bound of the candidates at that sub-step); at most 1 when Eq. 33 holds.
+  ctx.report("dem_eq33_ratio", worst_ratio);
+  ctx.report("dem_replans", static_cast<double>(replans));
 }
 
 }  // namespace systems::dem

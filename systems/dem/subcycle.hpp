@@ -14,6 +14,10 @@ namespace systems::dem {
 ///   * Candidate contacts exist (dem/contact_search): N_dt = ceil(dt_f / dt_lim), dt_lim the
 ///     Eq. 33 bound min t_c / 100 of the candidates, or the `substep` given by hand.
 ///   * None: N_dt = 1 and the contact system has nothing to do.
+///   * A body leaves its search skin inside the cycle: the candidates are rebuilt and N_dt is
+///     planned again over the rest of the step, so Eq. 33 holds for the new candidates too
+///     (reported per step: `dem_eq33_ratio`, the largest dt_s / bound, <= 1, and
+///     `dem_replans`, how often N_dt was raised inside the step).
 /// The hydrodynamic force and torque in the body records (and gravity) stay fixed over the
 /// sub-steps; the contact force is recomputed at every one. More than `max_substeps` sub-steps
 /// in one step is a numerical failure naming the step. A `substep` that breaks Eq. (33) for a
@@ -30,6 +34,8 @@ class SubCycle final : public engine::SystemBase<SubCycle> {
   std::string describe() const override;
 
  private:
+  /// Sub-steps of at most `limit` over `span` seconds; more than max_substeps is a failure.
+  long substeps_for(engine::StepContext& ctx, double span, double limit) const;
   std::vector<engine::ConfigTable> inner_params_;
   std::vector<std::unique_ptr<engine::System>> inner_;
   std::vector<std::unique_ptr<engine::StepContext>> inner_contexts_;

@@ -10,6 +10,7 @@
 #include <oneapi/tbb/parallel_reduce.h>
 
 #include <algorithm>
+#include <limits>
 
 namespace systems::mps {
 
@@ -37,11 +38,15 @@ double parallel_sum(Index begin, Index end, F&& f) {
       [](double a, double b) { return a + b; });
 }
 
+/// Largest f(i) over [begin, end); -infinity for an empty range, so a caller's "none found"
+/// value (any f(i) below every real one, e.g. -1e300) comes out as itself, and all-negative
+/// values (a coordinate below z = 0) are not lifted to 0.
 template <class F>
 double parallel_max(Index begin, Index end, F&& f) {
-  if (end <= begin) return 0.0;
+  constexpr double none = -std::numeric_limits<double>::infinity();
+  if (end <= begin) return none;
   return oneapi::tbb::parallel_reduce(
-      oneapi::tbb::blocked_range<Index>(begin, end, kGrain), 0.0,
+      oneapi::tbb::blocked_range<Index>(begin, end, kGrain), none,
       [&](const auto& r, double acc) {
         for (Index i = r.begin(); i != r.end(); ++i) acc = std::max(acc, f(i));
         return acc;

@@ -31,7 +31,7 @@ void PressureGradientOp::declare(engine::AccessList& a) const {
 
 Vec3 PressureGradientOp::gradient(std::size_t i, std::span<const Vec3> pos, std::span<const double> p,
                                   const Interactions& inter, engine::IndexRange pressure_rows,
-                                  engine::IndexRange floe_rows, int dim, double n0, bool stabilise) {
+                                  engine::IndexRange floe_rows, int dim, double n0, double l0, bool stabilise) {
   auto has_pressure = [&](Index j) { return pressure_rows.contains(j) || floe_rows.contains(j); };
   double pmin = p[i];
   if (stabilise)
@@ -46,7 +46,7 @@ Vec3 PressureGradientOp::gradient(std::size_t i, std::span<const Vec3> pos, std:
     if (!has_pressure(j)) continue;
     const auto sj = static_cast<std::size_t>(j);
     const Vec3 rij = pos[sj] - pos[i];
-    const double r2 = rij.squaredNorm();
+    const double r2 = clamped_r2(rij, l0);
     const double w = inter.weight[k];
     c.noalias() += (w / r2) * rij * rij.transpose();
     g += ((p[sj] - pmin) * w / r2) * rij;
@@ -67,10 +67,10 @@ void PressureGradientOp::run(engine::StepContext& ctx) {
   const auto rows = ctx.range(engine::ParticleKind::Fluid, engine::ParticleKind::Wall);
   const auto floe = ctx.range(engine::ParticleKind::FloeWall);
   const int dim = ctx.scene().dimension;
-  const double n0 = fluid_.kernel.n0;
+  const double n0 = fluid_.kernel.n0, l0 = fluid_.kernel.l0;
   if (!conservative_) {
     parallel_range(fluid.begin, fluid.end, [&](Index i) {
-      grad[static_cast<std::size_t>(i)] = gradient(static_cast<std::size_t>(i), pos, p, inter, rows, floe, dim, n0, stabilise_);
+      grad[static_cast<std::size_t>(i)] = gradient(static_cast<std::size_t>(i), pos, p, inter, rows, floe, dim, n0, l0, stabilise_);
     });
     return;
   }
@@ -84,7 +84,7 @@ void PressureGradientOp::run(engine::StepContext& ctx) {
       const Index j = inter.index[k];
       const auto sj = static_cast<std::size_t>(j);
       const bool has_p = rows.contains(j) || floe.contains(j);
-      const Vec3 t = conservative_pair(p[si], p[sj], has_p, pos[sj] - pos[si], inter.weight[k]);
+      const Vec3 t = conservative_pair(p[si], p[sj], has_p, pos[sj] - pos[si], inter.weight[k], l0);
       g += t;
       if (floe_all.contains(j)) from_floes += t;
     }

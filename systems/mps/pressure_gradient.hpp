@@ -4,6 +4,8 @@
 #include "systems/components/mps.hpp"
 #include "systems/mps/kernel.hpp"
 
+#include <algorithm>
+
 namespace systems::mps {
 
 /// First-order corrected pressure gradient with the minimum-pressure stabiliser (paper Eq. 18;
@@ -38,7 +40,7 @@ class PressureGradientOp final : public engine::SystemBase<PressureGradientOp> {
   /// The gradient at particle i; `stabilise` = false uses P^_i = P_i (exact on linear fields).
   static Vec3 gradient(std::size_t i, std::span<const Vec3> pos, std::span<const double> p,
                        const Interactions& inter, engine::IndexRange pressure_rows, engine::IndexRange floe_rows,
-                       int dim, double n0, bool stabilise);
+                       int dim, double n0, double l0, bool stabilise);
 
   /// Reads `form` from this system's table: "corrected" (Eq. 18) or "conservative"; the
   /// coupling reads it too, so its force is the pairs' reaction exactly when the form is.
@@ -46,9 +48,16 @@ class PressureGradientOp final : public engine::SystemBase<PressureGradientOp> {
 
   /// Pair term of the conservative form, (P_i + P~_j) w_ij / |r_ij|^2 r_ij: the force on i from j
   /// is -(d / n0) l0^d times this.
-  static Vec3 conservative_pair(double pi, double pj, bool j_has_pressure, const Vec3& rij, double w) {
+  static Vec3 conservative_pair(double pi, double pj, bool j_has_pressure, const Vec3& rij, double w, double l0) {
     const double pt = j_has_pressure ? pj : pi;
-    return ((pi + pt) * w / rij.squaredNorm()) * rij;
+    return ((pi + pt) * w / clamped_r2(rij, l0)) * rij;
+  }
+
+  /// |r_ij|^2, at least (1e-3 l0)^2: the clamp of the kernel (mps/kernel.hpp), so two coincident
+  /// particles give a zero pair term (r_ij = 0 has no direction) instead of 0/0 = NaN.
+  static double clamped_r2(const Vec3& rij, double l0) {
+    const double floor = 1e-3 * l0;
+    return std::max(rij.squaredNorm(), floor * floor);
   }
 
  private:

@@ -15,7 +15,9 @@ PressurePoisson::PressurePoisson(engine::SystemArgs& a) : fluid_(FluidParameters
   auto& p = a.params;
   tolerance_ = p.get_real("tolerance", 1e-8, engine::Bounds::open_closed(0.0, 1.0), "relative residual |r| / |b| to reach");
   max_iterations_ = p.get_int("max_iterations", 2000, engine::Bounds::closed(1, 1e7), "CG iterations before failing");
-  compressibility_ = p.get_real("compressibility", 1e-8, engine::Bounds::non_negative(), "alpha_c of Eq. 14 [m s^2/kg]");
+  compressibility_ = p.get_real("compressibility", 1e-8, engine::Bounds::positive(),
+                                 "alpha_c of Eq. 14 [m s^2/kg] (the paper: 1e-9 to 1e-8; 0 would leave a particle without "
+                                 "pressure neighbours with a zero PPE diagonal)");
   relaxation_ = p.get_real("relaxation", 0.01, engine::Bounds::open_closed(0.0, 1.0), "gamma of Eq. 14");
   clamp_negative_ = p.get_bool("clamp_negative", true,
                                "set negative pressures to 0 after the solve (see the class documentation)");

@@ -113,3 +113,28 @@ TEST_CASE("DemScenes.dry_scene_builds_no_fluid_task_and_writes_the_body_series")
   CHECK(x[2][0] == doctest::Approx(0.5));
   CHECK(std::ifstream(out + "/bodies.h5").good());
 }
+
+// Eq. 33 at every sub-step, also when the candidates are rebuilt inside the cycle: in the pile of
+// 100 floes, bodies leave their search skin in mid-step and the new candidates hold faster or
+// lighter contacts than the step started with. The sub-cycle then plans N_dt again over the rest
+// of the step. Before it did, dt_s stayed at the step's first plan: in the first 0.11 s of this
+// pile 5 steps ran up to 1.34 times the Eq. 33 bound (164 steps in the whole 1 s run).
+TEST_CASE("DemScenes.pile_subcycle_keeps_eq33_when_the_candidates_change_inside_the_step") {
+  auto sim = floe_test::load_scene("dem_pile_3d.toml", {"end_time=0.2"});
+  auto& clock = sim->resources().get<engine::Clock>();
+  double worst = 0.0, replans = 0.0;
+  long steps_in_contact = 0;
+  while (clock.time < clock.end_time - 1e-12) {
+    sim->step();
+    const double ratio = sim->diagnostics().get("dem_eq33_ratio", -1.0);
+    REQUIRE(ratio >= 0.0);
+    worst = std::max(worst, ratio);
+    replans += sim->diagnostics().get("dem_replans", 0.0);
+    steps_in_contact += sim->diagnostics().get("dem_pairs", 0.0) > 0.0;
+  }
+  MESSAGE(fmt::format("pile, 0.2 s: {} steps in contact, {} re-plans inside a step, largest dt_s / Eq. 33 bound {:.6f}",
+                      steps_in_contact, replans, worst));
+  CHECK(steps_in_contact > 10);
+  CHECK(replans > 0.0);  // the case this test is about happened
+  CHECK(worst <= 1.0 + 1e-9);
+}

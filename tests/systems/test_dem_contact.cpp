@@ -13,6 +13,7 @@
 #include "engine/store/body_store.hpp"
 #include "engine/store/core_components.hpp"
 #include "systems/components/dem.hpp"
+#include "systems/dem/contact_force.hpp"
 #include "tests/support/scene_runner.hpp"
 
 #include <doctest/doctest.h>
@@ -325,4 +326,83 @@ name = "t_c"
                       hertz_table(alpha, 1), o["t_c"], t_c, 100 * (o["t_c"] / t_c - 1)));
   CHECK(std::abs(o["t_c"] / t_c - 1) < 0.05);
   CHECK(std::abs(o["e"] - hertz_table(alpha, 1)) < 0.02);
+}
+
+// A held floe (`fixed = true`) is a fixed solid for the contact model as well as for the fluid:
+// a free floe dropped on it comes to rest on its top face (before this was fixed, the held
+// floe's wall particles were in no contact search and the free floe fell through it to the
+// tank floor).
+TEST_CASE("DemContact.a_free_floe_lands_and_rests_on_a_held_floe") {
+  const std::string held = "\n[[floe]]\nlabel = \"H\"\nsize = [0.04, 0.04, 0.015]\ncentre = [0.05, 0.05, 0.0075]\n"
+                           "density = 868.0\nmaterial = \"pp\"\nfixed = true\n";
+  // F (1.5 cm high) 2 mm above H's top (z = 0.015 m), released at rest.
+  auto sim = floe_test::load_text(box_scene(0.3, 1.25e-4, "[0.0, 0.0, -9.81]", "[0.05, 0.05, 0.0245]", "", 0.05) + held);
+  const auto& bodies = sim->resources().get<BodyStore>().bodies;
+  const auto& f = bodies[bodies.size() - 2];
+  REQUIRE(f.label == "F");
+  REQUIRE(bodies.back().motion == BodyMotion::Fixed);
+  auto& clock = sim->resources().get<Clock>();
+  while (clock.time < clock.end_time - 1e-12) sim->step();
+  // At rest on H: F's centre 0.75 cm above H's top face, to the Hertz overlap (~1e-7 m).
+  MESSAGE(fmt::format("F at rest: z = {:.5f} m (on H: 0.02250 m, on the floor: 0.00750 m), |v| = {:.2e} m/s", f.com.z(),
+                      f.velocity.norm()));
+  CHECK(std::abs(f.com.z() - 0.0225) < 0.05 * kL0);
+  CHECK(f.velocity.norm() < 1e-3);
+  CHECK(bodies.back().com.z() == 0.0075);  // the held floe did not move
+}
+
+// The tangential spring of Eq. 22 at rest: a floe on a 5 deg slope (below the friction angle,
+// so every pair sticks, including the least loaded row) holds its weight's slope component on
+// the 16 springs of its bottom face. In equilibrium each spring is stretched by
+//   s = m g sin(5 deg) / (16 k_t),  k_t = 2/7 k_n sqrt(l0) = 2/7 (4/3 E_kl sqrt(l0/2)) sqrt(l0),
+// the paper's Eq. 22 with its l0 (a k_t with sqrt(l_kl) = sqrt(l0/2) instead would stretch the
+// springs sqrt(2) = 1.41 times as far). The floe slips a little while the contact builds up
+// (no normal force, no friction), so the stretch is read from the contact's spring state, not
+// from the floe's displacement.
+TEST_CASE("DemContact.static_friction_spring_has_the_stiffness_of_eq22") {
+  const double t = 5.0 * M_PI / 180.0;
+  auto sim = floe_test::load_text(
+      box_scene(0.1, 1.25e-4, fmt::format("[{}, 0.0, {}]", 9.81 * std::sin(t), -9.81 * std::cos(t)), "[0.03, 0.05, 0.0075]", "", 0.05, 0.4));
+  const auto& body = sim->resources().get<BodyStore>().bodies.back();
+  auto& clock = sim->resources().get<Clock>();
+  while (clock.time < clock.end_time - 1e-12) sim->step();
+  const auto& cand = sim->resources().get<systems::ContactCandidates>();
+  double s = 0.0, sideways = 0.0;
+  int stretched = 0;
+  for (const Vec3& spring : cand.tangential)
+    if (spring.squaredNorm() > 0.0) s += spring.x(), sideways += std::abs(spring.y()), ++stretched;
+  REQUIRE(stretched == 16);
+  s /= stretched;  // along the pull: the spring force F_L = -k_t delta_t holds the floe back
+  const double k_t = 2.0 / 7.0 * (4.0 / 3.0 * kPairModulus * std::sqrt(0.5 * kL0)) * std::sqrt(kL0);
+  const double expected = body.mass * 9.81 * std::sin(t) / (16.0 * k_t);
+  MESSAGE(fmt::format("spring stretch {:.4e} m, m g sin / (16 k_t) = {:.4e} m ({:+.2f} %); floe speed {:.1e} m/s", s, expected,
+                      100 * (s / expected - 1), body.velocity.norm()));
+  CHECK(body.velocity.norm() < 1e-6);  // at rest: no dashpot force
+  CHECK(std::abs(s / expected - 1.0) < 0.02);
+  CHECK(sideways < 1e-6 * std::abs(s) * stretched);
+}
+
+// A spring carried into a turned tangent plane keeps its length (and so its force): the plain
+// projection would shorten it by cos(turn) at every sub-step in which the normal turns.
+TEST_CASE("DemContact.tangential_spring_keeps_its_length_when_the_normal_turns") {
+  const Vec3 n0(0.0, 0.0, 1.0);
+  Vec3 spring(3e-7, -1e-7, 0.0);
+  const double length = spring.norm();
+  // Turn the normal by 1 degree per sub-step about a tilted axis, 60 times (60 degrees).
+  const Eigen::AngleAxisd turn(M_PI / 180.0, Vec3(1.0, 2.0, 0.5).normalized());
+  Vec3 n = n0, plain = spring;
+  for (int i = 0; i < 60; ++i) {
+    n = (turn * n).normalized();
+    systems::dem::carry_spring_to_tangent_plane(spring, n);
+    plain -= plain.dot(n) * n;
+    CHECK(std::abs(spring.dot(n)) < 1e-12 * length);
+  }
+  CHECK(spring.norm() == doctest::Approx(length).epsilon(1e-12));
+  MESSAGE(fmt::format("after 60 one-degree turns: carried {:.6e} m, projected only {:.6e} m (of {:.6e} m)", spring.norm(),
+                      plain.norm(), length));
+  CHECK(plain.norm() < 0.999 * length);  // what the rescaling prevents
+  // A spring along the new normal has no tangential part: it becomes zero.
+  Vec3 along = 2e-7 * n;
+  systems::dem::carry_spring_to_tangent_plane(along, n);
+  CHECK(along.norm() == 0.0);
 }

@@ -166,7 +166,7 @@ TEST_CASE("PressureGradient.corrected_gradient_is_exact_on_linear_fields_and_zer
     for (const auto& r : c.pos) linear.push_back(5.0 + b.dot(r)), constant.push_back(7.0);
     const IndexRange all{0, static_cast<Index>(c.pos.size())}, none{0, 0};
     const std::size_t centre = c.pos.size() / 2;
-    const Vec3 g = systems::mps::PressureGradientOp::gradient(centre, c.pos, linear, c.inter, all, none, dim, k.n0, false);
+    const Vec3 g = systems::mps::PressureGradientOp::gradient(centre, c.pos, linear, c.inter, all, none, dim, k.n0, l0, false);
     CHECK((g - b).norm() < 1e-9 * b.norm());
     // The uncorrected MPS gradient is not exact on this irregular cloud: the test can tell.
     Vec3 plain = Vec3::Zero();
@@ -178,8 +178,44 @@ TEST_CASE("PressureGradient.corrected_gradient_is_exact_on_linear_fields_and_zer
     CHECK((plain - b).norm() > 1e-3 * b.norm());
     // Gradient of a constant is zero, with and without the minimum-pressure stabiliser.
     for (bool stabilise : {false, true}) {
-      const Vec3 z = systems::mps::PressureGradientOp::gradient(centre, c.pos, constant, c.inter, all, none, dim, k.n0, stabilise);
+      const Vec3 z = systems::mps::PressureGradientOp::gradient(centre, c.pos, constant, c.inter, all, none, dim, k.n0, l0, stabilise);
       CHECK(z.norm() < 1e-10);
     }
+  }
+}
+
+// Two particles on the same spot (a collision the collision model missed, or a bad initial
+// lattice): the kernel clamps r at 1e-3 l0, and the gradient's 1/|r_ij|^2 must be clamped the
+// same way, else the pair gives 0/0 = NaN, which spreads through the correction to the whole
+// run. Coincident particles have no direction between them: their pair adds nothing, and the
+// gradient of a linear field stays the field's (the other neighbours still span the space).
+TEST_CASE("PressureGradient.coincident_particles_give_a_finite_gradient_in_both_forms") {
+  for (int dim : {2, 3}) {
+    CAPTURE(dim);
+    const double l0 = 0.01;
+    const Kernel k = Kernel::on_lattice(dim, l0, 2.1 * l0);
+    const int n = dim == 2 ? 9 : 7;
+    Cloud c = jittered_cloud(dim, n, l0, 0.0, k);
+    const std::size_t centre = c.pos.size() / 2;
+    // Move the centre's first neighbour onto it; its weight becomes the kernel's clamped value.
+    const std::size_t first = c.inter.begin(centre);
+    const auto j = static_cast<std::size_t>(c.inter.index[first]);
+    c.pos[j] = c.pos[centre];
+    c.inter.weight[first] = k.weight(0.0);
+    REQUIRE(std::isfinite(c.inter.weight[first]));
+    const Vec3 b(3.0, dim == 3 ? -1.5 : 0.0, -2.0);
+    std::vector<double> linear;
+    for (const auto& r : c.pos) linear.push_back(5.0 + b.dot(r));
+    const IndexRange all{0, static_cast<Index>(c.pos.size())}, none{0, 0};
+    for (bool stabilise : {false, true}) {
+      const Vec3 g = systems::mps::PressureGradientOp::gradient(centre, c.pos, linear, c.inter, all, none, dim, k.n0, l0, stabilise);
+      CAPTURE(stabilise);
+      CHECK(g.allFinite());
+      if (!stabilise) CHECK((g - b).norm() < 1e-9 * b.norm());
+    }
+    const Vec3 pair = systems::mps::PressureGradientOp::conservative_pair(linear[centre], linear[j], true, c.pos[j] - c.pos[centre],
+                                                                          c.inter.weight[first], l0);
+    CHECK(pair.allFinite());
+    CHECK(pair.norm() == 0.0);
   }
 }

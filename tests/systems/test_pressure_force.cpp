@@ -13,7 +13,8 @@
 using namespace engine;
 
 namespace {
-std::unique_ptr<Simulation> held_floe(const std::string& rotation, const std::string& gravity = "[0.0, 0.0, 0.0]") {
+std::unique_ptr<Simulation> held_floe(const std::string& rotation, const std::string& gravity = "[0.0, 0.0, 0.0]",
+                                      bool fixed = true) {
   return floe_test::load_text(fmt::format(R"(
 dimension = 3
 spacing = 0.005
@@ -30,13 +31,13 @@ centre = [0.0, 0.0, 0.0]
 rotation_deg = {}
 density = 868.0
 material = "pp"
-fixed = true
+fixed = {}
 [material.pp]
 youngs_modulus = 3.3e9
 poisson_ratio = 0.40
 friction = 0.412
 )",
-                                          gravity, rotation));
+                                          gravity, rotation, fixed));
 }
 }  // namespace
 
@@ -55,7 +56,9 @@ TEST_CASE("PressureForce.uniform_pressure_gives_no_net_force_or_torque_on_a_clos
 }
 
 TEST_CASE("PressureForce.hydrostatic_field_gives_archimedes_exactly_and_no_torque") {
-  for (const char* rot : {"[0.0, 0.0, 0.0]", "[0.0, 0.0, 30.0]"}) {
+  // Rotations about each axis and about all three: the exposed faces then point along every
+  // direction of the field, and each face centre must still get its own pressure.
+  for (const char* rot : {"[0.0, 0.0, 0.0]", "[0.0, 0.0, 30.0]", "[30.0, 0.0, 0.0]", "[0.0, -40.0, 0.0]", "[25.0, 40.0, -60.0]"}) {
     auto sim = held_floe(rot, "[0.0, 0.0, -9.81]");
     auto& p = sim->store().column<systems::Pressure>();
     const auto& pos = sim->store().column<Position>();
@@ -72,5 +75,45 @@ TEST_CASE("PressureForce.hydrostatic_field_gives_archimedes_exactly_and_no_torqu
     CHECK(std::abs(b.force_hydro.x()) < 1e-12 * archimedes);
     CHECK(std::abs(b.force_hydro.y()) < 1e-12 * archimedes);
     CHECK(b.torque_hydro.norm() < 1e-12 * archimedes * 0.05);
+  }
+}
+
+// A free floe accelerating at a (here set by hand: the coupling alone runs, nothing moves it) in
+// fluid that accelerates with it, where grad P = rho (g - a) (Euler's equation in the body's
+// frame). The force is -integral of grad P = rho V (a - g), the buoyancy of the apparent
+// gravity g - a, whatever the orientation, and no torque about the centre. The coupling carries
+// each particle's pressure to its face with the body's mean acceleration over the last fluid
+// step, (v_n - v_n-1) / dt: the test gives the body the velocity a dt between two steps, and a
+// last-sub-step contact force far from the step's mean. Before, the carry-out used
+// g + (F_h + F_c)/m with the last sub-step's F_c: here 50 a plus last step's buoyancy.
+TEST_CASE("PressureForce.accelerating_floe_in_fluid_accelerating_with_it_gets_rho_v_times_a_minus_g") {
+  const Vec3 g(0.0, 0.0, -9.81), a(2.0, -1.0, 3.0);
+  for (const char* rot : {"[0.0, 0.0, 0.0]", "[30.0, 0.0, 0.0]", "[0.0, -40.0, 0.0]", "[25.0, 40.0, -60.0]"}) {
+    auto sim = held_floe(rot, "[0.0, 0.0, -9.81]", false);
+    auto& body = sim->resources().get<BodyStore>().bodies.front();
+    REQUIRE(body.motion == BodyMotion::Free);
+    auto& p = sim->store().column<systems::Pressure>();
+    const auto& pos = sim->store().column<Position>();
+    // P = rho (g - a).(r - r_top), with r_top far along a - g so that P > 0 on the whole floe.
+    const Vec3 top = 0.1 * (a - g).normalized();
+    auto fill = [&] {
+      for (std::size_t i = 0; i < p.size(); ++i) p[i] = 1000.0 * (g - a).dot(pos[i] - top);
+    };
+    fill();
+    sim->step();  // at rest so far
+    const double dt = sim->resources().get<Clock>().dt;
+    REQUIRE(dt > 0.0);
+    body.velocity = a * dt;  // what a step of acceleration a does
+    // ... for instance a contact spike at the end of the step, 50 times the step's mean force,
+    // which the fluid never saw: it must not enter the hydrodynamic force.
+    body.force_contact = 50.0 * body.mass * a;
+    fill();
+    sim->step();
+    const Vec3 expected = 1000.0 * 0.04 * 0.03 * 0.02 * (a - g);
+    CAPTURE(rot);
+    MESSAGE(fmt::format("F_h = ({:.6f}, {:.6f}, {:.6f}) N, rho V (a - g) = ({:.6f}, {:.6f}, {:.6f}) N", body.force_hydro.x(),
+                        body.force_hydro.y(), body.force_hydro.z(), expected.x(), expected.y(), expected.z()));
+    CHECK((body.force_hydro - expected).norm() < 1e-9 * expected.norm());
+    CHECK(body.torque_hydro.norm() < 1e-9 * expected.norm() * 0.05);
   }
 }
