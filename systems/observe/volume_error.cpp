@@ -3,6 +3,8 @@
 
 #include "systems/mps/parallel.hpp"
 
+#include <cmath>
+
 namespace systems::observe {
 
 VolumeError::VolumeError(engine::SystemArgs& a) : kernel_(mps::FluidParameters::read(a).kernel) {
@@ -26,7 +28,14 @@ void VolumeError::run(engine::StepContext& ctx) {
     const auto si = static_cast<std::size_t>(i);
     return bulk(si) ? n0 / nd[si] - 1.0 : 0.0;
   });
-  ctx.resource_mut<engine::Observables>().set(name_, count > 0 ? sum / count : 0.0);
+  // Compression and expansion cancel in the mean; the mean of |n_i / n0 - 1| cannot.
+  const double spread = mps::parallel_sum(fluid.begin, fluid.end, [&](Index i) {
+    const auto si = static_cast<std::size_t>(i);
+    return bulk(si) ? std::abs(nd[si] / n0 - 1.0) : 0.0;
+  });
+  auto& obs = ctx.resource_mut<engine::Observables>();
+  obs.set(name_, count > 0 ? sum / count : 0.0);
+  obs.set(name_ + "_abs", count > 0 ? spread / count : 0.0);
 }
 
 }  // namespace systems::observe

@@ -13,6 +13,8 @@ namespace systems::observe {
 /// that NPCD (Eq. 28) keeps off the surface because their few neighbours sit symmetrically
 /// (a one-particle sheet, two particles either side of a thin jet): their n_i counts missing
 /// neighbours, not expansion, and one of them alone (n_i -> 0) would swamp the mean.
+/// Compression in one place and expansion in another cancel in that mean, so the observer also
+/// reports `<name>_abs`, the mean of |n_i / n0 - 1| over the same particles, which cannot.
 class VolumeError final : public engine::SystemBase<VolumeError> {
  public:
   static constexpr std::string_view kName = "observe/volume_error";

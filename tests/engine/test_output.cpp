@@ -66,7 +66,7 @@ TEST_CASE("Output.xdmf_points_at_hdf5_datasets_of_the_stated_size") {
   for (const char* c : {"t", "dt", "ppe_iterations", "ppe_residual", "fluid_count", "kinetic_energy", "mean_pnd_error"})
     CHECK_MESSAGE(diag.substr(0, diag.find('\n')).find(c) != std::string::npos, c);
   const std::string obs = slurp(out + "/observables.csv");
-  CHECK(obs.rfind("t,p_bed_Pa,volume_error,level_m\n", 0) == 0);
+  CHECK(obs.rfind("t,p_bed_Pa,volume_error,volume_error_abs,level_m\n", 0) == 0);
   const std::string summary = slurp(out + "/summary.json");
   for (const char* k : {"\"scene\"", "\"dimension\"", "\"particles\"", "\"steps\"", "\"simulated_time_s\"", "\"wall_time_s\"",
                         "\"threads\"", "\"particle_steps_per_s\"", "\"systems\"", "\"observables\"", "\"p_bed_Pa\""})

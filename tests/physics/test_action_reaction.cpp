@@ -59,3 +59,72 @@ TEST_CASE("Coupling.conservative_form_needs_no_minimum_pressure") {
   CHECK_THROWS_WITH_AS(floe_test::load_scene("float_rest_2d.toml", {kConservative, "system.mps/pressure_gradient.minimum_pressure=true"}),
                        doctest::Contains("minimum_pressure"), engine::SceneError);
 }
+
+// An independent reference for action and reaction: the total momentum of fluid and floe. A 2D
+// blob of water (10 x 10 cm at 5 mm) with a floe inside, no tank, no gravity, no viscosity (the
+// viscous term acts on the fluid only) and the collision model's distance cut to 0.01 l0 (it too
+// pushes fluid off solids without a reaction), so the pressure is the only force: the floe is
+// launched at 5 cm/s and sets the water moving. Sum m u over the fluid particles plus m v of the
+// floe must keep its initial value (the floe's) to round-off. This reads the particles'
+// velocities, not the coupling's pair sums. The paper's pair (Eq. 18 on the fluid, Eq. 30 on
+// the floe) is not conservative and is measured for contrast: its drift must be far larger.
+TEST_CASE("Coupling.conservative_form_keeps_the_total_momentum_of_fluid_and_floe") {
+  auto drift = [](bool conservative) {
+    std::vector<std::string> over = {"system.mps/collision.collision_distance=0.01"};
+    if (conservative) over.push_back(kConservative);
+    auto sim = floe_test::load_text(R"(
+dimension = 2
+spacing = 0.005
+end_time = 0.1
+gravity = [0.0, 0.0]
+[domain]
+min = [-0.1, -0.1]
+max = [0.2, 0.2]
+[fluid]
+viscosity = 0.0
+[time]
+max_velocity = 1.0
+[[fluid_block]]
+min = [0.0, 0.0]
+max = [0.1, 0.1]
+[[floe]]
+label = "F"
+size = [0.03, 0.02]
+centre = [0.05, 0.05]
+density = 868.0
+material = "pp"
+velocity = [0.05, 0.0]
+[material.pp]
+youngs_modulus = 3.3e9
+poisson_ratio = 0.40
+friction = 0.412
+)",
+                                    over);
+    const auto& body = sim->resources().get<engine::BodyStore>().bodies.back();
+    const auto& vel = sim->store().column<engine::Velocity>();
+    const auto fluid = sim->store().range(engine::ParticleKind::Fluid);
+    const double m_fluid = 1000.0 * 0.005 * 0.005;  // per metre of depth
+    auto momentum = [&] {
+      engine::Vec3 p = body.mass * body.velocity;
+      for (auto i = fluid.begin; i < fluid.end; ++i) p += m_fluid * vel[static_cast<std::size_t>(i)];
+      return p;
+    };
+    const engine::Vec3 p0 = momentum();
+    auto& clock = sim->resources().get<engine::Clock>();
+    double worst = 0.0, fluid_share = 0.0;
+    while (clock.time < clock.end_time - 1e-12) {
+      sim->step();
+      worst = std::max(worst, (momentum() - p0).norm() / p0.norm());
+      fluid_share = std::max(fluid_share, 1.0 - body.velocity.x() / 0.05);
+    }
+    return std::pair{worst, fluid_share};
+  };
+  const auto [cons, cons_share] = drift(true);
+  const auto [paper, paper_share] = drift(false);
+  MESSAGE(fmt::format("largest |P(t) - P(0)| / P(0) over 0.1 s: conservative {:.2e}, Eq. 18 + Eq. 30 {:.2e}; the floe lost up to "
+                      "{:.1f} % of its speed to the water",
+                      cons, paper, 100 * cons_share));
+  CHECK(cons_share > 0.05);  // the water really took momentum from the floe
+  CHECK(cons < 1e-10);
+  CHECK(paper > 1e3 * cons);
+}

@@ -105,6 +105,52 @@ TEST_CASE("RigidBody.torque_free_tumble_keeps_angular_momentum_over_1e4_steps") 
   CHECK(std::abs(0.5 * b.angular_velocity.dot(L) / e0 - 1.0) < 1e-3);            // energy kept too
 }
 
+// The torque-free symmetric top, against its closed form (an independent reference: the test
+// above checks L against I w recomputed from the particles). A floe with a square section
+// (I1 = I2 about its x and y axes, I3 about z) spinning at w = (w_perp, 0, w3) in its own frame:
+// Euler's equations give w3 = const and (w1, w2) turning about the symmetry axis at
+//   Omega = (I3 - I1) / I1 w3,   w1 = w_perp cos(Omega t), w2 = w_perp sin(Omega t)
+// in the body frame. Here Omega = -6 rad/s: one turn in ~1 s, 1e4 steps. The integrator is
+// first order (w from L at the start of the step, then an exact rotation): the phase error after
+// time t is about |w| |Omega| dt t / 2 = 3e-3 rad at dt = 1e-4 s, t = 1 s; it must stay under
+// 5e-3 and halve (ratio 0.4-0.6) at dt/2. A wrong gyroscopic term would not precess at Omega.
+TEST_CASE("RigidBody.symmetric_top_precesses_at_the_rate_of_eulers_equations") {
+  auto top_error = [](double dt) {
+    auto sim = floe_test::load_text(floe_scene(R"(
+[[floe]]
+label = "top"
+size = [0.02, 0.02, 0.04]
+centre = [0.0, 0.0, 0.0]
+density = 868.0
+material = "polypropylene"
+angular_velocity = [2.0, 0.0, 10.0]
+)") + "", {fmt::format("time.dt={}", dt)});
+    const auto& b = sim->resources().get<BodyStore>().bodies[0];
+    const double i1 = b.inertia_body(0, 0), i2 = b.inertia_body(1, 1), i3 = b.inertia_body(2, 2);
+    REQUIRE(i1 == doctest::Approx(i2).epsilon(1e-12));
+    const double omega = (i3 - i1) / i1 * 10.0;
+    auto& clock = sim->resources().get<Clock>();
+    const int steps = static_cast<int>(std::lround(1.0 / dt));
+    double worst = 0.0;
+    for (int n = 1; n <= steps; ++n) {
+      sim->step();
+      const Vec3 w = b.orientation.toRotationMatrix().transpose() * b.angular_velocity;  // body frame
+      const double t = clock.time;
+      const Vec3 exact(2.0 * std::cos(omega * t), 2.0 * std::sin(omega * t), 10.0);
+      worst = std::max(worst, (w - exact).norm() / 2.0);  // ~ the phase error [rad] of w_perp
+    }
+    return std::pair{worst, omega};
+  };
+  const auto [coarse, omega] = top_error(1e-4);
+  const auto [fine, omega2] = top_error(5e-5);
+  MESSAGE(fmt::format("Omega = {:.4f} rad/s; largest error of the body-frame w over 1 s: {:.3e} (dt = 1e-4 s), {:.3e} (5e-5 s)", omega,
+                      coarse, fine));
+  CHECK(omega == doctest::Approx(-6.0).epsilon(0.05));  // the closed-form rate of this box
+  CHECK(coarse < 5e-3);
+  CHECK(fine / coarse > 0.4);
+  CHECK(fine / coarse < 0.6);
+}
+
 TEST_CASE("RigidBody.floe_falls_freely_under_gravity") {
   auto sim = floe_test::load_text(floe_scene(kTwoFloes, "[0.0, 0.0, -9.81]"));
   const auto& b = sim->resources().get<BodyStore>().bodies[0];
