@@ -8,6 +8,13 @@
 
 namespace systems::mps {
 
+Correction::Correction(engine::SystemArgs& args) : fluid_(FluidParameters::read(args)) {
+  settle_time_ = args.params.get_real("settle_time", 0.0, engine::Bounds::non_negative(),
+                                      "quiet start: damp the fluid's velocities while t < settle_time [s] (0: off; not in the paper)");
+  settle_tau_ = args.params.get_real("settle_tau", 0.01, engine::Bounds::positive(),
+                                     "time constant of the quiet start's damping [s]");
+}
+
 void Correction::declare(engine::AccessList& a) const {
   a.read<engine::Clock>()
       .read<PressureGradient>()
@@ -23,11 +30,13 @@ void Correction::run(engine::StepContext& ctx) {
   auto vel = ctx.write<engine::Velocity>();
   const auto fluid = ctx.range(engine::ParticleKind::Fluid);
   const double k = dt / fluid_.density;
+  const double keep = ctx.clock().time < settle_time_ ? std::exp(-dt / settle_tau_) : 1.0;
   const double v2 = parallel_sum(fluid.begin, fluid.end, [&](Index i) {
     const auto si = static_cast<std::size_t>(i);
     const Vec3 du = -k * grad[si];
     vel[si] += du;
     pos[si] += dt * du;
+    vel[si] *= keep;  // 1 except during a quiet start
     return vel[si].squaredNorm();
   });
   if (!std::isfinite(v2)) {

@@ -10,16 +10,27 @@ namespace systems::mps {
 ///   u_i^{t+dt} = u**_i - dt / rho <grad P>_i,   r_i^{t+dt} = r**_i + dt (u_i^{t+dt} - u**_i).
 /// Stops the run (numerical failure naming the particle) on a non-finite velocity. Reports the
 /// fluid's kinetic energy sum 1/2 rho l0^d |u|^2 [J, or J/m in 2D].
+///
+/// Quiet start (outside the paper, off by default): with `settle_time` T > 0 the fluid's
+/// velocities are damped after the correction while t < T, u <- u exp(-dt / tau), tau =
+/// `settle_tau`. A still tank released from its lattice with P = 0 builds its pressure only by
+/// compressing (Eq. 14's source), overshoots and rings: the bed pressure swings +-50 % of rho g h
+/// for ~0.2 s. The damping takes the energy out of that ringing while gravity and the pressure
+/// settle the column; from T on the method is the paper's. A scene that starts from rest (the
+/// dam break behind its gate, the floating blocks) can settle before its event this way; the
+/// event's time origin then moves by nothing, since the damping only acts on the fluid's
+/// motion, not on the clock or the solids.
 class Correction final : public engine::SystemBase<Correction> {
  public:
   static constexpr std::string_view kName = "mps/correction";
   static constexpr engine::Phase kPhase = engine::Phase::Correct;
-  explicit Correction(engine::SystemArgs& args) : fluid_(FluidParameters::read(args)) {}
+  explicit Correction(engine::SystemArgs& args);
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
 
  private:
   FluidParameters fluid_;
+  double settle_time_ = 0.0, settle_tau_ = 0.01;
 };
 
 }  // namespace systems::mps

@@ -5,6 +5,7 @@
 #include "tests/support/scene_runner.hpp"
 
 #include <doctest/doctest.h>
+#include <fmt/format.h>
 
 #include <cmath>
 #include <numeric>
@@ -32,4 +33,49 @@ TEST_CASE("Hydrostatic.bed_pressure_within_2_percent_of_rho_g_h_and_volume_withi
   // whose particles sat 2 % off n0 on average would be a disordered lattice, not a compressed one.
   CHECK(spread >= vol);
   CHECK(spread < 0.02);
+}
+
+// The quiet start (mps/correction settle_time, outside the paper): a still tank released from
+// its lattice with P = 0 rings, the bed pressure swinging +-25 % of rho g h at 0.1-0.2 s (2.5 mm)
+// while the column compresses into its pressure. Damping the fluid's velocities for the first
+// 0.1 s takes that ringing out: from t = 0.1 s on, every 0.1-s mean of the bed pressure is
+// within 2 % of rho g h (the half-spacing surface offset is -0.8 % at 2.5 mm), and the spread
+// of the samples at 0.1-0.2 s is no wider than the probe's steady scatter later (+-8 %: MPS
+// pressure noise at a point, not the start). Without it the early spread is twice that.
+TEST_CASE("Hydrostatic.quiet_start_puts_the_bed_pressure_within_2_percent_of_rho_g_h_from_0.1_s") {
+  const double ref = 1000.0 * 9.81 * 0.15;
+  struct Spread {
+    std::vector<double> means;
+    double early = 0.0, late = 0.0;
+  };
+  auto run = [&](bool quiet) {
+    std::vector<std::string> over = {"spacing=0.0025", "end_time=0.6"};
+    if (quiet) over.push_back("system.mps/correction.settle_time=0.1");
+    auto sim = floe_test::load_scene("hydrostatic_2d.toml", over);
+    const auto s = floe_test::run_and_observe(*sim, 0.005);
+    Spread r;
+    for (double a = 0.1; a < 0.55; a += 0.1) {
+      double sum = 0.0, lo = 1e300, hi = -1e300;
+      int n = 0;
+      for (std::size_t i = 0; i < s.t.size(); ++i)
+        if (s.t[i] >= a - 1e-9 && s.t[i] < a + 0.1 - 1e-9) {
+          const double p = s.values.at("p_bed_Pa")[i] / ref - 1.0;
+          sum += p, lo = std::min(lo, p), hi = std::max(hi, p), ++n;
+        }
+      REQUIRE(n >= 15);
+      r.means.push_back(sum / n);
+      if (a < 0.15) r.early = hi - lo;
+      else if (a > 0.25) r.late = std::max(r.late, hi - lo);  // the steady scatter, from 0.3 s
+    }
+    return r;
+  };
+  const Spread quiet = run(true), plain = run(false);
+  std::string means;
+  for (double m : quiet.means) means += fmt::format(" {:+.2f}%", 100 * m);
+  MESSAGE(fmt::format("quiet start: 0.1-s means from 0.1 s:{}; spread at 0.1-0.2 s {:.1f} % (from 0.3 s {:.1f} %); without it {:.1f} % "
+                      "(from 0.3 s {:.1f} %)",
+                      means, 100 * quiet.early, 100 * quiet.late, 100 * plain.early, 100 * plain.late));
+  for (double m : quiet.means) CHECK(std::abs(m) < 0.02);
+  CHECK(quiet.early <= quiet.late);
+  CHECK(plain.early > 2.0 * plain.late);
 }
