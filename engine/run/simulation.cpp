@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <oneapi/tbb/task_arena.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -246,6 +247,13 @@ void Simulation::write_summary(const std::string& path, const RunResult& r, doub
   s += fmt::format("  \"core_us_per_particle_step\": {},\n",
                    json_number(psteps > 0 ? 1e6 * wall_s * threads / psteps : 0.0));
   s += fmt::format("  \"cpu_utilisation\": {},\n", json_number(cpu_s / std::max(wall_s * threads, 1e-12)));
+  {
+    // Peak resident memory of the process so far (Linux reports ru_maxrss in KiB).
+    rusage usage{};
+    const long kib = getrusage(RUSAGE_SELF, &usage) == 0 ? usage.ru_maxrss : 0;
+    s += fmt::format("  \"peak_rss_bytes\": {},\n  \"peak_rss_bytes_per_particle\": {},\n", 1024L * kib,
+                     json_number(store_.size() ? 1024.0 * static_cast<double>(kib) / static_cast<double>(store_.size()) : 0.0));
+  }
   s += fmt::format("  \"tasks_per_s\": {},\n", json_number(static_cast<double>(profiler_.tasks()) / std::max(wall_s, 1e-12)));
   s += fmt::format("  \"graph\": {{\"nodes\": {}, \"edges\": {}, \"critical_path\": {}}},\n", step_graph_->nodes().size(),
                    step_graph_->edges().size(), step_graph_->critical_path_length());

@@ -11,6 +11,8 @@
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
+#include <string>
 
 namespace {
 constexpr double kL0 = 0.005;
@@ -112,6 +114,13 @@ TEST_CASE("DemScenes.dry_scene_builds_no_fluid_task_and_writes_the_body_series")
   CHECK(x[1][0] == doctest::Approx(0.1025));  // A starts where the scene puts it
   CHECK(x[2][0] == doctest::Approx(0.5));
   CHECK(std::ifstream(out + "/bodies.h5").good());
+  // The run summary states the process's peak memory: more than the particles' positions alone.
+  std::ifstream summary(out + "/summary.json");
+  const std::string text((std::istreambuf_iterator<char>(summary)), std::istreambuf_iterator<char>());
+  const auto at = text.find("\"peak_rss_bytes\": ");
+  REQUIRE(at != std::string::npos);
+  const double rss = std::stod(text.substr(at + 18));
+  CHECK(rss > 24.0 * static_cast<double>(sim->store().size()));
 }
 
 // Eq. 33 at every sub-step, also when the candidates are rebuilt inside the cycle: in the pile of
