@@ -61,7 +61,10 @@ std::string type_name(const toml::node& n) {
 }  // namespace
 
 std::shared_ptr<SceneConfig> SceneConfig::load(const std::string& file) {
-  if (!std::filesystem::exists(file)) scene_error("{}: scene file not found", file);
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) scene_error("{}: scene file not found", file);
+  if (std::filesystem::is_directory(file, ec))
+    scene_error("{}: is a folder, not a scene file; give one .toml file in it ({}/<name>.toml)", file, file);
   auto cfg = std::make_shared<SceneConfig>();
   cfg->file_ = file;
   try {

@@ -146,6 +146,8 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
     f.material = t.require_string("material", "name of its [material.<name>] table");
     f.velocity = t.get_vector("velocity", dim, Vec3::Zero(), "initial velocity of the centre of mass [m/s]");
     f.angular_velocity = t.get_vector("angular_velocity", 3, Vec3::Zero(), "initial angular velocity [rad/s]");
+    if (dim == 2 && (f.angular_velocity.x() != 0.0 || f.angular_velocity.z() != 0.0))
+      t.fail("angular_velocity", "a 2D floe can only turn about y: give [0, w, 0]");
   };
   // Where a floe starts: `centre` (dim components), or, with `waterline` and `draft_ratio`, the
   // horizontal position only, the height following from floating at that draft. The bottom is
@@ -178,6 +180,11 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
   for (auto& t : root.tables("floe", "free rigid cuboids made of particles (ice floes)")) {
     FloeBox f;
     f.label = t.get_string("label", fmt::format("floe{}", d.floes.size()), "name of the floe (output column `label`)");
+    for (const auto& o : d.floes)
+      if (o.label == f.label)
+        t.fail("label", fmt::format("'{}' is the label of another floe already: every floe needs its own (its output columns "
+                                    "and observables are named by it)",
+                                    f.label));
     read_floe_body(t, f);
     f.centre = read_centre(t, f);
     f.rotation_deg = t.get_vector("rotation_deg", 3, Vec3::Zero(), "rotation about x, then y, then z (fixed axes) [deg]");

@@ -5,6 +5,8 @@
 
 #include <Eigen/Dense>
 
+#include <fmt/format.h>
+
 namespace systems::observe {
 
 using engine::ParticleKind;
@@ -12,6 +14,10 @@ using engine::ParticleKind;
 ProbePressure::ProbePressure(engine::SystemArgs& a) : kernel_(mps::FluidParameters::read(a).kernel) {
   name_ = a.params.require_string("name", "");
   at_ = a.params.require_vector("at", a.scene.dimension, "probe position [m]");
+  for (int ax = 0; ax < 3; ++ax)
+    if (!(a.scene.dimension == 2 && ax == 1) && (at_[ax] < a.scene.domain_min[ax] || at_[ax] > a.scene.domain_max[ax]))
+      a.params.fail("at", fmt::format("the probe lies outside the domain along {} ({} m, domain {} to {} m): it would read 0 Pa",
+                                      "xyz"[ax], at_[ax], a.scene.domain_min[ax], a.scene.domain_max[ax]));
 }
 
 void ProbePressure::declare(engine::AccessList& a) const {

@@ -5,12 +5,21 @@
 #include "systems/mps/parallel.hpp"
 #include "systems/observe/fluid_neighbours.hpp"
 
+#include <fmt/format.h>
+
 namespace systems::observe {
 
 WaterLevel::WaterLevel(engine::SystemArgs& a) : l0_(a.scene.spacing), dim_(a.scene.dimension) {
   name_ = a.params.require_string("name", "");
   x_ = a.params.require_real("x", {}, "x of the gauge [m]");
   if (dim_ == 3) y_ = a.params.require_real("y", {}, "y of the gauge [m]");
+  auto inside = [&](const char* key, double v, int ax) {
+    if (v < a.scene.domain_min[ax] || v > a.scene.domain_max[ax])
+      a.params.fail(key, fmt::format("the gauge lies outside the domain ({} m, domain {} to {} m): it would always read bed_z", v,
+                                     a.scene.domain_min[ax], a.scene.domain_max[ax]));
+  };
+  inside("x", x_, 0);
+  if (dim_ == 3) inside("y", y_, 1);
   bed_z_ = a.params.get_real("bed_z", 0.0, {}, "height of the bed [m] (reported when the gauge is dry)");
   min_neighbours_ = a.params.get_int("min_neighbours", 3, engine::Bounds::closed(0, 1000),
                                      "fewest fluid neighbours within r_e for a particle to count (not spray)");

@@ -256,3 +256,30 @@ TEST_CASE("SceneErrors.floating_floe_placement") {
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("first_row: one capital letter") != std::string::npos);
 }
+
+TEST_CASE("SceneErrors.floe_labels_2d_spin_gauges_and_profiles_that_could_not_work") {
+  const std::string floe_a = "[[floe]]\nlabel = \"A1\"\nsize = [0.04, 0.03]\ncentre = [0.05, 0.15]\ndensity = 868.0\nmaterial = \"pp\"\n";
+  const std::string floe_b = "[[floe]]\nlabel = \"A1\"\nsize = [0.04, 0.03]\ncentre = [0.15, 0.15]\ndensity = 868.0\nmaterial = \"pp\"\n";
+  expect_input_error("same_label.toml", kGood + floe_a + floe_b, "[floe[1]] label: 'A1' is the label of another floe already");
+  expect_input_error("spin_2d.toml", kGood + floe_a + "angular_velocity = [50.0, 0.0, 0.0]\n",
+                     "angular_velocity: a 2D floe can only turn about y");
+  expect_input_error("probe_outside.toml", kGood + "[[observable]]\ntype = \"probe_pressure\"\nname = \"p\"\nat = [0.1, 0.9]\n",
+                     "at: the probe lies outside the domain along z");
+  expect_input_error("gauge_outside.toml", kGood + "[[observable]]\ntype = \"water_level\"\nname = \"h\"\nx = 2.0\n",
+                     "x: the gauge lies outside the domain");
+  expect_input_error("profile_late.toml", kGood + "[[observable]]\ntype = \"surface_profile\"\nname = \"prof\"\ntimes = [100.0]\n",
+                     "times: 100 s is after the run's end_time = 0.05 s, and so is every other time");
+}
+
+TEST_CASE("SceneErrors.unknown_subcommand_and_a_folder_for_a_scene") {
+  {
+    const auto r = run_floe("explode " + write_temp("explode.toml", kGood));
+    CAPTURE(r.output);
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("unknown subcommand 'explode'; accepted: run, check, graph, keys, systems") != std::string::npos);
+  }
+  const auto r = run_floe(std::string("check ") + FLOE_SOURCE_DIR + "/scenes");
+  CAPTURE(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("scenes: is a folder, not a scene file") != std::string::npos);
+}

@@ -49,6 +49,21 @@ int main(int argc, char** argv) {
 
   auto* list = app.add_subcommand("systems", "list the registered systems");
 
+  // A first word that is no subcommand: name it and list the subcommands (CLI11 alone would only
+  // say that a subcommand is required).
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string word = argv[1];
+    bool known = false;
+    std::string names;
+    for (const auto* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      known = known || sub->get_name() == word;
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      fmt::print(stderr, "floe: unknown subcommand '{}'; accepted: {} (floe --help)\n", word, names);
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
