@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <unistd.h>
 
 namespace engine {
 
@@ -73,6 +74,41 @@ bool SceneDescription::has_moving_solids() const {
     if (s.velocity.squaredNorm() > 0.0) return true;
   return false;
 }
+
+namespace {
+/// Refuses, before any lattice is walked or allocated, a scene whose particle count would not fit
+/// in this machine's memory (a spacing typed a few orders too small): about 1.6 kB a particle was
+/// measured on the paper's case at 2 mm (peak resident memory over particles); 2 kB is taken.
+void check_particle_estimate(const SceneDescription& d, ConfigTable& root) {
+  const int dim = d.info.dimension;
+  const double l0 = d.info.spacing;
+  auto cells = [&](const Vec3& lo, const Vec3& hi) {
+    double n = 1.0;
+    for (int a = 0; a < 3; ++a)
+      if (!(dim == 2 && a == 1)) n *= std::max(1.0, std::round((hi[a] - lo[a]) / l0));
+    return n;
+  };
+  double count = 0.0;
+  for (const auto& f : d.fluid_blocks) count += cells(f.min, f.max);
+  for (const auto& k : d.tanks) {
+    const double layers = static_cast<double>(k.wall_layers + k.dummy_layers) * l0;
+    Vec3 pad = Vec3::Constant(layers);
+    const double outer = cells(k.min - pad, k.max + pad);
+    count += std::isfinite(outer) ? outer - cells(k.min, k.max) : outer;
+  }
+  for (const auto& b : d.solid_boxes) count += cells(b.min, b.max);
+  for (const auto& f : d.floes) count += cells(-0.5 * f.size, 0.5 * f.size);
+  const double bytes_each = 2048.0;
+  const double pages = static_cast<double>(sysconf(_SC_PHYS_PAGES)), page = static_cast<double>(sysconf(_SC_PAGE_SIZE));
+  const double memory = pages > 0 && page > 0 ? pages * page : 0.0;
+  if (!(count < 1e15))
+    root.fail("spacing", fmt::format("l0 = {} m gives more than 1e15 particles; use a larger spacing", l0));
+  if (memory > 0 && count * bytes_each > memory)
+    root.fail("spacing", fmt::format("l0 = {} m gives about {:.3g} particles (~{:.3g} GB at ~2 kB each), more than this machine's "
+                                     "{:.3g} GB of memory; use a larger spacing",
+                                     l0, count, count * bytes_each / 1e9, memory / 1e9));
+}
+}  // namespace
 
 SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root) {
   SceneDescription d;
@@ -261,6 +297,15 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
       if (p.name == o.name) t.fail("name", fmt::format("observable '{}' is declared twice", o.name));
     d.observables.push_back(std::move(o));
   }
+  // Outputs: a step writes every output time it passed, so a tiny interval would loop for ever.
+  constexpr double kMostOutputs = 1e7;
+  if (d.end_time / d.output.every > kMostOutputs)
+    out.fail("every", fmt::format("{} s gives {:.3g} outputs over end_time = {} s; accepted: at most {:.0g} (every >= {:.3g} s)",
+                                  d.output.every, d.end_time / d.output.every, d.end_time, kMostOutputs, d.end_time / kMostOutputs));
+  if (d.end_time / d.output.snapshot_every > kMostOutputs)
+    out.fail("snapshot_every", fmt::format("{} s gives {:.3g} snapshots over end_time = {} s; accepted: at most {:.0g}",
+                                           d.output.snapshot_every, d.end_time / d.output.snapshot_every, d.end_time, kMostOutputs));
+  check_particle_estimate(d, root);
   return d;
 }
 

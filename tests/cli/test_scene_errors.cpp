@@ -283,3 +283,19 @@ TEST_CASE("SceneErrors.unknown_subcommand_and_a_folder_for_a_scene") {
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("scenes: is a folder, not a scene file") != std::string::npos);
 }
+
+// Caught before anything is allocated or looped over: a spacing whose particles would not fit in
+// memory (kGood at 1e-5 m: ~4e8 particles), a spacing of 1e-300 m, and an output interval that
+// would make the output loop run for ever (it once hung after step 1).
+TEST_CASE("SceneErrors.spacing_too_fine_for_memory_and_endless_outputs") {
+  const std::string path = write_temp("tiny.toml", kGood);
+  for (const char* v : {"1e-5", "1e-300"}) {
+    const auto r = run_floe("check " + path + " --set spacing=" + v);
+    CAPTURE(r.output);
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("spacing: l0 = ") != std::string::npos);
+    CHECK(r.output.find("use a larger spacing") != std::string::npos);
+  }
+  expect_input_error("every_tiny.toml", kGood, "[output] every: 1e-300 s gives 5e+298 outputs", "--set output.every=1e-300");
+  expect_input_error("snapshot_tiny.toml", kGood, "[output] snapshot_every: 1e-300 s gives", "--set output.snapshot_every=1e-300");
+}
