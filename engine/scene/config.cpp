@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -90,6 +91,8 @@ void SceneConfig::set_override(const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     scene_error("--set '{}': expected KEY=VALUE, e.g. --set spacing=0.004", assignment);
+  if (assignment.find_first_of("\n\r") != std::string::npos)
+    scene_error("--set '{}': one KEY=VALUE per --set, on one line (give each assignment its own --set)", assignment);
   std::string key = assignment.substr(0, eq);
   const std::string value = assignment.substr(eq + 1);
   // KEY+=VALUE appends to an array (an array of tables takes an inline table):
@@ -99,6 +102,9 @@ void SceneConfig::set_override(const std::string& assignment) {
   std::vector<std::string> parts;
   std::stringstream ss(key);
   for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
+  if (key.back() == '.' || std::find(parts.begin(), parts.end(), std::string()) != parts.end())
+    scene_error("--set {}: a key part is empty (two dots, or a dot at an end); e.g. --set system.mps/pressure_poisson.tolerance=1e-6",
+                key);
   toml::table* t = &root_;
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
     auto* child = t->get(parts[i]);

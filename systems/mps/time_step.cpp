@@ -23,6 +23,16 @@ TimeStep::TimeStep(engine::SystemArgs& a) : l0_(a.scene.spacing) {
                                   *dt, courant_, l0_, u_ref_, limit));
     fixed_dt_ = *dt;
   }
+  // Gravity alone must not carry a particle further than the CFL distance C_r l0 in one step:
+  // |g| dt^2 <= C_r l0 (beyond it the first steps throw the fluid out of the domain before any
+  // check can name a particle).
+  const double dt0 = fixed_dt_ > 0 ? fixed_dt_ : std::min(courant_ * l0_ / u_ref_, viscous_limit_);
+  const double g = a.scene.gravity.norm();
+  if (!(g * dt0 * dt0 <= courant_ * l0_))
+    a.root.fail("gravity", fmt::format("|g| = {:.4g} m/s^2 moves a particle {:.3g} l0 in one step of {:.4g} s, more than the CFL "
+                                       "condition's C_r = {} l0 (Eq. 32); accepted: |g| <= C_r l0 / dt^2 = {:.4g} m/s^2 at this "
+                                       "step (or a smaller [time] dt / larger max_velocity)",
+                                       g, g * dt0 * dt0 / l0_, dt0, courant_, courant_ * l0_ / (dt0 * dt0)));
 }
 
 std::string TimeStep::describe() const {

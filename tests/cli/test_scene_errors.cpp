@@ -299,3 +299,18 @@ TEST_CASE("SceneErrors.spacing_too_fine_for_memory_and_endless_outputs") {
   expect_input_error("every_tiny.toml", kGood, "[output] every: 1e-300 s gives 5e+298 outputs", "--set output.every=1e-300");
   expect_input_error("snapshot_tiny.toml", kGood, "[output] snapshot_every: 1e-300 s gives", "--set output.snapshot_every=1e-300");
 }
+
+// Gravity that throws the fluid out of the domain in the first step (it once ended in a
+// "cannot create std::vector larger than max_size()" from the PPE's grid), and --set texts that
+// were half read: a dot with no key part, a second assignment after a newline.
+TEST_CASE("SceneErrors.gravity_beyond_the_cfl_distance_and_malformed_set") {
+  expect_input_error("gravity_huge.toml", kGood, "gravity: |g| = 1e+30 m/s^2 moves a particle", "--set 'gravity=[0.0,-1e30]'");
+  const std::string path = write_temp("set_text.toml", kGood);
+  auto r = run_floe("check " + path + " --set spacing.=0.005");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("--set spacing.: a key part is empty") != std::string::npos);
+  r = run_floe("check " + path + " --set \"$(printf 'end_time=0.03\\nspacing=0.5')\"");
+  CAPTURE(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("one KEY=VALUE per --set, on one line") != std::string::npos);
+}
