@@ -76,6 +76,18 @@ bool SceneDescription::has_moving_solids() const {
 }
 
 namespace {
+/// Names end up as CSV headers and cells (observables.csv, bodies.csv): refuse the characters
+/// that would break a row, and the empty name.
+const std::string& checked_name(ConfigTable& t, std::string_view key, const std::string& name) {
+  if (name.empty()) t.fail(key, "must not be empty");
+  for (const char c : name)
+    if (c == ',' || c == '"' || static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+      t.fail(key, fmt::format("'{}' has a character a CSV header cannot hold (a comma, a quote or a control character); "
+                              "use letters, digits, '_', '-' or '.'",
+                              name));
+  return name;
+}
+
 /// Refuses, before any lattice is walked or allocated, a scene whose particle count would not fit
 /// in this machine's memory (a spacing typed a few orders too small): about 1.6 kB a particle was
 /// measured on the paper's case at 2 mm (peak resident memory over particles); 2 kB is taken.
@@ -145,7 +157,7 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
   }
   for (auto& t : root.tables("tank", "boxes of boundary layers around an interior")) {
     Tank k;
-    k.label = t.get_string("label", fmt::format("tank{}", d.tanks.size()), "name of the solid");
+    k.label = checked_name(t, "label", t.get_string("label", fmt::format("tank{}", d.tanks.size()), "name of the solid"));
     k.min = t.require_vector("min", dim, "lower corner of the interior [m]");
     k.max = t.require_vector("max", dim, "upper corner of the interior [m]");
     check_box(t, k.min, k.max, dim);
@@ -157,7 +169,7 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
   }
   for (auto& t : root.tables("solid_box", "solid boxes (obstacles, gates)")) {
     SolidBox s;
-    s.label = t.get_string("label", fmt::format("solid{}", d.solid_boxes.size()), "name of the solid");
+    s.label = checked_name(t, "label", t.get_string("label", fmt::format("solid{}", d.solid_boxes.size()), "name of the solid"));
     s.min = t.require_vector("min", dim, "lower corner [m]");
     s.max = t.require_vector("max", dim, "upper corner [m]");
     check_box(t, s.min, s.max, dim);
@@ -215,7 +227,7 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
   };
   for (auto& t : root.tables("floe", "free rigid cuboids made of particles (ice floes)")) {
     FloeBox f;
-    f.label = t.get_string("label", fmt::format("floe{}", d.floes.size()), "name of the floe (output column `label`)");
+    f.label = checked_name(t, "label", t.get_string("label", fmt::format("floe{}", d.floes.size()), "name of the floe (output column `label`)"));
     for (const auto& o : d.floes)
       if (o.label == f.label)
         t.fail("label", fmt::format("'{}' is the label of another floe already: every floe needs its own (its output columns "
@@ -250,6 +262,7 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
     const double gap = t.require_real("gap", Bounds::positive(), "clear gap between neighbouring floes [m]");
     const double gap_y = t.get_real("gap_across", gap, Bounds::positive(), "gap between rows if it differs [m]");
     const std::string prefix = t.get_string("label_prefix", "", "text put before every label (e.g. \"ice_\")");
+    if (!prefix.empty()) checked_name(t, "label_prefix", prefix);
     // The floes' edges are whole particles; where rounding would make the array longer than the
     // region it must fit in (the reservoir), each floe loses particles along that axis.
     auto fit_axis = [&](const char* key, int axis, long count, double gap_here) {
@@ -293,6 +306,7 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
   for (auto& t : root.tables("observable", "quantities measured at every output time")) {
     ObservableSpec o{t.require_string("type", "observable type: the system observe/<type> computes it"),
                      t.require_string("name", "column name in observables.csv and summary.json"), t};
+    checked_name(t, "name", o.name);
     for (const auto& p : d.observables)
       if (p.name == o.name) t.fail("name", fmt::format("observable '{}' is declared twice", o.name));
     d.observables.push_back(std::move(o));

@@ -261,6 +261,13 @@ TEST_CASE("SceneErrors.floe_labels_2d_spin_gauges_and_profiles_that_could_not_wo
   const std::string floe_a = "[[floe]]\nlabel = \"A1\"\nsize = [0.04, 0.03]\ncentre = [0.05, 0.15]\ndensity = 868.0\nmaterial = \"pp\"\n";
   const std::string floe_b = "[[floe]]\nlabel = \"A1\"\nsize = [0.04, 0.03]\ncentre = [0.15, 0.15]\ndensity = 868.0\nmaterial = \"pp\"\n";
   expect_input_error("same_label.toml", kGood + floe_a + floe_b, "[floe[1]] label: 'A1' is the label of another floe already");
+  // Names become CSV headers and cells: a comma, a quote or a newline would break the rows.
+  expect_input_error("label_comma.toml", kGood + "[[floe]]\nlabel = \"A,1\"\nsize = [0.04, 0.03]\ncentre = [0.05, 0.15]\n"
+                                                 "density = 868.0\nmaterial = \"pp\"\n",
+                     "label: 'A,1' has a character a CSV header cannot hold");
+  expect_input_error("name_newline.toml", kGood + "[[observable]]\ntype = \"volume_error\"\nname = \"v\\nw\"\n",
+                     "name: 'v");
+  expect_input_error("name_empty.toml", kGood + "[[observable]]\ntype = \"volume_error\"\nname = \"\"\n", "name: must not be empty");
   expect_input_error("spin_2d.toml", kGood + floe_a + "angular_velocity = [50.0, 0.0, 0.0]\n",
                      "angular_velocity: a 2D floe can only turn about y");
   expect_input_error("probe_outside.toml", kGood + "[[observable]]\ntype = \"probe_pressure\"\nname = \"p\"\nat = [0.1, 0.9]\n",
