@@ -64,6 +64,7 @@ Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, const std::vector<std::
 
   std::stable_sort(systems_.begin(), systems_.end(),
                    [](const auto& a, const auto& b) { return a->phase() < b->phase(); });
+  check_every_read_resource_has_a_writer();
   std::vector<StepGraph::Node> step_nodes, observe_nodes;
   for (auto& s : systems_) {
     AccessList access;
@@ -76,6 +77,29 @@ Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, const std::vector<std::
   }
   step_graph_ = std::make_unique<StepGraph>(std::move(step_nodes), &profiler_);
   observe_graph_ = std::make_unique<StepGraph>(std::move(observe_nodes), &profiler_);
+}
+
+// A resource one system reads must exist before step 1 (the engine's: clock, bodies, observables)
+// or be written by another system of the scene; else the reader sees an empty one (a hand-made
+// `systems` list without mps/number_density once crashed the water-level observer).
+void Simulation::check_every_read_resource_has_a_writer() const {
+  std::map<std::string, std::string> writer;
+  for (const auto& s : systems_) {
+    AccessList access;
+    s->declare(access);
+    for (const auto& a : access.items())
+      if (a.resource && a.write) writer.emplace(a.name, std::string(s->name()));
+  }
+  for (const auto& s : systems_) {
+    AccessList access;
+    s->declare(access);
+    for (const auto& a : access.items())
+      if (a.resource && !a.write && !a.optional && !writer.count(a.name) && !resources_.has(a.name))
+        throw SceneError(fmt::format("{}: systems: '{}' reads '{}', which no system of this scene writes; the `systems` list "
+                                     "leaves out the system that computes it (floe systems lists them; leave `systems` out "
+                                     "to get the solver's whole pipeline)",
+                                     cfg_->file(), s->name(), a.name));
+  }
 }
 
 std::vector<std::string> Simulation::system_names() const {

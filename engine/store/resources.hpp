@@ -50,6 +50,7 @@ class ResourceStore {
   bool has() const {
     return items_.count(std::string(R::kName)) != 0;
   }
+  bool has(const std::string& name) const { return items_.count(name) != 0; }
 
  private:
   std::map<std::string, std::any> items_;

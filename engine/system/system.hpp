@@ -30,6 +30,7 @@ struct Access {
   std::string name;
   bool write = false;
   bool resource = false;
+  bool optional = false;  ///< a resource read only if some system provides it (checked with ctx.has)
 };
 
 /// The list a system fills in `declare()`: `list.read<Position>().write<Velocity>()`.
@@ -38,6 +39,15 @@ class AccessList {
   template <class T>
   AccessList& read() {
     add(std::string(T::kName), false, !ComponentType<T>);
+    return *this;
+  }
+  /// A resource the system uses when the scene has it and does without otherwise (it asks
+  /// ctx.has<T>() first): the graph orders it after a writer, and a scene without one is fine.
+  template <class T>
+  AccessList& read_if_present() {
+    add(std::string(T::kName), false, true);
+    for (auto& a : items_)
+      if (a.name == T::kName) a.optional = true;
     return *this;
   }
   template <class T>

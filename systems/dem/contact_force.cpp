@@ -31,7 +31,7 @@ void ContactForce::declare(engine::AccessList& a) const {
       .read<engine::ParticleId>()
       .read<WallNormal>()
       .read<FaceFlag>()
-      .read<DemSubStep>()
+      .read_if_present<DemSubStep>()
       .write<ContactSearchState>()
       .write<ContactCandidates>()
       .write<ContactLog>()

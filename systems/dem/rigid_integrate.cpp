@@ -18,7 +18,7 @@ using engine::Vec3;
 
 void RigidIntegrate::declare(engine::AccessList& a) const {
   a.read<engine::Clock>()
-      .read<DemSubStep>()
+      .read_if_present<DemSubStep>()
       .read<engine::BodyOffset>()
       .read<engine::ParticleId>()
       .write<engine::BodyStore>()

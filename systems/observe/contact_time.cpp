@@ -10,7 +10,7 @@ namespace systems::observe {
 
 ContactTime::ContactTime(engine::SystemArgs& a) : name_(a.params.require_string("name", "")), body_(floe_body_index(a, "body")) {}
 
-void ContactTime::declare(engine::AccessList& a) const { a.read<ContactLog>().write<engine::Observables>(); }
+void ContactTime::declare(engine::AccessList& a) const { a.read_if_present<ContactLog>().write<engine::Observables>(); }
 
 void ContactTime::run(engine::StepContext& ctx) {
   double t = std::numeric_limits<double>::quiet_NaN();

@@ -14,7 +14,7 @@ ReboundRatio::ReboundRatio(engine::SystemArgs& a) : name_(a.params.require_strin
   if (a.params.has("other")) other_ = floe_body_index(a, "other", true);
 }
 
-void ReboundRatio::declare(engine::AccessList& a) const { a.read<ContactLog>().write<engine::Observables>(); }
+void ReboundRatio::declare(engine::AccessList& a) const { a.read_if_present<ContactLog>().write<engine::Observables>(); }
 
 void ReboundRatio::run(engine::StepContext& ctx) {
   double e = std::numeric_limits<double>::quiet_NaN();

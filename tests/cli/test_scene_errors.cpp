@@ -321,3 +321,14 @@ TEST_CASE("SceneErrors.gravity_beyond_the_cfl_distance_and_malformed_set") {
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("one KEY=VALUE per --set, on one line") != std::string::npos);
 }
+
+// A hand-made `systems` list that leaves out a system others depend on: checked when the graph
+// is built (it once passed `floe check` and then crashed the water-level observer in `run`).
+TEST_CASE("SceneErrors.systems_list_without_the_writer_of_what_a_system_reads") {
+  const std::string text = kGood + "[[observable]]\ntype = \"water_level\"\nname = \"h\"\nx = 0.05\n";
+  for (const char* list : {"[\"mps/time_step\"]", "[\"mps/time_step\", \"neighbour/cell_list\", \"mps/prediction\"]"}) {
+    CAPTURE(list);
+    expect_input_error("systems_short.toml", text, "systems: 'observe/water_level' reads 'interactions', which no system of this scene writes",
+                       std::string("--set 'systems=") + list + "'");
+  }
+}
