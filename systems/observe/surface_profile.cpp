@@ -7,6 +7,7 @@
 #include "systems/observe/fluid_neighbours.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -18,12 +19,14 @@ SurfaceProfile::SurfaceProfile(engine::SystemArgs& a) : l0_(a.scene.spacing) {
                                   "times of the profiles [s] (paper Fig. 7: 0.41, 0.83, 1.50)");
   if (times_.empty()) a.params.fail("times", "give at least one time");
   if (!std::is_sorted(times_.begin(), times_.end())) a.params.fail("times", "list the times in increasing order");
-  // Every time after the end: nothing would ever be written. (Some after it is the common case
-  // of a run shortened with --set end_time, and those profiles are simply not reached.)
-  if (times_.front() > a.description.end_time + 1e-12)
-    a.params.fail("times", fmt::format("{} s is after the run's end_time = {} s, and so is every other time: no profile would "
-                                       "ever be written",
-                                       times_.front(), a.description.end_time));
+  // Times after the end are not reached: said once at load (not refused: a run shortened with
+  // --set end_time for a quick look is the usual case).
+  std::vector<double> late;
+  for (double t : times_)
+    if (t > a.description.end_time + 1e-12) late.push_back(t);
+  if (!late.empty())
+    fmt::print(stderr, "floe: note: {}: [{}] times: {} s after end_time = {} s: {} profile(s) will not be written\n",
+               a.params.scene().file(), a.params.path(), fmt::join(late, ", "), a.description.end_time, late.size());
   const auto& tanks = a.description.tanks;
   const double x0 = tanks.empty() ? 0.0 : tanks.front().min.x(), x1 = tanks.empty() ? 0.0 : tanks.front().max.x();
   if (tanks.empty() && !(a.params.has("x_min") && a.params.has("x_max")))

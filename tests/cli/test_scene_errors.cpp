@@ -274,8 +274,13 @@ TEST_CASE("SceneErrors.floe_labels_2d_spin_gauges_and_profiles_that_could_not_wo
                      "at: the probe lies outside the domain along z");
   expect_input_error("gauge_outside.toml", kGood + "[[observable]]\ntype = \"water_level\"\nname = \"h\"\nx = 2.0\n",
                      "x: the gauge lies outside the domain");
-  expect_input_error("profile_late.toml", kGood + "[[observable]]\ntype = \"surface_profile\"\nname = \"prof\"\ntimes = [100.0]\n",
-                     "times: 100 s is after the run's end_time = 0.05 s, and so is every other time");
+  {  // profile times after end_time: not refused (a shortened run is the usual case), but said
+    const auto r = run_floe("check " + write_temp("profile_late.toml", kGood + "[[observable]]\ntype = \"surface_profile\"\n"
+                                                                               "name = \"prof\"\ntimes = [0.01, 100.0]\n"));
+    CAPTURE(r.output);
+    CHECK(r.exit_code == 0);
+    CHECK(r.output.find("times: 100 s after end_time = 0.05 s: 1 profile(s) will not be written") != std::string::npos);
+  }
 }
 
 TEST_CASE("SceneErrors.unknown_subcommand_and_a_folder_for_a_scene") {
