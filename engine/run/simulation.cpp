@@ -64,12 +64,13 @@ Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, const std::vector<std::
 
   std::stable_sort(systems_.begin(), systems_.end(),
                    [](const auto& a, const auto& b) { return a->phase() < b->phase(); });
-  check_every_read_resource_has_a_writer();
+  std::vector<AccessList> accesses(systems_.size());
+  for (std::size_t i = 0; i < systems_.size(); ++i) systems_[i]->declare(accesses[i]);
+  check_every_read_resource_has_a_writer(accesses);
   std::vector<StepGraph::Node> step_nodes, observe_nodes;
-  for (auto& s : systems_) {
-    AccessList access;
-    s->declare(access);
-    contexts_.push_back(std::make_unique<StepContext>(store_, resources_, desc_.info, diagnostics_, *s, access));
+  for (std::size_t i = 0; i < systems_.size(); ++i) {
+    auto& s = systems_[i];
+    contexts_.push_back(std::make_unique<StepContext>(store_, resources_, desc_.info, diagnostics_, *s, accesses[i]));
     contexts_.back()->set_profiler(&profiler_);
     const auto label = labels.count(s.get()) ? labels.at(s.get()) : std::string(s->name());
     StepGraph::Node node{s.get(), contexts_.back().get(), profiler_.add_system(label)};
@@ -82,24 +83,18 @@ Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, const std::vector<std::
 // A resource one system reads must exist before step 1 (the engine's: clock, bodies, observables)
 // or be written by another system of the scene; else the reader sees an empty one (a hand-made
 // `systems` list without mps/number_density once crashed the water-level observer).
-void Simulation::check_every_read_resource_has_a_writer() const {
+void Simulation::check_every_read_resource_has_a_writer(const std::vector<AccessList>& accesses) const {
   std::map<std::string, std::string> writer;
-  for (const auto& s : systems_) {
-    AccessList access;
-    s->declare(access);
-    for (const auto& a : access.items())
-      if (a.resource && a.write) writer.emplace(a.name, std::string(s->name()));
-  }
-  for (const auto& s : systems_) {
-    AccessList access;
-    s->declare(access);
-    for (const auto& a : access.items())
+  for (std::size_t i = 0; i < systems_.size(); ++i)
+    for (const auto& a : accesses[i].items())
+      if (a.resource && a.write) writer.emplace(a.name, std::string(systems_[i]->name()));
+  for (std::size_t i = 0; i < systems_.size(); ++i)
+    for (const auto& a : accesses[i].items())
       if (a.resource && !a.write && !a.optional && !writer.count(a.name) && !resources_.has(a.name))
         throw SceneError(fmt::format("{}: systems: '{}' reads '{}', which no system of this scene writes; the `systems` list "
                                      "leaves out the system that computes it (floe systems lists them; leave `systems` out "
                                      "to get the solver's whole pipeline)",
-                                     cfg_->file(), s->name(), a.name));
-  }
+                                     cfg_->file(), systems_[i]->name(), a.name));
 }
 
 std::vector<std::string> Simulation::system_names() const {

@@ -72,7 +72,7 @@ class Simulation {
              const SystemRegistry& registry, bool trace);
   void write_summary(const std::string& path, const RunResult& r, double wall_s, double cpu_s) const;
   void setup_once();
-  void check_every_read_resource_has_a_writer() const;
+  void check_every_read_resource_has_a_writer(const std::vector<AccessList>& accesses) const;
 
   std::shared_ptr<SceneConfig> cfg_;
   std::unique_ptr<ConfigTable> root_;

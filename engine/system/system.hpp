@@ -45,9 +45,7 @@ class AccessList {
   /// ctx.has<T>() first): the graph orders it after a writer, and a scene without one is fine.
   template <class T>
   AccessList& read_if_present() {
-    add(std::string(T::kName), false, true);
-    for (auto& a : items_)
-      if (a.name == T::kName) a.optional = true;
+    add(std::string(T::kName), false, true, true);
     return *this;
   }
   template <class T>
@@ -63,13 +61,14 @@ class AccessList {
   }
 
  private:
-  void add(std::string name, bool write, bool resource) {
+  void add(std::string name, bool write, bool resource, bool optional = false) {
     for (auto& a : items_)
       if (a.name == name) {
-        a.write = a.write || write;  // a write implies the read
+        a.write = a.write || write;           // a write implies the read
+        a.optional = a.optional && optional;  // a plain read of it elsewhere makes it required
         return;
       }
-    items_.push_back({std::move(name), write, resource});
+    items_.push_back({std::move(name), write, resource, optional});
   }
   std::vector<Access> items_;
 };

@@ -75,11 +75,10 @@ void PressureForce::pair_reaction(engine::StepContext& ctx) {
   }
 }
 
-Vec3 PressureForce::mean_acceleration(const engine::StepContext& ctx, std::size_t body) const {
-  const auto& b = ctx.resource<engine::BodyStore>().bodies[body];
-  if (b.motion != engine::BodyMotion::Free || body >= last_velocity_.size()) return Vec3::Zero();
-  const double span = ctx.clock().time - last_time_;
-  return span > 0.0 ? Vec3((b.velocity - last_velocity_[body]) / span) : Vec3::Zero();
+Vec3 PressureForce::mean_acceleration(const engine::Body& b, std::size_t index, double now) const {
+  if (b.motion != engine::BodyMotion::Free || index >= last_velocity_.size()) return Vec3::Zero();
+  const double span = now - last_time_;
+  return span > 0.0 ? Vec3((b.velocity - last_velocity_[index]) / span) : Vec3::Zero();
 }
 
 void PressureForce::wall_pressure(engine::StepContext& ctx) {
@@ -94,7 +93,7 @@ void PressureForce::wall_pressure(engine::StepContext& ctx) {
                                    engine::ParticleKind::FloeWall)
       continue;  // tanks and boxes: their force is not needed
     // Pressure gradient of the fluid moving with the wall, in the body frame.
-    const Vec3 g_eff = gravity_ - mean_acceleration(ctx, static_cast<std::size_t>(&b - bodies.data()));
+    const Vec3 g_eff = gravity_ - mean_acceleration(b, static_cast<std::size_t>(&b - bodies.data()), ctx.clock().time);
     const Mat3 r = b.orientation.toRotationMatrix();
     const Vec3 head = density_ * 0.5 * l0_ * (r.transpose() * g_eff);  // rho (g - a) l0/2, body frame
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();

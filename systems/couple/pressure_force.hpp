@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 #pragma once
+#include "engine/store/body_store.hpp"
 #include "engine/system/registry.hpp"
 
 #include <vector>
@@ -26,9 +27,10 @@ namespace systems::couple {
 ///    force of the last DEM sub-step alone (used before) turned a contact spike shorter than
 ///    the fluid step, which the fluid never saw, into a hydrodynamic force for the whole next
 ///    step whenever the step happened to end inside the spike. The centre-of-mass
-///    acceleration only: the rotation's part at the face is neglected. Taking P_k at the centre instead puts the bottom and top a spacing closer
-///    together: a block of height H feels (H - l0)/H of its buoyancy (tests/systems/
-///    test_pressure_force.cpp measures both on a prescribed field).
+///    acceleration only: the rotation's part at the face is neglected. Taking P_k at the
+///    centre instead puts the bottom and top a spacing closer together: a block of height H
+///    feels (H - l0)/H of its buoyancy (tests/systems/test_pressure_force.cpp measures both on
+///    a prescribed field).
 /// Runs after the pressure of the step is known and before dem/subcycle, which holds F_h and
 /// T_h fixed over the sub-steps (Eq. 33). Viscous shear on the floe is neglected, as in the
 /// paper. Units: N, N m (N/m, N m/m in 2D).
@@ -52,9 +54,9 @@ class PressureForce final : public engine::SystemBase<PressureForce> {
   void wall_pressure(engine::StepContext& ctx);
   void pair_reaction(engine::StepContext& ctx);
   /// Mean acceleration of body `body` over the last fluid step [m/s^2] (0 without history).
-  engine::Vec3 mean_acceleration(const engine::StepContext& ctx, std::size_t body) const;
+  engine::Vec3 mean_acceleration(const engine::Body& b, std::size_t index, double now) const;
   std::vector<engine::Vec3> last_velocity_;  ///< per body: its velocity at the last run
-  double last_time_ = 0.0;           ///< clock time of the last run [s]
+  double last_time_ = 0.0;                   ///< clock time of the last run [s]
   double l0_, density_, n0_;
   int dim_;
   bool pair_reaction_ = false;

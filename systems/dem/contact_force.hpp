@@ -5,6 +5,20 @@
 
 namespace systems::dem {
 
+/// Carries the tangential spring delta_t of a contact into the tangent plane of the current
+/// normal n (unit): the normal part is removed and the rest scaled back to the spring's old
+/// length, so a contact whose normal turns keeps its stored tangential force instead of losing
+/// a factor cos(turn) at every sub-step (the rule of LAMMPS's and LIGGGHTS's history models).
+/// A spring along n has no tangential part left: it becomes zero.
+inline void carry_spring_to_tangent_plane(Vec3& spring, const Vec3& n) {
+  const double length = spring.norm();
+  if (length == 0.0) return;
+  spring -= spring.dot(n) * n;
+  const double projected = spring.norm();
+  if (projected > 1e-12 * length) spring *= length / projected;
+  else spring.setZero();
+}
+
 /// Contact forces between the wall particles of different bodies, one sub-step (paper §4.2,
 /// Eqs. 19-27). For each candidate slot (floe-wall particle k of body p, other body q):
 ///
@@ -69,20 +83,6 @@ namespace systems::dem {
 /// mass of the force at the pair midpoint (r_k + r_l)/2, which keeps the total angular
 /// momentum. A pair overlapping by more than half a spacing is a numerical failure (body
 /// penetration) naming both bodies and the particle. Units: SI.
-/// Carries the tangential spring delta_t of a contact into the tangent plane of the current
-/// normal n (unit): the normal part is removed and the rest scaled back to the spring's old
-/// length, so a contact whose normal turns keeps its stored tangential force instead of losing
-/// a factor cos(turn) at every sub-step (the rule of LAMMPS's and LIGGGHTS's history models).
-/// A spring along n has no tangential part left: it becomes zero.
-inline void carry_spring_to_tangent_plane(Vec3& spring, const Vec3& n) {
-  const double length = spring.norm();
-  if (length == 0.0) return;
-  spring -= spring.dot(n) * n;
-  const double projected = spring.norm();
-  if (projected > 1e-12 * length) spring *= length / projected;
-  else spring.setZero();
-}
-
 class ContactForce final : public engine::SystemBase<ContactForce> {
  public:
   static constexpr std::string_view kName = "dem/contact_force";
