@@ -1,8 +1,9 @@
 #!/usr/bin/python3
 """Error against run time: runs one scene over ladders of knobs and measures each run's error.
 
-Usage: tools/study.py STUDY.toml [--out DIR] [--floe PATH] [--threads N]
-  DIR defaults to runs/studies/<study name>; PATH to build/floe next to this script.
+Usage: tools/study.py STUDY.toml [--out DIR] [--floe PATH] [--threads N] [--knob NAME]
+  DIR defaults to runs/studies/<study name>; PATH to build/floe next to this script;
+  --knob runs only that ladder (its report then covers only it).
 
 A study file (TOML; see scenes/studies/*.toml):
   name = "hydrostatic_2d"
@@ -164,11 +165,18 @@ def main():
     args = sys.argv[1:]
     if not args or args[0].startswith("-"):
         sys.exit(__doc__)
-    opts = {"--out": None, "--floe": str(ROOT / "build" / "floe"), "--threads": "2"}
+    opts = {"--out": None, "--floe": str(ROOT / "build" / "floe"), "--threads": "2", "--knob": None}
     for i, a in enumerate(args[1:]):
         if a in opts:
+            if i + 2 >= len(args):
+                fail(f"{a} needs a value")
             opts[a] = args[i + 2]
     study = read_study(args[0])
+    if opts["--knob"] is not None:
+        names = [k["name"] for k in study["knob"]]
+        if opts["--knob"] not in names:
+            fail(f"{args[0]}: no knob '{opts['--knob']}' (the study's knobs: {', '.join(names)})")
+        study["knob"] = [k for k in study["knob"] if k["name"] == opts["--knob"]]
     out = opts["--out"] or str(ROOT / "runs" / "studies" / study["name"])
     os.makedirs(out, exist_ok=True)
     rows = []

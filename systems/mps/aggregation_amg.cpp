@@ -17,7 +17,14 @@ void AggregationAmg::setup(std::span<const std::size_t> row_start, std::span<con
   if (levels_.empty()) levels_.resize(1);
   Level& l0 = levels_[0];
   l0.n = static_cast<Index>(diag.size());
-  l0.row_start = row_start, l0.cols = cols, l0.vals = vals, l0.diag = diag;
+  l0.row_start = row_start, l0.cols = cols;
+  l0.vals.resize(vals.size());
+  l0.diag.resize(diag.size());
+  parallel_range(0, static_cast<Index>(diag.size()), [&](Index i) {
+    const auto si = static_cast<std::size_t>(i);
+    l0.diag[si] = static_cast<float>(diag[si]);
+    for (std::size_t q = row_start[si]; q < row_start[si + 1]; ++q) l0.vals[q] = static_cast<float>(vals[q]);
+  });
   l0.cell.assign(cell.begin(), cell.end());
   std::size_t k = 0;
   bool first = true;
@@ -37,7 +44,7 @@ void AggregationAmg::setup(std::span<const std::size_t> row_start, std::span<con
   levels_.resize(k + 1);
   for (auto& l : levels_) {
     l.inv_diag.resize(static_cast<std::size_t>(l.n));
-    for (Index i = 0; i < l.n; ++i) l.inv_diag[static_cast<std::size_t>(i)] = 1.0 / l.diag[static_cast<std::size_t>(i)];
+    for (Index i = 0; i < l.n; ++i) l.inv_diag[static_cast<std::size_t>(i)] = 1.0f / l.diag[static_cast<std::size_t>(i)];
     l.b.resize(static_cast<std::size_t>(l.n)), l.x.resize(static_cast<std::size_t>(l.n)), l.r.resize(static_cast<std::size_t>(l.n));
   }
   // Exact solve on the coarsest level.
@@ -86,119 +93,191 @@ void AggregationAmg::aggregate(Level& fine, Level& coarse) {
   for (std::size_t i = 0; i < n; ++i) fine.members[static_cast<std::size_t>(order_[static_cast<std::size_t>(fine.aggregate[i])]++)] = static_cast<Index>(i);
 }
 
-void AggregationAmg::galerkin(const Level& fine, Level& coarse) {
-  // A_c(I, J) = sum over i in I, j in J of A(i, j): two passes (count, fill) with one marker
-  // array per thread.
-  const Index nc = coarse.n;
+void AggregationAmg::galerkin(Level& fine, Level& coarse) {
+  // Two products, each in two passes (count, fill) with one marker array per thread:
+  //   AP(i, J)  = sum over j in J of A(i, j)   (the diagonal included), kept for the V-cycle;
+  //   A_c(I, J) = sum over i in I of AP(i, J).
+  // The sums are formed in double and stored in float (A_c from the float AP: its rounding,
+  // 6e-8, is that of the whole cycle).
+  const Index nc = coarse.n, nf = fine.n;
   oneapi::tbb::enumerable_thread_specific<std::vector<Index>> markers([nc] { return std::vector<Index>(static_cast<std::size_t>(nc), -1); });
-  std::vector<Index> count(static_cast<std::size_t>(nc));
-  coarse.diag_own.assign(static_cast<std::size_t>(nc), 0.0);
+  oneapi::tbb::enumerable_thread_specific<std::vector<std::size_t>> slots([nc] { return std::vector<std::size_t>(static_cast<std::size_t>(nc), 0); });
+  auto prefix = [](std::vector<std::size_t>& start, const std::vector<Index>& count) {
+    start.resize(count.size() + 1);
+    start[0] = 0;
+    for (std::size_t i = 0; i < count.size(); ++i) start[i + 1] = start[i] + static_cast<std::size_t>(count[i]);
+  };
+  // AP.
+  count_.resize(static_cast<std::size_t>(nf));
+  parallel_range(0, nf, [&](Index i) {
+    auto& mark = markers.local();
+    const auto si = static_cast<std::size_t>(i);
+    const Index own = fine.aggregate[si];
+    mark[static_cast<std::size_t>(own)] = i;
+    Index c = 1;
+    for (std::size_t q = fine.row_start[si]; q < fine.row_start[si + 1]; ++q) {
+      const Index J = fine.aggregate[static_cast<std::size_t>(fine.cols[q])];
+      if (mark[static_cast<std::size_t>(J)] != i) mark[static_cast<std::size_t>(J)] = i, ++c;
+    }
+    count_[si] = c;
+  });
+  prefix(fine.ap_start, count_);
+  fine.ap_cols.resize(fine.ap_start.back());
+  fine.ap_vals.resize(fine.ap_start.back());
+  for (auto& m : markers) std::fill(m.begin(), m.end(), -1);
+  oneapi::tbb::enumerable_thread_specific<std::vector<double>> row_sums;  // one row of AP, in double
+  parallel_range(0, nf, [&](Index i) {
+    auto& mark = markers.local();
+    auto& slot = slots.local();
+    auto& acc = row_sums.local();
+    const auto si = static_cast<std::size_t>(i);
+    const std::size_t first = fine.ap_start[si];
+    acc.assign(fine.ap_start[si + 1] - first, 0.0);
+    std::size_t out = 0;
+    const Index own = fine.aggregate[si];
+    mark[static_cast<std::size_t>(own)] = i, slot[static_cast<std::size_t>(own)] = out;
+    fine.ap_cols[first + out] = own, acc[out] = fine.diag[si], ++out;
+    for (std::size_t q = fine.row_start[si]; q < fine.row_start[si + 1]; ++q) {
+      const Index J = fine.aggregate[static_cast<std::size_t>(fine.cols[q])];
+      if (mark[static_cast<std::size_t>(J)] != i) {
+        mark[static_cast<std::size_t>(J)] = i, slot[static_cast<std::size_t>(J)] = out;
+        fine.ap_cols[first + out] = J, acc[out] = fine.vals[q], ++out;
+      } else {
+        acc[slot[static_cast<std::size_t>(J)]] += fine.vals[q];
+      }
+    }
+    for (std::size_t q = 0; q < out; ++q) fine.ap_vals[first + q] = static_cast<float>(acc[q]);
+  });
+  // A_c = P^T AP.
+  for (auto& m : markers) std::fill(m.begin(), m.end(), -1);
+  count_.resize(static_cast<std::size_t>(nc));
+  coarse.diag.assign(static_cast<std::size_t>(nc), 0.0f);
   parallel_range(0, nc, [&](Index I) {
     auto& mark = markers.local();
     Index c = 0;
     double d = 0.0;
     for (std::size_t m = fine.member_start[static_cast<std::size_t>(I)]; m < fine.member_start[static_cast<std::size_t>(I) + 1]; ++m) {
       const auto i = static_cast<std::size_t>(fine.members[m]);
-      d += fine.diag[i];
-      for (std::size_t q = fine.row_start[i]; q < fine.row_start[i + 1]; ++q) {
-        const Index J = fine.aggregate[static_cast<std::size_t>(fine.cols[q])];
+      for (std::size_t q = fine.ap_start[i]; q < fine.ap_start[i + 1]; ++q) {
+        const Index J = fine.ap_cols[q];
         if (J == I) {
-          d += fine.vals[q];
+          d += fine.ap_vals[q];
         } else if (mark[static_cast<std::size_t>(J)] != I) {
           mark[static_cast<std::size_t>(J)] = I;
           ++c;
         }
       }
     }
-    count[static_cast<std::size_t>(I)] = c;
-    coarse.diag_own[static_cast<std::size_t>(I)] = d;
+    count_[static_cast<std::size_t>(I)] = c;
+    coarse.diag[static_cast<std::size_t>(I)] = static_cast<float>(d);
   });
-  coarse.row_start_own.resize(static_cast<std::size_t>(nc) + 1);
-  coarse.row_start_own[0] = 0;
-  for (Index I = 0; I < nc; ++I)
-    coarse.row_start_own[static_cast<std::size_t>(I) + 1] = coarse.row_start_own[static_cast<std::size_t>(I)] + static_cast<std::size_t>(count[static_cast<std::size_t>(I)]);
+  prefix(coarse.row_start_own, count_);
   coarse.cols_own.resize(coarse.row_start_own.back());
-  coarse.vals_own.resize(coarse.row_start_own.back());
+  coarse.vals.resize(coarse.row_start_own.back());
+  sums_.resize(coarse.row_start_own.back());
   for (auto& m : markers) std::fill(m.begin(), m.end(), -1);
-  oneapi::tbb::enumerable_thread_specific<std::vector<std::size_t>> slots([nc] { return std::vector<std::size_t>(static_cast<std::size_t>(nc), 0); });
   parallel_range(0, nc, [&](Index I) {
     auto& mark = markers.local();
     auto& slot = slots.local();
     std::size_t out = coarse.row_start_own[static_cast<std::size_t>(I)];
     for (std::size_t m = fine.member_start[static_cast<std::size_t>(I)]; m < fine.member_start[static_cast<std::size_t>(I) + 1]; ++m) {
       const auto i = static_cast<std::size_t>(fine.members[m]);
-      for (std::size_t q = fine.row_start[i]; q < fine.row_start[i + 1]; ++q) {
-        const Index J = fine.aggregate[static_cast<std::size_t>(fine.cols[q])];
+      for (std::size_t q = fine.ap_start[i]; q < fine.ap_start[i + 1]; ++q) {
+        const Index J = fine.ap_cols[q];
         if (J == I) continue;
         if (mark[static_cast<std::size_t>(J)] != I) {
-          mark[static_cast<std::size_t>(J)] = I;
-          slot[static_cast<std::size_t>(J)] = out;
-          coarse.cols_own[out] = J;
-          coarse.vals_own[out] = fine.vals[q];
-          ++out;
+          mark[static_cast<std::size_t>(J)] = I, slot[static_cast<std::size_t>(J)] = out;
+          coarse.cols_own[out] = J, sums_[out] = fine.ap_vals[q], ++out;
         } else {
-          coarse.vals_own[slot[static_cast<std::size_t>(J)]] += fine.vals[q];
+          sums_[slot[static_cast<std::size_t>(J)]] += fine.ap_vals[q];
         }
       }
     }
+    for (std::size_t q = coarse.row_start_own[static_cast<std::size_t>(I)]; q < out; ++q) coarse.vals[q] = static_cast<float>(sums_[q]);
   });
-  coarse.row_start = coarse.row_start_own, coarse.cols = coarse.cols_own, coarse.vals = coarse.vals_own,
-  coarse.diag = coarse.diag_own;
+  coarse.row_start = coarse.row_start_own, coarse.cols = coarse.cols_own;
 }
 
-void AggregationAmg::residual(const Level& l, std::span<double> out) const {
+void AggregationAmg::residual(const Level& l, std::span<float> out) const {
   parallel_range(0, l.n, [&](Index i) {
     const auto si = static_cast<std::size_t>(i);
-    double s = l.b[si] - l.diag[si] * l.x[si];
+    float s = l.b[si] - l.diag[si] * l.x[si];
     for (std::size_t q = l.row_start[si]; q < l.row_start[si + 1]; ++q) s -= l.vals[q] * l.x[static_cast<std::size_t>(l.cols[q])];
     out[si] = s;
   });
 }
 
-void AggregationAmg::cycle(std::size_t k) {
+double AggregationAmg::cycle(std::size_t k, std::span<const double> in, std::span<double> out) {
   Level& l = levels_[k];
+  const bool top = !in.empty();  // level 0: b comes from the caller's r, x goes to its z
+  const auto n = static_cast<std::size_t>(l.n);
   if (k + 1 == levels_.size()) {
+    if (top)
+      for (std::size_t i = 0; i < n; ++i) l.b[i] = static_cast<float>(in[i]);
     if (coarse_ok_) {
-      Eigen::Map<const Eigen::VectorXd> b(l.b.data(), l.n);
-      Eigen::Map<Eigen::VectorXd>(l.x.data(), l.n) = coarse_llt_.solve(b);
+      const Eigen::VectorXd b = Eigen::Map<const Eigen::VectorXf>(l.b.data(), l.n).cast<double>();
+      Eigen::Map<Eigen::VectorXf>(l.x.data(), l.n) = coarse_llt_.solve(b).cast<float>();
     } else {
-      for (Index i = 0; i < l.n; ++i) l.x[static_cast<std::size_t>(i)] = l.b[static_cast<std::size_t>(i)] * l.inv_diag[static_cast<std::size_t>(i)];
+      for (std::size_t i = 0; i < n; ++i) l.x[i] = l.b[i] * l.inv_diag[i];
     }
-    return;
+    double rz = 0.0;
+    if (top)
+      for (std::size_t i = 0; i < n; ++i) out[i] = l.x[i], rz += in[i] * out[i];
+    return rz;
   }
-  const double w = options_.jacobi_weight;
-  // Pre-smoothing from x = 0.
-  parallel_range(0, l.n, [&](Index i) { l.x[static_cast<std::size_t>(i)] = w * l.inv_diag[static_cast<std::size_t>(i)] * l.b[static_cast<std::size_t>(i)]; });
+  const float w = static_cast<float>(options_.jacobi_weight);
+  const float oc = static_cast<float>(options_.over_correction);
+  // Pre-smoothing from x = 0 (at level 0 the caller's residual is converted in the same pass).
+  parallel_range(0, l.n, [&](Index i) {
+    const auto si = static_cast<std::size_t>(i);
+    if (top) l.b[si] = static_cast<float>(in[si]);
+    l.x[si] = w * l.inv_diag[si] * l.b[si];
+  });
   for (int s = 1; s < options_.sweeps; ++s) {
     residual(l, l.r);
     parallel_range(0, l.n, [&](Index i) { l.x[static_cast<std::size_t>(i)] += w * l.inv_diag[static_cast<std::size_t>(i)] * l.r[static_cast<std::size_t>(i)]; });
   }
-  // Restrict the residual, correct from the coarse level.
+  // Restrict the residual (computed in row order: the rows of one aggregate are scattered
+  // through memory, and a pass in aggregate order measured slower).
   residual(l, l.r);
   Level& c = levels_[k + 1];
   parallel_range(0, c.n, [&](Index I) {
-    double s = 0.0;
+    float sum = 0.0f;
     for (std::size_t m = l.member_start[static_cast<std::size_t>(I)]; m < l.member_start[static_cast<std::size_t>(I) + 1]; ++m)
-      s += l.r[static_cast<std::size_t>(l.members[m])];
-    c.b[static_cast<std::size_t>(I)] = s;
+      sum += l.r[static_cast<std::size_t>(l.members[m])];
+    c.b[static_cast<std::size_t>(I)] = sum;
   });
-  cycle(k + 1);
-  const double oc = options_.over_correction;
-  parallel_range(0, l.n, [&](Index i) {
-    l.x[static_cast<std::size_t>(i)] += oc * c.x[static_cast<std::size_t>(l.aggregate[static_cast<std::size_t>(i)])];
-  });
-  // Post-smoothing (the same sweeps: the cycle stays symmetric).
-  for (int s = 0; s < options_.sweeps; ++s) {
+  cycle(k + 1, {}, {});
+  // The coarse correction x += oc P x_c and the first post-smoothing sweep in one pass: that
+  // sweep's residual is b - A (x + oc P x_c) = r - oc (AP) x_c, and AP has about half the
+  // entries of A per row. Further sweeps (the same number as before: the cycle stays
+  // symmetric) take the full residual.
+  auto correct_and_smooth = [&](std::size_t i) {
+    float t = 0.0f;
+    for (std::size_t q = l.ap_start[i]; q < l.ap_start[i + 1]; ++q) t += l.ap_vals[q] * c.x[static_cast<std::size_t>(l.ap_cols[q])];
+    const float r = l.r[i] - oc * t;
+    l.r[i] = r;
+    return l.x[i] + oc * c.x[static_cast<std::size_t>(l.aggregate[i])] + w * l.inv_diag[i] * r;
+  };
+  if (top && options_.sweeps == 1)  // the usual case: write z and reduce r.z in the same pass
+    return parallel_sum(0, l.n, [&](Index i) {
+      const auto si = static_cast<std::size_t>(i);
+      out[si] = correct_and_smooth(si);
+      return in[si] * out[si];
+    });
+  parallel_range(0, l.n, [&](Index i) { l.x[static_cast<std::size_t>(i)] = correct_and_smooth(static_cast<std::size_t>(i)); });
+  for (int s = 1; s < options_.sweeps; ++s) {
     residual(l, l.r);
     parallel_range(0, l.n, [&](Index i) { l.x[static_cast<std::size_t>(i)] += w * l.inv_diag[static_cast<std::size_t>(i)] * l.r[static_cast<std::size_t>(i)]; });
   }
+  if (!top) return 0.0;
+  return parallel_sum(0, l.n, [&](Index i) {
+    const auto si = static_cast<std::size_t>(i);
+    out[si] = l.x[si];
+    return in[si] * out[si];
+  });
 }
 
-void AggregationAmg::apply(std::span<const double> r, std::span<double> z) {
-  Level& l0 = levels_[0];
-  std::copy(r.begin(), r.end(), l0.b.begin());
-  cycle(0);
-  std::copy(l0.x.begin(), l0.x.end(), z.begin());
-}
+double AggregationAmg::apply(std::span<const double> r, std::span<double> z) { return cycle(0, r, z); }
 
 }  // namespace systems::mps

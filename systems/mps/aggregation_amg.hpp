@@ -10,6 +10,14 @@
 /// `over_correction`, as plain aggregation needs; Vanek 1995, Notay 2010), so it is a valid
 /// preconditioner for conjugate gradients. Everything is rebuilt each step (the matrix changes)
 /// in arrays that keep their capacity; loops are parallel and deterministic.
+///
+/// The hierarchy works in single precision (matrix values, diagonals and the cycle's vectors;
+/// Galerkin sums accumulate in double): the V-cycle streams the level-0 matrix twice per
+/// application and is bound by memory bandwidth, so 4-byte values make it about a third
+/// cheaper. A preconditioner only has to approximate A^-1: its 1e-7 rounding is far below the
+/// error of one V-cycle (a factor ~0.3), while conjugate gradients keep the matrix, residual and
+/// solution in double and reach the same tolerance (mixed-precision AMG preconditioning as in
+/// e.g. Anzt et al. 2019; the iteration counts are in bench/README.md).
 #include "engine/core/types.hpp"
 
 #include <Eigen/Cholesky>
@@ -37,39 +45,45 @@ class AggregationAmg {
   /// row's integer cell coordinates at level 0 (non-negative).
   void setup(std::span<const std::size_t> row_start, std::span<const Index> cols, std::span<const double> vals,
              std::span<const double> diag, std::span<const std::array<std::int32_t, 3>> cell, const Options& options);
-  /// z = M^{-1} r (one V-cycle from a zero guess).
-  void apply(std::span<const double> r, std::span<double> z);
+  /// z = M^{-1} r (one V-cycle from a zero guess); returns r.z (a deterministic sum, as
+  /// conjugate gradients need it next and the last pass of the cycle has both at hand).
+  double apply(std::span<const double> r, std::span<double> z);
   int levels() const { return static_cast<int>(levels_.size()); }
   Index size(int level) const { return levels_[static_cast<std::size_t>(level)].n; }
 
  private:
   struct Level {
     Index n = 0;
-    // Matrix (only for levels > 0; level 0 points at the caller's arrays).
+    // Matrix: the pattern of level 0 points at the caller's arrays, its values are a float copy.
     std::vector<std::size_t> row_start_own;
     std::vector<Index> cols_own;
-    std::vector<double> vals_own, diag_own;
     std::span<const std::size_t> row_start;
     std::span<const Index> cols;
-    std::span<const double> vals, diag;
-    std::vector<double> inv_diag;
+    std::vector<float> vals, diag, inv_diag;
     // Aggregation onto the next level.
     std::vector<Index> aggregate;                 ///< row -> coarse row
     std::vector<std::size_t> member_start;        ///< coarse row -> its rows (CSR)
     std::vector<Index> members;
     std::vector<std::array<std::int32_t, 3>> cell;  ///< integer cell coordinates of each row
+    // A P (rows of this level, columns of the next): the post-smoothing residual after the
+    // coarse correction is r - oc (AP) x_c, one pass over AP instead of one over A.
+    std::vector<std::size_t> ap_start;
+    std::vector<Index> ap_cols;
+    std::vector<float> ap_vals;
     // Work vectors of the V-cycle.
-    std::vector<double> b, x, r;
+    std::vector<float> b, x, r;
   };
   void aggregate(Level& fine, Level& coarse);
-  void galerkin(const Level& fine, Level& coarse);
-  void cycle(std::size_t level);
-  void residual(const Level& l, std::span<double> out) const;
+  void galerkin(Level& fine, Level& coarse);
+  double cycle(std::size_t level, std::span<const double> in, std::span<double> out);
+  void residual(const Level& l, std::span<float> out) const;
 
   Options options_;
   std::vector<Level> levels_;
   std::vector<std::int64_t> key_;  // scratch of the aggregation
   std::vector<Index> order_;
+  std::vector<double> sums_;  // Galerkin sums of the level being built, in double
+  std::vector<Index> count_;
   Eigen::MatrixXd coarse_dense_;
   Eigen::LLT<Eigen::MatrixXd> coarse_llt_;
   bool coarse_ok_ = false;

@@ -4,6 +4,8 @@
 #include "engine/store/core_components.hpp"
 #include "systems/mps/parallel.hpp"
 
+#include <cmath>
+
 namespace systems::mps {
 
 Prediction::Prediction(engine::SystemArgs& a) : fluid_(FluidParameters::read(a)), gravity_(a.scene.gravity) {}
@@ -25,6 +27,7 @@ void Prediction::run(engine::StepContext& ctx) {
   const auto fluid = ctx.range(engine::ParticleKind::Fluid);
   const double visc = fluid_.viscosity * fluid_.kernel.laplacian_factor();
   const auto& kernel = fluid_.kernel;
+  const double re2 = kernel.re * kernel.re;
   // Two passes: every Laplacian sees the velocities of the previous step.
   parallel_range(fluid.begin, fluid.end, [&](Index i) {
     const auto si = static_cast<std::size_t>(i);
@@ -32,8 +35,11 @@ void Prediction::run(engine::StepContext& ctx) {
     if (visc > 0.0)
       for (std::size_t k = nl.offsets[si]; k < nl.offsets[si + 1]; ++k) {
         const auto j = static_cast<std::size_t>(nl.index[k]);
-        const double w = kernel.weight((pos[j] - pos[si]).norm());
-        lap += (vel[j] - vel[si]) * w;
+        // The list holds the skin too: about half its entries lie beyond r_e, where w = 0;
+        // skipping them before the square root changes no sum.
+        const double r2 = (pos[j] - pos[si]).squaredNorm();
+        if (r2 >= re2) continue;
+        lap += (vel[j] - vel[si]) * kernel.weight(std::sqrt(r2));
       }
     acc[si] = visc * lap + gravity_;
   });

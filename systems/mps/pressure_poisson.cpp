@@ -123,12 +123,14 @@ void PressurePoisson::assemble(engine::StepContext& ctx) {
   }
 }
 
-void PressurePoisson::apply(const std::vector<double>& x, std::vector<double>& y) const {
-  parallel_range(0, static_cast<Index>(diag_.size()), [&](Index u) {
+double PressurePoisson::apply(const std::vector<double>& x, std::vector<double>& y) const {
+  // y = A x, and x.y in the same pass (CG needs p.Ap next; a deterministic sum).
+  return parallel_sum(0, static_cast<Index>(diag_.size()), [&](Index u) {
     const auto su = static_cast<std::size_t>(u);
     double s = diag_[su] * x[su];
     for (std::size_t k = row_start_[su]; k < row_start_[su + 1]; ++k) s += vals_[k] * x[static_cast<std::size_t>(cols_[k])];
     y[su] = s;
+    return x[su] * s;
   });
 }
 
@@ -163,8 +165,7 @@ int PressurePoisson::solve(engine::StepContext& ctx) {
   int it = 0;
   const double target = tolerance_ * bnorm;
   while (rnorm > target && it < max_iterations_) {
-    apply(p_, q_);
-    const double pq = parallel_sum(0, m, [&](Index u) { return p_[static_cast<std::size_t>(u)] * q_[static_cast<std::size_t>(u)]; });
+    const double pq = apply(p_, q_);
     if (!(pq > 0.0) || !std::isfinite(pq)) break;
     const double alpha = rz / pq;
     // One pass: update x and r, precondition, and reduce r.z and r.r together.
@@ -178,18 +179,17 @@ int PressurePoisson::solve(engine::StepContext& ctx) {
             const auto s = static_cast<std::size_t>(u);
             x_[s] += alpha * p_[s];
             r_[s] -= alpha * q_[s];
-            z_[s] = jacobi ? r_[s] * inv_diag_[s] : r_[s];
-            acc.rz += r_[s] * z_[s];
+            if (!amg) {  // the AMG writes z itself, and returns r.z
+              z_[s] = jacobi ? r_[s] * inv_diag_[s] : r_[s];
+              acc.rz += r_[s] * z_[s];
+            }
             acc.rr += r_[s] * r_[s];
           }
           return acc;
         },
         [](Pair a, Pair b) { return Pair{a.rz + b.rz, a.rr + b.rr}; });
     double rz_new = red.rz;
-    if (amg) {
-      amg_.apply(r_, z_);
-      rz_new = parallel_sum(0, m, [&](Index u) { return r_[static_cast<std::size_t>(u)] * z_[static_cast<std::size_t>(u)]; });
-    }
+    if (amg) rz_new = amg_.apply(r_, z_);
     const double beta = rz_new / rz;
     rz = rz_new;
     rnorm = std::sqrt(red.rr);

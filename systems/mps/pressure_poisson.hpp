@@ -43,7 +43,7 @@ class PressurePoisson final : public engine::SystemBase<PressurePoisson> {
  private:
   void assemble(engine::StepContext& ctx);
   int solve(engine::StepContext& ctx);
-  void apply(const std::vector<double>& x, std::vector<double>& y) const;
+  double apply(const std::vector<double>& x, std::vector<double>& y) const;
 
   FluidParameters fluid_;
   double tolerance_ = 1e-8, compressibility_ = 1e-8, relaxation_ = 0.01;

@@ -10,6 +10,7 @@
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/parallel_reduce.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace systems::neighbour {
@@ -151,12 +152,14 @@ void CellList::bin(engine::StepContext& ctx) {
   }
   // Counting sort of particles by cell (serial and stable: deterministic for any thread count).
   const std::size_t ncell = static_cast<std::size_t>(n_[0] * n_[1] * n_[2]);
+  // Counts, their inclusive prefix sums (the end of each cell), then a backward placement that
+  // leaves each entry at its cell's start: no second array of cell size (the grid has ~10
+  // cells per particle at l0 = 2 mm, so every array over it costs ~40 bytes per particle).
   cell_start_.assign(ncell + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) ++cell_start_[static_cast<std::size_t>(particle_cell_[i]) + 1];
-  for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+  for (std::size_t i = 0; i < n; ++i) ++cell_start_[static_cast<std::size_t>(particle_cell_[i])];
+  for (std::size_t c = 1; c <= ncell; ++c) cell_start_[c] += cell_start_[c - 1];
   cell_particles_.resize(n);
-  cursor_.assign(cell_start_.begin(), cell_start_.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) cell_particles_[cursor_[static_cast<std::size_t>(particle_cell_[i])]++] = static_cast<Index>(i);
+  for (std::size_t i = n; i-- > 0;) cell_particles_[--cell_start_[static_cast<std::size_t>(particle_cell_[i])]] = static_cast<Index>(i);
 }
 
 void CellList::build(engine::StepContext& ctx) {
@@ -193,43 +196,82 @@ void CellList::build(engine::StepContext& ctx) {
           if (wet_cell_[static_cast<std::size_t>((z * ny + y) * nx + x)]) return true;
     return false;
   };
-  auto has_row = [&](std::size_t i) {
+  // Whether a particle gets a row. Wall particles come in runs that share a cell (walls are
+  // generated layer by layer), so each chunk remembers the last cell it tested: the (2k + 1)^d
+  // stencil of wet_cell_ is scanned once per run instead of once per particle.
+  auto has_row = [&](std::size_t i, long& last_cell, bool& last_near) {
     const auto ii = static_cast<Index>(i);
-    return fluid.contains(ii) || floe_rows.contains(ii) || (walls.contains(ii) && near_fluid(i));
+    if (fluid.contains(ii) || floe_rows.contains(ii)) return true;
+    if (!walls.contains(ii)) return false;
+    if (particle_cell_[i] != last_cell) last_cell = particle_cell_[i], last_near = near_fluid(i);
+    return last_near;
   };
-  const double cut2 = cutoff_ * cutoff_;
-  // Positions copied in cell order: the candidate loop then streams through memory. The cells
-  // x-1 .. x+1 of one (y, z) row are adjacent in that order, so each row is one span.
-  cell_pos_.resize(n);
-  oneapi::tbb::parallel_for(std::size_t{0}, n, [&](std::size_t k) { cell_pos_[k] = pos[static_cast<std::size_t>(cell_particles_[k])]; });
-  auto for_each_neighbour = [&](std::size_t i, auto&& f) {
+  // Candidates are tested in single precision on positions relative to the domain's corner,
+  // copied in cell order (the loop streams through three float arrays, which the compiler
+  // vectorises; the cells x-k .. x+k of one (y, z) row are adjacent in that order, so each row
+  // is one span). A coordinate below the domain's extent L rounds by at most L 2^-24, and the
+  // float difference and sum add a few ulps more, so the test uses the cutoff plus 8 L 2^-24
+  // (1e-5 of a 5 mm cutoff in a 1 m domain): the list is a superset of the exact one, and every
+  // operator checks r < r_e in double on its own, so no sum changes.
+  const double extent = (ctx.scene().domain_max - origin_).cwiseAbs().maxCoeff() + cutoff_;
+  const double cut_f = cutoff_ + 8.0 * extent * std::ldexp(1.0, -24);
+  const float cut2 = static_cast<float>(cut_f * cut_f);
+  cell_x_.resize(n), cell_y_.resize(n), cell_z_.resize(n);
+  oneapi::tbb::parallel_for(std::size_t{0}, n, [&](std::size_t k) {
+    const Vec3 p = pos[static_cast<std::size_t>(cell_particles_[k])] - origin_;
+    cell_x_[k] = static_cast<float>(p.x()), cell_y_[k] = static_cast<float>(p.y()), cell_z_[k] = static_cast<float>(p.z());
+  });
+  // Appends row i's candidates to buf from position `used` on. Branch-free compaction: every
+  // candidate is written and the cursor advances only when it is within the cutoff (about half
+  // are: a branch on it mispredicts constantly), so the inner loop is a straight stream over
+  // the span's floats.
+  const float* __restrict xs = cell_x_.data();
+  const float* __restrict ys = cell_y_.data();
+  const float* __restrict zs = cell_z_.data();
+  const Index* __restrict ids = cell_particles_.data();
+  const std::uint32_t* starts = cell_start_.data();
+  const long span_cells = 2 * reach_ + 1;
+  auto append_row = [&](std::size_t i, std::vector<Index>& buf, std::size_t used) {
     const long c = particle_cell_[i];
     const long cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
-    const Vec3 pi = pos[i];
+    const Vec3 p = pos[i] - origin_;
+    const float px = static_cast<float>(p.x()), py = static_cast<float>(p.y()), pz = static_cast<float>(p.z());
+    const auto self = static_cast<Index>(i);
     for (long z = cz - reach_; z <= cz + reach_; ++z)
       for (long y = cy - dy; y <= cy + dy; ++y) {
-        const std::size_t first = static_cast<std::size_t>((z * ny + y) * nx + cx - reach_);
-        const std::size_t end = cell_start_[first + static_cast<std::size_t>(2 * reach_ + 1)];
-        for (std::size_t k = cell_start_[first]; k < end; ++k) {
-          if ((cell_pos_[k] - pi).squaredNorm() >= cut2) continue;
-          const Index j = cell_particles_[k];
-          if (static_cast<std::size_t>(j) != i) f(j);
+        const auto first = static_cast<std::size_t>((z * ny + y) * nx + cx - reach_);
+        const std::size_t begin = starts[first], end = starts[first + static_cast<std::size_t>(span_cells)];
+        if (buf.size() < used + (end - begin)) {  // grows by a quarter (resize alone would double it)
+          buf.reserve(used + (end - begin) + buf.size() / 4 + 1024);
+          buf.resize(buf.capacity());
+        }
+        Index* __restrict out = buf.data();
+        for (std::size_t k = begin; k < end; ++k) {
+          const float ex = xs[k] - px, ey = ys[k] - py, ez = zs[k] - pz;
+          const Index j = ids[k];
+          out[used] = j;
+          used += static_cast<std::size_t>((ex * ex + ey * ey + ez * ez < cut2) & (j != self));
         }
       }
+    return used;
   };
   // One distance pass: each fixed chunk of rows fills its own buffer (kept between builds), then
   // the chunks are copied into the compressed rows. Fixed chunks keep the order deterministic.
   counts_.resize(n);
   const std::size_t chunks = (n + kChunk - 1) / kChunk;
   chunk_lists_.resize(chunks);
+  chunk_used_.resize(chunks);
   oneapi::tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
     auto& buf = chunk_lists_[c];
-    buf.clear();
+    std::size_t used = 0;
+    long last_cell = -1;
+    bool last_near = false;
     for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
-      const std::size_t before = buf.size();
-      if (has_row(i)) for_each_neighbour(i, [&](Index j) { buf.push_back(j); });
-      counts_[i] = static_cast<Index>(buf.size() - before);
+      const std::size_t before = used;
+      if (has_row(i, last_cell, last_near)) used = append_row(i, buf, used);
+      counts_[i] = static_cast<Index>(used - before);
     }
+    chunk_used_[c] = used;
   });
   list.offsets.resize(n + 1);
   list.offsets[0] = 0;
@@ -237,7 +279,8 @@ void CellList::build(engine::StepContext& ctx) {
   list.index.resize(list.offsets[n]);
   oneapi::tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
     const auto& buf = chunk_lists_[c];
-    std::copy(buf.begin(), buf.end(), list.index.begin() + static_cast<std::ptrdiff_t>(list.offsets[c * kChunk]));
+    std::copy(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(chunk_used_[c]),
+              list.index.begin() + static_cast<std::ptrdiff_t>(list.offsets[c * kChunk]));
   });
   auto ref = ctx.write<PositionAtNeighbourBuild>();
   std::copy(pos.begin(), pos.end(), ref.begin());

@@ -55,12 +55,13 @@ class CellList final : public engine::SystemBase<CellList> {
   Vec3 origin_ = Vec3::Zero();
   long n_[3] = {1, 1, 1};
   double gravity_ = 0.0;
-  std::vector<std::size_t> cell_start_, cursor_;
+  std::vector<std::uint32_t> cell_start_;  // first particle of each cell (cell_particles_), n at the end
   std::vector<Index> cell_particles_, particle_cell_, counts_;
   std::vector<std::uint8_t> wet_cell_;
-  std::vector<Vec3> cell_pos_;  // positions in cell order
+  std::vector<float> cell_x_, cell_y_, cell_z_;  // positions in cell order, from the domain's corner
   static constexpr std::size_t kChunk = 512;       // rows per build chunk
   std::vector<std::vector<Index>> chunk_lists_;  // per-chunk neighbour buffers, reused
+  std::vector<std::size_t> chunk_used_;          // entries of each buffer in use
 };
 
 }  // namespace systems::neighbour

@@ -58,7 +58,11 @@ TEST_CASE("AggregationAmg.is_a_symmetric_positive_definite_preconditioner") {
   std::vector<double> mx(x.size()), my(y.size());
   amg.apply(x, mx);
   amg.apply(y, my);
-  CHECK(dot(mx, y) == doctest::Approx(dot(x, my)).epsilon(1e-10));  // symmetric
+  // Symmetric to the rounding of the cycle's single precision (2^-24 = 6e-8 per operation,
+  // some hundred operations deep): a cycle that is not symmetric (unequal pre- and post-
+  // smoothing, a prolongation that is not the restriction's transpose) is off by ~1e-1.
+  MESSAGE("relative asymmetry " << std::abs(dot(mx, y) - dot(x, my)) / std::abs(dot(x, my)));
+  CHECK(dot(mx, y) == doctest::Approx(dot(x, my)).epsilon(1e-5));  // symmetric
   CHECK(dot(mx, x) > 0.0);                                          // positive
   CHECK(dot(my, y) > 0.0);
 }

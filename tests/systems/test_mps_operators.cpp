@@ -90,6 +90,49 @@ TEST_CASE("NumberDensity.equals_n0_inside_a_lattice") {
   }
 }
 
+TEST_CASE("CellList.lists_every_pair_within_the_cutoff_and_none_beyond_its_rounding_margin") {
+  // The candidate test runs in single precision on positions relative to the domain's corner;
+  // the list must still hold every pair closer than the cutoff in double (the operators rely
+  // on it), and nothing beyond the cutoff plus the rounding margin. A jittered block, so many
+  // pairs sit near the cutoff; both layouts of the stencil (2D rows, 3D).
+  for (int dim : {2, 3}) {
+    CAPTURE(dim);
+    const int n = dim == 2 ? 16 : 9;
+    auto sim = floe_test::load_text(block_scene(dim, n, R"("mps/time_step", "neighbour/cell_list")"));
+    auto& pos = sim->store().column<Position>();
+    unsigned state = 7u;
+    auto rnd = [&] {
+      state = state * 1664525u + 1013904223u;
+      return (state >> 8) / double(1u << 24) - 0.5;
+    };
+    for (auto& r : pos) r += 0.009 * Vec3(rnd(), dim == 3 ? rnd() : 0.0, rnd());
+    sim->step();
+    const auto& list = sim->resources().get<systems::NeighbourList>();
+    const auto& moved = sim->store().column<Position>();
+    const double cutoff = list.cutoff, extent = 3 * n * 0.01 + 2 * cutoff;
+    const double beyond = cutoff + 8.0 * extent * std::ldexp(1.0, -24);
+    std::size_t missing = 0, too_far = 0, pairs = 0, near_cutoff = 0;
+    for (std::size_t i = 0; i < moved.size(); ++i) {
+      std::vector<char> listed(moved.size(), 0);
+      for (std::size_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+        const auto j = static_cast<std::size_t>(list.index[k]);
+        listed[j] = 1;
+        too_far += (moved[j] - moved[i]).norm() >= beyond;
+      }
+      for (std::size_t j = 0; j < moved.size(); ++j) {
+        if (j == i) continue;
+        const double r = (moved[j] - moved[i]).norm();
+        if (r < cutoff) ++pairs, missing += !listed[j];
+        near_cutoff += std::abs(r - cutoff) < 0.01 * cutoff;
+      }
+    }
+    CHECK(missing == 0);
+    CHECK(too_far == 0);
+    CHECK(pairs > 1000);
+    CHECK(near_cutoff > 50);  // the test sees pairs at the edge, where rounding could bite
+  }
+}
+
 TEST_CASE("Prediction.viscous_laplacian_is_exact_on_quadratic_fields") {
   // <lap u> = 2d / (lambda n0) sum (u_j - u_i) w_ij is exact for quadratics on a full lattice.
   for (int dim : {2, 3}) {
