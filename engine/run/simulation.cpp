@@ -127,6 +127,34 @@ void Simulation::observe() {
   observe_graph_->run();
 }
 
+namespace {
+
+/// The output folder, created and checked before the first step: a path that cannot hold the
+/// run's files is an input error naming --out (exit 2), not a filesystem exception later.
+void prepare_output_folder(const std::string& dir) {
+  namespace fs = std::filesystem;
+  const std::string shown = dir.size() > 120 ? fmt::format("{}... ({} characters)", dir.substr(0, 100), dir.size()) : dir;
+  if (dir.empty()) scene_error("--out '': an empty path; give the folder to write the run to (default: out)");
+  std::error_code ec;
+  const bool exists = fs::exists(dir, ec);
+  if (!ec && exists && !fs::is_directory(dir, ec))
+    scene_error("--out '{}': exists and is not a folder; give a folder (it is created if missing)", shown);
+  if (!ec && !exists) fs::create_directories(dir, ec);
+  if (ec)
+    scene_error("--out '{}': cannot create the output folder ({}); give a folder that can be created and written", shown,
+                ec.message());
+  const fs::path probe = fs::path(dir) / ".floe_write_test";
+  bool writable = false;
+  {
+    std::ofstream f(probe);
+    writable = static_cast<bool>(f << "x" << std::flush);
+  }
+  fs::remove(probe, ec);
+  if (!writable) scene_error("--out '{}': the folder is not writable; give a folder the run can write to", shown);
+}
+
+}  // namespace
+
 RunResult Simulation::run(const RunOptions& opt) {
   namespace fs = std::filesystem;
   RunResult result;
@@ -142,7 +170,7 @@ RunResult Simulation::run(const RunOptions& opt) {
   std::vector<std::string> diag_columns;
   bool diag_warned = false;
   if (opt.write_files) {
-    fs::create_directories(opt.out_dir);
+    prepare_output_folder(opt.out_dir);
     if (desc_.output.snapshots) snapshots = std::make_unique<SnapshotWriter>(opt.out_dir);
   }
   setup_once();

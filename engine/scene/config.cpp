@@ -63,7 +63,9 @@ std::string type_name(const toml::node& n) {
 
 std::shared_ptr<SceneConfig> SceneConfig::load(const std::string& file) {
   std::error_code ec;
-  if (!std::filesystem::exists(file, ec)) scene_error("{}: scene file not found", file);
+  const bool found = std::filesystem::exists(file, ec);
+  if (ec) scene_error("{}: cannot open the scene file ({}); give a readable .toml file", file, ec.message());  // e.g. a symlink loop
+  if (!found) scene_error("{}: scene file not found", file);
   if (std::filesystem::is_directory(file, ec))
     scene_error("{}: is a folder, not a scene file; give one .toml file in it ({}/<name>.toml)", file, file);
   auto cfg = std::make_shared<SceneConfig>();

@@ -19,6 +19,8 @@ namespace systems::mps {
 /// grows), `jacobi` (diagonal; iterations grow like N^(1/3)) or `none`.
 /// Matrix assembly reuses its arrays step after step (no allocation once sizes settle).
 /// alpha_c = 1e-8 m s^2/kg, gamma = 0.01 (Table 4). Units: P in Pa.
+/// CG stops at the relative residual |b - A P| / |b| <= `tolerance` (1e-6 by default: chosen
+/// from the error-against-run-time study in docs/accuracy.md, "PPE tolerance").
 /// Not converging within max_iterations is a numerical failure naming the step.
 ///
 /// Negative pressures are set to zero after the solve (`clamp_negative`, default on). The paper
@@ -46,7 +48,7 @@ class PressurePoisson final : public engine::SystemBase<PressurePoisson> {
   double apply(const std::vector<double>& x, std::vector<double>& y) const;
 
   FluidParameters fluid_;
-  double tolerance_ = 1e-8, compressibility_ = 1e-8, relaxation_ = 0.01;
+  double tolerance_ = 1e-6, compressibility_ = 1e-8, relaxation_ = 0.01;
   long max_iterations_ = 2000;
   std::string preconditioner_ = "jacobi";
   bool clamp_negative_ = true;

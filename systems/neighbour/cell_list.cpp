@@ -283,7 +283,7 @@ void CellList::build(engine::StepContext& ctx) {
               list.index.begin() + static_cast<std::ptrdiff_t>(list.offsets[c * kChunk]));
   });
   auto ref = ctx.write<PositionAtNeighbourBuild>();
-  std::copy(pos.begin(), pos.end(), ref.begin());
+  oneapi::tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) { ref[i] = pos[i]; });
   list.cutoff = cutoff_;
   list.skin = skin_;
   ++list.builds;

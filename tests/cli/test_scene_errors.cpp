@@ -5,6 +5,7 @@
 
 #include <doctest/doctest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -294,6 +295,39 @@ TEST_CASE("SceneErrors.unknown_subcommand_and_a_folder_for_a_scene") {
   CAPTURE(r.output);
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("scenes: is a folder, not a scene file") != std::string::npos);
+}
+
+// An output folder that cannot hold the run, and a scene path that is a symlink loop: exit 2
+// with a message naming --out (or the file) and what is accepted, before the first step
+// (once these were raw filesystem exceptions with exit 1).
+TEST_CASE("SceneErrors.output_folders_that_cannot_hold_the_run_and_a_scene_symlink_loop") {
+  const std::string scene = write_temp("outdir.toml", kGood);
+  const std::string file = write_temp("outdir_a_file.txt", "not a folder\n");
+  struct Case {
+    std::string out, message;
+  };
+  const std::vector<Case> cases = {
+      {"''", "--out '': an empty path"},
+      {file, "exists and is not a folder"},
+      {file + "/below", "cannot create the output folder"},
+      {"/proc/floe_out", "cannot create the output folder"},
+      {"/tmp/" + std::string(5000, 'x'), "(5005 characters)"},
+  };
+  for (const auto& c : cases) {
+    CAPTURE(c.out);
+    const auto r = run_floe("run " + scene + " --quiet --out " + c.out);
+    CAPTURE(r.output);
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find(c.message) != std::string::npos);
+  }
+  const std::string loop = write_temp("loop_a.toml", "");
+  std::filesystem::remove(loop);
+  std::filesystem::create_symlink(loop, loop);  // a link to itself
+  const auto r = run_floe("check " + loop);
+  CAPTURE(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("cannot open the scene file") != std::string::npos);
+  std::filesystem::remove(loop);
 }
 
 // Caught before anything is allocated or looped over: a spacing whose particles would not fit in
