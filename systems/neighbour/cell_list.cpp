@@ -41,6 +41,12 @@ CellList::CellList(engine::SystemArgs& a) : dim_(a.scene.dimension) {
   if (dim_ == 2) origin_.y() = -0.5 * cell_;
   if (static_cast<double>(n_[0]) * static_cast<double>(n_[1]) * static_cast<double>(n_[2]) > 2e9)
     a.params.fail("radius", "the domain holds more than 2e9 cells at this spacing; shrink [domain]");
+  // The float candidate test's cutoff (see build): a coordinate below the domain's extent L
+  // rounds by at most L 2^-24, and the float difference and sum add a few ulps more, so it is
+  // the cutoff plus 8 L 2^-24 (1e-5 of a 5 mm cutoff in a 1 m domain).
+  const double extent = (a.scene.domain_max - origin_).cwiseAbs().maxCoeff() + cutoff_;
+  const double cut_f = cutoff_ + 8.0 * extent * std::ldexp(1.0, -24);
+  cutoff2_float_ = static_cast<float>(cut_f * cut_f);
 }
 
 std::string CellList::describe() const {
@@ -209,13 +215,10 @@ void CellList::build(engine::StepContext& ctx) {
   // Candidates are tested in single precision on positions relative to the domain's corner,
   // copied in cell order (the loop streams through three float arrays, which the compiler
   // vectorises; the cells x-k .. x+k of one (y, z) row are adjacent in that order, so each row
-  // is one span). A coordinate below the domain's extent L rounds by at most L 2^-24, and the
-  // float difference and sum add a few ulps more, so the test uses the cutoff plus 8 L 2^-24
-  // (1e-5 of a 5 mm cutoff in a 1 m domain): the list is a superset of the exact one, and every
-  // operator checks r < r_e in double on its own, so no sum changes.
-  const double extent = (ctx.scene().domain_max - origin_).cwiseAbs().maxCoeff() + cutoff_;
-  const double cut_f = cutoff_ + 8.0 * extent * std::ldexp(1.0, -24);
-  const float cut2 = static_cast<float>(cut_f * cut_f);
+  // is one span). The test's cutoff is enlarged by the float rounding bound (constructor), so
+  // the list is a superset of the exact one, and every operator checks r < r_e in double on its
+  // own: no sum changes.
+  const float cut2 = cutoff2_float_;
   cell_x_.resize(n), cell_y_.resize(n), cell_z_.resize(n);
   oneapi::tbb::parallel_for(std::size_t{0}, n, [&](std::size_t k) {
     const Vec3 p = pos[static_cast<std::size_t>(cell_particles_[k])] - origin_;

@@ -49,6 +49,7 @@ class CellList final : public engine::SystemBase<CellList> {
   std::vector<std::pair<std::int32_t, std::size_t>> parked_;  // particle id -> spot
   double l0_ = 0.0;
   double cutoff_ = 0.0, skin_ = 0.0, cell_ = 0.0;
+  float cutoff2_float_ = 0.0f;  // squared cutoff of the float candidate test, rounding margin included
   long sort_every_ = 8;
   long reach_ = 2;  // cells per cutoff
   int dim_ = 3;
