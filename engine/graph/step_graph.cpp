@@ -132,12 +132,12 @@ std::string StepGraph::dot(const std::string& title) const {
 
 std::string StepGraph::text() const {
   std::string s;
+  std::vector<std::vector<std::string>> after_of(nodes_.size());  // one pass over the edges, not one per node
+  for (const auto& e : edges_)
+    after_of[static_cast<std::size_t>(e.to)].push_back(
+        fmt::format("{} ({})", nodes_[static_cast<std::size_t>(e.from)].system->name(), fmt::join(e.resources, ",")));
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
-    std::vector<std::string> after;
-    for (const auto& e : edges_)
-      if (e.to == static_cast<int>(i))
-        after.push_back(fmt::format("{} ({})", nodes_[static_cast<std::size_t>(e.from)].system->name(),
-                                    fmt::join(e.resources, ",")));
+    const auto& after = after_of[i];
     s += fmt::format("  {:2d}. {:<26} [{}]{}{}\n", i + 1, nodes_[i].system->name(), to_string(nodes_[i].system->phase()),
                      after.empty() ? "" : "  after ", fmt::join(after, "; "));
   }

@@ -24,20 +24,27 @@ std::atomic<bool> Simulation::stop_requested_{false};
 
 Simulation::Simulation(const std::string& scene_file, const std::vector<std::string>& overrides,
                        const SystemRegistry& registry, bool trace)
-    : Simulation(SceneConfig::load(scene_file), overrides, registry, trace) {}
+    : Simulation(SceneConfig::load(scene_file), overrides, registry, LoadOptions{trace, false, 0.0, {}}) {}
+
+Simulation::Simulation(const std::string& scene_file, const std::vector<std::string>& overrides,
+                       const SystemRegistry& registry, const LoadOptions& load)
+    : Simulation(SceneConfig::load(scene_file), overrides, registry, load) {}
 
 std::unique_ptr<Simulation> Simulation::from_string(const std::string& text, const std::string& name,
                                                     const std::vector<std::string>& overrides,
-                                                    const SystemRegistry& registry) {
-  return std::unique_ptr<Simulation>(new Simulation(SceneConfig::from_string(text, name), overrides, registry, false));
+                                                    const SystemRegistry& registry, const LoadOptions& load) {
+  return std::unique_ptr<Simulation>(new Simulation(SceneConfig::from_string(text, name), overrides, registry, load));
 }
 
 Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, const std::vector<std::string>& overrides,
-                       const SystemRegistry& registry, bool trace)
-    : cfg_(std::move(cfg)), profiler_(trace) {
+                       const SystemRegistry& registry, const LoadOptions& load)
+    : cfg_(std::move(cfg)), profiler_(load.trace) {
   for (const auto& o : overrides) cfg_->set_override(o);
+  cfg_->set_force(load.force);
+  cfg_->set_memory_limit(load.memory_limit_bytes);
   root_ = std::make_unique<ConfigTable>(cfg_, &cfg_->root(), "", "");
   desc_ = read_scene(cfg_, *root_);
+  if (load.on_estimate) load.on_estimate(desc_);
   auto& bodies = resources_.emplace<BodyStore>();
   build_particles(desc_, store_, bodies);
   auto& clock = resources_.emplace<Clock>();
@@ -171,6 +178,16 @@ RunResult Simulation::run(const RunOptions& opt) {
   bool diag_warned = false;
   if (opt.write_files) {
     prepare_output_folder(opt.out_dir);
+    if (!opt.trace_file.empty()) {
+      // Checked now, not after the run: a path that cannot be written would lose the trace.
+      std::error_code ec;
+      const bool was_there = fs::exists(opt.trace_file, ec);
+      std::ofstream probe(opt.trace_file, std::ios::app);
+      if (!probe || fs::is_directory(opt.trace_file, ec))
+        scene_error("--trace '{}': cannot be written; give a file in a writable folder", opt.trace_file);
+      probe.close();
+      if (!was_there) fs::remove(opt.trace_file, ec);
+    }
     if (desc_.output.snapshots) snapshots = std::make_unique<SnapshotWriter>(opt.out_dir);
   }
   setup_once();
@@ -323,7 +340,7 @@ void Simulation::write_summary(const std::string& path, const RunResult& r, doub
 std::string Simulation::describe() const {
   std::string s = fmt::format("scene '{}' ({}), {}D, l0 = {} m, end_time = {} s\n", desc_.info.name, desc_.info.file,
                               desc_.info.dimension, desc_.info.spacing, desc_.end_time);
-  s += "particles:";
+  s += "built:";
   for (std::size_t k = 0; k < kParticleKindCount; ++k)
     s += fmt::format(" {} {}", store_.range(static_cast<ParticleKind>(k)).size(), kParticleKindNames[k]);
   s += fmt::format(" ({} in all)\n", store_.size());

@@ -14,6 +14,7 @@
 #include "engine/system/registry.hpp"
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -27,6 +28,16 @@ struct RunOptions {
   bool write_files = true;
 };
 
+/// How a scene is loaded (the command line's choices).
+struct LoadOptions {
+  bool trace = false;  ///< record every task for --trace
+  bool force = false;  ///< --force: run what the resource checks refuse (memory, step count)
+  double memory_limit_bytes = 0.0;  ///< memory the estimate plans for (0: the machine's)
+  /// Called once the scene is read and its particle count estimated, before any particle is
+  /// built, so a long build is announced with its size (floe check / run print it).
+  std::function<void(const SceneDescription&)> on_estimate;
+};
+
 struct RunResult {
   std::string status = "done";  ///< done | numerical_failure | interrupted
   std::string error;
@@ -38,10 +49,12 @@ class Simulation {
   /// Loads a scene file; throws SceneError for any bad input.
   Simulation(const std::string& scene_file, const std::vector<std::string>& overrides, const SystemRegistry& registry,
              bool trace = false);
+  Simulation(const std::string& scene_file, const std::vector<std::string>& overrides, const SystemRegistry& registry,
+             const LoadOptions& load);
   /// Loads a scene given as text (tests); `name` stands in for the file name in messages.
   static std::unique_ptr<Simulation> from_string(const std::string& text, const std::string& name,
                                                  const std::vector<std::string>& overrides,
-                                                 const SystemRegistry& registry);
+                                                 const SystemRegistry& registry, const LoadOptions& load = {});
 
   /// Runs to end_time. A NumericalError is caught, recorded in the result and summary, a final
   /// snapshot is written, then it is rethrown.
@@ -69,7 +82,7 @@ class Simulation {
 
  private:
   Simulation(std::shared_ptr<SceneConfig> cfg, const std::vector<std::string>& overrides,
-             const SystemRegistry& registry, bool trace);
+             const SystemRegistry& registry, const LoadOptions& load);
   void write_summary(const std::string& path, const RunResult& r, double wall_s, double cpu_s) const;
   void setup_once();
   void check_every_read_resource_has_a_writer(const std::vector<AccessList>& accesses) const;

@@ -53,6 +53,14 @@ class SceneConfig {
 
   const std::string& file() const { return file_; }
   toml::table& root() { return root_; }
+  /// `--force`: run a scene the resource checks would refuse (more memory than the machine has,
+  /// more than 1e8 steps). Only those checks read it; a meaningless parameter is refused anyway.
+  void set_force(bool force) { force_ = force; }
+  bool force() const { return force_; }
+  /// Memory the resource estimate may plan for [bytes]; 0: what the machine (and any ulimit or
+  /// cgroup limit) allows. The fuzzer sets a small one so that no input builds for minutes.
+  void set_memory_limit(double bytes) { memory_limit_ = bytes; }
+  double memory_limit() const { return memory_limit_; }
   void accept(const std::string& table_path, const std::string& key, KeyDoc doc);
   const std::map<std::string, std::map<std::string, KeyDoc>>& accepted() const { return accepted_; }
   std::string where(const toml::node* n) const;  ///< "file:line"
@@ -60,6 +68,8 @@ class SceneConfig {
  private:
   void check_table(const toml::table& t, const std::string& path) const;
   std::string file_;
+  bool force_ = false;
+  double memory_limit_ = 0.0;
   toml::table root_;
   std::map<std::string, std::map<std::string, KeyDoc>> accepted_;
 };

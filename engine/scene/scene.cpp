@@ -8,7 +8,12 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <unordered_set>
+
+#include <sys/resource.h>
 #include <unistd.h>
 
 namespace engine {
@@ -91,7 +96,30 @@ const std::string& checked_name(ConfigTable& t, std::string_view key, const std:
 /// Refuses, before any lattice is walked or allocated, a scene whose particle count would not fit
 /// in this machine's memory (a spacing typed a few orders too small): about 1.6 kB a particle was
 /// measured on the paper's case at 2 mm (peak resident memory over particles); 2 kB is taken.
-void check_particle_estimate(const SceneDescription& d, ConfigTable& root) {
+/// Memory this process may use: the physical memory, lowered by an address-space limit
+/// (ulimit -v) or a cgroup v2 limit (a batch job's allocation) when one is set. 0: unknown.
+double usable_memory_bytes() {
+  const double pages = static_cast<double>(sysconf(_SC_PHYS_PAGES)), page = static_cast<double>(sysconf(_SC_PAGE_SIZE));
+  double memory = pages > 0 && page > 0 ? pages * page : 0.0;
+  auto lower = [&](double limit) {
+    if (limit > 0 && (memory <= 0 || limit < memory)) memory = limit;
+  };
+  rlimit as{};
+  if (getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY) lower(static_cast<double>(as.rlim_cur));
+  std::ifstream cgroup("/sys/fs/cgroup/memory.max");
+  std::string word;
+  if (cgroup >> word && word != "max") {
+    char* end = nullptr;
+    const double v = std::strtod(word.c_str(), &end);
+    if (end && *end == '\0') lower(v);
+  }
+  return memory;
+}
+
+/// The particle count from the lattice counts alone, and the memory it needs, before anything
+/// is allocated: a spacing that would exhaust the machine is refused here (unless --force),
+/// not met as std::bad_alloc minutes into the build.
+void check_particle_estimate(SceneDescription& d, ConfigTable& root) {
   const int dim = d.info.dimension;
   const double l0 = d.info.spacing;
   auto cells = [&](const Vec3& lo, const Vec3& hi) {
@@ -104,21 +132,27 @@ void check_particle_estimate(const SceneDescription& d, ConfigTable& root) {
   for (const auto& f : d.fluid_blocks) count += cells(f.min, f.max);
   for (const auto& k : d.tanks) {
     const double layers = static_cast<double>(k.wall_layers + k.dummy_layers) * l0;
-    Vec3 pad = Vec3::Constant(layers);
-    const double outer = cells(k.min - pad, k.max + pad);
+    const Vec3 pad = Vec3::Constant(layers);
+    Vec3 top = k.max + pad;
+    if (k.open_top) top.z() = k.max.z();  // no lid: the walls end at the interior's top
+    const double outer = cells(k.min - pad, top);
     count += std::isfinite(outer) ? outer - cells(k.min, k.max) : outer;
   }
   for (const auto& b : d.solid_boxes) count += cells(b.min, b.max);
   for (const auto& f : d.floes) count += cells(-0.5 * f.size, 0.5 * f.size);
-  const double bytes_each = 2048.0;
-  const double pages = static_cast<double>(sysconf(_SC_PHYS_PAGES)), page = static_cast<double>(sysconf(_SC_PAGE_SIZE));
-  const double memory = pages > 0 && page > 0 ? pages * page : 0.0;
-  if (!(count < 1e15))
-    root.fail("spacing", fmt::format("l0 = {} m gives more than 1e15 particles; use a larger spacing", l0));
-  if (memory > 0 && count * bytes_each > memory)
-    root.fail("spacing", fmt::format("l0 = {} m gives about {:.3g} particles (~{:.3g} GB at ~2 kB each), more than this machine's "
-                                     "{:.3g} GB of memory; use a larger spacing",
-                                     l0, count, count * bytes_each / 1e9, memory / 1e9));
+  const double bytes_each = SceneDescription::kEstimatedBytesPerParticle;
+  const double limit = root.scene().memory_limit();
+  const double memory = limit > 0 ? limit : usable_memory_bytes();
+  d.estimate = {count, count * bytes_each, memory};
+  // Particles are numbered with 32 bits (engine/core/types.hpp): beyond that no --force helps.
+  constexpr double kMostParticles = 2147483647.0;
+  if (!(count < kMostParticles))
+    root.fail("spacing", fmt::format("l0 = {} m gives about {:.3g} particles; accepted: fewer than 2^31 (floe numbers particles "
+                                     "with 32 bits); use a larger spacing", l0, count));
+  if (memory > 0 && count * bytes_each > memory && !root.scene().force())
+    root.fail("spacing", fmt::format("l0 = {} m gives about {:.3g} particles, needing ~{:.3g} GB (~{:.0f} bytes each), more than "
+                                     "the {:.3g} GB this process may use; use a larger spacing (or --force to try anyway)",
+                                     l0, count, count * bytes_each / 1e9, bytes_each, memory / 1e9));
 }
 }  // namespace
 
@@ -303,12 +337,12 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
                                          "simulated seconds between HDF5 snapshots (default: every)");
   d.output.snapshots = out.get_bool("snapshots", true, "write HDF5 snapshots + XDMF");
   d.output.diagnostics_every = out.get_int("diagnostics_every", 1, Bounds::closed(1, 1e9), "steps between diagnostics rows");
+  std::unordered_set<std::string> observable_names;  // a set: a scene may declare very many
   for (auto& t : root.tables("observable", "quantities measured at every output time")) {
     ObservableSpec o{t.require_string("type", "observable type: the system observe/<type> computes it"),
                      t.require_string("name", "column name in observables.csv and summary.json"), t};
     checked_name(t, "name", o.name);
-    for (const auto& p : d.observables)
-      if (p.name == o.name) t.fail("name", fmt::format("observable '{}' is declared twice", o.name));
+    if (!observable_names.insert(o.name).second) t.fail("name", fmt::format("observable '{}' is declared twice", o.name));
     d.observables.push_back(std::move(o));
   }
   // Outputs: a step writes every output time it passed, so a tiny interval would loop for ever.

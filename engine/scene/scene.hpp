@@ -83,6 +83,15 @@ struct SceneDescription {
   OutputSpec output;
   /// Rounded lattice extents the builder used, for `floe check` (one line per object).
   std::vector<std::string> notes;
+  /// The resource estimate, from the lattice counts alone (before any particle is built).
+  struct Estimate {
+    double particles = 0.0;
+    double bytes = 0.0;          ///< particles x kEstimatedBytesPerParticle
+    double machine_bytes = 0.0;  ///< physical memory of this machine (0: unknown)
+  } estimate;
+  /// Peak memory per particle the estimate assumes: the 3D paper case measured 1.4 kB (l0 = 5 mm)
+  /// and 1.7 kB (2 mm) per particle (bench/README.md); 2D needs less.
+  static constexpr double kEstimatedBytesPerParticle = 2048.0;
   bool has_fluid() const { return !fluid_blocks.empty(); }
   bool has_moving_solids() const;
   bool has_floes() const { return !floes.empty(); }

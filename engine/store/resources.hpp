@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <unordered_map>
 #include <vector>
 
 namespace engine {
@@ -64,15 +65,14 @@ namespace engine {
 /// Written by the observe/... systems, read by the engine for observables.csv and summary.json.
 struct Observables {
   static constexpr std::string_view kName = "observables";
-  std::vector<std::pair<std::string, double>> values;
+  std::vector<std::pair<std::string, double>> values;  ///< in first-set order: the CSV's columns
   void set(const std::string& name, double v) {
-    for (auto& [n, x] : values)
-      if (n == name) {
-        x = v;
-        return;
-      }
-    values.emplace_back(name, v);
+    // Found through an index: one observe pass over n observables stays O(n), not O(n^2).
+    const auto [it, added] = index.try_emplace(name, values.size());
+    if (added) values.emplace_back(name, v);
+    else values[it->second].second = v;
   }
+  std::unordered_map<std::string, std::size_t> index;  ///< name -> position in values
 };
 
 /// Tables an observer produces at one moment (a free-surface profile at t = 0.41 s): the engine

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "systems/mps/time_step.hpp"
 
+#include "engine/scene/scene.hpp"
 #include "engine/store/core_components.hpp"
 #include "systems/mps/kernel.hpp"
 #include "systems/mps/parallel.hpp"
@@ -27,6 +28,15 @@ TimeStep::TimeStep(engine::SystemArgs& a) : l0_(a.scene.spacing) {
   // |g| dt^2 <= C_r l0 (beyond it the first steps throw the fluid out of the domain before any
   // check can name a particle).
   const double dt0 = fixed_dt_ > 0 ? fixed_dt_ : std::min(courant_ * l0_ / u_ref_, viscous_limit_);
+  // A run that cannot finish is refused, not started: no more than 1e8 steps (at today's cost
+  // of a few microseconds per particle-step, 1e8 steps of even 1000 particles take days).
+  constexpr double kMostSteps = 1e8;
+  if (!(a.description.end_time / dt0 <= kMostSteps) && !a.root.scene().force())
+    a.root.fail("end_time", fmt::format("{} s at a step of at most {:.4g} s (the CFL step C_r l0 / u_max, Eq. 32{}) needs at least "
+                                        "{:.3g} steps; accepted: at most {:.0g} steps: shorten end_time, or raise spacing or "
+                                        "[time] max_velocity (or --force to run anyway)",
+                                        a.description.end_time, dt0, fixed_dt_ > 0 ? ", or the fixed dt" : "",
+                                        a.description.end_time / dt0, kMostSteps));
   const double g = a.scene.gravity.norm();
   if (!(g * dt0 * dt0 <= courant_ * l0_))
     a.root.fail("gravity", fmt::format("|g| = {:.4g} m/s^2 moves a particle {:.3g} l0 in one step of {:.4g} s, more than the CFL "

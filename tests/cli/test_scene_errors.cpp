@@ -371,3 +371,50 @@ TEST_CASE("SceneErrors.systems_list_without_the_writer_of_what_a_system_reads") 
                        std::string("--set 'systems=") + list + "'");
   }
 }
+
+// The resource estimate comes from the lattice counts before anything is built: `check` prints
+// `particles:` and `memory:` first, and the estimate is the built count to within the rounding
+// of the lattice (a few per cent at 1 cm). A run that cannot finish (more than 1e8 steps) is
+// refused naming end_time, unless --force.
+TEST_CASE("SceneErrors.resource_estimate_before_building_and_runs_that_cannot_finish") {
+  const std::string path = write_temp("estimate.toml", kGood);
+  auto r = run_floe("check " + path);
+  CAPTURE(r.output);
+  REQUIRE(r.exit_code == 0);
+  const auto at_particles = r.output.find("particles: ~"), at_memory = r.output.find("memory: ~");
+  const auto at_graph = r.output.find("step graph");
+  REQUIRE(at_particles != std::string::npos);
+  REQUIRE(at_memory != std::string::npos);
+  CHECK(at_particles < at_graph);
+  CHECK(at_memory < at_graph);
+  const double estimated = std::stod(r.output.substr(at_particles + 12));
+  const auto at_all = r.output.find(" in all)");
+  REQUIRE(at_all != std::string::npos);
+  const auto open = r.output.rfind('(', at_all);
+  const double built = std::stod(r.output.substr(open + 1));
+  CHECK(estimated == doctest::Approx(built).epsilon(0.05));
+
+  // 1e6 s at dt <= C_r l0 / u_max = 0.2 x 0.01 / 1 = 2e-3 s: 5e8 steps.
+  r = run_floe("check " + path + " --set end_time=1e6 --set output.every=1e3");
+  CAPTURE(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("end_time: 1000000 s at a step of at most 0.002 s") != std::string::npos);
+  CHECK(r.output.find("accepted: at most 1e+08 steps") != std::string::npos);
+  r = run_floe("check " + path + " --set end_time=1e6 --set output.every=1e3 --force");
+  CHECK(r.exit_code == 0);
+  // The memory refusal names --force too.
+  r = run_floe("check " + path + " --set spacing=1e-5");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("or --force to try anyway") != std::string::npos);
+}
+
+// 200,000 observables: checked in seconds (the duplicate-name test, the observables' store and
+// the graph's listing were once quadratic in their number: > 30 s).
+TEST_CASE("SceneErrors.two_hundred_thousand_observables_are_checked") {
+  std::string text = kGood;
+  for (int i = 0; i < 200000; ++i) text += "[[observable]]\ntype = \"volume_error\"\nname = \"v" + std::to_string(i) + "\"\n";
+  const auto r = run_floe("check " + write_temp("many_observables.toml", text));
+  CHECK(r.exit_code == 0);
+  CHECK(r.output.find("observe/volume_error") != std::string::npos);
+  CHECK(r.output.rfind("ok\n") == r.output.size() - 3);
+}

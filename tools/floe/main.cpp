@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <cstdio>
 #include <memory>
 
 namespace {
@@ -25,7 +26,7 @@ int main(int argc, char** argv) {
   std::string scene, out_dir = "out", trace;
   std::vector<std::string> overrides;
   int threads = 0;
-  bool quiet = false;
+  bool quiet = false, force = false;
 
   auto* run = app.add_subcommand("run", "run a scene to its end_time");
   run->add_option("scene", scene, "scene file (.toml)")->required();
@@ -34,10 +35,12 @@ int main(int argc, char** argv) {
   run->add_option("--set", overrides, "override a scene key, KEY=VALUE (e.g. spacing=0.004)");
   run->add_option("--trace", trace, "write a Chrome-trace file of the tasks");
   run->add_flag("--quiet", quiet, "no progress line and no table");
+  run->add_flag("--force", force, "run even if the estimate exceeds this machine's memory or 1e8 steps");
 
   auto* check = app.add_subcommand("check", "validate a scene and print the systems and graph it builds");
   check->add_option("scene", scene, "scene file (.toml)")->required();
   check->add_option("--set", overrides, "override a scene key, KEY=VALUE");
+  check->add_flag("--force", force, "accept a scene whose estimate exceeds this machine's memory or 1e8 steps");
 
   auto* graph = app.add_subcommand("graph", "print the step graph of a scene in DOT");
   graph->add_option("scene", scene, "scene file (.toml)")->required();
@@ -83,7 +86,20 @@ int main(int argc, char** argv) {
     limit = std::make_unique<oneapi::tbb::global_control>(oneapi::tbb::global_control::max_allowed_parallelism,
                                                           static_cast<std::size_t>(threads));
   try {
-    engine::Simulation sim(scene, overrides, registry, !trace.empty());
+    engine::LoadOptions load;
+    load.trace = !trace.empty();
+    load.force = force;
+    if (check->parsed() || (run->parsed() && !quiet))
+      load.on_estimate = [](const engine::SceneDescription& d) {
+        const auto& e = d.estimate;
+        fmt::print("particles: ~{:.0f} estimated from the lattice counts\n", e.particles);
+        auto size = [](double b) { return b < 1e9 ? fmt::format("{:.3g} MB", b / 1e6) : fmt::format("{:.3g} GB", b / 1e9); };
+        fmt::print("memory: ~{} estimated ({:.0f} bytes a particle); this process may use {}\n", size(e.bytes),
+                   engine::SceneDescription::kEstimatedBytesPerParticle,
+                   e.machine_bytes > 0 ? size(e.machine_bytes) : std::string("(unknown)"));
+        std::fflush(stdout);  // seen before a long build
+      };
+    engine::Simulation sim(scene, overrides, registry, load);
     if (check->parsed()) {
       fmt::print("{}", sim.describe());
       fmt::print("ok\n");
@@ -99,6 +115,7 @@ int main(int argc, char** argv) {
     }
     std::signal(SIGINT, on_interrupt);
     std::signal(SIGTERM, on_interrupt);
+    std::signal(SIGHUP, on_interrupt);  // a closed terminal: stop cleanly, with summary.json
     engine::RunOptions opt;
     opt.out_dir = out_dir;
     opt.trace_file = trace;
