@@ -11,6 +11,8 @@ add_library(floe_engine STATIC
   io/snapshot_writer.cpp
   io/body_writer.cpp
   io/csv_writer.cpp
+  io/write_check.cpp
+  io/output_folder.cpp
   run/simulation.cpp
 )
 add_library(floe::engine ALIAS floe_engine)

@@ -6,4 +6,4 @@ cd "$(dirname "$0")/.."
 tools/install_deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$(nproc)"
-build/floe run scenes/no_blocks_dry_2d.toml --out out/no_blocks_dry_2d "$@"
+build/floe run scenes/no_blocks_dry_2d.toml --out out/no_blocks_dry_2d --overwrite "$@"

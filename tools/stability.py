@@ -49,7 +49,7 @@ def column(rows, name):
 
 def run_case(case, out_root, floe):
     out = os.path.join(out_root, case["name"])
-    cmd = [floe, "run", str(ROOT / case["scene"]), "--out", out]
+    cmd = [floe, "run", str(ROOT / case["scene"]), "--out", out, "--overwrite"]
     for s in case.get("set", []):
         cmd += ["--set", s]
     t0 = time.time()
@@ -159,7 +159,7 @@ def write_doc(path, results, commit):
               "  penetration deeper than 0.5 l0, stops the run naming the bodies;",
               "- a particle leaving `[domain]` or a non-finite position or velocity stops the run; the PPE not",
               "  converging within `max_iterations` stops it with its residual;",
-              "- every stop writes summary.json (status numerical_failure) and a last snapshot, exit 1."]
+              "- every stop writes summary.json (status failed) and a last snapshot, exit 1."]
     with open(path, "w") as f:
         f.write("\n".join(lines) + "\n")
 

@@ -149,7 +149,7 @@ def error_of(ref, run_dir, summary, study_dir):
 
 
 def run_one(floe, scene, overrides, out, threads):
-    cmd = [floe, "run", str(ROOT / scene), "--out", out, "--threads", str(threads)]
+    cmd = [floe, "run", str(ROOT / scene), "--out", out, "--overwrite", "--threads", str(threads)]
     for o in overrides:
         cmd += ["--set", o]
     t0 = time.time()

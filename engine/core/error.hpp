@@ -1,11 +1,14 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-/// @file The two kinds of failure floe reports.
+/// @file The three kinds of failure floe reports.
 ///
 /// * SceneError: the input is wrong (a scene key, a value, a file). The message names the file,
 ///   the key and what is accepted. The command line exits with code 2.
 /// * NumericalError: the run went wrong (PPE not converged, NaN, particle left the domain). The
 ///   message names the step, the time, the system and the particle or body. Exit code 1.
+/// * WriteError: an output file could not be written or closed (disk full, permission, I/O
+///   error). The message names the file and the operating system's error; summary.json says
+///   "write_failed" when it can still be written. Exit code 1.
 ///
 /// Neither `engine/` nor `systems/` ever calls exit(); only tools/floe decides exit codes.
 #include <fmt/format.h>
@@ -23,6 +26,16 @@ class SceneError : public std::runtime_error {
 class NumericalError : public std::runtime_error {
  public:
   explicit NumericalError(const std::string& what) : std::runtime_error(what) {}
+};
+
+class WriteError : public std::runtime_error {
+ public:
+  WriteError(const std::string& file, const std::string& why)
+      : std::runtime_error(fmt::format("{}: {}", file, why)), file_(file) {}
+  const std::string& file() const { return file_; }
+
+ private:
+  std::string file_;
 };
 
 template <class... Args>

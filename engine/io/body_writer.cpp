@@ -2,10 +2,12 @@
 #include "engine/io/body_writer.hpp"
 
 #include "engine/core/error.hpp"
+#include "engine/io/write_check.hpp"
 
 #include <fmt/format.h>
 
 #include <array>
+#include <cerrno>
 
 namespace engine {
 
@@ -20,15 +22,18 @@ const std::vector<std::string>& BodyWriter::columns() {
 }
 
 BodyWriter::BodyWriter(const std::string& dir, const BodyStore& bodies) {
-  const std::string csv_path = dir + "/bodies.csv", h5_path = dir + "/bodies.h5";
-  csv_ = std::fopen(csv_path.c_str(), "w");
-  if (!csv_) throw std::runtime_error("cannot write " + csv_path);
+  csv_path_ = dir + "/bodies.csv", h5_path_ = dir + "/bodies.h5";
+  errno = 0;
+  csv_ = std::fopen(csv_path_.c_str(), "w");
+  check_write(csv_ != nullptr, csv_path_, "opening for writing");
   const auto& c = columns();
-  for (std::size_t i = 0; i < c.size(); ++i) std::fprintf(csv_, "%s%s", i ? "," : "", c[i].c_str());
-  std::fprintf(csv_, "\n");
+  std::string header;
+  for (std::size_t i = 0; i < c.size(); ++i) header += (i ? "," : "") + c[i];
+  put_csv(header + "\n");
 
-  file_ = H5Fcreate(h5_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (file_ < 0) throw std::runtime_error("cannot write " + h5_path);
+  errno = 0;
+  file_ = H5Fcreate(h5_path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  check_hdf5(file_, h5_path_, "creating the file");
   const std::array<hsize_t, 2> dims{0, kNumeric}, maxdims{H5S_UNLIMITED, kNumeric}, chunk{256, kNumeric};
   const hid_t space = H5Screate_simple(2, dims.data(), maxdims.data());
   const hid_t plist = H5Pcreate(H5P_DATASET_CREATE);
@@ -59,17 +64,39 @@ BodyWriter::BodyWriter(const std::string& dir, const BodyStore& bodies) {
   H5Sclose(lspace);
   H5Sclose(scalar);
   H5Tclose(str);
-  H5Fflush(file_, H5F_SCOPE_GLOBAL);
+  check_hdf5(dataset_, h5_path_, "creating the series");
+  errno = 0;
+  check_hdf5(H5Fflush(file_, H5F_SCOPE_GLOBAL), h5_path_, "flushing");
 }
 
 BodyWriter::~BodyWriter() {
+  // close() reports errors; a destructor during unwinding cannot.
   if (csv_) std::fclose(csv_);
   if (dataset_ >= 0) H5Dclose(dataset_);
   if (file_ >= 0) H5Fclose(file_);
 }
 
+void BodyWriter::put_csv(const std::string& text) {
+  errno = 0;
+  const bool ok = std::fwrite(text.data(), 1, text.size(), csv_) == text.size() && std::fflush(csv_) == 0;
+  check_write(ok, csv_path_, "writing rows");
+}
+
+void BodyWriter::close() {
+  errno = 0;
+  const bool csv_ok = !csv_ || std::fclose(csv_) == 0;
+  csv_ = nullptr;
+  check_write(csv_ok, csv_path_, "closing");
+  const herr_t set_ok = dataset_ >= 0 ? H5Dclose(dataset_) : 0;
+  dataset_ = -1;
+  const herr_t file_ok = file_ >= 0 ? H5Fclose(file_) : 0;
+  file_ = -1;
+  check_hdf5(set_ok < 0 ? set_ok : file_ok, h5_path_, "closing");
+}
+
 void BodyWriter::write(const BodyStore& bodies, double time) {
   std::vector<double> block;
+  std::string rows;
   for (std::size_t i = 0; i < bodies.bodies.size(); ++i) {
     const Body& b = bodies.bodies[i];
     if (b.motion != BodyMotion::Free) continue;
@@ -97,22 +124,24 @@ void BodyWriter::write(const BodyStore& bodies, double time) {
                                          b.force_contact.z()};
     std::string line = fmt::format("{:.9g},{},{}", v[0], i, b.label);
     for (std::size_t k = 2; k < kNumeric; ++k) line += fmt::format(",{:.10g}", v[k]);
-    std::fprintf(csv_, "%s\n", line.c_str());
+    rows += line + "\n";
     block.insert(block.end(), v.begin(), v.end());
   }
-  std::fflush(csv_);
+  put_csv(rows);
   const hsize_t n = block.size() / kNumeric;
   if (n == 0) return;
   const std::array<hsize_t, 2> size{rows_ + n, kNumeric}, start{rows_, 0}, count{n, kNumeric};
-  H5Dset_extent(dataset_, size.data());
+  errno = 0;
+  check_hdf5(H5Dset_extent(dataset_, size.data()), h5_path_, "extending the series");
   const hid_t fspace = H5Dget_space(dataset_);
   H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
   const hid_t mspace = H5Screate_simple(2, count.data(), nullptr);
-  H5Dwrite(dataset_, H5T_NATIVE_DOUBLE, mspace, fspace, H5P_DEFAULT, block.data());
+  const herr_t ok = H5Dwrite(dataset_, H5T_NATIVE_DOUBLE, mspace, fspace, H5P_DEFAULT, block.data());
   H5Sclose(mspace);
   H5Sclose(fspace);
+  check_hdf5(ok, h5_path_, "writing rows");
   rows_ += n;
-  H5Fflush(file_, H5F_SCOPE_GLOBAL);
+  check_hdf5(H5Fflush(file_, H5F_SCOPE_GLOBAL), h5_path_, "flushing");
 }
 
 }  // namespace engine

@@ -28,9 +28,12 @@ class BodyWriter {
   BodyWriter(const BodyWriter&) = delete;
   BodyWriter& operator=(const BodyWriter&) = delete;
   void write(const BodyStore& bodies, double time);
+  void close();  ///< closes both files and checks (a full disk can make a close fail)
 
  private:
+  void put_csv(const std::string& text);
   std::FILE* csv_ = nullptr;
+  std::string csv_path_, h5_path_;
   hid_t file_ = -1, dataset_ = -1;
   hsize_t rows_ = 0;
 };

@@ -1,37 +1,57 @@
 // SPDX-License-Identifier: MIT
 #include "engine/io/csv_writer.hpp"
 
+#include "engine/io/write_check.hpp"
+
 #include <fmt/format.h>
 
-#include <stdexcept>
+#include <cerrno>
 
 namespace engine {
 
-CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& header) {
+CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& header) : path_(path) {
+  errno = 0;
   f_ = std::fopen(path.c_str(), "w");
-  if (!f_) throw std::runtime_error("cannot write '" + path + "'");
-  for (std::size_t i = 0; i < header.size(); ++i) fmt::print(f_, "{}{}", i ? "," : "", header[i]);
-  fmt::print(f_, "\n");
-  std::fflush(f_);
+  check_write(f_ != nullptr, path_, "opening for writing");
+  std::string line;
+  for (std::size_t i = 0; i < header.size(); ++i) line += (i ? "," : "") + header[i];
+  put(line + "\n");
 }
 
 CsvWriter::~CsvWriter() {
-  if (f_) std::fclose(f_);
+  if (f_) std::fclose(f_);  // close() reports errors; a destructor during unwinding cannot
+}
+
+void CsvWriter::put(const std::string& text) {
+  // Written and flushed whole, each time: a killed run keeps every finished row, and a full
+  // disk is met at the row that did not fit, not at close.
+  errno = 0;
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f_) == text.size() && std::fflush(f_) == 0;
+  check_write(ok, path_, "writing a row");
+}
+
+void CsvWriter::close() {
+  if (!f_) return;
+  errno = 0;
+  const bool ok = std::fclose(f_) == 0;
+  f_ = nullptr;
+  check_write(ok, path_, "closing");
 }
 
 CsvWriter& CsvWriter::operator=(CsvWriter&& o) noexcept {
   if (this != &o) {
     if (f_) std::fclose(f_);
     f_ = o.f_;
+    path_ = std::move(o.path_);
     o.f_ = nullptr;
   }
   return *this;
 }
 
 void CsvWriter::row(const std::vector<double>& values) {
-  for (std::size_t i = 0; i < values.size(); ++i) fmt::print(f_, "{}{:.10g}", i ? "," : "", values[i]);
-  fmt::print(f_, "\n");
-  std::fflush(f_);
+  std::string line;
+  for (std::size_t i = 0; i < values.size(); ++i) line += fmt::format("{}{:.10g}", i ? "," : "", values[i]);
+  put(line + "\n");
 }
 
 }  // namespace engine

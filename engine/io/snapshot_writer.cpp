@@ -2,49 +2,65 @@
 #include "engine/io/snapshot_writer.hpp"
 
 #include "engine/core/error.hpp"
+#include "engine/io/write_check.hpp"
 
 #include <fmt/format.h>
 
+#include <cerrno>
+#include <cstdio>
 #include <fstream>
 
 namespace engine {
 
 SnapshotWriter::SnapshotWriter(const std::string& dir) : dir_(dir), h5_name_("snapshots.h5") {
-  const std::string path = dir_ + "/" + h5_name_;
-  file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (file_ < 0) throw std::runtime_error("cannot create HDF5 file '" + path + "'");
+  path_ = dir_ + "/" + h5_name_;
+  errno = 0;
+  file_ = H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  check_hdf5(file_, path_, "creating the file");
 }
 
 SnapshotWriter::~SnapshotWriter() {
-  if (file_ >= 0) H5Fclose(file_);
+  if (file_ >= 0) H5Fclose(file_);  // close() reports errors; a destructor during unwinding cannot
+}
+
+void SnapshotWriter::close() {
+  if (file_ < 0) return;
+  errno = 0;
+  const herr_t r = H5Fclose(file_);
+  file_ = -1;
+  check_hdf5(r, path_, "closing");
 }
 
 namespace {
 
-void write_dataset(hid_t group, const std::string& name, hid_t type, int rank, const hsize_t* dims, const void* data,
-                   const std::string& units) {
+void write_dataset(const std::string& file, hid_t group, const std::string& name, hid_t type, int rank, const hsize_t* dims,
+                   const void* data, const std::string& units) {
+  errno = 0;
   hid_t space = H5Screate_simple(rank, dims, nullptr);
   hid_t set = H5Dcreate2(group, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  if (set < 0) throw std::runtime_error("cannot create HDF5 dataset '" + name + "'");
-  if (dims[0] > 0) H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
+  if (set < 0) H5Sclose(space);
+  check_hdf5(set, file, "creating a dataset");
+  herr_t ok = dims[0] > 0 ? H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) : 0;
   hid_t aspace = H5Screate(H5S_SCALAR);
   hid_t str = H5Tcopy(H5T_C_S1);
   H5Tset_size(str, units.size() + 1);
   hid_t attr = H5Acreate2(set, "units", str, aspace, H5P_DEFAULT, H5P_DEFAULT);
-  H5Awrite(attr, str, units.c_str());
-  H5Aclose(attr);
+  const herr_t attr_ok = attr >= 0 ? H5Awrite(attr, str, units.c_str()) : -1;
+  if (attr >= 0) H5Aclose(attr);
   H5Tclose(str);
   H5Sclose(aspace);
-  H5Dclose(set);
+  const herr_t closed = H5Dclose(set);
   H5Sclose(space);
+  check_hdf5(ok < 0 ? ok : (attr_ok < 0 ? attr_ok : closed), file, "writing a dataset");
 }
 
 }  // namespace
 
 void SnapshotWriter::write(const ParticleStore& store, double time, long step) {
   const std::string group_name = fmt::format("snapshot_{:06d}", frames_.size());
+  errno = 0;
   hid_t group = H5Gcreate2(file_, group_name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  if (group < 0) throw std::runtime_error("cannot create HDF5 group " + group_name);
+  check_hdf5(group, path_, "creating a snapshot group");
   const hsize_t n = store.size();
   Frame frame{group_name, time, static_cast<std::size_t>(n), {}};
   for (const auto& [name, col] : store.columns()) {
@@ -52,22 +68,24 @@ void SnapshotWriter::write(const ParticleStore& store, double time, long step) {
     frame.fields.push_back({name, col->type});
     const hsize_t dims[2] = {n, 3};
     switch (col->type) {
-      case ColumnType::Float64: write_dataset(group, name, H5T_NATIVE_DOUBLE, 1, dims, col->data(), col->units); break;
-      case ColumnType::Vector3: write_dataset(group, name, H5T_NATIVE_DOUBLE, 2, dims, col->data(), col->units); break;
-      case ColumnType::Int32: write_dataset(group, name, H5T_NATIVE_INT32, 1, dims, col->data(), col->units); break;
-      case ColumnType::UInt8: write_dataset(group, name, H5T_NATIVE_UINT8, 1, dims, col->data(), col->units); break;
+      case ColumnType::Float64: write_dataset(path_, group, name, H5T_NATIVE_DOUBLE, 1, dims, col->data(), col->units); break;
+      case ColumnType::Vector3: write_dataset(path_, group, name, H5T_NATIVE_DOUBLE, 2, dims, col->data(), col->units); break;
+      case ColumnType::Int32: write_dataset(path_, group, name, H5T_NATIVE_INT32, 1, dims, col->data(), col->units); break;
+      case ColumnType::UInt8: write_dataset(path_, group, name, H5T_NATIVE_UINT8, 1, dims, col->data(), col->units); break;
       case ColumnType::Other: break;
     }
   }
   for (const auto& [aname, value] : {std::pair<const char*, double>{"time", time}, {"step", static_cast<double>(step)}}) {
     hid_t space = H5Screate(H5S_SCALAR);
     hid_t attr = H5Acreate2(group, aname, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT);
-    H5Awrite(attr, H5T_NATIVE_DOUBLE, &value);
-    H5Aclose(attr);
+    const herr_t ok = attr >= 0 ? H5Awrite(attr, H5T_NATIVE_DOUBLE, &value) : -1;
+    if (attr >= 0) H5Aclose(attr);
     H5Sclose(space);
+    check_hdf5(ok, path_, "writing a snapshot's time");
   }
-  H5Gclose(group);
-  H5Fflush(file_, H5F_SCOPE_GLOBAL);
+  check_hdf5(H5Gclose(group), path_, "closing a snapshot group");
+  errno = 0;
+  check_hdf5(H5Fflush(file_, H5F_SCOPE_GLOBAL), path_, "flushing");
   frames_.push_back(std::move(frame));
   write_xdmf();
 }
@@ -103,8 +121,13 @@ void SnapshotWriter::write_xdmf() const {
       x << "   </Grid>\n";
     }
     x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+    errno = 0;
+    x.close();
+    check_write(static_cast<bool>(x), tmp, "writing the XDMF index");
   }
-  std::rename(tmp.c_str(), path.c_str());
+  // Replaced whole (written beside it, then renamed): the index is never half written.
+  errno = 0;
+  check_write(std::rename(tmp.c_str(), path.c_str()) == 0, path, "replacing the XDMF index");
 }
 
 }  // namespace engine

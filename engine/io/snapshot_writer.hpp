@@ -24,6 +24,7 @@ class SnapshotWriter {
   SnapshotWriter& operator=(const SnapshotWriter&) = delete;
 
   void write(const ParticleStore& store, double time, long step);
+  void close();  ///< closes and checks (a full disk can make the close fail)
   std::size_t count() const { return frames_.size(); }
 
  private:
@@ -38,7 +39,7 @@ class SnapshotWriter {
     std::vector<Field> fields;  ///< what this snapshot holds (columns may appear later in a run)
   };
   void write_xdmf() const;
-  std::string dir_, h5_name_;
+  std::string dir_, h5_name_, path_;
   hid_t file_ = -1;
   std::vector<Frame> frames_;
 };

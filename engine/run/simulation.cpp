@@ -2,6 +2,8 @@
 #include "engine/run/simulation.hpp"
 
 #include "engine/io/body_writer.hpp"
+#include "engine/io/output_folder.hpp"
+#include "engine/io/write_check.hpp"
 #include "engine/store/core_components.hpp"
 
 #include <fmt/format.h>
@@ -12,6 +14,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -134,33 +137,6 @@ void Simulation::observe() {
   observe_graph_->run();
 }
 
-namespace {
-
-/// The output folder, created and checked before the first step: a path that cannot hold the
-/// run's files is an input error naming --out (exit 2), not a filesystem exception later.
-void prepare_output_folder(const std::string& dir) {
-  namespace fs = std::filesystem;
-  const std::string shown = dir.size() > 120 ? fmt::format("{}... ({} characters)", dir.substr(0, 100), dir.size()) : dir;
-  if (dir.empty()) scene_error("--out '': an empty path; give the folder to write the run to (default: out)");
-  std::error_code ec;
-  const bool exists = fs::exists(dir, ec);
-  if (!ec && exists && !fs::is_directory(dir, ec))
-    scene_error("--out '{}': exists and is not a folder; give a folder (it is created if missing)", shown);
-  if (!ec && !exists) fs::create_directories(dir, ec);
-  if (ec)
-    scene_error("--out '{}': cannot create the output folder ({}); give a folder that can be created and written", shown,
-                ec.message());
-  const fs::path probe = fs::path(dir) / ".floe_write_test";
-  bool writable = false;
-  {
-    std::ofstream f(probe);
-    writable = static_cast<bool>(f << "x" << std::flush);
-  }
-  fs::remove(probe, ec);
-  if (!writable) scene_error("--out '{}': the folder is not writable; give a folder the run can write to", shown);
-}
-
-}  // namespace
 
 RunResult Simulation::run(const RunOptions& opt) {
   namespace fs = std::filesystem;
@@ -172,12 +148,14 @@ RunResult Simulation::run(const RunOptions& opt) {
   const double cpu0 = process_cpu_seconds();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); };
 
+  set_hdf5_error_printing(opt.verbose);
+  std::unique_ptr<OutputFolder> folder;  // locked until the run has written its summary
   std::unique_ptr<SnapshotWriter> snapshots;
   CsvWriter diag_csv, obs_csv;
   std::vector<std::string> diag_columns;
   bool diag_warned = false;
   if (opt.write_files) {
-    prepare_output_folder(opt.out_dir);
+    folder = std::make_unique<OutputFolder>(opt.out_dir, opt.overwrite);
     if (!opt.trace_file.empty()) {
       // Checked now, not after the run: a path that cannot be written would lose the trace.
       std::error_code ec;
@@ -188,21 +166,23 @@ RunResult Simulation::run(const RunOptions& opt) {
       probe.close();
       if (!was_there) fs::remove(opt.trace_file, ec);
     }
-    if (desc_.output.snapshots) snapshots = std::make_unique<SnapshotWriter>(opt.out_dir);
   }
   setup_once();
-  if (snapshots) snapshots->write(store_, clock.time, clock.step);
   const auto& bodies = resources_.get<BodyStore>();
   std::unique_ptr<BodyWriter> body_series;
-  if (opt.write_files && bodies.any(BodyMotion::Free)) {
-    body_series = std::make_unique<BodyWriter>(opt.out_dir, bodies);
-    body_series->write(bodies, clock.time);
-  }
 
   double next_output = desc_.output.every, next_snapshot = desc_.output.snapshot_every;
   const double eps = 1e-9 * desc_.end_time;
   double last_progress = -1.0;
   try {
+    if (opt.write_files && desc_.output.snapshots) {
+      snapshots = std::make_unique<SnapshotWriter>(opt.out_dir);
+      snapshots->write(store_, clock.time, clock.step);
+    }
+    if (opt.write_files && bodies.any(BodyMotion::Free)) {
+      body_series = std::make_unique<BodyWriter>(opt.out_dir, bodies);
+      body_series->write(bodies, clock.time);
+    }
     while (clock.time < desc_.end_time - eps && !stop_requested_.load()) {
       step();
       diagnostics_.report("fluid_count", static_cast<double>(store_.range(ParticleKind::Fluid).size()));
@@ -242,6 +222,7 @@ RunResult Simulation::run(const RunOptions& opt) {
           for (const auto& tab : tables) {
             CsvWriter w(opt.out_dir + "/" + tab.file, tab.columns);
             for (const auto& r : tab.rows) w.row(r);
+            w.close();
           }
         tables.clear();
         if (body_series) body_series->write(bodies, clock.time);
@@ -263,17 +244,38 @@ RunResult Simulation::run(const RunOptions& opt) {
     }
     if (stop_requested_.load()) result.status = "interrupted";
   } catch (const NumericalError& e) {
-    result.status = "numerical_failure";
+    result.status = "failed";
+    result.error = e.what();
+  } catch (const WriteError& e) {
+    result.status = "write_failed";
     result.error = e.what();
   }
   if (opt.progress) fmt::print(stderr, "\n");
   result.wall_s = elapsed();
   if (opt.write_files) {
-    if (result.status != "done" && snapshots) snapshots->write(store_, clock.time, clock.step);  // post-mortem
-    write_summary(opt.out_dir + "/summary.json", result, result.wall_s, process_cpu_seconds() - cpu0);
+    // The files are closed (and the closes checked: a full disk can fail one) before the
+    // summary, so "done" in summary.json means every file was written whole.
+    try {
+      if (result.status != "done" && result.status != "write_failed" && snapshots)
+        snapshots->write(store_, clock.time, clock.step);  // post-mortem
+      if (snapshots) snapshots->close();
+      if (body_series) body_series->close();
+      diag_csv.close();
+      obs_csv.close();
+    } catch (const WriteError& e) {
+      if (result.status != "write_failed") result.status = "write_failed", result.error = e.what();
+    }
+    try {
+      write_summary(opt.out_dir + "/summary.json", result, result.wall_s, process_cpu_seconds() - cpu0);
+    } catch (const WriteError& e) {
+      // If even the summary cannot be written, the message says so; the first failure leads.
+      if (result.status != "write_failed") result.status = "write_failed", result.error = e.what();
+      else result.error += fmt::format("; summary.json could not be written either ({})", e.what());
+    }
     if (!opt.trace_file.empty()) profiler_.write_chrome_trace(opt.trace_file);
   }
-  if (result.status == "numerical_failure") throw NumericalError(result.error);
+  if (result.status == "failed") throw NumericalError(result.error);
+  if (result.status == "write_failed") throw WriteError(opt.out_dir, result.error);
   return result;
 }
 
@@ -334,7 +336,16 @@ void Simulation::write_summary(const std::string& path, const RunResult& r, doub
   for (std::size_t i = 0; i < obs.values.size(); ++i)
     s += fmt::format("{}\n    {}: {}", i ? "," : "", json_string(obs.values[i].first), json_number(obs.values[i].second));
   s += obs.values.empty() ? "}\n}\n" : "\n  }\n}\n";
-  std::ofstream(path) << s;
+  // Written beside it and renamed: summary.json is whole or absent, never a 0-byte file.
+  const std::string tmp = path + ".tmp";
+  errno = 0;
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  check_write(f != nullptr, tmp, "opening for writing");
+  const bool written = std::fwrite(s.data(), 1, s.size(), f) == s.size();
+  const bool closed = std::fclose(f) == 0;
+  if (!written || !closed) std::remove(tmp.c_str());
+  check_write(written && closed, path, "writing");
+  check_write(std::rename(tmp.c_str(), path.c_str()) == 0, path, "replacing");
 }
 
 std::string Simulation::describe() const {

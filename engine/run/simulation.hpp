@@ -26,6 +26,8 @@ struct RunOptions {
   std::string trace_file;  ///< empty: no trace
   bool progress = false;   ///< one updating line on stderr
   bool write_files = true;
+  bool overwrite = false;  ///< --overwrite: remove an earlier run's files from out_dir first
+  bool verbose = false;    ///< --verbose: HDF5's own error stack on failures
 };
 
 /// How a scene is loaded (the command line's choices).
@@ -39,7 +41,7 @@ struct LoadOptions {
 };
 
 struct RunResult {
-  std::string status = "done";  ///< done | numerical_failure | interrupted
+  std::string status = "done";  ///< done | failed (numerical) | interrupted | write_failed
   std::string error;
   double wall_s = 0.0;
 };

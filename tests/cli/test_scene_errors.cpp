@@ -126,7 +126,7 @@ TEST_CASE("NumericalFailure.names_step_time_and_system_and_exits_1") {
   std::ifstream summary(out + "/summary.json");
   std::stringstream ss;
   ss << summary.rdbuf();
-  CHECK(ss.str().find("\"status\": \"numerical_failure\"") != std::string::npos);
+  CHECK(ss.str().find("\"status\": \"failed\"") != std::string::npos);
   CHECK(std::ifstream(out + "/snapshots.xmf").good());
 }
 

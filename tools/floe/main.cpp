@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file The floe command line: run, check, graph, systems.
-/// Exit codes: 0 done, 1 numerical failure, 2 input error (scene, key, value, file).
+/// Exit codes: 0 done, 1 numerical failure or failed write, 2 input error (scene, key, value,
+/// file, an output folder that cannot be used), 130 interrupted.
 #include "engine/run/simulation.hpp"
 #include "systems/register_builtin.hpp"
 
@@ -12,21 +13,43 @@
 
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <string>
 #include <memory>
 
 namespace {
 
 void on_interrupt(int) { engine::Simulation::request_stop(); }
 
+/// Transparent huge pages for the particle columns, neighbour lists and matrices. Debian's
+/// kernels give them only to memory that asks (THP "madvise" mode), and glibc's malloc asks only
+/// when told at start-up (the glibc.malloc.hugetlb tunable), so floe runs itself again once with
+/// it set. Why: a 3D run at l0 = 2 mm gathers neighbours across windows of several MB, beyond
+/// what the TLB covers in 4 KB pages (bench/README.md, "Huge pages"). A GLIBC_TUNABLES that
+/// already names glibc.malloc.hugetlb (=0 turns this off) is left as it is.
+void rerun_with_huge_pages(char** argv) {
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  std::string value = tunables ? tunables : "";
+  if (value.find("glibc.malloc.hugetlb") != std::string::npos) return;
+  char self[4096];
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof(self) - 1);  // valgrind shows the client here
+  if (n <= 0) return;
+  self[n] = '\0';
+  value += value.empty() ? "glibc.malloc.hugetlb=1" : ":glibc.malloc.hugetlb=1";
+  if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
+  execv(self, argv);  // returns only if it failed: go on with 4 KB pages
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  rerun_with_huge_pages(argv);
   CLI::App app{"floe: fully Lagrangian MPS fluid and DEM floes on a task graph"};
   app.require_subcommand(1);
   std::string scene, out_dir = "out", trace;
   std::vector<std::string> overrides;
   int threads = 0;
-  bool quiet = false, force = false;
+  bool quiet = false, force = false, overwrite = false, verbose = false;
 
   auto* run = app.add_subcommand("run", "run a scene to its end_time");
   run->add_option("scene", scene, "scene file (.toml)")->required();
@@ -35,6 +58,8 @@ int main(int argc, char** argv) {
   run->add_option("--set", overrides, "override a scene key, KEY=VALUE (e.g. spacing=0.004)");
   run->add_option("--trace", trace, "write a Chrome-trace file of the tasks");
   run->add_flag("--quiet", quiet, "no progress line and no table");
+  run->add_flag("--overwrite", overwrite, "--out holds an earlier run: remove its files (*.csv, *.h5, *.xmf, *.json) first");
+  run->add_flag("--verbose", verbose, "on a failed write, also print HDF5's own error stack");
   run->add_flag("--force", force, "run even if the estimate exceeds this machine's memory or 1e8 steps");
 
   auto* check = app.add_subcommand("check", "validate a scene and print the systems and graph it builds");
@@ -119,6 +144,8 @@ int main(int argc, char** argv) {
     engine::RunOptions opt;
     opt.out_dir = out_dir;
     opt.trace_file = trace;
+    opt.overwrite = overwrite;
+    opt.verbose = verbose;
     opt.progress = !quiet && isatty(STDERR_FILENO);
     if (!quiet)
       fmt::print("floe: {} ({}D, {} particles) -> {}/\n", sim.scene().info.name, sim.scene().info.dimension,
@@ -135,6 +162,9 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const engine::NumericalError& e) {
     fmt::print(stderr, "floe: numerical failure: {}\n", e.what());
+    return 1;
+  } catch (const engine::WriteError& e) {
+    fmt::print(stderr, "floe: write failed: {}\n", e.what());
     return 1;
   } catch (const std::exception& e) {
     fmt::print(stderr, "floe: error: {}\n", e.what());

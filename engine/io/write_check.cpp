@@ -1,0 +1,28 @@
+// SPDX-License-Identifier: MIT
+#include "engine/io/write_check.hpp"
+
+#include <cerrno>
+#include <cstring>
+
+namespace engine {
+
+namespace {
+std::string os_error() { return errno ? std::string(std::strerror(errno)) : std::string("no error code"); }
+}  // namespace
+
+void check_write(bool ok, const std::string& file, const char* what) {
+  if (!ok) throw WriteError(file, fmt::format("{} failed: {}", what, os_error()));
+}
+
+void check_hdf5(long long result, const std::string& file, const char* what) {
+  // HDF5 fails on a full disk or a read-only file with the C library's errno set underneath;
+  // when it is not, the call itself is all there is to name.
+  if (result < 0) throw WriteError(file, fmt::format("HDF5 {} failed: {}", what, os_error()));
+}
+
+void set_hdf5_error_printing(bool on) {
+  if (on) H5Eset_auto2(H5E_DEFAULT, reinterpret_cast<H5E_auto2_t>(H5Eprint2), stderr);
+  else H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
+
+}  // namespace engine

@@ -1,0 +1,22 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// @file Checked writes: every write and close of an output file either succeeds or throws a
+/// WriteError naming the file and the operating system's error (errno), never a silent
+/// truncation. HDF5's own error stack is kept off the terminal (one WriteError says it instead);
+/// `floe run --verbose` turns it back on.
+#include "engine/core/error.hpp"
+
+#include <hdf5.h>
+
+#include <string>
+
+namespace engine {
+
+/// Throws WriteError for `file` ("<what> failed: <strerror(errno)>") unless `ok`.
+void check_write(bool ok, const std::string& file, const char* what);
+/// The same for an HDF5 call's result (negative: failed).
+void check_hdf5(long long result, const std::string& file, const char* what);
+/// HDF5's automatic error printing: off by default in floe, on for --verbose.
+void set_hdf5_error_printing(bool on);
+
+}  // namespace engine
