@@ -58,6 +58,12 @@ Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, const std::vector<std::
   std::vector<std::string> names = desc_.systems.empty()
                                        ? registry.pipeline(desc_.solver, desc_, cfg_->file() + ": solver")
                                        : desc_.systems;
+  // A system listed twice would run twice a step (twice the viscosity, two PPE solves).
+  for (std::size_t i = 0; i < desc_.systems.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (desc_.systems[i] == desc_.systems[j])
+        throw SceneError(fmt::format("{}: systems: '{}' is listed twice (entries {} and {}); accepted: each system once",
+                                     cfg_->file(), desc_.systems[i], j, i));
   auto system_tables = root_->table("system", "parameters of each system, [system.\"<family>/<name>\"]");
   for (const auto& n : names) {
     auto params = system_tables.table(n, "parameters of this system");

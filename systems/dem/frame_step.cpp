@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "systems/dem/frame_step.hpp"
 
+#include "engine/scene/scene.hpp"
 #include "engine/store/body_store.hpp"
 #include "engine/store/core_components.hpp"
 
@@ -14,6 +15,12 @@ FrameStep::FrameStep(engine::SystemArgs& a) : l0_(a.scene.spacing) {
                           "outer step dt_f of a dry DEM scene [s] (paper's fluid step: 1.25e-4 s)");
   courant_ = time.get_real("body_courant", 0.1, engine::Bounds::open_closed(0.0, 0.5),
                            "largest particle travel per outer step, in l0");
+  // A run that cannot finish is refused, as in mps/time_step: dt_f never exceeds [time] dt.
+  constexpr double kMostSteps = 1e8;
+  if (!(a.description.end_time / dt_max_ <= kMostSteps) && !a.root.scene().force())
+    time.fail("dt", fmt::format("{:.4g} s over end_time = {} s needs at least {:.3g} outer steps; accepted: at most {:.0g} "
+                                "(a larger dt, a shorter end_time, or --force to run anyway)",
+                                dt_max_, a.description.end_time, a.description.end_time / dt_max_, kMostSteps));
 }
 
 std::string FrameStep::describe() const {

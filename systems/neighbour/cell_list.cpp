@@ -20,9 +20,12 @@ using engine::ParticleKind;
 CellList::CellList(engine::SystemArgs& a) : dim_(a.scene.dimension) {
   auto mps = a.root.table("mps", "parameters shared by the MPS systems (paper Table 4)");
   const double re = mps.get_real("effective_radius", 2.1, engine::Bounds::closed(1.5, 4.0), "r_e / l0");
-  const double radius = a.params.get_real("radius", re, engine::Bounds::positive(),
-                                          "interaction radius in units of l0 (default: [mps] effective_radius)");
-  skin_ = a.params.get_real("skin", 0.4, engine::Bounds::non_negative(), "Verlet skin in units of l0") * a.scene.spacing;
+  // The list must hold every pair the operators sum over (r < r_e): a smaller radius would drop
+  // pairs silently. Beyond 4 l0 (the largest r_e accepted) or a skin beyond 2 l0 the list only
+  // grows (memory ~ (radius + skin)^3) with nothing gained.
+  const double radius = a.params.get_real("radius", re, engine::Bounds::closed(re, 4.0),
+                                          "interaction radius in units of l0, from [mps] effective_radius (the default) to 4");
+  skin_ = a.params.get_real("skin", 0.4, engine::Bounds::closed(0.0, 2.0), "Verlet skin in units of l0") * a.scene.spacing;
   sort_every_ = a.params.get_int("sort_every", 8, engine::Bounds::closed(0, 1e9),
                                  "reorder fluid particles by cell every N list builds (0: never)");
   cutoff_ = radius * a.scene.spacing + skin_;

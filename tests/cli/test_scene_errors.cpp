@@ -365,6 +365,11 @@ TEST_CASE("SceneErrors.gravity_beyond_the_cfl_distance_and_malformed_set") {
 // is built (it once passed `floe check` and then crashed the water-level observer in `run`).
 TEST_CASE("SceneErrors.systems_list_without_the_writer_of_what_a_system_reads") {
   const std::string text = kGood + "[[observable]]\ntype = \"water_level\"\nname = \"h\"\nx = 0.05\n";
+  expect_input_error("systems_twice.toml", text, "systems: 'mps/time_step' is listed twice (entries 0 and 1)",
+                     "--set 'systems=[\"mps/time_step\", \"mps/time_step\"]'");
+  // A fluid block reaching into a tank's wall layers (it once put fluid on wall particles).
+  expect_input_error("fluid_in_walls.toml", replaced("min = [0.0, 0.0]\nmax = [0.1, 0.1]", "min = [-0.03, 0.0]\nmax = [0.1, 0.1]"),
+                     "[fluid_block[0]] max: the fluid block reaches into the walls of tank");
   for (const char* list : {"[\"mps/time_step\"]", "[\"mps/time_step\", \"neighbour/cell_list\", \"mps/prediction\"]"}) {
     CAPTURE(list);
     expect_input_error("systems_short.toml", text, "systems: 'observe/water_level' reads 'interactions', which no system of this scene writes",
@@ -417,4 +422,16 @@ TEST_CASE("SceneErrors.two_hundred_thousand_observables_are_checked") {
   CHECK(r.exit_code == 0);
   CHECK(r.output.find("observe/volume_error") != std::string::npos);
   CHECK(r.output.rfind("ok\n") == r.output.size() - 3);
+}
+
+// Parameters that would make the method meaningless or a run that cannot finish (docs/method.md,
+// "What floe refuses"): a neighbour radius below r_e drops pairs from every sum; a 5 l0 skin
+// only inflates the lists; a dry DEM scene's outer step of 1e-12 s needs 1e12 steps.
+TEST_CASE("SceneErrors.neighbour_radius_below_re_a_huge_skin_and_an_endless_dem_scene") {
+  expect_input_error("radius_small.toml", kGood, "radius: 1 is out of range; accepted: a number in [2.1, 4]", "--set system.neighbour/cell_list.radius=1.0");
+  expect_input_error("skin_huge.toml", kGood, "skin: 5 is out of range; accepted: a number in [0, 2]", "--set system.neighbour/cell_list.skin=5.0");
+  const auto r = run_floe(std::string("check ") + FLOE_SOURCE_DIR + "/scenes/dem_drop_3d.toml --set time.dt=1e-12");
+  CAPTURE(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("outer steps; accepted: at most 1e+08") != std::string::npos);
 }
