@@ -60,7 +60,7 @@ void run(benchmark::State& state, Harness& h) {
 void BM_Graph_chain(benchmark::State& state) {
   Harness h;
   for (int i = 0; i < state.range(0); ++i)
-    h.systems.push_back(std::make_unique<Empty>("s" + std::to_string(i), engine::AccessList().write<Token<0>>()));
+    h.systems.push_back(std::make_unique<Empty>(std::string("s").append(std::to_string(i)), engine::AccessList().write<Token<0>>()));
   run(state, h);
 }
 
@@ -68,7 +68,7 @@ void BM_Graph_fan_out(benchmark::State& state) {
   Harness h;
   h.systems.push_back(std::make_unique<Empty>("source", engine::AccessList().write<Token<0>>()));
   for (int i = 0; i < state.range(0); ++i)
-    h.systems.push_back(std::make_unique<Empty>("r" + std::to_string(i), engine::AccessList().read<Token<0>>()));
+    h.systems.push_back(std::make_unique<Empty>(std::string("r").append(std::to_string(i)), engine::AccessList().read<Token<0>>()));
   run(state, h);
 }
 

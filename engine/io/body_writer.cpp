@@ -31,6 +31,7 @@ BodyWriter::BodyWriter(const std::string& dir, const BodyStore& bodies) {
   for (std::size_t i = 0; i < c.size(); ++i) header += (i ? "," : "") + c[i];
   put_csv(header + "\n");
 
+  probe_writable(h5_path_);
   errno = 0;
   file_ = H5Fcreate(h5_path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   check_hdf5(file_, h5_path_, "creating the file");

@@ -14,6 +14,7 @@ namespace engine {
 
 SnapshotWriter::SnapshotWriter(const std::string& dir) : dir_(dir), h5_name_("snapshots.h5") {
   path_ = dir_ + "/" + h5_name_;
+  probe_writable(path_);
   errno = 0;
   file_ = H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   check_hdf5(file_, path_, "creating the file");

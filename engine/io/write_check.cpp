@@ -2,6 +2,7 @@
 #include "engine/io/write_check.hpp"
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 
 namespace engine {
@@ -18,6 +19,17 @@ void check_hdf5(long long result, const std::string& file, const char* what) {
   // HDF5 fails on a full disk or a read-only file with the C library's errno set underneath;
   // when it is not, the call itself is all there is to name.
   if (result < 0) throw WriteError(file, fmt::format("HDF5 {} failed: {}", what, os_error()));
+}
+
+void probe_writable(const std::string& file) {
+  errno = 0;
+  std::FILE* f = std::fopen(file.c_str(), "w");
+  check_write(f != nullptr, file, "creating the file");
+  const bool ok = std::fputc('\0', f) != EOF && std::fflush(f) == 0;
+  const int err = errno;
+  std::fclose(f);
+  errno = err;
+  check_write(ok, file, "creating the file");
 }
 
 void set_hdf5_error_printing(bool on) {

@@ -16,6 +16,10 @@ namespace engine {
 void check_write(bool ok, const std::string& file, const char* what);
 /// The same for an HDF5 call's result (negative: failed).
 void check_hdf5(long long result, const std::string& file, const char* what);
+/// Creates (truncates) `file` and writes one byte through the C library before HDF5 takes it
+/// over: a path that cannot be written fails here with the OS's own errno (HDF5 reports it less
+/// clearly, and leaks its file driver on a failed create).
+void probe_writable(const std::string& file);
 /// HDF5's automatic error printing: off by default in floe, on for --verbose.
 void set_hdf5_error_printing(bool on);
 

@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 
 namespace engine {
 
@@ -156,6 +157,7 @@ RunResult Simulation::run(const RunOptions& opt) {
 
   set_hdf5_error_printing(opt.verbose);
   std::unique_ptr<OutputFolder> folder;  // locked until the run has written its summary
+  std::optional<WriteError> write_error;
   std::unique_ptr<SnapshotWriter> snapshots;
   CsvWriter diag_csv, obs_csv;
   std::vector<std::string> diag_columns;
@@ -255,6 +257,7 @@ RunResult Simulation::run(const RunOptions& opt) {
   } catch (const WriteError& e) {
     result.status = "write_failed";
     result.error = e.what();
+    write_error = e;
   }
   if (opt.progress) fmt::print(stderr, "\n");
   result.wall_s = elapsed();
@@ -269,19 +272,19 @@ RunResult Simulation::run(const RunOptions& opt) {
       diag_csv.close();
       obs_csv.close();
     } catch (const WriteError& e) {
-      if (result.status != "write_failed") result.status = "write_failed", result.error = e.what();
+      if (result.status != "write_failed") result.status = "write_failed", result.error = e.what(), write_error = e;
     }
     try {
       write_summary(opt.out_dir + "/summary.json", result, result.wall_s, process_cpu_seconds() - cpu0);
     } catch (const WriteError& e) {
       // If even the summary cannot be written, the message says so; the first failure leads.
-      if (result.status != "write_failed") result.status = "write_failed", result.error = e.what();
+      if (result.status != "write_failed") result.status = "write_failed", result.error = e.what(), write_error = e;
       else result.error += fmt::format("; summary.json could not be written either ({})", e.what());
     }
     if (!opt.trace_file.empty()) profiler_.write_chrome_trace(opt.trace_file);
   }
   if (result.status == "failed") throw NumericalError(result.error);
-  if (result.status == "write_failed") throw WriteError(opt.out_dir, result.error);
+  if (write_error) throw *write_error;  // the first failed write, naming its own file
   return result;
 }
 

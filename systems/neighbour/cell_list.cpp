@@ -321,6 +321,9 @@ void CellList::run(engine::StepContext& ctx) {
   }
   if (rebuild) build(ctx);
   ctx.report("neighbour_builds", static_cast<double>(ctx.resource<NeighbourList>().builds));
+  // Entries held (pairs within r_e + skin, both directions): the list's and the interactions'
+  // memory and the neighbour loops' work scale with it.
+  ctx.report("neighbour_entries", static_cast<double>(ctx.resource<NeighbourList>().index.size()));
   if (park_) ctx.report("fluid_parked", static_cast<double>(parked_.size()));
 }
 

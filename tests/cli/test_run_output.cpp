@@ -136,7 +136,7 @@ TEST_CASE("RunOutput.a_failed_write_stops_the_run_naming_the_file_and_the_os_err
     CHECK(r.output.find("floe: write failed: ") != std::string::npos);
     CHECK(r.output.find(file) != std::string::npos);
     CHECK(r.output.find("HDF5-DIAG") == std::string::npos);
-    if (std::string(file) != "snapshots.h5") CHECK(r.output.find("No space left on device") != std::string::npos);
+    CHECK(r.output.find("No space left on device") != std::string::npos);
     const auto summary = read(fs::path(dir) / "summary.json");
     CHECK(summary.find("\"status\": \"write_failed\"") != std::string::npos);
   }
