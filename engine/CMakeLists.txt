@@ -13,9 +13,12 @@ add_library(floe_engine STATIC
   io/csv_writer.cpp
   io/write_check.cpp
   io/output_folder.cpp
+  io/checkpoint.cpp
   run/simulation.cpp
 )
 add_library(floe::engine ALIAS floe_engine)
 target_include_directories(floe_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(floe_engine
   PUBLIC TBB::tbb Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus HDF5::HDF5 floe_settings)
+# Checkpoints resume only in the version that wrote them.
+set_source_files_properties(io/checkpoint.cpp PROPERTIES COMPILE_DEFINITIONS FLOE_VERSION="${PROJECT_VERSION}")

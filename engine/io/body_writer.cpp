@@ -6,8 +6,11 @@
 
 #include <fmt/format.h>
 
+#include <unistd.h>
+
 #include <array>
 #include <cerrno>
+#include <filesystem>
 
 namespace engine {
 
@@ -70,6 +73,34 @@ BodyWriter::BodyWriter(const std::string& dir, const BodyStore& bodies) {
   check_hdf5(H5Fflush(file_, H5F_SCOPE_GLOBAL), h5_path_, "flushing");
 }
 
+BodyWriter::BodyWriter(const std::string& dir, const StateSection& at) {
+  csv_path_ = dir + "/bodies.csv", h5_path_ = dir + "/bodies.h5";
+  csv_bytes_ = at.get<long>("csv_bytes");
+  rows_ = at.get<hsize_t>("rows");
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(csv_path_, ec);
+  if (ec || static_cast<long>(size) < csv_bytes_)
+    throw CheckpointError(fmt::format("{} is missing or shorter than at the checkpoint ({} bytes): the folder does not hold "
+                                      "the run the checkpoint belongs to", csv_path_, csv_bytes_));
+  errno = 0;
+  check_write(::truncate(csv_path_.c_str(), csv_bytes_) == 0, csv_path_, "cutting off the rows after the checkpoint");
+  csv_ = std::fopen(csv_path_.c_str(), "a");
+  check_write(csv_ != nullptr, csv_path_, "opening for appending");
+  file_ = H5Fopen(h5_path_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  if (file_ < 0) throw CheckpointError(fmt::format("{}: cannot be opened to continue it (missing or damaged)", h5_path_));
+  dataset_ = H5Dopen2(file_, "series", H5P_DEFAULT);
+  if (dataset_ < 0) throw CheckpointError(fmt::format("{}: has no dataset 'series'", h5_path_));
+  hsize_t dims[2] = {0, 0};
+  const hid_t space = H5Dget_space(dataset_);
+  H5Sget_simple_extent_dims(space, dims, nullptr);
+  H5Sclose(space);
+  if (dims[0] < rows_)
+    throw CheckpointError(fmt::format("{}: holds {} rows, fewer than the {} at the checkpoint", h5_path_, dims[0], rows_));
+  const std::array<hsize_t, 2> extent{rows_, kNumeric};
+  errno = 0;
+  check_hdf5(H5Dset_extent(dataset_, extent.data()), h5_path_, "cutting off the rows after the checkpoint");
+}
+
 BodyWriter::~BodyWriter() {
   // close() reports errors; a destructor during unwinding cannot.
   if (csv_) std::fclose(csv_);
@@ -81,6 +112,7 @@ void BodyWriter::put_csv(const std::string& text) {
   errno = 0;
   const bool ok = std::fwrite(text.data(), 1, text.size(), csv_) == text.size() && std::fflush(csv_) == 0;
   check_write(ok, csv_path_, "writing rows");
+  csv_bytes_ += static_cast<long>(text.size());
 }
 
 void BodyWriter::close() {

@@ -10,6 +10,7 @@
 /// every column but `label`, named in its attribute `columns`) and `labels` (label per body
 /// index). Both files are flushed after every output time, so a killed run keeps its rows.
 #include "engine/store/body_store.hpp"
+#include "engine/store/state.hpp"
 
 #include <hdf5.h>
 
@@ -24,7 +25,11 @@ class BodyWriter {
   static const std::vector<std::string>& columns();  ///< the CSV header, in order
   /// Opens DIR/bodies.csv and DIR/bodies.h5 for the free bodies of `bodies`.
   BodyWriter(const std::string& dir, const BodyStore& bodies);
+  /// Continues the files of a run at the point a checkpoint recorded (see save()): rows
+  /// written after it are cut off. Throws CheckpointError if the files do not match.
+  BodyWriter(const std::string& dir, const StateSection& at);
   ~BodyWriter();
+  void save(StateSection& out) const { out.put("csv_bytes", csv_bytes_), out.put("rows", rows_); }
   BodyWriter(const BodyWriter&) = delete;
   BodyWriter& operator=(const BodyWriter&) = delete;
   void write(const BodyStore& bodies, double time);
@@ -36,6 +41,7 @@ class BodyWriter {
   std::string csv_path_, h5_path_;
   hid_t file_ = -1, dataset_ = -1;
   hsize_t rows_ = 0;
+  long csv_bytes_ = 0;
 };
 
 }  // namespace engine

@@ -5,7 +5,12 @@
 
 #include <fmt/format.h>
 
+#include "engine/store/state.hpp"
+
+#include <unistd.h>
+
 #include <cerrno>
+#include <filesystem>
 
 namespace engine {
 
@@ -28,6 +33,23 @@ void CsvWriter::put(const std::string& text) {
   errno = 0;
   const bool ok = std::fwrite(text.data(), 1, text.size(), f_) == text.size() && std::fflush(f_) == 0;
   check_write(ok, path_, "writing a row");
+  bytes_ += static_cast<long>(text.size());
+}
+
+CsvWriter CsvWriter::resume(const std::string& path, long bytes) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || static_cast<long>(size) < bytes)
+    throw CheckpointError(fmt::format("{} is {} than at the checkpoint ({} bytes): the folder does not hold the run the "
+                                      "checkpoint belongs to", path, ec ? "missing, or no longer readable" : "shorter", bytes));
+  errno = 0;
+  check_write(::truncate(path.c_str(), bytes) == 0, path, "cutting off the rows after the checkpoint");
+  CsvWriter w;
+  w.path_ = path;
+  w.f_ = std::fopen(path.c_str(), "a");
+  check_write(w.f_ != nullptr, path, "opening for appending");
+  w.bytes_ = bytes;
+  return w;
 }
 
 void CsvWriter::close() {
@@ -43,6 +65,7 @@ CsvWriter& CsvWriter::operator=(CsvWriter&& o) noexcept {
     if (f_) std::fclose(f_);
     f_ = o.f_;
     path_ = std::move(o.path_);
+    bytes_ = o.bytes_;
     o.f_ = nullptr;
   }
   return *this;

@@ -13,18 +13,24 @@ class CsvWriter {
   CsvWriter() = default;
   CsvWriter(const std::string& path, const std::vector<std::string>& header);
   ~CsvWriter();
-  CsvWriter(CsvWriter&& o) noexcept : f_(o.f_), path_(std::move(o.path_)) { o.f_ = nullptr; }
+  /// Continues a file a checkpoint recorded at `bytes` bytes: rows written after that are cut
+  /// off (they will be written again), then rows are appended. Throws CheckpointError if the
+  /// file is missing or shorter.
+  static CsvWriter resume(const std::string& path, long bytes);
+  CsvWriter(CsvWriter&& o) noexcept : f_(o.f_), path_(std::move(o.path_)), bytes_(o.bytes_) { o.f_ = nullptr; }
   CsvWriter& operator=(CsvWriter&& o) noexcept;
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
   bool is_open() const { return f_ != nullptr; }
   void row(const std::vector<double>& values);
   void close();  ///< closes and checks (a close can fail on a full disk)
+  long bytes() const { return bytes_; }  ///< the file's length so far
 
  private:
   void put(const std::string& text);
   std::FILE* f_ = nullptr;
   std::string path_;
+  long bytes_ = 0;
 };
 
 }  // namespace engine

@@ -37,12 +37,13 @@ bool holds_a_run(const fs::path& dir) {
 /// What a run writes: every *.csv, *.h5, *.xmf and *.json at the folder's top level.
 bool is_run_output(const fs::path& p) {
   const auto ext = p.extension().string();
-  return ext == ".csv" || ext == ".h5" || ext == ".xmf" || ext == ".json" || p.filename() == "snapshots.xmf.tmp";
+  return ext == ".csv" || ext == ".h5" || ext == ".xmf" || ext == ".json" || p.filename() == "snapshots.xmf.tmp" ||
+         p.filename() == "checkpoint.h5.tmp" || p.filename() == "summary.json.tmp";
 }
 
 }  // namespace
 
-OutputFolder::OutputFolder(const std::string& dir, bool overwrite) : dir_(dir) {
+OutputFolder::OutputFolder(const std::string& dir, bool overwrite, bool keep_earlier) : dir_(dir) {
   if (dir.empty()) scene_error("--out '': an empty path; give the folder to write the run to (default: out)");
   std::error_code ec;
   const bool exists = fs::exists(dir, ec);
@@ -81,7 +82,7 @@ OutputFolder::OutputFolder(const std::string& dir, bool overwrite) : dir_(dir) {
     fmt::print(stderr, "floe: note: --out '{}': took over a stale lock of pid {} (no process holds it: that run was killed "
                        "or crashed; its files are as it left them)\n", shown(dir), previous);
 
-  if (holds_a_run(dir)) {
+  if (!keep_earlier && holds_a_run(dir)) {
     std::vector<fs::path> old;
     for (const auto& e : fs::directory_iterator(dir, ec))
       if (e.is_regular_file(ec) && is_run_output(e.path())) old.push_back(e.path());

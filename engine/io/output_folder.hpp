@@ -15,7 +15,8 @@ namespace engine {
 
 class OutputFolder {
  public:
-  OutputFolder(const std::string& dir, bool overwrite);
+  /// `keep_earlier`: the run continues the files there (floe resume), so they stay.
+  OutputFolder(const std::string& dir, bool overwrite, bool keep_earlier = false);
   ~OutputFolder();
   OutputFolder(const OutputFolder&) = delete;
   OutputFolder& operator=(const OutputFolder&) = delete;

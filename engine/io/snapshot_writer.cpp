@@ -20,6 +20,58 @@ SnapshotWriter::SnapshotWriter(const std::string& dir) : dir_(dir), h5_name_("sn
   check_hdf5(file_, path_, "creating the file");
 }
 
+void SnapshotWriter::save(StateSection& out) const {
+  std::vector<double> times;
+  std::vector<std::size_t> sizes;
+  std::vector<std::string> fields;
+  for (const auto& f : frames_) {
+    times.push_back(f.time), sizes.push_back(f.n);
+    std::string list;
+    for (const auto& [name, type] : f.fields) list += fmt::format("{}{}={}", list.empty() ? "" : ";", name, static_cast<int>(type));
+    fields.push_back(list);
+  }
+  out.put_vector("times", times), out.put_vector("sizes", sizes), out.put_strings("fields", fields);
+}
+
+SnapshotWriter::SnapshotWriter(const std::string& dir, const StateSection& at) : dir_(dir), h5_name_("snapshots.h5") {
+  path_ = dir_ + "/" + h5_name_;
+  std::vector<double> times;
+  std::vector<std::size_t> sizes;
+  at.get_vector("times", times), at.get_vector("sizes", sizes);
+  const auto fields = at.get_strings("fields");
+  if (sizes.size() != times.size() || fields.size() != times.size())
+    throw CheckpointError("its snapshot list is inconsistent (damaged)");
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    Frame f{fmt::format("snapshot_{:06d}", i), times[i], sizes[i], {}};
+    std::size_t start = 0;
+    const std::string& list = fields[i];
+    while (start < list.size()) {
+      std::size_t end = list.find(';', start);
+      if (end == std::string::npos) end = list.size();
+      const std::string item = list.substr(start, end - start);
+      const auto eq = item.find('=');
+      if (eq == std::string::npos) throw CheckpointError("its snapshot fields are damaged");
+      f.fields.push_back({item.substr(0, eq), static_cast<ColumnType>(std::stoi(item.substr(eq + 1)))});
+      start = end + 1;
+    }
+    frames_.push_back(std::move(f));
+  }
+  file_ = H5Fopen(path_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  if (file_ < 0) throw CheckpointError(fmt::format("{}: cannot be opened to continue it (missing or damaged)", path_));
+  for (const auto& f : frames_)
+    if (H5Lexists(file_, f.group.c_str(), H5P_DEFAULT) <= 0)
+      throw CheckpointError(fmt::format("{}: has no group {}, which the checkpoint lists", path_, f.group));
+  // Snapshots written after the checkpoint go; the resumed run writes them again.
+  for (std::size_t i = frames_.size();; ++i) {
+    const std::string g = fmt::format("snapshot_{:06d}", i);
+    if (H5Lexists(file_, g.c_str(), H5P_DEFAULT) <= 0) break;
+    errno = 0;
+    check_hdf5(H5Ldelete(file_, g.c_str(), H5P_DEFAULT), path_, "removing a snapshot written after the checkpoint");
+  }
+  check_hdf5(H5Fflush(file_, H5F_SCOPE_GLOBAL), path_, "flushing");
+  write_xdmf();
+}
+
 SnapshotWriter::~SnapshotWriter() {
   if (file_ >= 0) H5Fclose(file_);  // close() reports errors; a destructor during unwinding cannot
 }

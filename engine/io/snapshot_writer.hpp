@@ -7,6 +7,7 @@
 /// The file is flushed after every snapshot and the XDMF file is rewritten whole, so a killed run
 /// leaves readable data. Open `snapshots.xmf` in ParaView ("Xdmf3 Reader S" or "XDMF Reader").
 #include "engine/store/particle_store.hpp"
+#include "engine/store/state.hpp"
 
 #include <hdf5.h>
 
@@ -19,7 +20,12 @@ class SnapshotWriter {
  public:
   /// Creates DIR/snapshots.h5 and DIR/snapshots.xmf.
   explicit SnapshotWriter(const std::string& dir);
+  /// Continues DIR/snapshots.h5 from the point a checkpoint recorded (save()): snapshots
+  /// written after it are removed (they will be written again). Throws CheckpointError if the
+  /// file is missing, damaged or holds fewer snapshots.
+  SnapshotWriter(const std::string& dir, const StateSection& at);
   ~SnapshotWriter();
+  void save(StateSection& out) const;
   SnapshotWriter(const SnapshotWriter&) = delete;
   SnapshotWriter& operator=(const SnapshotWriter&) = delete;
 

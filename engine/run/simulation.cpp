@@ -2,6 +2,7 @@
 #include "engine/run/simulation.hpp"
 
 #include "engine/io/body_writer.hpp"
+#include "engine/io/checkpoint.hpp"
 #include "engine/io/output_folder.hpp"
 #include "engine/io/write_check.hpp"
 #include "engine/store/core_components.hpp"
@@ -17,7 +18,9 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <map>
 #include <optional>
@@ -26,23 +29,32 @@ namespace engine {
 
 std::atomic<bool> Simulation::stop_requested_{false};
 
+namespace {
+// The scene file's text, for checkpoints (a missing file is reported by SceneConfig::load).
+std::string file_text(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+}  // namespace
+
 Simulation::Simulation(const std::string& scene_file, const std::vector<std::string>& overrides,
                        const SystemRegistry& registry, bool trace)
-    : Simulation(SceneConfig::load(scene_file), overrides, registry, LoadOptions{trace, false, 0.0, {}}) {}
+    : Simulation(scene_file, overrides, registry, LoadOptions{trace, false, 0.0, {}}) {}
 
 Simulation::Simulation(const std::string& scene_file, const std::vector<std::string>& overrides,
                        const SystemRegistry& registry, const LoadOptions& load)
-    : Simulation(SceneConfig::load(scene_file), overrides, registry, load) {}
+    : Simulation(SceneConfig::load(scene_file), file_text(scene_file), overrides, registry, load) {}
 
 std::unique_ptr<Simulation> Simulation::from_string(const std::string& text, const std::string& name,
                                                     const std::vector<std::string>& overrides,
                                                     const SystemRegistry& registry, const LoadOptions& load) {
-  return std::unique_ptr<Simulation>(new Simulation(SceneConfig::from_string(text, name), overrides, registry, load));
+  return std::unique_ptr<Simulation>(new Simulation(SceneConfig::from_string(text, name), text, overrides, registry, load));
 }
 
-Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, const std::vector<std::string>& overrides,
+Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, std::string scene_text, const std::vector<std::string>& overrides,
                        const SystemRegistry& registry, const LoadOptions& load)
-    : cfg_(std::move(cfg)), profiler_(load.trace) {
+    : scene_text_(std::move(scene_text)), overrides_(overrides), force_(load.force), cfg_(std::move(cfg)),
+      profiler_(load.trace) {
   for (const auto& o : overrides) cfg_->set_override(o);
   cfg_->set_force(load.force);
   cfg_->set_memory_limit(load.memory_limit_bytes);
@@ -84,12 +96,18 @@ Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, const std::vector<std::
   std::vector<AccessList> accesses(systems_.size());
   for (std::size_t i = 0; i < systems_.size(); ++i) systems_[i]->declare(accesses[i]);
   check_every_read_resource_has_a_writer(accesses);
+  // Every declared column exists from the start: the same columns at every step, in every
+  // snapshot and in every checkpoint.
+  for (const auto& list : accesses)
+    for (const auto& a : list.items())
+      if (a.create_column) a.create_column(store_);
   std::vector<StepGraph::Node> step_nodes, observe_nodes;
   for (std::size_t i = 0; i < systems_.size(); ++i) {
     auto& s = systems_[i];
     contexts_.push_back(std::make_unique<StepContext>(store_, resources_, desc_.info, diagnostics_, *s, accesses[i]));
     contexts_.back()->set_profiler(&profiler_);
     const auto label = labels.count(s.get()) ? labels.at(s.get()) : std::string(s->name());
+    labels_.push_back(label);
     StepGraph::Node node{s.get(), contexts_.back().get(), profiler_.add_system(label)};
     (s->phase() == Phase::Observe ? observe_nodes : step_nodes).push_back(node);
   }
@@ -145,6 +163,107 @@ void Simulation::observe() {
 }
 
 
+StateArchive Simulation::capture() const {
+  StateArchive a;
+  StateSection meta(a, "meta/");
+  meta.put_string("scene_text", scene_text_);
+  meta.put_string("scene_file", cfg_->file());
+  meta.put_strings("overrides", overrides_);
+  meta.put("force", static_cast<std::uint8_t>(force_));
+  meta.put("threads", static_cast<int>(oneapi::tbb::this_task_arena::max_concurrency()));
+  std::vector<Index> counts;
+  for (std::size_t k = 0; k < kParticleKindCount; ++k) counts.push_back(store_.range(static_cast<ParticleKind>(k)).size());
+  StateSection(a, "layout/").put_vector("counts", counts);
+  StateSection columns(a, "columns/"), info(a, "column_info/");
+  for (const auto& [name, col] : store_.columns()) {
+    columns.put_bytes(name, col->data(), col->length() * col->value_size());
+    info.put_string(name, fmt::format("{} bytes of {}", col->value_size(), col->value_type().name()));
+  }
+  resources_.save(a);
+  for (std::size_t i = 0; i < systems_.size(); ++i) {
+    StateSection out(a, "systems/" + labels_[i] + "/");
+    systems_[i]->save(out);
+  }
+  std::vector<std::string> names;
+  std::vector<double> values;
+  for (const auto& [n, v] : diagnostics_.values()) names.push_back(n), values.push_back(v);
+  StateSection diag(a, "diagnostics/");
+  diag.put_strings("names", names), diag.put_vector("values", values);
+  return a;
+}
+
+void Simulation::restore(const StateArchive& archive) {
+  setup_once();  // what setup() makes from the scene first; the checkpoint's state then replaces it
+  const StateSection root(archive, "");
+  std::vector<Index> counts;
+  StateSection(archive, "layout/").get_vector("counts", counts);
+  for (std::size_t k = 0; k < kParticleKindCount; ++k) {
+    const Index built = store_.range(static_cast<ParticleKind>(k)).size();
+    if (k >= counts.size() || counts[k] != built)
+      throw CheckpointError(fmt::format("it holds {} {} particles; the scene builds {}", k < counts.size() ? counts[k] : -1,
+                                        kParticleKindNames[k], built));
+  }
+  const StateSection columns(archive, "columns/"), info(archive, "column_info/");
+  for (const auto& [key, bytes] : archive.entries)
+    if (key.rfind("columns/", 0) == 0 && !store_.columns().count(key.substr(8)))
+      throw CheckpointError(fmt::format("it holds a column '{}' that this scene's systems do not have", key.substr(8)));
+  for (auto& [name, col] : store_.columns()) {
+    if (!columns.has(name)) throw CheckpointError(fmt::format("it holds no column '{}', which this scene's systems use", name));
+    const std::string expected = fmt::format("{} bytes of {}", col->value_size(), col->value_type().name());
+    if (info.get_string(name) != expected)
+      throw CheckpointError(fmt::format("its column '{}' holds {}, not {}", name, info.get_string(name), expected));
+    const auto& bytes = columns.bytes(name);
+    if (bytes.size() != col->length() * col->value_size())
+      throw CheckpointError(fmt::format("its column '{}' has {} bytes, not {} (damaged)", name, bytes.size(),
+                                        col->length() * col->value_size()));
+    if (!bytes.empty()) std::memcpy(col->mutable_data(), bytes.data(), bytes.size());
+  }
+  auto shared = std::make_shared<StateArchive>(archive);
+  resources_.restore(shared);
+  for (std::size_t i = 0; i < systems_.size(); ++i) systems_[i]->load(StateSection(*shared, "systems/" + labels_[i] + "/"));
+  const StateSection diag(archive, "diagnostics/");
+  const auto names = diag.get_strings("names");
+  std::vector<double> values;
+  diag.get_vector("values", values);
+  if (values.size() != names.size()) throw CheckpointError("its diagnostics have as many names as values (damaged)");
+  std::vector<std::pair<std::string, double>> pairs;
+  for (std::size_t i = 0; i < names.size(); ++i) pairs.emplace_back(names[i], values[i]);
+  diagnostics_.restore(std::move(pairs));
+  resume_ = std::move(shared);
+}
+
+std::unique_ptr<Simulation> Simulation::resume(const std::string& dir, const SystemRegistry& registry,
+                                               const ResumeOptions& options) {
+  const std::string file = options.checkpoint.empty() ? newest_checkpoint(dir) : options.checkpoint;
+  StateArchive archive = read_checkpoint(file);
+  std::unique_ptr<Simulation> sim;
+  try {
+    const StateSection meta(archive, "meta/");
+    if (meta.has("failed"))
+      throw CheckpointError("it holds the state of a step that failed (a post-mortem, not a point to continue from); "
+                            "resume from checkpoint.h5, the last good one");
+    LoadOptions load = options.load;
+    load.force = load.force || meta.get<std::uint8_t>("force") != 0;
+    const std::string text = meta.get_string("scene_text");
+    sim.reset(new Simulation(SceneConfig::from_string(text, meta.get_string("scene_file")), text,
+                             meta.get_strings("overrides"), registry, load));
+    sim->restore(archive);
+    if (!StateSection(archive, "").has("output/next_output"))
+      throw CheckpointError("it holds no output state (damaged)");
+  } catch (const CheckpointError& e) {
+    throw CheckpointError(fmt::format("{}: {}", file, e.what()));
+  }
+  auto& clock = sim->resources_.get<Clock>();
+  if (options.end_time) {
+    if (!(*options.end_time > clock.time))
+      scene_error("--end-time {}: the checkpoint is at t = {} s (step {}); give a later time", *options.end_time, clock.time,
+                  clock.step);
+    clock.end_time = *options.end_time;
+  }
+  sim->desc_.end_time = clock.end_time;
+  return sim;
+}
+
 RunResult Simulation::run(const RunOptions& opt) {
   namespace fs = std::filesystem;
   RunResult result;
@@ -154,6 +273,12 @@ RunResult Simulation::run(const RunOptions& opt) {
   const auto wall0 = std::chrono::steady_clock::now();
   const double cpu0 = process_cpu_seconds();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); };
+  // A resumed run continues the folder's files from where its checkpoint recorded them.
+  const std::optional<StateSection> resumed =
+      resume_ ? std::optional<StateSection>(StateSection(*resume_, "output/")) : std::nullopt;
+  if (resumed) result.resumed_from_step = clock.step;
+  first_step_ = clock.step;
+  const double time0 = clock.time;
 
   set_hdf5_error_printing(opt.verbose);
   std::unique_ptr<OutputFolder> folder;  // locked until the run has written its summary
@@ -163,7 +288,7 @@ RunResult Simulation::run(const RunOptions& opt) {
   std::vector<std::string> diag_columns;
   bool diag_warned = false;
   if (opt.write_files) {
-    folder = std::make_unique<OutputFolder>(opt.out_dir, opt.overwrite);
+    folder = std::make_unique<OutputFolder>(opt.out_dir, opt.overwrite, resumed.has_value());
     if (!opt.trace_file.empty()) {
       // Checked now, not after the run: a path that cannot be written would lose the trace.
       std::error_code ec;
@@ -179,20 +304,68 @@ RunResult Simulation::run(const RunOptions& opt) {
   const auto& bodies = resources_.get<BodyStore>();
   std::unique_ptr<BodyWriter> body_series;
 
+  // Output times are compared with a tolerance of a billionth of the output interval (the
+  // clock and the output times are sums of different steps); it does not depend on end_time,
+  // so a run resumed with another end time meets every output at the same step.
+  const double eps = 1e-9 * desc_.output.every;
   double next_output = desc_.output.every, next_snapshot = desc_.output.snapshot_every;
-  const double eps = 1e-9 * desc_.end_time;
+  const double checkpoint_every = opt.checkpoint_every.value_or(desc_.output.checkpoint_every);
+  double next_checkpoint = checkpoint_every > 0 ? checkpoint_every : std::numeric_limits<double>::infinity();
   double last_progress = -1.0;
-  try {
-    if (opt.write_files && desc_.output.snapshots) {
-      snapshots = std::make_unique<SnapshotWriter>(opt.out_dir);
-      snapshots->write(store_, clock.time, clock.step);
+
+  // The state of the output files, for a checkpoint: with the rest of the run's state, it is all
+  // `floe resume` needs to continue the files without a duplicated or a lost row.
+  auto take_checkpoint = [&](const std::string& name, bool failed) {
+    StateArchive a = capture();
+    StateSection out(a, "output/");
+    out.put("next_output", next_output), out.put("next_snapshot", next_snapshot);
+    out.put("diag_open", static_cast<std::uint8_t>(diag_csv.is_open())), out.put("diag_bytes", diag_csv.bytes());
+    out.put_strings("diag_columns", diag_columns);
+    out.put("obs_open", static_cast<std::uint8_t>(obs_csv.is_open())), out.put("obs_bytes", obs_csv.bytes());
+    out.put("snapshots_open", static_cast<std::uint8_t>(snapshots != nullptr));
+    if (snapshots) {
+      auto section = out.sub("snapshots");
+      snapshots->save(section);
     }
-    if (opt.write_files && bodies.any(BodyMotion::Free)) {
-      body_series = std::make_unique<BodyWriter>(opt.out_dir, bodies);
-      body_series->write(bodies, clock.time);
+    out.put("bodies_open", static_cast<std::uint8_t>(body_series != nullptr));
+    if (body_series) {
+      auto section = out.sub("bodies");
+      body_series->save(section);
+    }
+    if (failed) StateSection(a, "meta/").put("failed", std::uint8_t{1});
+    write_checkpoint(opt.out_dir, a, name, !failed);
+  };
+
+  try {
+    if (resumed) {
+      next_output = resumed->get<double>("next_output");
+      next_snapshot = resumed->get<double>("next_snapshot");
+      while (next_checkpoint <= clock.time + eps) next_checkpoint += checkpoint_every;
+      if (opt.write_files) {
+        if (resumed->get<std::uint8_t>("diag_open")) {
+          diag_csv = CsvWriter::resume(opt.out_dir + "/diagnostics.csv", resumed->get<long>("diag_bytes"));
+          diag_columns = resumed->get_strings("diag_columns");
+        }
+        if (resumed->get<std::uint8_t>("obs_open"))
+          obs_csv = CsvWriter::resume(opt.out_dir + "/observables.csv", resumed->get<long>("obs_bytes"));
+        if (desc_.output.snapshots && resumed->get<std::uint8_t>("snapshots_open"))
+          snapshots = std::make_unique<SnapshotWriter>(opt.out_dir, resumed->sub("snapshots"));
+        if (resumed->get<std::uint8_t>("bodies_open"))
+          body_series = std::make_unique<BodyWriter>(opt.out_dir, resumed->sub("bodies"));
+      }
+    } else {
+      if (opt.write_files && desc_.output.snapshots) {
+        snapshots = std::make_unique<SnapshotWriter>(opt.out_dir);
+        snapshots->write(store_, clock.time, clock.step);
+      }
+      if (opt.write_files && bodies.any(BodyMotion::Free)) {
+        body_series = std::make_unique<BodyWriter>(opt.out_dir, bodies);
+        body_series->write(bodies, clock.time);
+      }
     }
     while (clock.time < desc_.end_time - eps && !stop_requested_.load()) {
       step();
+      if (resume_) resources_.finish_restore(), resume_.reset();  // every resource has its state now
       diagnostics_.report("fluid_count", static_cast<double>(store_.range(ParticleKind::Fluid).size()));
       if (opt.write_files && (clock.step % desc_.output.diagnostics_every == 0 || clock.step == 1)) {
         if (!diag_csv.is_open()) {
@@ -240,20 +413,37 @@ RunResult Simulation::run(const RunOptions& opt) {
         snapshots->write(store_, clock.time, clock.step);
         while (next_snapshot <= clock.time + eps) next_snapshot += desc_.output.snapshot_every;
       }
+      // After the outputs of the step: a resumed run starts with the step after this one.
+      if (opt.write_files && clock.time >= next_checkpoint - eps && clock.time < desc_.end_time - eps) {
+        take_checkpoint("checkpoint.h5", false);
+        while (next_checkpoint <= clock.time + eps) next_checkpoint += checkpoint_every;
+      }
       if (opt.progress && elapsed() - last_progress > 0.5) {
         last_progress = elapsed();
-        const double rate = clock.time / std::max(elapsed(), 1e-9);
+        const double rate = (clock.time - time0) / std::max(elapsed(), 1e-9);
         const double eta = (desc_.end_time - clock.time) / std::max(rate, 1e-12);
         fmt::print(stderr, "\r  t = {:.4f} / {:.4f} s   step {}   {:.1f} steps/s   ETA {:02d}:{:02d}:{:02d}   ",
-                   clock.time, desc_.end_time, clock.step, static_cast<double>(clock.step) / std::max(elapsed(), 1e-9),
-                   static_cast<int>(eta / 3600), static_cast<int>(std::fmod(eta / 60, 60)),
-                   static_cast<int>(std::fmod(eta, 60)));
+                   clock.time, desc_.end_time, clock.step,
+                   static_cast<double>(clock.step - first_step_) / std::max(elapsed(), 1e-9), static_cast<int>(eta / 3600),
+                   static_cast<int>(std::fmod(eta / 60, 60)), static_cast<int>(std::fmod(eta, 60)));
       }
     }
-    if (stop_requested_.load()) result.status = "interrupted";
+    if (stop_requested_.load()) {
+      result.status = "interrupted";
+      // Stopped by a signal: the state at the end of the last whole step, for `floe resume`.
+      if (opt.write_files) take_checkpoint("checkpoint.h5", false);
+    } else if (opt.write_files && checkpoint_every > 0) {
+      take_checkpoint("checkpoint.h5", false);  // the end: `floe resume DIR --end-time T` runs it further
+    }
   } catch (const NumericalError& e) {
     result.status = "failed";
     result.error = e.what();
+    // The state the failure left, for a post-mortem (never resumed: checkpoint.h5 stays the
+    // last good point). Best effort: the failure is the message, whatever happens here.
+    if (opt.write_files && checkpoint_every > 0) try {
+        take_checkpoint("checkpoint.failed.h5", true);
+      } catch (const std::exception&) {
+      }
   } catch (const WriteError& e) {
     result.status = "write_failed";
     result.error = e.what();
@@ -310,12 +500,14 @@ void Simulation::write_summary(const std::string& path, const RunResult& r, doub
   s += fmt::format("  \"scene\": {},\n  \"file\": {},\n  \"dimension\": {},\n  \"spacing_m\": {},\n", json_string(desc_.info.name),
                    json_string(desc_.info.file), desc_.info.dimension, json_number(desc_.info.spacing));
   s += fmt::format("  \"status\": {},\n", json_string(r.status));
+  if (r.resumed_from_step >= 0) s += fmt::format("  \"resumed_from_step\": {},\n", r.resumed_from_step);
   if (!r.error.empty()) s += fmt::format("  \"error\": {},\n", json_string(r.error));
   s += "  \"particles\": {";
   for (std::size_t k = 0; k < kParticleKindCount; ++k)
     s += fmt::format("{}\"{}\": {}", k ? ", " : "", kParticleKindNames[k], store_.range(static_cast<ParticleKind>(k)).size());
   s += fmt::format(", \"total\": {}}},\n", store_.size());
-  const double psteps = static_cast<double>(store_.size()) * static_cast<double>(clock.step);
+  // Rates count the steps this process computed (a resumed run's earlier steps took other time).
+  const double psteps = static_cast<double>(store_.size()) * static_cast<double>(clock.step - first_step_);
   s += fmt::format("  \"steps\": {},\n  \"simulated_time_s\": {},\n  \"wall_time_s\": {},\n  \"threads\": {},\n", clock.step,
                    json_number(clock.time), json_number(wall_s), threads);
   s += fmt::format("  \"particle_steps_per_s\": {},\n", json_number(psteps / std::max(wall_s, 1e-12)));

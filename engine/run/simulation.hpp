@@ -11,11 +11,13 @@
 #include "engine/io/snapshot_writer.hpp"
 #include "engine/profile/profiler.hpp"
 #include "engine/scene/scene.hpp"
+#include "engine/store/state.hpp"
 #include "engine/system/registry.hpp"
 
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,9 @@ struct RunOptions {
   bool write_files = true;
   bool overwrite = false;  ///< --overwrite: remove an earlier run's files from out_dir first
   bool verbose = false;    ///< --verbose: HDF5's own error stack on failures
+  /// --checkpoint-every: simulated seconds between checkpoints (nullopt: the scene's
+  /// [output] checkpoint_every; 0: none but the one written when the run is stopped).
+  std::optional<double> checkpoint_every;
 };
 
 /// How a scene is loaded (the command line's choices).
@@ -44,6 +49,14 @@ struct RunResult {
   std::string status = "done";  ///< done | failed (numerical) | interrupted | write_failed
   std::string error;
   double wall_s = 0.0;
+  long resumed_from_step = -1;  ///< the checkpoint's step when the run was resumed, else -1
+};
+
+/// How `floe resume` continues a run.
+struct ResumeOptions {
+  std::string checkpoint;           ///< a checkpoint file (empty: the newest in the folder)
+  std::optional<double> end_time;   ///< --end-time: run to this time instead of the scene's [s]
+  LoadOptions load;
 };
 
 class Simulation {
@@ -57,6 +70,17 @@ class Simulation {
   static std::unique_ptr<Simulation> from_string(const std::string& text, const std::string& name,
                                                  const std::vector<std::string>& overrides,
                                                  const SystemRegistry& registry, const LoadOptions& load = {});
+
+  /// Continues the run in `dir` from its newest checkpoint (or options.checkpoint): the scene
+  /// is the one stored in the checkpoint. Throws CheckpointError for a checkpoint that cannot
+  /// be used, SceneError for a bad --end-time. run() then appends to the folder's files.
+  static std::unique_ptr<Simulation> resume(const std::string& dir, const SystemRegistry& registry,
+                                            const ResumeOptions& options = {});
+  /// The whole state of the run now (every column, checkpointed resource and system state,
+  /// the scene text): what a checkpoint holds, less the output files' positions.
+  StateArchive capture() const;
+  /// Puts a captured state back (after setup); throws CheckpointError naming what differs.
+  void restore(const StateArchive& archive);
 
   /// Runs to end_time. A NumericalError is caught, recorded in the result and summary, a final
   /// snapshot is written, then it is rethrown.
@@ -83,12 +107,17 @@ class Simulation {
   static void request_stop() { stop_requested_.store(true); }
 
  private:
-  Simulation(std::shared_ptr<SceneConfig> cfg, const std::vector<std::string>& overrides,
+  Simulation(std::shared_ptr<SceneConfig> cfg, std::string scene_text, const std::vector<std::string>& overrides,
              const SystemRegistry& registry, const LoadOptions& load);
   void write_summary(const std::string& path, const RunResult& r, double wall_s, double cpu_s) const;
   void setup_once();
   void check_every_read_resource_has_a_writer(const std::vector<AccessList>& accesses) const;
 
+  std::string scene_text_;               ///< the scene file's text as loaded (checkpoints keep it)
+  std::vector<std::string> overrides_;   ///< the --set overrides it was loaded with
+  bool force_ = false;
+  std::vector<std::string> labels_;      ///< per system: its name, or observe/<type>[<observable>]
+  std::shared_ptr<const StateArchive> resume_;  ///< the checkpoint a resumed run continues
   std::shared_ptr<SceneConfig> cfg_;
   std::unique_ptr<ConfigTable> root_;
   SceneDescription desc_;
@@ -100,6 +129,7 @@ class Simulation {
   std::vector<std::unique_ptr<StepContext>> contexts_;
   std::unique_ptr<StepGraph> step_graph_, observe_graph_;
   bool setup_done_ = false;
+  long first_step_ = 0;  ///< the step this process's run() started from (0, or a checkpoint's)
   static std::atomic<bool> stop_requested_;
 };
 

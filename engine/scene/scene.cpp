@@ -337,6 +337,9 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
                                          "simulated seconds between HDF5 snapshots (default: every)");
   d.output.snapshots = out.get_bool("snapshots", true, "write HDF5 snapshots + XDMF");
   d.output.diagnostics_every = out.get_int("diagnostics_every", 1, Bounds::closed(1, 1e9), "steps between diagnostics rows");
+  d.output.checkpoint_every = out.get_real("checkpoint_every", d.end_time / 10, Bounds::non_negative(),
+                                           "simulated seconds between checkpoints DIR/checkpoint.h5 for `floe resume` "
+                                           "(default: end_time / 10; 0: none but the one written when a run is stopped)");
   std::unordered_set<std::string> observable_names;  // a set: a scene may declare very many
   for (auto& t : root.tables("observable", "quantities measured at every output time")) {
     ObservableSpec o{t.require_string("type", "observable type: the system observe/<type> computes it"),
@@ -350,6 +353,10 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
   if (d.end_time / d.output.every > kMostOutputs)
     out.fail("every", fmt::format("{} s gives {:.3g} outputs over end_time = {} s; accepted: at most {:.0g} (every >= {:.3g} s)",
                                   d.output.every, d.end_time / d.output.every, d.end_time, kMostOutputs, d.end_time / kMostOutputs));
+  if (d.output.checkpoint_every > 0 && d.end_time / d.output.checkpoint_every > kMostOutputs)
+    out.fail("checkpoint_every", fmt::format("{} s gives {:.3g} checkpoints over end_time = {} s; accepted: at most {:.0g} "
+                                             "(or 0: none)", d.output.checkpoint_every,
+                                             d.end_time / d.output.checkpoint_every, d.end_time, kMostOutputs));
   if (d.end_time / d.output.snapshot_every > kMostOutputs)
     out.fail("snapshot_every", fmt::format("{} s gives {:.3g} snapshots over end_time = {} s; accepted: at most {:.0g}",
                                            d.output.snapshot_every, d.end_time / d.output.snapshot_every, d.end_time, kMostOutputs));

@@ -67,6 +67,7 @@ struct OutputSpec {
   double snapshot_every = 0.0;  ///< simulated seconds between HDF5 snapshots (default: every)
   bool snapshots = true;
   long diagnostics_every = 1;  ///< steps between diagnostics rows
+  double checkpoint_every = 0.0;  ///< simulated seconds between checkpoints (0: none but the last)
 };
 
 struct SceneDescription {

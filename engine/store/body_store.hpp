@@ -4,6 +4,7 @@
 /// Every particle of a solid carries the body's index in its `body` column. The engine only
 /// stores the state; moving it is the job of systems (motion/prescribed, the DEM systems).
 #include "engine/core/types.hpp"
+#include "engine/store/state.hpp"
 
 #include <Eigen/Geometry>
 #include <string>
@@ -55,6 +56,44 @@ struct BodyStore {
     for (const auto& b : bodies)
       if (b.motion == m) return true;
     return false;
+  }
+  /// The moving part of each body (the rest comes from the scene, which a checkpoint keeps).
+  void save(StateSection& out) const {
+    std::vector<std::string> labels;
+    std::vector<Vec3> com, v, w, l, fh, th, fc, tc;
+    std::vector<Eigen::Quaterniond> q;
+    for (const auto& b : bodies) {
+      labels.push_back(b.label), com.push_back(b.com), q.push_back(b.orientation), v.push_back(b.velocity);
+      w.push_back(b.angular_velocity), l.push_back(b.angular_momentum);
+      fh.push_back(b.force_hydro), th.push_back(b.torque_hydro), fc.push_back(b.force_contact), tc.push_back(b.torque_contact);
+    }
+    out.put_strings("labels", labels);
+    out.put_vector("com", com), out.put_vector("orientation", q), out.put_vector("velocity", v);
+    out.put_vector("angular_velocity", w), out.put_vector("angular_momentum", l);
+    out.put_vector("force_hydro", fh), out.put_vector("torque_hydro", th);
+    out.put_vector("force_contact", fc), out.put_vector("torque_contact", tc);
+  }
+  void load(const StateSection& in) {
+    const auto labels = in.get_strings("labels");
+    if (labels.size() != bodies.size())
+      throw CheckpointError("it holds " + std::to_string(labels.size()) + " bodies; the scene builds " + std::to_string(bodies.size()));
+    for (std::size_t b = 0; b < bodies.size(); ++b)
+      if (labels[b] != bodies[b].label)
+        throw CheckpointError("its body " + std::to_string(b) + " is '" + labels[b] + "'; the scene's is '" + bodies[b].label + "'");
+    std::vector<Vec3> com, v, w, l, fh, th, fc, tc;
+    std::vector<Eigen::Quaterniond> q;
+    in.get_vector("com", com), in.get_vector("orientation", q), in.get_vector("velocity", v);
+    in.get_vector("angular_velocity", w), in.get_vector("angular_momentum", l);
+    in.get_vector("force_hydro", fh), in.get_vector("torque_hydro", th);
+    in.get_vector("force_contact", fc), in.get_vector("torque_contact", tc);
+    for (const auto* x : {&com, &v, &w, &l, &fh, &th, &fc, &tc})
+      if (x->size() != bodies.size()) throw CheckpointError("its body state has the wrong length (damaged)");
+    if (q.size() != bodies.size()) throw CheckpointError("its body orientations have the wrong length (damaged)");
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
+      auto& x = bodies[b];
+      x.com = com[b], x.orientation = q[b], x.velocity = v[b], x.angular_velocity = w[b], x.angular_momentum = l[b];
+      x.force_hydro = fh[b], x.torque_hydro = th[b], x.force_contact = fc[b], x.torque_contact = tc[b];
+    }
   }
 };
 

@@ -41,6 +41,9 @@ class ColumnBase {
   /// new[begin + k] = old[begin + perm[k]] for k in [0, perm.size()).
   virtual void permute(std::size_t begin, std::span<const Index> perm) = 0;
   virtual const void* data() const = 0;
+  virtual void* mutable_data() = 0;  ///< for a checkpoint's restore: the column's raw bytes
+  virtual std::size_t value_size() const = 0;  ///< bytes of one value
+  virtual std::size_t length() const = 0;
   virtual const std::type_info& value_type() const = 0;
   std::string name, units;
   ColumnType type = ColumnType::Other;
@@ -60,6 +63,9 @@ class Column final : public ColumnBase {
     std::copy(scratch.begin(), scratch.end(), values.begin() + static_cast<std::ptrdiff_t>(begin));
   }
   const void* data() const override { return values.data(); }
+  void* mutable_data() override { return values.data(); }
+  std::size_t value_size() const override { return sizeof(T); }
+  std::size_t length() const override { return values.size(); }
   const std::type_info& value_type() const override { return typeid(T); }
   std::vector<T> values;
 
@@ -118,6 +124,7 @@ class ParticleStore {
   void permute(std::size_t begin, std::span<const Index> perm);
 
   const std::map<std::string, std::unique_ptr<ColumnBase>>& columns() const { return columns_; }
+  std::map<std::string, std::unique_ptr<ColumnBase>>& columns() { return columns_; }
 
  private:
   template <class T>

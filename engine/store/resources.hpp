@@ -4,9 +4,12 @@
 /// Each resource type has a `kName`; systems declare reads and writes of it like components.
 #include "engine/core/types.hpp"
 #include "engine/store/component.hpp"
+#include "engine/store/state.hpp"
 
+#include <algorithm>
 #include <any>
 #include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -22,14 +25,39 @@ struct Clock {
   double time = 0.0;    ///< simulated time at the start of the step [s]
   double dt = 0.0;      ///< time step of the current step [s]; written by a time-step system
   double end_time = 0.0;
+  void save(StateSection& out) const {
+    out.put("step", step), out.put("time", time), out.put("dt", dt), out.put("end_time", end_time);
+  }
+  void load(const StateSection& in) {
+    step = in.get<long>("step"), time = in.get<double>("time"), dt = in.get<double>("dt");
+    end_time = in.get<double>("end_time");
+  }
+};
+
+/// A resource that carries state from step to step (bodies, the neighbour list with its build
+/// count, the DEM contact history) defines save() and load(); the store then writes it to every
+/// checkpoint and restores it on resume. A resource without them is rebuilt by its systems
+/// (the interactions of a step, the PPE matrix).
+template <class R>
+concept CheckpointedResource = requires(const R& r, R& m, StateSection& out, const StateSection& in) {
+  r.save(out);
+  m.load(in);
 };
 
 class ResourceStore {
  public:
   template <ResourceType R, class... Args>
   R& emplace(Args&&... args) {
-    auto& slot = items_[std::string(R::kName)];
+    const std::string name(R::kName);
+    auto& slot = items_[name];
     slot.template emplace<R>(std::forward<Args>(args)...);
+    if constexpr (CheckpointedResource<R>) {
+      savers_[name] = {[](const std::any& a, StateSection& out) { std::any_cast<const R&>(a).save(out); },
+                       [](std::any& a, const StateSection& in) { std::any_cast<R&>(a).load(in); }};
+      // A resource first made after the restore (a system makes it at its first run) takes its
+      // state from the checkpoint now.
+      if (restoring_) load_one(name);
+    }
     return *std::any_cast<R>(&slot);
   }
   template <ResourceType R>
@@ -53,8 +81,49 @@ class ResourceStore {
   }
   bool has(const std::string& name) const { return items_.count(name) != 0; }
 
+  /// Writes every checkpointed resource under "resources/<name>/", and their names.
+  void save(StateArchive& archive) const {
+    std::vector<std::string> names;
+    for (const auto& [name, fns] : savers_) {
+      StateSection out(archive, "resources/" + name + "/");
+      fns.save(items_.at(name), out);
+      names.push_back(name);
+    }
+    StateSection(archive, "resources/").put_strings("names", names);
+  }
+  /// Restores every checkpointed resource that exists now from `archive`, and each one made
+  /// later at its creation (the archive is kept until finish_restore()).
+  void restore(std::shared_ptr<const StateArchive> archive) {
+    restoring_ = std::move(archive);
+    for (const auto& [name, fns] : savers_) load_one(name);
+  }
+  /// Names of resources the checkpoint holds that were not (yet) restored.
+  std::vector<std::string> not_restored() const {
+    std::vector<std::string> out;
+    if (!restoring_) return out;
+    for (const auto& n : StateSection(*restoring_, "resources/").get_strings("names"))
+      if (!restored_.count(n)) out.push_back(n);
+    return out;
+  }
+  void finish_restore() { restoring_.reset(); }
+
  private:
+  void load_one(const std::string& name) {
+    const StateSection root(*restoring_, "resources/");
+    const auto listed = root.get_strings("names");
+    if (std::find(listed.begin(), listed.end(), name) == listed.end())
+      throw CheckpointError("it holds no resource '" + name + "', which this scene's systems keep (written by another floe version)");
+    savers_.at(name).load(items_.at(name), StateSection(*restoring_, "resources/" + name + "/"));
+    restored_[name] = true;
+  }
+  struct SaveLoad {
+    void (*save)(const std::any&, StateSection&);
+    void (*load)(std::any&, const StateSection&);
+  };
   std::map<std::string, std::any> items_;
+  std::map<std::string, SaveLoad> savers_;
+  std::shared_ptr<const StateArchive> restoring_;
+  std::map<std::string, bool> restored_;
 };
 
 }  // namespace engine
@@ -73,6 +142,22 @@ struct Observables {
     else values[it->second].second = v;
   }
   std::unordered_map<std::string, std::size_t> index;  ///< name -> position in values
+  void save(StateSection& out) const {
+    std::vector<std::string> names;
+    std::vector<double> v;
+    for (const auto& [n, x] : values) names.push_back(n), v.push_back(x);
+    out.put_strings("names", names);
+    out.put_vector("values", v);
+  }
+  void load(const StateSection& in) {
+    const auto names = in.get_strings("names");
+    std::vector<double> v;
+    in.get_vector("values", v);
+    if (v.size() != names.size()) throw CheckpointError("its observables have " + std::to_string(names.size()) +
+                                                        " names but " + std::to_string(v.size()) + " values (damaged)");
+    values.clear(), index.clear();
+    for (std::size_t i = 0; i < v.size(); ++i) set(names[i], v[i]);
+  }
 };
 
 /// Tables an observer produces at one moment (a free-surface profile at t = 0.41 s): the engine

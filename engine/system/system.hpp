@@ -10,6 +10,7 @@
 #include "engine/store/component.hpp"
 #include "engine/store/particle_store.hpp"
 #include "engine/store/resources.hpp"
+#include "engine/store/state.hpp"
 
 #include <map>
 #include <memory>
@@ -31,6 +32,9 @@ struct Access {
   bool write = false;
   bool resource = false;
   bool optional = false;  ///< a resource read only if some system provides it (checked with ctx.has)
+  /// For a component: creates its column (the engine creates every declared column before
+  /// step 1, so the set of columns is the same at every step: snapshots and checkpoints).
+  void (*create_column)(ParticleStore&) = nullptr;
 };
 
 /// The list a system fills in `declare()`: `list.read<Position>().write<Velocity>()`.
@@ -38,7 +42,7 @@ class AccessList {
  public:
   template <class T>
   AccessList& read() {
-    add(std::string(T::kName), false, !ComponentType<T>);
+    add(std::string(T::kName), false, !ComponentType<T>, false, column_maker<T>());
     return *this;
   }
   /// A resource the system uses when the scene has it and does without otherwise (it asks
@@ -50,7 +54,7 @@ class AccessList {
   }
   template <class T>
   AccessList& write() {
-    add(std::string(T::kName), true, !ComponentType<T>);
+    add(std::string(T::kName), true, !ComponentType<T>, false, column_maker<T>());
     return *this;
   }
   const std::vector<Access>& items() const { return items_; }
@@ -61,14 +65,19 @@ class AccessList {
   }
 
  private:
-  void add(std::string name, bool write, bool resource, bool optional = false) {
+  template <class T>
+  static auto column_maker() -> void (*)(ParticleStore&) {
+    if constexpr (ComponentType<T>) return [](ParticleStore& s) { s.declare<T>(); };
+    else return nullptr;
+  }
+  void add(std::string name, bool write, bool resource, bool optional = false, void (*make)(ParticleStore&) = nullptr) {
     for (auto& a : items_)
       if (a.name == name) {
         a.write = a.write || write;           // a write implies the read
         a.optional = a.optional && optional;  // a plain read of it elsewhere makes it required
         return;
       }
-    items_.push_back({std::move(name), write, resource, optional});
+    items_.push_back({std::move(name), write, resource, optional, make});
   }
   std::vector<Access> items_;
 };
@@ -89,6 +98,11 @@ class Diagnostics {
   void report(const std::string& name, double value);
   const std::vector<std::pair<std::string, double>>& values() const { return values_; }
   double get(const std::string& name, double fallback = 0.0) const;
+  /// Puts back the values a checkpoint held (the columns of diagnostics.csv keep their order).
+  void restore(std::vector<std::pair<std::string, double>> values) {
+    std::lock_guard lock(mutex_);
+    values_ = std::move(values);
+  }
 
  private:
   mutable std::mutex mutex_;
@@ -188,6 +202,13 @@ class System {
   virtual void run(StepContext& ctx) = 0;
   /// One line for `floe check`.
   virtual std::string describe() const { return {}; }
+  /// What the system carries from one step to the next in its own members (an observer's
+  /// running maximum, each body's velocity at the last run), for checkpoints: `floe resume`
+  /// calls load() after setup() and must then continue with the very same numbers. Columns and
+  /// resources are saved by the engine; a member that setup() or each run() recomputes is not
+  /// state. See engine/store/state.hpp.
+  virtual void save(StateSection& /*out*/) const {}
+  virtual void load(const StateSection& /*in*/) {}
 };
 
 /// Convenience base: name and phase from the class's kName / kPhase.

@@ -3,6 +3,7 @@
 /// @file Components and resources of the rigid-body (DEM) systems.
 #include "engine/core/types.hpp"
 #include "engine/store/component.hpp"
+#include "engine/store/state.hpp"
 
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -44,6 +45,10 @@ struct DemSubStep {
   double dt = 0.0;    ///< [s]
   double time = 0.0;  ///< time at the start of this sub-step [s]
   long index = 0, count = 1;
+  void save(engine::StateSection& out) const { out.put("dt", dt), out.put("time", time), out.put("index", index), out.put("count", count); }
+  void load(const engine::StateSection& in) {
+    dt = in.get<double>("dt"), time = in.get<double>("time"), index = in.get<long>("index"), count = in.get<long>("count");
+  }
 };
 
 /// Candidate contact pairs for one fluid step, built by dem/contact_search with a skin that
@@ -71,6 +76,20 @@ struct ContactCandidates {
   long builds = 0;
   bool empty() const { return slots.empty(); }
   bool contact_possible() const { return can_touch > 0; }
+  // The contact history (delta_t per slot) and the search's cadence: checkpointed whole.
+  void save(engine::StateSection& out) const {
+    out.put_vector("slots", slots), out.put_vector("partners", partners), out.put_vector("tangential", tangential);
+    out.put_vector("keys", keys), out.put_vector("groups", groups), out.put_vector("com_at_build", com_at_build);
+    out.put_vector("q_at_build", q_at_build);
+    out.put("skin", skin), out.put("substep_limit", substep_limit), out.put("can_touch", can_touch), out.put("builds", builds);
+  }
+  void load(const engine::StateSection& in) {
+    in.get_vector("slots", slots), in.get_vector("partners", partners), in.get_vector("tangential", tangential);
+    in.get_vector("keys", keys), in.get_vector("groups", groups), in.get_vector("com_at_build", com_at_build);
+    in.get_vector("q_at_build", q_at_build);
+    skin = in.get<double>("skin"), substep_limit = in.get<double>("substep_limit");
+    can_touch = in.get<long>("can_touch"), builds = in.get<long>("builds");
+  }
 };
 
 /// First contact of each body, in sub-step resolution (for rebound ratio and contact time):
@@ -86,6 +105,8 @@ struct ContactLog {
   };
   std::vector<Entry> bodies;
   long active_pairs = 0;  ///< pairs in contact at the last sub-step
+  void save(engine::StateSection& out) const { out.put_vector("bodies", bodies), out.put("active_pairs", active_pairs); }
+  void load(const engine::StateSection& in) { in.get_vector("bodies", bodies), active_pairs = in.get<long>("active_pairs"); }
 };
 
 }  // namespace systems

@@ -3,6 +3,7 @@
 /// @file Components and resources of the MPS fluid solver.
 #include "engine/core/types.hpp"
 #include "engine/store/component.hpp"
+#include "engine/store/state.hpp"
 
 #include <cstddef>
 #include <vector>
@@ -61,6 +62,17 @@ struct NeighbourList {
   std::vector<Index> index;
   double cutoff = 0.0, skin = 0.0;
   long builds = 0, sorts = 0;
+  // Checkpointed whole: the next build and the next sort come at the same step as in an
+  // uninterrupted run only if the list and its counters are the ones it had.
+  void save(engine::StateSection& out) const {
+    out.put_vector("offsets", offsets), out.put_vector("index", index);
+    out.put("cutoff", cutoff), out.put("skin", skin), out.put("builds", builds), out.put("sorts", sorts);
+  }
+  void load(const engine::StateSection& in) {
+    in.get_vector("offsets", offsets), in.get_vector("index", index);
+    cutoff = in.get<double>("cutoff"), skin = in.get<double>("skin");
+    builds = in.get<long>("builds"), sorts = in.get<long>("sorts");
+  }
 };
 
 /// The pairs of this step that interact (|r_ij| < r_e at the positions after collision) and their

@@ -50,6 +50,11 @@ class PressureForce final : public engine::SystemBase<PressureForce> {
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
 
+  // Running state across output times, for checkpoints.
+  void save(engine::StateSection& out) const override { out.put_vector("last_velocity", last_velocity_), out.put("last_time", last_time_); }
+  void load(const engine::StateSection& in) override {
+    in.get_vector("last_velocity", last_velocity_), last_time_ = in.get<double>("last_time");
+  }
  private:
   void wall_pressure(engine::StepContext& ctx);
   void pair_reaction(engine::StepContext& ctx);

@@ -26,6 +26,9 @@ struct ContactSearchState {
   std::unordered_set<std::uint64_t> static_coarse;  ///< coarse cells within reach of a fixed wall particle
   std::vector<double> radius;                       ///< per body: largest |offset| of a wall particle [m]
   std::vector<double> skin;                         ///< per body, of the last build [m]
+  // The rest is made by setup() from the scene; the skins change with each search.
+  void save(engine::StateSection& out) const { out.put_vector("skin", skin); }
+  void load(const engine::StateSection& in) { in.get_vector("skin", skin); }
 };
 
 /// The broad and narrow phase of the rigid-body contact (paper §4.2): for each floe-wall

@@ -32,6 +32,16 @@ class SubCycle final : public engine::SystemBase<SubCycle> {
   void setup(engine::StepContext& ctx) override;
   void run(engine::StepContext& ctx) override;
   std::string describe() const override;
+  /// The inner systems' own state, each under its name.
+  void save(engine::StateSection& out) const override {
+    for (const auto& s : inner_) {
+      auto section = out.sub(s->name());
+      s->save(section);
+    }
+  }
+  void load(const engine::StateSection& in) override {
+    for (const auto& s : inner_) s->load(in.sub(s->name()));
+  }
 
  private:
   /// Sub-steps of at most `limit` over `span` seconds; more than max_substeps is a failure.

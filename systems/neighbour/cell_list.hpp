@@ -39,6 +39,11 @@ class CellList final : public engine::SystemBase<CellList> {
   /// Rebuilds now (also used by tests and benchmarks).
   void build(engine::StepContext& ctx);
 
+  // Running state across output times, for checkpoints.
+  void save(engine::StateSection& out) const override { out.put_vector("parked", parked_); }
+  void load(const engine::StateSection& in) override {
+    in.get_vector("parked", parked_);
+  }
  private:
   void bin(engine::StepContext& ctx);
   void setup(engine::StepContext& ctx) override;

@@ -17,6 +17,11 @@ class Drift final : public engine::SystemBase<Drift> {
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
 
+  // Running state across output times, for checkpoints.
+  void save(engine::StateSection& out) const override { out.put_vector("start", start_), out.put("max", max_); }
+  void load(const engine::StateSection& in) override {
+    in.get_vector("start", start_), max_ = in.get<double>("max");
+  }
  private:
   std::string name_;
   engine::Index body_ = -1;

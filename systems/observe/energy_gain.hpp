@@ -20,6 +20,11 @@ class EnergyGain final : public engine::SystemBase<EnergyGain> {
 
   static double mechanical_energy(const engine::BodyStore& bodies, const engine::Vec3& gravity);
 
+  // Running state across output times, for checkpoints.
+  void save(engine::StateSection& out) const override { out.put("initial", initial_), out.put("max_gain", max_gain_); }
+  void load(const engine::StateSection& in) override {
+    initial_ = in.get<double>("initial"), max_gain_ = in.get<double>("max_gain");
+  }
  private:
   std::string name_;
   engine::Vec3 gravity_;

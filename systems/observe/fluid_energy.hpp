@@ -18,6 +18,11 @@ class FluidEnergy final : public engine::SystemBase<FluidEnergy> {
   void setup(engine::StepContext& ctx) override;
   void run(engine::StepContext& ctx) override;
 
+  // Running state across output times, for checkpoints.
+  void save(engine::StateSection& out) const override { out.put("first", first_), out.put("max_gain", max_gain_); }
+  void load(const engine::StateSection& in) override {
+    first_ = in.get<double>("first"), max_gain_ = in.get<double>("max_gain");
+  }
  private:
   double energy(engine::StepContext& ctx) const;
   std::string name_, gain_name_;

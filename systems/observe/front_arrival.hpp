@@ -19,6 +19,11 @@ class FrontArrival final : public engine::SystemBase<FrontArrival> {
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
 
+  // Running state across output times, for checkpoints.
+  void save(engine::StateSection& out) const override { out.put("last_t", last_t_), out.put("last_x", last_x_), out.put("arrival", arrival_); }
+  void load(const engine::StateSection& in) override {
+    last_t_ = in.get<double>("last_t"), last_x_ = in.get<double>("last_x"), arrival_ = in.get<double>("arrival");
+  }
  private:
   std::string name_;
   double wall_x_ = 0.0, threshold_ = 0.0, z_lo_ = 0.0, z_hi_ = 0.0, l0_ = 0.0;

@@ -18,6 +18,11 @@ class MaxDisplacement final : public engine::SystemBase<MaxDisplacement> {
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
 
+  // Running state across output times, for checkpoints.
+  void save(engine::StateSection& out) const override { out.put_vector("start", start_), out.put_vector("max", max_); }
+  void load(const engine::StateSection& in) override {
+    in.get_vector("start", start_), in.get_vector("max", max_);
+  }
  private:
   std::vector<std::string> names_;
   std::vector<double> start_, max_;

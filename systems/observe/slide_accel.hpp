@@ -15,6 +15,14 @@ class SlideAccel final : public engine::SystemBase<SlideAccel> {
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
 
+  // Running state across output times, for checkpoints.
+  void save(engine::StateSection& out) const override { out.put_vector("sums", std::vector<double>{n_, st_, sv_, stt_, stv_}); }
+  void load(const engine::StateSection& in) override {
+    std::vector<double> s;
+    in.get_vector("sums", s);
+    if (s.size() != 5) throw engine::CheckpointError("slide_accel: 5 sums expected (damaged)");
+    n_ = s[0], st_ = s[1], sv_ = s[2], stt_ = s[3], stv_ = s[4];
+  }
  private:
   std::string name_;
   engine::Index body_ = 0;

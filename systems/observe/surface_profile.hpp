@@ -24,6 +24,11 @@ class SurfaceProfile final : public engine::SystemBase<SurfaceProfile> {
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
 
+  // Running state across output times, for checkpoints.
+  void save(engine::StateSection& out) const override { out.put("next", next_); }
+  void load(const engine::StateSection& in) override {
+    next_ = in.get<std::size_t>("next");
+  }
  private:
   std::vector<double> times_;
   std::size_t next_ = 0;  ///< first time not yet written

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
-/// @file The floe command line: run, check, graph, systems.
+/// @file The floe command line: run, resume, check, graph, keys, systems.
 /// Exit codes: 0 done, 1 numerical failure or failed write, 2 input error (scene, key, value,
-/// file, an output folder that cannot be used), 130 interrupted.
+/// file, an output folder that cannot be used, a checkpoint that cannot be resumed), 130
+/// interrupted.
 #include "engine/run/simulation.hpp"
 #include "systems/register_builtin.hpp"
 
@@ -16,6 +17,7 @@
 #include <cstdlib>
 #include <string>
 #include <memory>
+#include <optional>
 
 namespace {
 
@@ -50,6 +52,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> overrides;
   int threads = 0;
   bool quiet = false, force = false, overwrite = false, verbose = false;
+  std::optional<double> checkpoint_every, end_time;
+  std::string resume_dir, checkpoint_file;
 
   auto* run = app.add_subcommand("run", "run a scene to its end_time");
   run->add_option("scene", scene, "scene file (.toml)")->required();
@@ -61,6 +65,21 @@ int main(int argc, char** argv) {
   run->add_flag("--overwrite", overwrite, "--out holds an earlier run: remove its files (*.csv, *.h5, *.xmf, *.json) first");
   run->add_flag("--verbose", verbose, "on a failed write, also print HDF5's own error stack");
   run->add_flag("--force", force, "run even if the estimate exceeds this machine's memory or 1e8 steps");
+  run->add_option("--checkpoint-every", checkpoint_every,
+                  "simulated seconds between checkpoints DIR/checkpoint.h5 (default: [output] checkpoint_every; 0: none "
+                  "but the one written when the run is stopped)")
+      ->check(CLI::NonNegativeNumber);
+
+  auto* resume = app.add_subcommand("resume", "continue a stopped or killed run from its newest checkpoint");
+  resume->add_option("dir", resume_dir, "the run's output folder (its --out)")->required();
+  resume->add_option("--end-time", end_time, "run to this simulated time [s] instead of the scene's end_time")
+      ->check(CLI::PositiveNumber);
+  resume->add_option("--checkpoint", checkpoint_file, "resume from this checkpoint file (default: DIR/checkpoint.h5)");
+  resume->add_option("--threads", threads, "worker threads (the same count gives the same digits)")->check(CLI::Range(1, 1024));
+  resume->add_option("--checkpoint-every", checkpoint_every, "simulated seconds between checkpoints (default: the scene's)")
+      ->check(CLI::NonNegativeNumber);
+  resume->add_flag("--quiet", quiet, "no progress line and no table");
+  resume->add_flag("--verbose", verbose, "on a failed write, also print HDF5's own error stack");
 
   auto* check = app.add_subcommand("check", "validate a scene and print the systems and graph it builds");
   check->add_option("scene", scene, "scene file (.toml)")->required();
@@ -124,7 +143,18 @@ int main(int argc, char** argv) {
                    e.machine_bytes > 0 ? size(e.machine_bytes) : std::string("(unknown)"));
         std::fflush(stdout);  // seen before a long build
       };
-    engine::Simulation sim(scene, overrides, registry, load);
+    std::unique_ptr<engine::Simulation> owned;
+    if (resume->parsed()) {
+      engine::ResumeOptions ro;
+      ro.checkpoint = checkpoint_file;
+      ro.end_time = end_time;
+      ro.load = load;
+      owned = engine::Simulation::resume(resume_dir, registry, ro);
+      out_dir = resume_dir;
+    } else {
+      owned = std::make_unique<engine::Simulation>(scene, overrides, registry, load);
+    }
+    engine::Simulation& sim = *owned;
     if (check->parsed()) {
       fmt::print("{}", sim.describe());
       fmt::print("ok\n");
@@ -147,9 +177,15 @@ int main(int argc, char** argv) {
     opt.overwrite = overwrite;
     opt.verbose = verbose;
     opt.progress = !quiet && isatty(STDERR_FILENO);
-    if (!quiet)
-      fmt::print("floe: {} ({}D, {} particles) -> {}/\n", sim.scene().info.name, sim.scene().info.dimension,
-                 sim.store().size(), out_dir);
+    opt.checkpoint_every = checkpoint_every;
+    if (!quiet) {
+      const auto& clock = sim.resources().get<engine::Clock>();
+      fmt::print("floe: {} ({}D, {} particles) -> {}/{}\n", sim.scene().info.name, sim.scene().info.dimension,
+                 sim.store().size(), out_dir,
+                 resume->parsed() ? fmt::format(" (resumed at step {}, t = {:.6g} s, to {:.6g} s)", clock.step, clock.time,
+                                                clock.end_time)
+                                  : std::string());
+    }
     const auto r = sim.run(opt);
     if (!quiet) {
       fmt::print("{}", sim.profiler().table());
@@ -159,6 +195,9 @@ int main(int argc, char** argv) {
     return r.status == "interrupted" ? 130 : 0;
   } catch (const engine::SceneError& e) {
     fmt::print(stderr, "floe: input error: {}\n", e.what());
+    return 2;
+  } catch (const engine::CheckpointError& e) {
+    fmt::print(stderr, "floe: cannot resume: {}\n", e.what());
     return 2;
   } catch (const engine::NumericalError& e) {
     fmt::print(stderr, "floe: numerical failure: {}\n", e.what());

@@ -1,0 +1,198 @@
+// SPDX-License-Identifier: MIT
+#include "engine/io/checkpoint.hpp"
+
+#include "engine/io/write_check.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+
+#ifndef FLOE_VERSION
+#define FLOE_VERSION "unknown"
+#endif
+
+namespace engine {
+
+namespace fs = std::filesystem;
+
+const char* floe_version() { return FLOE_VERSION; }
+
+namespace {
+
+std::uint64_t checksum(const StateArchive& a) {
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a, 64 bit
+  auto mix = [&](const unsigned char* p, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ULL;
+  };
+  for (const auto& [key, bytes] : a.entries) {
+    mix(reinterpret_cast<const unsigned char*>(key.data()), key.size());
+    const std::uint64_t n = bytes.size();
+    mix(reinterpret_cast<const unsigned char*>(&n), sizeof(n));
+    mix(bytes.data(), bytes.size());
+  }
+  return h;
+}
+
+void write_bytes(hid_t file, const std::string& path, const std::string& name, const std::vector<unsigned char>& bytes,
+                 hid_t lcpl) {
+  const hsize_t n = bytes.size();
+  const hid_t space = H5Screate_simple(1, &n, nullptr);
+  const hid_t set = H5Dcreate2(file, name.c_str(), H5T_NATIVE_UCHAR, space, lcpl, H5P_DEFAULT, H5P_DEFAULT);
+  if (set < 0) H5Sclose(space);
+  check_hdf5(set, path, "creating a checkpoint entry");
+  const herr_t ok = n > 0 ? H5Dwrite(set, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data()) : 0;
+  const herr_t closed = H5Dclose(set);
+  H5Sclose(space);
+  check_hdf5(ok < 0 ? ok : closed, path, "writing a checkpoint entry");
+}
+
+template <class T>
+void write_attribute(hid_t file, const std::string& path, const char* name, hid_t type, const T* value, std::size_t size = 0) {
+  const hid_t space = H5Screate(H5S_SCALAR);
+  hid_t t = type;
+  if (size) t = H5Tcopy(H5T_C_S1), H5Tset_size(t, size);
+  const hid_t attr = H5Acreate2(file, name, t, space, H5P_DEFAULT, H5P_DEFAULT);
+  const herr_t ok = attr >= 0 ? H5Awrite(attr, t, value) : -1;
+  if (attr >= 0) H5Aclose(attr);
+  if (size) H5Tclose(t);
+  H5Sclose(space);
+  check_hdf5(ok, path, "writing a checkpoint attribute");
+}
+
+void sync_path(const std::string& path, bool directory) {
+  errno = 0;
+  const int fd = ::open(path.c_str(), (directory ? O_RDONLY | O_DIRECTORY : O_RDONLY) | O_CLOEXEC);
+  check_write(fd >= 0, path, "opening to sync");
+  const bool ok = ::fsync(fd) == 0;
+  ::close(fd);
+  check_write(ok, path, "syncing to disk");
+}
+
+}  // namespace
+
+void write_checkpoint(const std::string& dir, const StateArchive& archive, const std::string& name, bool keep_previous) {
+  const std::string final_path = (fs::path(dir) / name).string();
+  const std::string tmp = final_path + ".tmp";
+  probe_writable(tmp);
+  errno = 0;
+  const hid_t file = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  check_hdf5(file, tmp, "creating the checkpoint");
+  try {
+    const hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(lcpl, 1);
+    std::string keys;
+    for (const auto& [key, bytes] : archive.entries) {
+      write_bytes(file, tmp, "state/" + key, bytes, lcpl);
+      keys += key, keys += '\0';
+    }
+    write_bytes(file, tmp, "keys", std::vector<unsigned char>(keys.begin(), keys.end()), lcpl);
+    H5Pclose(lcpl);
+    const int format = kCheckpointFormat;
+    write_attribute(file, tmp, "format", H5T_NATIVE_INT, &format);
+    const std::string version = floe_version();
+    write_attribute(file, tmp, "floe_version", 0, version.c_str(), version.size() + 1);
+    const std::uint64_t sum = checksum(archive);
+    write_attribute(file, tmp, "checksum", H5T_NATIVE_UINT64, &sum);
+  } catch (...) {
+    H5Fclose(file);
+    std::remove(tmp.c_str());
+    throw;
+  }
+  errno = 0;
+  if (H5Fclose(file) < 0) {
+    std::remove(tmp.c_str());
+    check_hdf5(-1, tmp, "closing the checkpoint");
+  }
+  // On disk before it replaces anything: a crash after the rename finds the new file whole.
+  sync_path(tmp, false);
+  std::error_code ec;
+  if (keep_previous && fs::exists(final_path, ec)) {
+    const std::string prev = (fs::path(dir) / "checkpoint.prev.h5").string();
+    errno = 0;
+    check_write(std::rename(final_path.c_str(), prev.c_str()) == 0, prev, "keeping the previous checkpoint");
+  }
+  errno = 0;
+  check_write(std::rename(tmp.c_str(), final_path.c_str()) == 0, final_path, "replacing the checkpoint");
+  sync_path(dir, true);
+}
+
+StateArchive read_checkpoint(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw CheckpointError(fmt::format("{}: no such checkpoint file", path));
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0) throw CheckpointError(fmt::format("{}: not a readable HDF5 file (damaged or truncated)", path));
+  StateArchive a;
+  auto fail = [&](const std::string& what) {
+    H5Fclose(file);
+    throw CheckpointError(fmt::format("{}: {}", path, what));
+  };
+  auto read_bytes = [&](const std::string& name, std::vector<unsigned char>& out) -> bool {
+    const hid_t set = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
+    if (set < 0) return false;
+    const hid_t space = H5Dget_space(set);
+    const hssize_t n = H5Sget_simple_extent_npoints(space);
+    H5Sclose(space);
+    out.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
+    const herr_t ok = n > 0 ? H5Dread(set, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) : 0;
+    H5Dclose(set);
+    return ok >= 0 && n >= 0;
+  };
+  auto attribute = [&](const char* name, hid_t type, void* value) -> bool {
+    if (H5Aexists(file, name) <= 0) return false;
+    const hid_t attr = H5Aopen(file, name, H5P_DEFAULT);
+    const herr_t ok = attr >= 0 ? H5Aread(attr, type, value) : -1;
+    if (attr >= 0) H5Aclose(attr);
+    return ok >= 0;
+  };
+  int format = 0;
+  if (!attribute("format", H5T_NATIVE_INT, &format)) fail("not a floe checkpoint (no 'format' attribute)");
+  std::string version;
+  {
+    const hid_t attr = H5Aexists(file, "floe_version") > 0 ? H5Aopen(file, "floe_version", H5P_DEFAULT) : -1;
+    if (attr < 0) fail("not a floe checkpoint (no 'floe_version' attribute)");
+    const hid_t t = H5Aget_type(attr);
+    std::vector<char> text(H5Tget_size(t) + 1, '\0');
+    H5Aread(attr, t, text.data());
+    H5Tclose(t);
+    H5Aclose(attr);
+    version = text.data();
+  }
+  if (format != kCheckpointFormat || version != floe_version())
+    fail(fmt::format("written by floe {} (checkpoint format {}); this is floe {} (format {}): a checkpoint resumes only in "
+                     "the version that wrote it",
+                     version, format, floe_version(), kCheckpointFormat));
+  std::uint64_t sum = 0;
+  if (!attribute("checksum", H5T_NATIVE_UINT64, &sum)) fail("damaged: no 'checksum' attribute");
+  std::vector<unsigned char> keys;
+  if (!read_bytes("keys", keys)) fail("damaged: its list of entries cannot be read");
+  std::size_t start = 0;
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    if (keys[i] != '\0') continue;
+    const std::string key(keys.begin() + static_cast<std::ptrdiff_t>(start), keys.begin() + static_cast<std::ptrdiff_t>(i));
+    start = i + 1;
+    if (!read_bytes("state/" + key, a.entries[key])) fail(fmt::format("damaged: entry '{}' cannot be read", key));
+  }
+  H5Fclose(file);
+  if (checksum(a) != sum)
+    throw CheckpointError(fmt::format("{}: damaged: its checksum does not match its contents", path));
+  return a;
+}
+
+std::string newest_checkpoint(const std::string& dir) {
+  std::error_code ec;
+  for (const char* name : {"checkpoint.h5", "checkpoint.prev.h5"}) {
+    const auto p = fs::path(dir) / name;
+    if (fs::is_regular_file(p, ec)) return p.string();
+  }
+  if (!fs::is_directory(dir, ec)) throw CheckpointError(fmt::format("{}: no such folder (give the --out folder of a run)", dir));
+  throw CheckpointError(fmt::format("{}: holds no checkpoint.h5 (the run wrote none: give [output] checkpoint_every or "
+                                    "--checkpoint-every, or stop it with Ctrl-C, which writes one)", dir));
+}
+
+}  // namespace engine

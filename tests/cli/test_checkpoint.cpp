@@ -1,0 +1,341 @@
+// SPDX-License-Identifier: MIT
+// Checkpoint and resume: a run stopped half-way (at its end_time, by Ctrl-C, or by kill -9) and
+// continued with `floe resume` gives the same digits as the run that was never stopped —
+// observables.csv, bodies.csv and the snapshots compared byte for byte — with no row lost or
+// written twice; a checkpoint of another version or a damaged one is refused with exit 2.
+#include "engine/io/checkpoint.hpp"
+#include "tests/support/scene_runner.hpp"
+
+#include <doctest/doctest.h>
+#include <hdf5.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+using floe_test::run_floe;
+using floe_test::write_temp;
+
+namespace {
+
+// 2D dam break, 1 cm, with a snapshot series: about a second to 0.2 s.
+const std::string kFluidScene = R"(dimension = 2
+spacing = 0.01
+end_time = 0.2
+[domain]
+min = [-0.05, -0.05]
+max = [0.45, 0.25]
+[time]
+max_velocity = 1.5
+[[tank]]
+min = [0.0, 0.0]
+max = [0.4, 0.2]
+[[fluid_block]]
+min = [0.0, 0.0]
+max = [0.1, 0.15]
+[output]
+every = 0.01
+snapshot_every = 0.05
+[[observable]]
+type = "volume_error"
+name = "volume_error"
+[[observable]]
+type = "surge_front"
+name = "front_m"
+)";
+
+// Two heavy floes dropped onto each other and the bed, then hit by the dam-break wave: contacts
+// begin, last and end, so the DEM contact history and the coupling's state cross the checkpoint.
+const std::string kFloeScene = R"(dimension = 2
+spacing = 0.01
+end_time = 0.3
+gravity = [0.0, -9.81]
+[domain]
+min = [-0.05, -0.05]
+max = [0.45, 0.25]
+[time]
+max_velocity = 1.5
+[[tank]]
+label = "tank"
+min = [0.0, 0.0]
+max = [0.4, 0.2]
+material = "wall"
+[[fluid_block]]
+min = [0.0, 0.0]
+max = [0.1, 0.15]
+[[floe]]
+label = "low"
+size = [0.06, 0.03]
+centre = [0.25, 0.035]
+density = 2500.0
+material = "ice"
+[[floe]]
+label = "high"
+size = [0.06, 0.03]
+centre = [0.255, 0.075]
+density = 2500.0
+material = "ice"
+[material.wall]
+youngs_modulus = 1.0e9
+poisson_ratio = 0.37
+friction = 0.4
+damping_ratio = 0.05
+[material.ice]
+youngs_modulus = 1.0e9
+poisson_ratio = 0.33
+friction = 0.4
+damping_ratio = 0.05
+[output]
+every = 0.01
+snapshot_every = 0.05
+[[observable]]
+type = "volume_error"
+name = "volume_error"
+[[observable]]
+type = "max_displacement"
+name = "moved_m"
+axis = "x"
+)";
+
+std::string fresh_dir(const std::string& name) {
+  const fs::path d = fs::path(write_temp(name + ".keep", "")).parent_path() / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d.string();
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string shell(const std::string& cmd) {
+  std::string out;
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  REQUIRE(p);
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), static_cast<int>(buf.size()), p)) out += buf.data();
+  pclose(p);
+  return out;
+}
+
+/// The bytes of every dataset of every snapshot group of DIR/snapshots.h5, group by group.
+std::vector<std::string> snapshot_bytes(const std::string& dir) {
+  std::vector<std::string> out;
+  const hid_t file = H5Fopen((dir + "/snapshots.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  REQUIRE(file >= 0);
+  for (int g = 0;; ++g) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "snapshot_%06d", g);
+    if (H5Lexists(file, name, H5P_DEFAULT) <= 0) break;
+    const hid_t group = H5Gopen2(file, name, H5P_DEFAULT);
+    std::string bytes;
+    hsize_t n = 0;
+    H5Gget_num_objs(group, &n);
+    for (hsize_t i = 0; i < n; ++i) {
+      char set_name[256];
+      H5Gget_objname_by_idx(group, i, set_name, sizeof(set_name));
+      const hid_t set = H5Dopen2(group, set_name, H5P_DEFAULT);
+      const hid_t type = H5Dget_type(set), space = H5Dget_space(set);
+      std::string data(H5Tget_size(type) * static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)), '\0');
+      if (!data.empty()) H5Dread(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data());
+      bytes += std::string(set_name) + ":" + data;
+      H5Sclose(space), H5Tclose(type), H5Dclose(set);
+    }
+    H5Gclose(group);
+    out.push_back(bytes);
+  }
+  H5Fclose(file);
+  return out;
+}
+
+/// Every line of a CSV has the header's number of fields (no ragged line left by a kill).
+bool csv_whole(const std::string& path) {
+  std::ifstream f(path);
+  std::string line;
+  long fields = -1;
+  while (std::getline(f, line)) {
+    const long n = std::count(line.begin(), line.end(), ',');
+    if (fields < 0) fields = n;
+    if (n != fields) return false;
+  }
+  const std::string all = read(path);
+  return fields >= 0 && !all.empty() && all.back() == '\n';
+}
+
+/// The run to the end and the stopped-then-resumed run wrote the same digits.
+void check_same_run(const std::string& full, const std::string& resumed, bool bodies) {
+  CHECK(read(fs::path(full) / "observables.csv") == read(fs::path(resumed) / "observables.csv"));
+  if (bodies) CHECK(read(fs::path(full) / "bodies.csv") == read(fs::path(resumed) / "bodies.csv"));
+  const auto a = snapshot_bytes(full), b = snapshot_bytes(resumed);
+  CHECK(a.size() == b.size());
+  REQUIRE(!a.empty());
+  for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) {
+    CAPTURE(i);
+    CHECK(a[i] == b[i]);
+  }
+  CHECK(read(fs::path(full) / "snapshots.xmf") == read(fs::path(resumed) / "snapshots.xmf"));
+  // The rows of the per-step diagnostics: the same steps, each once (timings differ).
+  auto steps = [](const std::string& dir) {
+    return floe_test::read_columns(dir + "/diagnostics.csv", {"step", "t", "dt", "ppe_iterations"});
+  };
+  CHECK(steps(full) == steps(resumed));
+  CHECK(csv_whole(resumed + "/observables.csv"));
+  CHECK(csv_whole(resumed + "/diagnostics.csv"));
+}
+
+}  // namespace
+
+TEST_CASE("Checkpoint.a_fluid_run_stopped_at_half_time_and_resumed_gives_the_same_digits") {
+  const std::string scene = write_temp("ck_fluid.toml", kFluidScene);
+  const std::string full = fresh_dir("ck_fluid_full"), part = fresh_dir("ck_fluid_part");
+  REQUIRE(run_floe("run " + scene + " --quiet --threads 2 --out " + full).exit_code == 0);
+  REQUIRE(run_floe("run " + scene + " --quiet --threads 2 --set end_time=0.1 --out " + part).exit_code == 0);
+  CHECK(fs::exists(fs::path(part) / "checkpoint.h5"));
+  CHECK(fs::exists(fs::path(part) / "checkpoint.prev.h5"));  // the last two are kept
+  // The scene file may change or go: the checkpoint holds the scene.
+  fs::remove(scene);
+  const auto r = run_floe("resume " + part + " --end-time 0.2 --quiet --threads 2");
+  CAPTURE(r.output);
+  REQUIRE(r.exit_code == 0);
+  const auto summary = read(fs::path(part) / "summary.json");
+  CHECK(summary.find("\"status\": \"done\"") != std::string::npos);
+  CHECK(summary.find("\"resumed_from_step\": ") != std::string::npos);
+  check_same_run(full, part, false);
+}
+
+TEST_CASE("Checkpoint.floes_in_contact_interrupted_with_ctrl_c_and_resumed_give_the_same_digits") {
+  const std::string scene = write_temp("ck_floes.toml", kFloeScene);
+  const std::string full = fresh_dir("ck_floes_full"), part = fresh_dir("ck_floes_part");
+  REQUIRE(run_floe("run " + scene + " --quiet --threads 2 --out " + full).exit_code == 0);
+  // The floes touch (DEM pairs in contact) before and after the interruption.
+  const auto pairs = floe_test::read_columns(full + "/diagnostics.csv", {"t", "dem_pairs"});
+  REQUIRE(pairs.size() == 2);
+  int touching_early = 0, touching_late = 0;
+  for (std::size_t i = 0; i < pairs[0].size(); ++i)
+    (pairs[0][i] < 0.12 ? touching_early : touching_late) += pairs[1][i] > 0 ? 1 : 0;
+  CHECK(touching_early >= 3);
+  CHECK(touching_late > 10);
+  // SIGINT once the run is past 0.1 s; no periodic checkpoints: the one written at the stop.
+  const std::string out = shell(std::string(FLOE_EXE) + " run " + scene + " --quiet --threads 2 --checkpoint-every 0 --out " +
+                                part + " & p=$!; while ! grep -q '^0\\.1[0-9]*,' " + part +
+                                "/observables.csv 2>/dev/null; do sleep 0.02; done; kill -INT $p; wait $p; echo rc=$?");
+  CAPTURE(out);
+  CHECK(out.find("rc=130") != std::string::npos);
+  CHECK(read(fs::path(part) / "summary.json").find("\"status\": \"interrupted\"") != std::string::npos);
+  REQUIRE(fs::exists(fs::path(part) / "checkpoint.h5"));
+  const auto r = run_floe("resume " + part + " --quiet --threads 2");
+  CAPTURE(r.output);
+  REQUIRE(r.exit_code == 0);
+  check_same_run(full, part, true);
+}
+
+TEST_CASE("Checkpoint.after_kill_9_at_a_random_moment_every_file_is_readable_and_resume_gives_the_same_digits") {
+  const std::string scene = write_temp("ck_kill.toml", kFloeScene);
+  const std::string full = fresh_dir("ck_kill_full");
+  REQUIRE(run_floe("run " + scene + " --quiet --threads 2 --set output.checkpoint_every=0.02 --out " + full).exit_code == 0);
+  std::mt19937 random(std::random_device{}());
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    const std::string part = fresh_dir("ck_kill_part_" + std::to_string(attempt));
+    // Killed once the first checkpoint exists, after a random further delay (0 - 0.4 s).
+    const int delay_ms = std::uniform_int_distribution<int>(0, 400)(random);
+    CAPTURE(delay_ms);
+    const std::string out =
+        shell(std::string(FLOE_EXE) + " run " + scene + " --quiet --threads 2 --set output.checkpoint_every=0.02 --out " + part +
+              " & p=$!; while [ ! -e " + part + "/checkpoint.h5 ]; do sleep 0.01; done; sleep " +
+              std::to_string(delay_ms / 1000.0) + "; kill -9 $p; wait $p; echo rc=$?");
+    CAPTURE(out);
+    const bool finished = out.find("rc=0") != std::string::npos;  // a slow kill may come after the end
+    // Readable as the kill left them: HDF5 files open, CSVs have no ragged last line.
+    for (const char* h5 : {"snapshots.h5", "bodies.h5", "checkpoint.h5"}) {
+      CAPTURE(h5);
+      const hid_t f = H5Fopen((fs::path(part) / h5).string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+      CHECK(f >= 0);
+      if (f >= 0) H5Fclose(f);
+    }
+    for (const char* csv : {"observables.csv", "diagnostics.csv", "bodies.csv"}) {
+      CAPTURE(csv);
+      CHECK(csv_whole((fs::path(part) / csv).string()));
+    }
+    if (finished) continue;
+    const auto r = run_floe("resume " + part + " --quiet --threads 2");
+    CAPTURE(r.output);
+    CHECK(r.output.find("stale lock") != std::string::npos);  // the killed run's lock, reported
+    REQUIRE(r.exit_code == 0);
+    check_same_run(full, part, true);
+  }
+}
+
+TEST_CASE("Checkpoint.a_damaged_checkpoint_or_one_of_another_version_is_refused_with_exit_2") {
+  const std::string scene = write_temp("ck_bad.toml", kFluidScene);
+  const std::string dir = fresh_dir("ck_bad");
+  REQUIRE(run_floe("run " + scene + " --quiet --set end_time=0.05 --out " + dir).exit_code == 0);
+  const fs::path ck = fs::path(dir) / "checkpoint.h5";
+  const std::string good = read(ck);
+  REQUIRE(good.size() > 4096);
+
+  SUBCASE("truncated") {
+    std::ofstream(ck, std::ios::binary | std::ios::trunc) << good.substr(0, good.size() / 2);
+    const auto r = run_floe("resume " + dir + " --end-time 0.1 --quiet");
+    CAPTURE(r.output);
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("floe: cannot resume: ") != std::string::npos);
+    CHECK(r.output.find("checkpoint.h5") != std::string::npos);
+  }
+  SUBCASE("a flipped byte in the state") {
+    // A column's bytes are most of the file: flip one in the middle of the largest entry.
+    std::string bad = good;
+    const auto archive = engine::read_checkpoint(ck.string());
+    std::string largest;
+    for (const auto& [key, bytes] : archive.entries)
+      if (largest.empty() || bytes.size() > archive.entries.at(largest).size()) largest = key;
+    const auto& bytes = archive.entries.at(largest);
+    const std::string needle(bytes.begin() + static_cast<long>(bytes.size() / 2 - 8),
+                             bytes.begin() + static_cast<long>(bytes.size() / 2 + 8));
+    const auto at = bad.find(needle);
+    REQUIRE(at != std::string::npos);
+    bad[at + 8] = static_cast<char>(bad[at + 8] ^ 0x10);
+    std::ofstream(ck, std::ios::binary | std::ios::trunc) << bad;
+    const auto r = run_floe("resume " + dir + " --end-time 0.1 --quiet");
+    CAPTURE(r.output);
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("damaged") != std::string::npos);
+  }
+  SUBCASE("another floe version") {
+    const hid_t f = H5Fopen(ck.string().c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    REQUIRE(f >= 0);
+    H5Adelete(f, "floe_version");
+    const std::string other = "0.0.1";
+    const hid_t str = H5Tcopy(H5T_C_S1);
+    H5Tset_size(str, other.size() + 1);
+    const hid_t space = H5Screate(H5S_SCALAR);
+    const hid_t attr = H5Acreate2(f, "floe_version", str, space, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(attr, str, other.c_str());
+    H5Aclose(attr), H5Sclose(space), H5Tclose(str), H5Fclose(f);
+    const auto r = run_floe("resume " + dir + " --end-time 0.1 --quiet");
+    CAPTURE(r.output);
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("written by floe 0.0.1") != std::string::npos);
+    CHECK(r.output.find(std::string("this is floe ") + engine::floe_version()) != std::string::npos);
+  }
+  SUBCASE("no checkpoint, an end time before the checkpoint") {
+    fs::remove(ck);
+    fs::remove(fs::path(dir) / "checkpoint.prev.h5");
+    auto r = run_floe("resume " + dir + " --quiet");
+    CAPTURE(r.output);
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("holds no checkpoint.h5") != std::string::npos);
+    std::ofstream(ck, std::ios::binary) << good;
+    r = run_floe("resume " + dir + " --end-time 0.01 --quiet");
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("--end-time 0.01: the checkpoint is at t = ") != std::string::npos);
+  }
+}
