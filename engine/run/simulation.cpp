@@ -253,6 +253,12 @@ std::unique_ptr<Simulation> Simulation::resume(const std::string& dir, const Sys
   } catch (const CheckpointError& e) {
     throw CheckpointError(fmt::format("{}: {}", file, e.what()));
   }
+  const int threads_then = StateSection(archive, "meta/").get<int>("threads");
+  const int threads_now = oneapi::tbb::this_task_arena::max_concurrency();
+  if (threads_then != threads_now)
+    fmt::print(stderr, "floe: note: {} was written by a run on {} threads; this one has {}: the sums are the same to "
+                       "round-off, not to the last digit (--threads {} gives the same digits)\n",
+               file, threads_then, threads_now, threads_then);
   auto& clock = sim->resources_.get<Clock>();
   if (options.end_time) {
     if (!(*options.end_time > clock.time))
@@ -451,6 +457,15 @@ RunResult Simulation::run(const RunOptions& opt) {
   }
   if (opt.progress) fmt::print(stderr, "\n");
   result.wall_s = elapsed();
+  // A write that fails after the run stopped: the first failure leads (a numerical failure
+  // stays the run's status and message; the failed write is added to it).
+  auto note_write_failure = [&](const WriteError& e) {
+    if (result.status == "failed" || write_error) {
+      result.error += fmt::format("; then a write failed too: {}", e.what());
+    } else {
+      result.status = "write_failed", result.error = e.what(), write_error = e;
+    }
+  };
   if (opt.write_files) {
     // The files are closed (and the closes checked: a full disk can fail one) before the
     // summary, so "done" in summary.json means every file was written whole.
@@ -462,14 +477,12 @@ RunResult Simulation::run(const RunOptions& opt) {
       diag_csv.close();
       obs_csv.close();
     } catch (const WriteError& e) {
-      if (result.status != "write_failed") result.status = "write_failed", result.error = e.what(), write_error = e;
+      note_write_failure(e);
     }
     try {
       write_summary(opt.out_dir + "/summary.json", result, result.wall_s, process_cpu_seconds() - cpu0);
     } catch (const WriteError& e) {
-      // If even the summary cannot be written, the message says so; the first failure leads.
-      if (result.status != "write_failed") result.status = "write_failed", result.error = e.what(), write_error = e;
-      else result.error += fmt::format("; summary.json could not be written either ({})", e.what());
+      note_write_failure(e);
     }
     if (!opt.trace_file.empty()) profiler_.write_chrome_trace(opt.trace_file);
   }

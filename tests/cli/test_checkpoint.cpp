@@ -339,3 +339,18 @@ TEST_CASE("Checkpoint.a_damaged_checkpoint_or_one_of_another_version_is_refused_
     CHECK(r.output.find("--end-time 0.01: the checkpoint is at t = ") != std::string::npos);
   }
 }
+
+// A checkpoint that cannot be written (a full disk, for real: /dev/full) stops the run like any
+// other failed write: exit 1, the file and the OS error named, summary.json "write_failed".
+TEST_CASE("Checkpoint.a_checkpoint_that_cannot_be_written_is_a_failed_write") {
+  if (!fs::exists("/dev/full")) return;  // not Linux
+  const std::string scene = write_temp("ck_full.toml", kFluidScene);
+  const std::string dir = fresh_dir("ck_full");
+  fs::create_symlink("/dev/full", fs::path(dir) / "checkpoint.h5.tmp");
+  const auto r = run_floe("run " + scene + " --quiet --set end_time=0.05 --out " + dir);
+  CAPTURE(r.output);
+  CHECK(r.exit_code == 1);
+  CHECK(r.output.find("checkpoint.h5.tmp") != std::string::npos);
+  CHECK(r.output.find("No space left on device") != std::string::npos);
+  CHECK(read(fs::path(dir) / "summary.json").find("\"status\": \"write_failed\"") != std::string::npos);
+}
