@@ -14,6 +14,7 @@ add_library(floe_engine STATIC
   io/write_check.cpp
   io/output_folder.cpp
   io/checkpoint.cpp
+  run/run_files.cpp
   run/simulation.cpp
 )
 add_library(floe::engine ALIAS floe_engine)

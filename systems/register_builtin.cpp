@@ -99,4 +99,47 @@ void register_builtin(engine::SystemRegistry& r) {
       "dry rigid floes: contact search, then the sub-cycle of contact forces and Newton-Euler");
 }
 
+const char* reference_scene() {
+  return R"(name = "reference"
+dimension = 3
+spacing = 0.02
+end_time = 0.1
+[domain]
+min = [-0.1, -0.1, -0.1]
+max = [0.7, 0.3, 0.5]
+[time]
+max_velocity = 2.0
+[[tank]]
+label = "tank"
+min = [0.0, 0.0, 0.0]
+max = [0.6, 0.2, 0.4]
+material = "wall"
+[[fluid_block]]
+min = [0.0, 0.0, 0.0]
+max = [0.2, 0.2, 0.2]
+[[solid_box]]
+label = "gate"
+min = [0.2, 0.0, 0.0]
+max = [0.24, 0.2, 0.3]
+velocity = [0.0, 0.0, 0.4]
+material = "wall"
+[[floe]]
+label = "B1"
+size = [0.08, 0.08, 0.06]
+centre = [0.4, 0.1, 0.04]
+density = 900.0
+material = "ice"
+[material.wall]
+youngs_modulus = 1.0e9
+poisson_ratio = 0.37
+friction = 0.4
+damping_ratio = 0.05
+[material.ice]
+youngs_modulus = 3.3e9
+poisson_ratio = 0.4
+friction = 0.4
+damping_ratio = 0.05
+)";
+}
+
 }  // namespace systems

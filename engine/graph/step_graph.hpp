@@ -43,7 +43,8 @@ class StepGraph {
 
   /// Runs every system once, respecting the edges; rethrows the first exception of a system.
   void run();
-  /// Runs the systems one after the other in priority order (a baseline for benchmarks).
+  /// Runs the systems one after the other in priority order on the calling thread: for a graph
+  /// that is a pure chain (dem/subcycle's) it saves the flow graph's wake-up per run.
   void run_serial();
 
   const std::vector<Node>& nodes() const { return nodes_; }

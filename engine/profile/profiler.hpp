@@ -33,7 +33,6 @@ class Profiler {
   double step_seconds() const { return step_seconds_; }
   long steps() const { return steps_; }
   long tasks() const;
-  bool tracing() const { return trace_; }
   /// Writes the events as a Chrome trace (JSON array format).
   void write_chrome_trace(const std::string& path) const;
   /// A table of the systems sorted by total time, for the end of a run.

@@ -5,6 +5,7 @@
 #include "engine/io/checkpoint.hpp"
 #include "engine/io/output_folder.hpp"
 #include "engine/io/write_check.hpp"
+#include "engine/run/run_files.hpp"
 #include "engine/store/core_components.hpp"
 
 #include <fmt/format.h>
@@ -29,11 +30,28 @@ namespace engine {
 
 std::atomic<bool> Simulation::stop_requested_{false};
 
+const char* to_string(RunStatus s) {
+  switch (s) {
+    case RunStatus::Done: return "done";
+    case RunStatus::Failed: return "failed";
+    case RunStatus::Interrupted: return "interrupted";
+    case RunStatus::WriteFailed: return "write_failed";
+  }
+  return "unknown";
+}
+
 namespace {
-// The scene file's text, for checkpoints (a missing file is reported by SceneConfig::load).
+// The scene file's text, for checkpoints. Never throws: a file that is missing, a folder or
+// unreadable is reported by SceneConfig::load, whichever of the two runs first.
 std::string file_text(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) return {};
+  try {
+    std::ifstream in(file, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  } catch (const std::exception&) {
+    return {};
+  }
 }
 }  // namespace
 
@@ -96,11 +114,14 @@ Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, std::string scene_text,
   std::vector<AccessList> accesses(systems_.size());
   for (std::size_t i = 0; i < systems_.size(); ++i) systems_[i]->declare(accesses[i]);
   check_every_read_resource_has_a_writer(accesses);
-  // Every declared column exists from the start: the same columns at every step, in every
-  // snapshot and in every checkpoint.
+  // Every declared column and every written resource exists from the start: no graph node
+  // inserts into a store another node reads, and the same columns are in every snapshot and
+  // every checkpoint.
   for (const auto& list : accesses)
-    for (const auto& a : list.items())
+    for (const auto& a : list.items()) {
       if (a.create_column) a.create_column(store_);
+      if (a.create_resource) a.create_resource(resources_);
+    }
   std::vector<StepGraph::Node> step_nodes, observe_nodes;
   for (std::size_t i = 0; i < systems_.size(); ++i) {
     auto& s = systems_[i];
@@ -271,187 +292,78 @@ std::unique_ptr<Simulation> Simulation::resume(const std::string& dir, const Sys
 }
 
 RunResult Simulation::run(const RunOptions& opt) {
-  namespace fs = std::filesystem;
   RunResult result;
   stop_requested_.store(false);
   auto& clock = resources_.get<Clock>();
-  const auto& obs = resources_.get<Observables>();
   const auto wall0 = std::chrono::steady_clock::now();
   const double cpu0 = process_cpu_seconds();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); };
-  // A resumed run continues the folder's files from where its checkpoint recorded them.
-  const std::optional<StateSection> resumed =
-      resume_ ? std::optional<StateSection>(StateSection(*resume_, "output/")) : std::nullopt;
+  const bool resumed = resume_ != nullptr;  // continues the folder's files from its checkpoint
   if (resumed) result.resumed_from_step = clock.step;
   first_step_ = clock.step;
   const double time0 = clock.time;
 
   set_hdf5_error_printing(opt.verbose);
   std::unique_ptr<OutputFolder> folder;  // locked until the run has written its summary
-  std::optional<WriteError> write_error;
-  std::unique_ptr<SnapshotWriter> snapshots;
-  CsvWriter diag_csv, obs_csv;
-  std::vector<std::string> diag_columns;
-  bool diag_warned = false;
   if (opt.write_files) {
-    folder = std::make_unique<OutputFolder>(opt.out_dir, opt.overwrite, resumed.has_value());
-    if (!opt.trace_file.empty()) {
-      // Checked now, not after the run: a path that cannot be written would lose the trace.
-      std::error_code ec;
-      const bool was_there = fs::exists(opt.trace_file, ec);
-      std::ofstream probe(opt.trace_file, std::ios::app);
-      if (!probe || fs::is_directory(opt.trace_file, ec))
-        scene_error("--trace '{}': cannot be written; give a file in a writable folder", opt.trace_file);
-      probe.close();
-      if (!was_there) fs::remove(opt.trace_file, ec);
-    }
+    folder = std::make_unique<OutputFolder>(opt.out_dir, opt.overwrite, resumed);
+    check_trace_file(opt.trace_file);
   }
   setup_once();
   const auto& bodies = resources_.get<BodyStore>();
-  std::unique_ptr<BodyWriter> body_series;
+  RunFiles files(opt.out_dir, desc_.output, opt.checkpoint_every.value_or(desc_.output.checkpoint_every), opt.write_files);
+  std::optional<WriteError> write_error;
 
-  // Output times are compared with a tolerance of a billionth of the output interval (the
-  // clock and the output times are sums of different steps); it does not depend on end_time,
-  // so a run resumed with another end time meets every output at the same step.
-  const double eps = 1e-9 * desc_.output.every;
-  double next_output = desc_.output.every, next_snapshot = desc_.output.snapshot_every;
-  const double checkpoint_every = opt.checkpoint_every.value_or(desc_.output.checkpoint_every);
-  double next_checkpoint = checkpoint_every > 0 ? checkpoint_every : std::numeric_limits<double>::infinity();
-  double last_progress = -1.0;
-
-  // The state of the output files, for a checkpoint: with the rest of the run's state, it is all
-  // `floe resume` needs to continue the files without a duplicated or a lost row.
+  // A checkpoint: the run's whole state and where its files stand.
   auto take_checkpoint = [&](const std::string& name, bool failed) {
     StateArchive a = capture();
     StateSection out(a, "output/");
-    out.put("next_output", next_output), out.put("next_snapshot", next_snapshot);
-    out.put("diag_open", static_cast<std::uint8_t>(diag_csv.is_open())), out.put("diag_bytes", diag_csv.bytes());
-    out.put_strings("diag_columns", diag_columns);
-    out.put("obs_open", static_cast<std::uint8_t>(obs_csv.is_open())), out.put("obs_bytes", obs_csv.bytes());
-    out.put("snapshots_open", static_cast<std::uint8_t>(snapshots != nullptr));
-    if (snapshots) {
-      auto section = out.sub("snapshots");
-      snapshots->save(section);
-    }
-    out.put("bodies_open", static_cast<std::uint8_t>(body_series != nullptr));
-    if (body_series) {
-      auto section = out.sub("bodies");
-      body_series->save(section);
-    }
+    files.save(out);
     if (failed) StateSection(a, "meta/").put("failed", std::uint8_t{1});
     write_checkpoint(opt.out_dir, a, name, !failed);
   };
 
+  double last_progress = -1.0;
   try {
-    if (resumed) {
-      next_output = resumed->get<double>("next_output");
-      next_snapshot = resumed->get<double>("next_snapshot");
-      while (next_checkpoint <= clock.time + eps) next_checkpoint += checkpoint_every;
-      if (opt.write_files) {
-        if (resumed->get<std::uint8_t>("diag_open")) {
-          diag_csv = CsvWriter::resume(opt.out_dir + "/diagnostics.csv", resumed->get<long>("diag_bytes"));
-          diag_columns = resumed->get_strings("diag_columns");
-        }
-        if (resumed->get<std::uint8_t>("obs_open"))
-          obs_csv = CsvWriter::resume(opt.out_dir + "/observables.csv", resumed->get<long>("obs_bytes"));
-        if (desc_.output.snapshots && resumed->get<std::uint8_t>("snapshots_open"))
-          snapshots = std::make_unique<SnapshotWriter>(opt.out_dir, resumed->sub("snapshots"));
-        if (resumed->get<std::uint8_t>("bodies_open"))
-          body_series = std::make_unique<BodyWriter>(opt.out_dir, resumed->sub("bodies"));
-      }
-    } else {
-      if (opt.write_files && desc_.output.snapshots) {
-        snapshots = std::make_unique<SnapshotWriter>(opt.out_dir);
-        snapshots->write(store_, clock.time, clock.step);
-      }
-      if (opt.write_files && bodies.any(BodyMotion::Free)) {
-        body_series = std::make_unique<BodyWriter>(opt.out_dir, bodies);
-        body_series->write(bodies, clock.time);
-      }
-    }
-    while (clock.time < desc_.end_time - eps && !stop_requested_.load()) {
+    if (resumed) files.resume(StateSection(*resume_, "output/"), clock);
+    else files.start(store_, bodies, clock);
+    while (clock.time < clock.end_time - 1e-9 * desc_.output.every && !stop_requested_.load()) {
       step();
       if (resume_) resources_.finish_restore(), resume_.reset();  // every resource has its state now
       diagnostics_.report("fluid_count", static_cast<double>(store_.range(ParticleKind::Fluid).size()));
-      if (opt.write_files && (clock.step % desc_.output.diagnostics_every == 0 || clock.step == 1)) {
-        if (!diag_csv.is_open()) {
-          std::vector<std::string> header{"step", "t", "dt"};
-          for (const auto& [n, v] : diagnostics_.values()) header.push_back(n), diag_columns.push_back(n);
-          diag_csv = CsvWriter(opt.out_dir + "/diagnostics.csv", header);
-        }
-        // The columns are fixed by the first row; a diagnostic a system first reports later
-        // cannot get a column (the file is already written): say so once, keep rows aligned.
-        std::vector<double> row{static_cast<double>(clock.step), clock.time, clock.dt};
-        for (const auto& n : diag_columns) row.push_back(diagnostics_.get(n, std::nan("")));
-        if (diagnostics_.values().size() > diag_columns.size() && !diag_warned) {
-          diag_warned = true;
-          for (const auto& [n, v] : diagnostics_.values())
-            if (std::find(diag_columns.begin(), diag_columns.end(), n) == diag_columns.end())
-              fmt::print(stderr, "floe: diagnostic '{}' was first reported at step {}, after diagnostics.csv's header: "
-                                 "it is not in the file (its system should report it from step 1)\n", n, clock.step);
-        }
-        diag_csv.row(row);
-      }
-      if (clock.time >= next_output - eps || clock.time >= desc_.end_time - eps) {
+      files.after_step(clock, diagnostics_);
+      if (files.output_due(clock)) {
         observe();
-        if (opt.write_files && !obs.values.empty()) {
-          if (!obs_csv.is_open()) {
-            std::vector<std::string> header{"t"};
-            for (const auto& [n, v] : obs.values) header.push_back(n);
-            obs_csv = CsvWriter(opt.out_dir + "/observables.csv", header);
-          }
-          std::vector<double> row{clock.time};
-          for (const auto& [n, v] : obs.values) row.push_back(v);
-          obs_csv.row(row);
-        }
-        auto& tables = resources_.get<ObservedTables>().pending;
-        if (opt.write_files)
-          for (const auto& tab : tables) {
-            CsvWriter w(opt.out_dir + "/" + tab.file, tab.columns);
-            for (const auto& r : tab.rows) w.row(r);
-            w.close();
-          }
-        tables.clear();
-        if (body_series) body_series->write(bodies, clock.time);
-        while (next_output <= clock.time + eps) next_output += desc_.output.every;
+        files.write_outputs(clock, resources_.get<Observables>(), resources_.get<ObservedTables>(), bodies);
       }
-      if (snapshots && (clock.time >= next_snapshot - eps || clock.time >= desc_.end_time - eps)) {
-        snapshots->write(store_, clock.time, clock.step);
-        while (next_snapshot <= clock.time + eps) next_snapshot += desc_.output.snapshot_every;
-      }
-      // After the outputs of the step: a resumed run starts with the step after this one.
-      if (opt.write_files && clock.time >= next_checkpoint - eps && clock.time < desc_.end_time - eps) {
+      files.snapshot_if_due(store_, clock);
+      if (files.checkpoint_due(clock)) {  // after the outputs: a resumed run starts with the next step
         take_checkpoint("checkpoint.h5", false);
-        while (next_checkpoint <= clock.time + eps) next_checkpoint += checkpoint_every;
+        files.checkpoint_written(clock);
       }
       if (opt.progress && elapsed() - last_progress > 0.5) {
         last_progress = elapsed();
-        const double rate = (clock.time - time0) / std::max(elapsed(), 1e-9);
-        const double eta = (desc_.end_time - clock.time) / std::max(rate, 1e-12);
-        fmt::print(stderr, "\r  t = {:.4f} / {:.4f} s   step {}   {:.1f} steps/s   ETA {:02d}:{:02d}:{:02d}   ",
-                   clock.time, desc_.end_time, clock.step,
-                   static_cast<double>(clock.step - first_step_) / std::max(elapsed(), 1e-9), static_cast<int>(eta / 3600),
-                   static_cast<int>(std::fmod(eta / 60, 60)), static_cast<int>(std::fmod(eta, 60)));
+        print_progress(clock, elapsed(), time0);
       }
     }
     if (stop_requested_.load()) {
-      result.status = "interrupted";
+      result.status = RunStatus::Interrupted;
       // Stopped by a signal: the state at the end of the last whole step, for `floe resume`.
       if (opt.write_files) take_checkpoint("checkpoint.h5", false);
-    } else if (opt.write_files && checkpoint_every > 0) {
+    } else if (opt.write_files && files.checkpoint_every() > 0) {
       take_checkpoint("checkpoint.h5", false);  // the end: `floe resume DIR --end-time T` runs it further
     }
   } catch (const NumericalError& e) {
-    result.status = "failed";
+    result.status = RunStatus::Failed;
     result.error = e.what();
     // The state the failure left, for a post-mortem (never resumed: checkpoint.h5 stays the
     // last good point). Best effort: the failure is the message, whatever happens here.
-    if (opt.write_files && checkpoint_every > 0) try {
+    if (opt.write_files && files.checkpoint_every() > 0) try {
         take_checkpoint("checkpoint.failed.h5", true);
       } catch (const std::exception&) {
       }
   } catch (const WriteError& e) {
-    result.status = "write_failed";
+    result.status = RunStatus::WriteFailed;
     result.error = e.what();
     write_error = e;
   }
@@ -460,22 +372,18 @@ RunResult Simulation::run(const RunOptions& opt) {
   // A write that fails after the run stopped: the first failure leads (a numerical failure
   // stays the run's status and message; the failed write is added to it).
   auto note_write_failure = [&](const WriteError& e) {
-    if (result.status == "failed" || write_error) {
+    if (result.status == RunStatus::Failed || write_error) {
       result.error += fmt::format("; then a write failed too: {}", e.what());
     } else {
-      result.status = "write_failed", result.error = e.what(), write_error = e;
+      result.status = RunStatus::WriteFailed, result.error = e.what(), write_error = e;
     }
   };
   if (opt.write_files) {
     // The files are closed (and the closes checked: a full disk can fail one) before the
     // summary, so "done" in summary.json means every file was written whole.
     try {
-      if (result.status != "done" && result.status != "write_failed" && snapshots)
-        snapshots->write(store_, clock.time, clock.step);  // post-mortem
-      if (snapshots) snapshots->close();
-      if (body_series) body_series->close();
-      diag_csv.close();
-      obs_csv.close();
+      if (result.status == RunStatus::Failed || result.status == RunStatus::Interrupted) files.post_mortem_snapshot(store_, clock);
+      files.close();
     } catch (const WriteError& e) {
       note_write_failure(e);
     }
@@ -486,9 +394,29 @@ RunResult Simulation::run(const RunOptions& opt) {
     }
     if (!opt.trace_file.empty()) profiler_.write_chrome_trace(opt.trace_file);
   }
-  if (result.status == "failed") throw NumericalError(result.error);
+  if (result.status == RunStatus::Failed) throw NumericalError(result.error);
   if (write_error) throw *write_error;  // the first failed write, naming its own file
   return result;
+}
+
+void Simulation::check_trace_file(const std::string& path) {
+  // Checked before step 1, not after the run: a path that cannot be written would lose the trace.
+  if (path.empty()) return;
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const bool was_there = fs::exists(path, ec);
+  std::ofstream probe(path, std::ios::app);
+  if (!probe || fs::is_directory(path, ec)) scene_error("--trace '{}': cannot be written; give a file in a writable folder", path);
+  probe.close();
+  if (!was_there) fs::remove(path, ec);
+}
+
+void Simulation::print_progress(const Clock& clock, double wall_s, double time0) const {
+  const double rate = (clock.time - time0) / std::max(wall_s, 1e-9);
+  const double eta = (clock.end_time - clock.time) / std::max(rate, 1e-12);
+  fmt::print(stderr, "\r  t = {:.4f} / {:.4f} s   step {}   {:.1f} steps/s   ETA {:02d}:{:02d}:{:02d}   ", clock.time,
+             clock.end_time, clock.step, static_cast<double>(clock.step - first_step_) / std::max(wall_s, 1e-9),
+             static_cast<int>(eta / 3600), static_cast<int>(std::fmod(eta / 60, 60)), static_cast<int>(std::fmod(eta, 60)));
 }
 
 namespace {
@@ -512,7 +440,7 @@ void Simulation::write_summary(const std::string& path, const RunResult& r, doub
   std::string s = "{\n";
   s += fmt::format("  \"scene\": {},\n  \"file\": {},\n  \"dimension\": {},\n  \"spacing_m\": {},\n", json_string(desc_.info.name),
                    json_string(desc_.info.file), desc_.info.dimension, json_number(desc_.info.spacing));
-  s += fmt::format("  \"status\": {},\n", json_string(r.status));
+  s += fmt::format("  \"status\": {},\n", json_string(to_string(r.status)));
   if (r.resumed_from_step >= 0) s += fmt::format("  \"resumed_from_step\": {},\n", r.resumed_from_step);
   if (!r.error.empty()) s += fmt::format("  \"error\": {},\n", json_string(r.error));
   s += "  \"particles\": {";
@@ -588,6 +516,46 @@ std::string Simulation::keys() const {
       s += fmt::format("  {:<24} {:<20} {:<14} {}\n", key, doc.type, doc.fallback.empty() ? "-" : doc.fallback, doc.doc);
     }
   }
+  return s;
+}
+
+std::string Simulation::describe_system(const std::string& name, const SystemRegistry& registry) {
+  const SystemRegistry::Entry* entry = nullptr;
+  for (const auto& e : registry.entries())
+    if (e.name == name) entry = &e;
+  std::unique_ptr<System> built;
+  const System* system = nullptr;
+  for (const auto& s : systems_)
+    if (s->name() == name) system = s.get();
+  const bool observer = name.rfind("observe/", 0) == 0;
+  if (!system && observer)
+    scene_error("floe describe {}: an observer is built from an [[observable]] table (type = \"{}\"); give --scene with "
+                "one (e.g. scenes/paper_case1_3d.toml)", name, name.substr(8));
+  if (!system) {  // not in this scene: built on it (its parameters are read, so they are listed)
+    auto params = root_->table("system", "parameters of each system").table(name, "parameters of this system");
+    SystemArgs args{params, *root_, desc_.info, desc_, registry};
+    built = registry.create(name, args, "floe describe");
+    system = built.get();
+  }
+  AccessList access;
+  system->declare(access);
+  std::string s = fmt::format("{}  [phase {}]\n  {}\n", name, to_string(system->phase()), entry ? entry->doc : "");
+  if (const auto d = system->describe(); !d.empty()) s += fmt::format("  on this scene: {}\n", d);
+  s += observer ? std::string("parameters (the keys of this scene's [[observable]] tables; key, type and bounds, default, meaning):\n")
+                : fmt::format("parameters ([system.\"{}\"] in a scene; key, type and bounds, default, meaning):\n", name);
+  const auto& accepted = cfg_->accepted();
+  const auto it = accepted.find(observer ? std::string("observable[]") : "system." + name);
+  if (it == accepted.end() || it->second.empty()) s += "  (none)\n";
+  else
+    for (const auto& [key, doc] : it->second)
+      s += fmt::format("  {:<22} {:<26} {:<12} {}\n", key, doc.type, doc.fallback.empty() ? "-" : doc.fallback, doc.doc);
+  std::string reads, writes;
+  for (const auto& a : access.items()) {
+    std::string& list = a.write ? writes : reads;
+    list += fmt::format("{}{}{}{}", list.empty() ? "" : ", ", a.name, a.resource ? " (resource)" : "",
+                        a.optional ? " (if present)" : "");
+  }
+  s += fmt::format("reads:  {}\nwrites: {}\n", reads.empty() ? "-" : reads, writes.empty() ? "-" : writes);
   return s;
 }
 

@@ -7,8 +7,6 @@
 /// observable), reject any key nobody read, and build two graphs: the step graph (every
 /// non-observe system) and the observe graph (run at output times only).
 #include "engine/graph/step_graph.hpp"
-#include "engine/io/csv_writer.hpp"
-#include "engine/io/snapshot_writer.hpp"
 #include "engine/profile/profiler.hpp"
 #include "engine/scene/scene.hpp"
 #include "engine/store/state.hpp"
@@ -45,8 +43,12 @@ struct LoadOptions {
   std::function<void(const SceneDescription&)> on_estimate;
 };
 
+/// How a run ended; summary.json's `status` holds its name (to_string).
+enum class RunStatus { Done, Failed, Interrupted, WriteFailed };
+const char* to_string(RunStatus s);  ///< done | failed (numerical) | interrupted | write_failed
+
 struct RunResult {
-  std::string status = "done";  ///< done | failed (numerical) | interrupted | write_failed
+  RunStatus status = RunStatus::Done;
   std::string error;
   double wall_s = 0.0;
   long resumed_from_step = -1;  ///< the checkpoint's step when the run was resumed, else -1
@@ -93,6 +95,10 @@ class Simulation {
   std::string describe() const;  ///< for `floe check`
   std::string dot() const;       ///< for `floe graph`
   std::string keys() const;      ///< every accepted key, its type, default and meaning (`floe keys`)
+  /// One system as the registry and this scene know it (`floe describe`): phase, doc, the
+  /// parameters of its [system."<name>"] table with type, default and meaning, what it reads
+  /// and writes. A system this scene does not run is built on it for the purpose.
+  std::string describe_system(const std::string& name, const SystemRegistry& registry);
 
   ParticleStore& store() { return store_; }
   ResourceStore& resources() { return resources_; }
@@ -111,6 +117,8 @@ class Simulation {
              const SystemRegistry& registry, const LoadOptions& load);
   void write_summary(const std::string& path, const RunResult& r, double wall_s, double cpu_s) const;
   void setup_once();
+  static void check_trace_file(const std::string& path);
+  void print_progress(const Clock& clock, double wall_s, double time0) const;
   void check_every_read_resource_has_a_writer(const std::vector<AccessList>& accesses) const;
 
   std::string scene_text_;               ///< the scene file's text as loaded (checkpoints keep it)

@@ -209,12 +209,21 @@ void ConfigTable::fail(std::string_view key, const std::string& message) const {
   scene_error("{}: {}: {}", loc, qualified(key), message);
 }
 
+namespace {
+// "number in (0, 1]", "integer >= 1": the type with its accepted range, for floe keys / describe.
+std::string with_bounds(const char* type, const Bounds& b) {
+  const std::string range = b.describe();
+  const std::string prefix = "a number";
+  return range == "a finite number" ? std::string(type) : std::string(type) + range.substr(prefix.size());
+}
+}  // namespace
+
 void ConfigTable::record(std::string_view key, std::string type, std::string_view doc, std::string fallback) {
   cfg_->accept(accept_path_, std::string(key), KeyDoc{std::move(type), std::string(doc), std::move(fallback)});
 }
 
 std::optional<double> ConfigTable::optional_real(std::string_view key, Bounds b, std::string_view doc) {
-  record(key, "number", doc, "none");
+  record(key, with_bounds("number", b), doc, "none");
   const toml::node* n = node(key);
   if (!n) return std::nullopt;
   if (!n->is_number()) fail(key, fmt::format("is {}, expected {}", type_name(*n), b.describe()));
@@ -224,20 +233,20 @@ std::optional<double> ConfigTable::optional_real(std::string_view key, Bounds b,
 }
 
 double ConfigTable::get_real(std::string_view key, double fallback, Bounds b, std::string_view doc) {
-  record(key, "number", doc, fmt::format("{}", fallback));  // first record wins: keeps the default
+  record(key, with_bounds("number", b), doc, fmt::format("{}", fallback));  // first record wins: keeps the default
   auto v = optional_real(key, b, doc);
   return v ? *v : fallback;
 }
 
 double ConfigTable::require_real(std::string_view key, Bounds b, std::string_view doc) {
-  record(key, "number", doc, "required");
+  record(key, with_bounds("number", b), doc, "required");
   auto v = optional_real(key, b, doc);
   if (!v) fail(key, fmt::format("is required ({}; {})", b.describe(), doc));
   return *v;
 }
 
 long ConfigTable::get_int(std::string_view key, long fallback, Bounds b, std::string_view doc) {
-  record(key, "integer", doc, fmt::format("{}", fallback));
+  record(key, with_bounds("integer", b), doc, fmt::format("{}", fallback));
   const toml::node* n = node(key);
   if (!n) return fallback;
   if (!n->is_integer()) fail(key, fmt::format("is {}, expected an integer, {}", type_name(*n), b.describe()));

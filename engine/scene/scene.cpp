@@ -169,7 +169,7 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
   const int dim = info.dimension;
   info.spacing = root.require_real("spacing", Bounds::positive(), "particle spacing l0 [m]");
   d.end_time = root.require_real("end_time", Bounds::positive(), "simulated time to reach [s]");
-  info.gravity = root.get_vector("gravity", dim, dim == 2 ? Vec3(0, 0, -9.81) : Vec3(0, 0, -9.81),
+  info.gravity = root.get_vector("gravity", dim, Vec3(0, 0, -9.81),  // z is up in 2D too (x, z)
                                  "gravitational acceleration [m/s^2] (default 9.81 m/s^2 downwards)");
   d.solver = root.get_string("solver", "mps", "the pipeline that picks the systems (floe check lists them)");
   d.systems = root.get_string_list("systems", {}, "explicit system list, replacing the solver's pipeline");
@@ -596,12 +596,12 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
     kind[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(p.kind);
     bid[static_cast<std::size_t>(i)] = p.body;
     off[static_cast<std::size_t>(i)] = p.offset;
-    pid[static_cast<std::size_t>(i)] = i;
     if (p.body >= 0) bodies.bodies[static_cast<std::size_t>(p.body)].particles.push_back(i);
   };
   for (const auto& p : fluid) place(p);
   for (const auto& p : solid) place(p);
-  // Particle ids are assigned after placement so that they follow the layout.
+  // A particle's id is its index at the start: ids follow the layout, and name a particle
+  // across the fluid's later reorderings.
   for (std::size_t i = 0; i < pid.size(); ++i) pid[i] = static_cast<Index>(i);
 }
 

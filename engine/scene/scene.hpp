@@ -42,7 +42,6 @@ struct SolidBox {
   std::string material;  ///< name of a [material.<name>] table (needed when floes touch it)
 };
 
-/// One `[[observable]]` entry; its other keys belong to the system `observe/<type>`.
 /// A free rigid body (an ice floe): a cuboid of particles on the lattice of its own frame, the
 /// shell floe-wall particles and the inside floe-inner particles (paper Fig. 5). Its mass comes
 /// from `density` or `mass`; its inertia tensor from its particles (see build_particles).
@@ -57,6 +56,7 @@ struct FloeBox {
   std::size_t table_index = 0;  ///< which one, for messages
 };
 
+/// One `[[observable]]` entry; its other keys belong to the system `observe/<type>`.
 struct ObservableSpec {
   std::string type, name;
   ConfigTable table;
@@ -93,7 +93,6 @@ struct SceneDescription {
   /// Peak memory per particle the estimate assumes: the 3D paper case measured 1.4 kB (l0 = 5 mm)
   /// and 1.7 kB (2 mm) per particle (bench/README.md); 2D needs less.
   static constexpr double kEstimatedBytesPerParticle = 2048.0;
-  bool has_fluid() const { return !fluid_blocks.empty(); }
   bool has_moving_solids() const;
   bool has_floes() const { return !floes.empty(); }
 };

@@ -35,6 +35,9 @@ struct Access {
   /// For a component: creates its column (the engine creates every declared column before
   /// step 1, so the set of columns is the same at every step: snapshots and checkpoints).
   void (*create_column)(ParticleStore&) = nullptr;
+  /// For a resource a system writes: creates it (default-constructed) when the graph is built,
+  /// so no graph node ever inserts into the store while another one reads it.
+  void (*create_resource)(ResourceStore&) = nullptr;
 };
 
 /// The list a system fills in `declare()`: `list.read<Position>().write<Velocity>()`.
@@ -54,7 +57,7 @@ class AccessList {
   }
   template <class T>
   AccessList& write() {
-    add(std::string(T::kName), true, !ComponentType<T>, false, column_maker<T>());
+    add(std::string(T::kName), true, !ComponentType<T>, false, column_maker<T>(), resource_maker<T>());
     return *this;
   }
   const std::vector<Access>& items() const { return items_; }
@@ -70,14 +73,22 @@ class AccessList {
     if constexpr (ComponentType<T>) return [](ParticleStore& s) { s.declare<T>(); };
     else return nullptr;
   }
-  void add(std::string name, bool write, bool resource, bool optional = false, void (*make)(ParticleStore&) = nullptr) {
+  template <class T>
+  static auto resource_maker() -> void (*)(ResourceStore&) {
+    if constexpr (!ComponentType<T> && ResourceType<T> && std::is_default_constructible_v<T>)
+      return [](ResourceStore& s) { s.get<T>(); };
+    else return nullptr;
+  }
+  void add(std::string name, bool write, bool resource, bool optional = false, void (*make)(ParticleStore&) = nullptr,
+           void (*make_resource)(ResourceStore&) = nullptr) {
     for (auto& a : items_)
       if (a.name == name) {
         a.write = a.write || write;           // a write implies the read
         a.optional = a.optional && optional;  // a plain read of it elsewhere makes it required
+        if (make_resource) a.create_resource = make_resource;
         return;
       }
-    items_.push_back({std::move(name), write, resource, optional, make});
+    items_.push_back({std::move(name), write, resource, optional, make, make_resource});
   }
   std::vector<Access> items_;
 };

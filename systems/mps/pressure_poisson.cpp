@@ -23,7 +23,10 @@ PressurePoisson::PressurePoisson(engine::SystemArgs& a) : fluid_(FluidParameters
   relaxation_ = p.get_real("relaxation", 0.01, engine::Bounds::open_closed(0.0, 1.0), "gamma of Eq. 14");
   clamp_negative_ = p.get_bool("clamp_negative", true,
                                "set negative pressures to 0 after the solve (see the class documentation)");
-  preconditioner_ = p.get_choice("preconditioner", "amg", {"amg", "jacobi", "none"}, "CG preconditioner");
+  const std::string preconditioner = p.get_choice("preconditioner", "amg", {"amg", "jacobi", "none"}, "CG preconditioner");
+  preconditioner_ = preconditioner == "amg"      ? Preconditioner::Amg
+                    : preconditioner == "jacobi" ? Preconditioner::Jacobi
+                                                 : Preconditioner::None;
   amg_options_.jacobi_weight = p.get_real("amg_jacobi_weight", 0.8, engine::Bounds::open_closed(0.0, 1.0),
                                           "damping of the AMG's Jacobi smoother");
   amg_options_.over_correction = p.get_real("amg_over_correction", 1.4, engine::Bounds::closed(1.0, 1.95),
@@ -35,7 +38,8 @@ PressurePoisson::PressurePoisson(engine::SystemArgs& a) : fluid_(FluidParameters
 }
 
 std::string PressurePoisson::describe() const {
-  return fmt::format("PCG ({}), tolerance {:.1e}, alpha_c = {:.1e}, gamma = {}", preconditioner_, tolerance_,
+  const char* pc = preconditioner_ == Preconditioner::Amg ? "amg" : preconditioner_ == Preconditioner::Jacobi ? "jacobi" : "none";
+  return fmt::format("PCG ({}), tolerance {:.1e}, alpha_c = {:.1e}, gamma = {}", pc, tolerance_,
                      compressibility_, relaxation_);
 }
 
@@ -110,7 +114,7 @@ void PressurePoisson::assemble(engine::StepContext& ctx) {
     inv_diag_[su] = 1.0 / d;
     b_[su] = source * (nd[si] - n0) / n0;
   });
-  if (preconditioner_ == "amg") {
+  if (preconditioner_ == Preconditioner::Amg) {
     const auto pos = ctx.read<engine::Position>();
     cells_.resize(static_cast<std::size_t>(m));
     parallel_range(0, m, [&](Index u) {
@@ -140,7 +144,7 @@ int PressurePoisson::solve(engine::StepContext& ctx) {
   const Index m = static_cast<Index>(diag_.size());
   const auto sm = static_cast<std::size_t>(m);
   x_.resize(sm), r_.resize(sm), z_.resize(sm), p_.resize(sm), q_.resize(sm);
-  const bool jacobi = preconditioner_ == "jacobi", amg = preconditioner_ == "amg";
+  const bool jacobi = preconditioner_ == Preconditioner::Jacobi, amg = preconditioner_ == Preconditioner::Amg;
   {
     const auto pressure = ctx.read<Pressure>();
     parallel_range(0, m, [&](Index u) { x_[static_cast<std::size_t>(u)] = pressure[static_cast<std::size_t>(particle_of_[static_cast<std::size_t>(u)])]; });

@@ -39,8 +39,6 @@ class PressurePoisson final : public engine::SystemBase<PressurePoisson> {
   void run(engine::StepContext& ctx) override;
   std::string describe() const override;
 
-  int last_iterations() const { return iterations_; }
-  double last_residual() const { return residual_; }
 
  private:
   void assemble(engine::StepContext& ctx);
@@ -50,7 +48,8 @@ class PressurePoisson final : public engine::SystemBase<PressurePoisson> {
   FluidParameters fluid_;
   double tolerance_ = 1e-6, compressibility_ = 1e-8, relaxation_ = 0.01;
   long max_iterations_ = 2000;
-  std::string preconditioner_ = "jacobi";
+  enum class Preconditioner { Amg, Jacobi, None };
+  Preconditioner preconditioner_ = Preconditioner::Amg;
   bool clamp_negative_ = true;
   double cell_size_ = 0.0;
   Vec3 origin_ = Vec3::Zero();

@@ -101,6 +101,54 @@ name = "volume_error"
 type = "max_displacement"
 name = "moved_m"
 axis = "x"
+# Every observer with a running state, so that the resume test covers its save/load.
+[[observable]]
+type = "drift"
+name = "drift_m"
+[[observable]]
+type = "energy_gain"
+name = "gain_J"
+[[observable]]
+type = "fluid_energy"
+name = "fluid_J"
+[[observable]]
+type = "front_arrival"
+name = "front_s"
+[[observable]]
+type = "slide_accel"
+name = "accel_mps2"
+body = "high"
+direction = [1.0, 0.0]
+t_begin = 0.05
+t_end = 0.25
+[[observable]]
+type = "surface_profile"
+name = "profile"
+times = [0.05, 0.25]
+[[observable]]
+type = "contact_time"
+name = "contact_s"
+body = "high"
+[[observable]]
+type = "rebound_ratio"
+name = "rebound"
+body = "high"
+[[observable]]
+type = "draft"
+name = "draft_m"
+body = "low"
+gauge_x = 0.35
+[[observable]]
+type = "probe_pressure"
+name = "p_bed_Pa"
+at = [0.05, 0.0]
+[[observable]]
+type = "water_level"
+name = "level_m"
+x = 0.15
+[[observable]]
+type = "surge_front"
+name = "front_m"
 )";
 
 std::string fresh_dir(const std::string& name) {
@@ -175,6 +223,11 @@ bool csv_whole(const std::string& path) {
 void check_same_run(const std::string& full, const std::string& resumed, bool bodies) {
   CHECK(read(fs::path(full) / "observables.csv") == read(fs::path(resumed) / "observables.csv"));
   if (bodies) CHECK(read(fs::path(full) / "bodies.csv") == read(fs::path(resumed) / "bodies.csv"));
+  for (const auto& e : fs::directory_iterator(full))  // the observers' tables (profile_<t>.csv)
+    if (e.path().filename().string().rfind("profile_", 0) == 0) {
+      CAPTURE(e.path().filename().string());
+      CHECK(read(e.path()) == read(fs::path(resumed) / e.path().filename()));
+    }
   const auto a = snapshot_bytes(full), b = snapshot_bytes(resumed);
   CHECK(a.size() == b.size());
   REQUIRE(!a.empty());

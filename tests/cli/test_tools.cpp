@@ -93,3 +93,23 @@ average_to = 0.25
   CHECK(summary.find("observed order between neighbouring rungs") != std::string::npos);
   CHECK(summary.find("cheapest run within 0.1: spacing = 0.01") != std::string::npos);
 }
+
+// floe describe: what the registry and a scene know of one system, read from its constructor
+// (parameters with their bounds and defaults) and its declare() (reads, writes).
+TEST_CASE("Tools.describe_lists_a_systems_parameters_reads_and_writes") {
+  auto r = floe_test::run_floe("describe mps/collision");
+  CAPTURE(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK(r.output.find("mps/collision  [phase collide]") != std::string::npos);
+  CHECK(r.output.find("restitution            number in [0, 1]           0.2") != std::string::npos);
+  CHECK(r.output.find("writes: position, velocity, collision_velocity_change") != std::string::npos);
+  r = floe_test::run_floe("describe dem/contact_force");  // not in the reference scene's pipeline alone
+  CHECK(r.exit_code == 0);
+  CHECK(r.output.find("tangential") != std::string::npos);
+  r = floe_test::run_floe("describe mps/colision");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("no system 'mps/colision'; registered: ") != std::string::npos);
+  r = floe_test::run_floe("describe observe/drift");  // an observer needs an [[observable]] table
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("give --scene with one") != std::string::npos);
+}

@@ -29,7 +29,7 @@ TEST_CASE("Output.xdmf_points_at_hdf5_datasets_of_the_stated_size") {
   engine::RunOptions opt;
   opt.out_dir = out;
   const auto r = sim->run(opt);
-  CHECK(r.status == "done");
+  CHECK(r.status == engine::RunStatus::Done);
 
   const std::string xmf = slurp(out + "/snapshots.xmf");
   const std::regex item(R"(Dimensions="(\d+)( 3)?"[^>]*>snapshots\.h5:/([a-z_0-9]+)/([a-z_]+)<)");

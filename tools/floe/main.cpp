@@ -96,6 +96,12 @@ int main(int argc, char** argv) {
 
   auto* list = app.add_subcommand("systems", "list the registered systems");
 
+  std::string system_name;
+  auto* describe = app.add_subcommand("describe", "one system: phase, doc, parameters (type, bounds, default), reads, writes");
+  describe->add_option("system", system_name, "a registered system (floe systems lists them)")->required();
+  describe->add_option("--scene", scene, "read its parameters against this scene (default: a built-in 3D scene)");
+  describe->add_option("--set", overrides, "override a scene key, KEY=VALUE");
+
   // A first word that is no subcommand: name it and list the subcommands (CLI11 alone would only
   // say that a subcommand is required).
   if (argc > 1 && argv[1][0] != '-') {
@@ -144,6 +150,19 @@ int main(int argc, char** argv) {
         std::fflush(stdout);  // seen before a long build
       };
     std::unique_ptr<engine::Simulation> owned;
+    if (describe->parsed()) {
+      if (!registry.contains(system_name)) {
+        std::string names;
+        for (const auto& e : registry.entries()) names += (names.empty() ? "" : ", ") + e.name;
+        fmt::print(stderr, "floe: describe: no system '{}'; registered: {}\n", system_name, names);
+        return 2;
+      }
+      owned = scene.empty() ? engine::Simulation::from_string(systems::reference_scene(), "(built-in reference scene)",
+                                                               overrides, registry, load)
+                            : std::make_unique<engine::Simulation>(scene, overrides, registry, load);
+      fmt::print("{}", owned->describe_system(system_name, registry));
+      return 0;
+    }
     if (resume->parsed()) {
       engine::ResumeOptions ro;
       ro.checkpoint = checkpoint_file;
@@ -189,10 +208,10 @@ int main(int argc, char** argv) {
     const auto r = sim.run(opt);
     if (!quiet) {
       fmt::print("{}", sim.profiler().table());
-      fmt::print("{}: {} steps in {:.2f} s wall; summary in {}/summary.json\n", r.status,
+      fmt::print("{}: {} steps in {:.2f} s wall; summary in {}/summary.json\n", engine::to_string(r.status),
                  sim.resources().get<engine::Clock>().step, r.wall_s, out_dir);
     }
-    return r.status == "interrupted" ? 130 : 0;
+    return r.status == engine::RunStatus::Interrupted ? 130 : 0;
   } catch (const engine::SceneError& e) {
     fmt::print(stderr, "floe: input error: {}\n", e.what());
     return 2;

@@ -1,0 +1,133 @@
+// SPDX-License-Identifier: MIT
+#include "engine/run/run_files.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace engine {
+
+RunFiles::RunFiles(std::string dir, const OutputSpec& spec, double checkpoint_every, bool write)
+    : dir_(std::move(dir)), spec_(spec), checkpoint_every_(checkpoint_every), write_(write), eps_(1e-9 * spec.every),
+      next_output_(spec.every), next_snapshot_(spec.snapshot_every) {
+  if (checkpoint_every_ > 0) next_checkpoint_ = checkpoint_every_;
+}
+
+void RunFiles::start(const ParticleStore& store, const BodyStore& bodies, const Clock& clock) {
+  if (!write_) return;
+  if (spec_.snapshots) {
+    snapshots_ = std::make_unique<SnapshotWriter>(dir_);
+    snapshots_->write(store, clock.time, clock.step);
+  }
+  if (bodies.any(BodyMotion::Free)) {
+    bodies_ = std::make_unique<BodyWriter>(dir_, bodies);
+    bodies_->write(bodies, clock.time);
+  }
+}
+
+void RunFiles::save(StateSection& out) const {
+  out.put("next_output", next_output_), out.put("next_snapshot", next_snapshot_);
+  out.put("diag_open", static_cast<std::uint8_t>(diagnostics_csv_.is_open())), out.put("diag_bytes", diagnostics_csv_.bytes());
+  out.put_strings("diag_columns", diagnostics_columns_);
+  out.put("obs_open", static_cast<std::uint8_t>(observables_csv_.is_open())), out.put("obs_bytes", observables_csv_.bytes());
+  out.put("snapshots_open", static_cast<std::uint8_t>(snapshots_ != nullptr));
+  if (snapshots_) {
+    auto section = out.sub("snapshots");
+    snapshots_->save(section);
+  }
+  out.put("bodies_open", static_cast<std::uint8_t>(bodies_ != nullptr));
+  if (bodies_) {
+    auto section = out.sub("bodies");
+    bodies_->save(section);
+  }
+}
+
+void RunFiles::resume(const StateSection& at, const Clock& clock) {
+  next_output_ = at.get<double>("next_output");
+  next_snapshot_ = at.get<double>("next_snapshot");
+  while (next_checkpoint_ <= clock.time + eps_) next_checkpoint_ += checkpoint_every_;
+  if (!write_) return;
+  if (at.get<std::uint8_t>("diag_open")) {
+    diagnostics_csv_ = CsvWriter::resume(dir_ + "/diagnostics.csv", at.get<long>("diag_bytes"));
+    diagnostics_columns_ = at.get_strings("diag_columns");
+  }
+  if (at.get<std::uint8_t>("obs_open"))
+    observables_csv_ = CsvWriter::resume(dir_ + "/observables.csv", at.get<long>("obs_bytes"));
+  if (spec_.snapshots && at.get<std::uint8_t>("snapshots_open"))
+    snapshots_ = std::make_unique<SnapshotWriter>(dir_, at.sub("snapshots"));
+  if (at.get<std::uint8_t>("bodies_open")) bodies_ = std::make_unique<BodyWriter>(dir_, at.sub("bodies"));
+}
+
+void RunFiles::after_step(const Clock& clock, const Diagnostics& diagnostics) {
+  if (!write_ || (clock.step % spec_.diagnostics_every != 0 && clock.step != 1)) return;
+  if (!diagnostics_csv_.is_open()) {
+    std::vector<std::string> header{"step", "t", "dt"};
+    for (const auto& [n, v] : diagnostics.values()) header.push_back(n), diagnostics_columns_.push_back(n);
+    diagnostics_csv_ = CsvWriter(dir_ + "/diagnostics.csv", header);
+  }
+  // The columns are fixed by the first row; a diagnostic a system first reports later cannot
+  // get a column (the file is already written): say so once, keep rows aligned.
+  std::vector<double> row{static_cast<double>(clock.step), clock.time, clock.dt};
+  for (const auto& n : diagnostics_columns_) row.push_back(diagnostics.get(n, std::nan("")));
+  if (diagnostics.values().size() > diagnostics_columns_.size() && !diagnostics_warned_) {
+    diagnostics_warned_ = true;
+    for (const auto& [n, v] : diagnostics.values())
+      if (std::find(diagnostics_columns_.begin(), diagnostics_columns_.end(), n) == diagnostics_columns_.end())
+        fmt::print(stderr, "floe: diagnostic '{}' was first reported at step {}, after diagnostics.csv's header: "
+                           "it is not in the file (its system should report it from step 1)\n", n, clock.step);
+  }
+  diagnostics_csv_.row(row);
+}
+
+bool RunFiles::output_due(const Clock& clock) const { return clock.time >= next_output_ - eps_ || at_end(clock); }
+
+void RunFiles::write_outputs(const Clock& clock, const Observables& obs, ObservedTables& tables, const BodyStore& bodies) {
+  if (write_ && !obs.values.empty()) {
+    if (!observables_csv_.is_open()) {
+      std::vector<std::string> header{"t"};
+      for (const auto& [n, v] : obs.values) header.push_back(n);
+      observables_csv_ = CsvWriter(dir_ + "/observables.csv", header);
+    }
+    std::vector<double> row{clock.time};
+    for (const auto& [n, v] : obs.values) row.push_back(v);
+    observables_csv_.row(row);
+  }
+  if (write_)
+    for (const auto& tab : tables.pending) {
+      CsvWriter w(dir_ + "/" + tab.file, tab.columns);
+      for (const auto& r : tab.rows) w.row(r);
+      w.close();
+    }
+  tables.pending.clear();
+  if (bodies_) bodies_->write(bodies, clock.time);
+  while (next_output_ <= clock.time + eps_) next_output_ += spec_.every;
+}
+
+void RunFiles::snapshot_if_due(const ParticleStore& store, const Clock& clock) {
+  if (!snapshots_ || !(clock.time >= next_snapshot_ - eps_ || at_end(clock))) return;
+  snapshots_->write(store, clock.time, clock.step);
+  while (next_snapshot_ <= clock.time + eps_) next_snapshot_ += spec_.snapshot_every;
+}
+
+bool RunFiles::checkpoint_due(const Clock& clock) const {
+  return write_ && clock.time >= next_checkpoint_ - eps_ && !at_end(clock);
+}
+
+void RunFiles::checkpoint_written(const Clock& clock) {
+  while (next_checkpoint_ <= clock.time + eps_) next_checkpoint_ += checkpoint_every_;
+}
+
+void RunFiles::post_mortem_snapshot(const ParticleStore& store, const Clock& clock) {
+  if (snapshots_) snapshots_->write(store, clock.time, clock.step);
+}
+
+void RunFiles::close() {
+  if (snapshots_) snapshots_->close();
+  if (bodies_) bodies_->close();
+  diagnostics_csv_.close();
+  observables_csv_.close();
+}
+
+}  // namespace engine
