@@ -8,13 +8,13 @@ add_library(floe_systems STATIC
   mps/number_density.cpp
   mps/free_surface.cpp
   mps/pressure_poisson.cpp
-  mps/aggregation_amg.cpp
+  common/aggregation_amg.cpp
   mps/pressure_gradient.cpp
   mps/correction.cpp
   motion/prescribed.cpp
   dem/rigid_integrate.cpp
-  dem/material.cpp
-  dem/wall_normals.cpp
+  common/material.cpp
+  common/wall_normals.cpp
   dem/frame_step.cpp
   dem/contact_search.cpp
   dem/contact_force.cpp

@@ -3,6 +3,7 @@
 
 #include "engine/io/body_writer.hpp"
 #include "engine/io/checkpoint.hpp"
+#include "engine/io/json_writer.hpp"
 #include "engine/io/output_folder.hpp"
 #include "engine/io/write_check.hpp"
 #include "engine/run/run_files.hpp"
@@ -419,65 +420,53 @@ void Simulation::print_progress(const Clock& clock, double wall_s, double time0)
              static_cast<int>(eta / 3600), static_cast<int>(std::fmod(eta / 60, 60)), static_cast<int>(std::fmod(eta, 60)));
 }
 
-namespace {
-std::string json_string(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\', o += c;
-    else if (c == '\n') o += "\\n";
-    else if (static_cast<unsigned char>(c) < 0x20) o += ' ';
-    else o += c;
-  }
-  return o + "\"";
-}
-std::string json_number(double v) { return std::isfinite(v) ? fmt::format("{:.10g}", v) : "null"; }
-}  // namespace
-
 void Simulation::write_summary(const std::string& path, const RunResult& r, double wall_s, double cpu_s) const {
   const auto& clock = resources_.get<Clock>();
   const auto& obs = resources_.get<Observables>();
   const int threads = oneapi::tbb::this_task_arena::max_concurrency();
-  std::string s = "{\n";
-  s += fmt::format("  \"scene\": {},\n  \"file\": {},\n  \"dimension\": {},\n  \"spacing_m\": {},\n", json_string(desc_.info.name),
-                   json_string(desc_.info.file), desc_.info.dimension, json_number(desc_.info.spacing));
-  s += fmt::format("  \"status\": {},\n", json_string(to_string(r.status)));
-  if (r.resumed_from_step >= 0) s += fmt::format("  \"resumed_from_step\": {},\n", r.resumed_from_step);
-  if (!r.error.empty()) s += fmt::format("  \"error\": {},\n", json_string(r.error));
-  s += "  \"particles\": {";
+  JsonWriter j;
+  j.field("scene", desc_.info.name).field("file", desc_.info.file).field("dimension", desc_.info.dimension);
+  j.field("spacing_m", desc_.info.spacing).field("status", to_string(r.status));
+  if (r.resumed_from_step >= 0) j.field("resumed_from_step", r.resumed_from_step);
+  if (!r.error.empty()) j.field("error", r.error);
+  j.object("particles", true);
   for (std::size_t k = 0; k < kParticleKindCount; ++k)
-    s += fmt::format("{}\"{}\": {}", k ? ", " : "", kParticleKindNames[k], store_.range(static_cast<ParticleKind>(k)).size());
-  s += fmt::format(", \"total\": {}}},\n", store_.size());
+    j.field(kParticleKindNames[k], store_.range(static_cast<ParticleKind>(k)).size());
+  j.field("total", store_.size()).close();
   // Rates count the steps this process computed (a resumed run's earlier steps took other time).
   const double psteps = static_cast<double>(store_.size()) * static_cast<double>(clock.step - first_step_);
-  s += fmt::format("  \"steps\": {},\n  \"simulated_time_s\": {},\n  \"wall_time_s\": {},\n  \"threads\": {},\n", clock.step,
-                   json_number(clock.time), json_number(wall_s), threads);
-  s += fmt::format("  \"particle_steps_per_s\": {},\n", json_number(psteps / std::max(wall_s, 1e-12)));
-  s += fmt::format("  \"core_us_per_particle_step\": {},\n",
-                   json_number(psteps > 0 ? 1e6 * wall_s * threads / psteps : 0.0));
-  s += fmt::format("  \"cpu_utilisation\": {},\n", json_number(cpu_s / std::max(wall_s * threads, 1e-12)));
+  j.field("steps", clock.step).field("simulated_time_s", clock.time).field("wall_time_s", wall_s).field("threads", threads);
+  j.field("particle_steps_per_s", psteps / std::max(wall_s, 1e-12));
+  j.field("core_us_per_particle_step", psteps > 0 ? 1e6 * wall_s * threads / psteps : 0.0);
+  j.field("cpu_utilisation", cpu_s / std::max(wall_s * threads, 1e-12));
   {
     // Peak resident memory of the process so far (Linux reports ru_maxrss in KiB).
     rusage usage{};
     const long kib = getrusage(RUSAGE_SELF, &usage) == 0 ? usage.ru_maxrss : 0;
-    s += fmt::format("  \"peak_rss_bytes\": {},\n  \"peak_rss_bytes_per_particle\": {},\n", 1024L * kib,
-                     json_number(store_.size() ? 1024.0 * static_cast<double>(kib) / static_cast<double>(store_.size()) : 0.0));
+    j.field("peak_rss_bytes", 1024L * kib);
+    j.field("peak_rss_bytes_per_particle",
+            store_.size() ? 1024.0 * static_cast<double>(kib) / static_cast<double>(store_.size()) : 0.0);
   }
-  s += fmt::format("  \"tasks_per_s\": {},\n", json_number(static_cast<double>(profiler_.tasks()) / std::max(wall_s, 1e-12)));
-  s += fmt::format("  \"graph\": {{\"nodes\": {}, \"edges\": {}, \"critical_path\": {}}},\n", step_graph_->nodes().size(),
-                   step_graph_->edges().size(), step_graph_->critical_path_length());
-  s += "  \"systems\": [\n";
-  const auto& stats = profiler_.stats();
-  for (std::size_t i = 0; i < stats.size(); ++i) {
-    const auto& st = stats[i];
-    s += fmt::format("    {{\"name\": {}, \"calls\": {}, \"total_s\": {}, \"mean_s\": {}, \"share\": {}}}{}\n", json_string(st.name),
-                     st.calls, json_number(st.total_s), json_number(st.calls ? st.total_s / static_cast<double>(st.calls) : 0.0),
-                     json_number(profiler_.step_seconds() > 0 ? st.total_s / profiler_.step_seconds() : 0.0),
-                     i + 1 < stats.size() ? "," : "");
-  }
-  s += "  ],\n  \"observables\": {";
-  for (std::size_t i = 0; i < obs.values.size(); ++i)
-    s += fmt::format("{}\n    {}: {}", i ? "," : "", json_string(obs.values[i].first), json_number(obs.values[i].second));
-  s += obs.values.empty() ? "}\n}\n" : "\n  }\n}\n";
+  j.field("tasks_per_s", static_cast<double>(profiler_.tasks()) / std::max(wall_s, 1e-12));
+  j.object("graph", true)
+      .field("nodes", step_graph_->nodes().size())
+      .field("edges", step_graph_->edges().size())
+      .field("critical_path", step_graph_->critical_path_length())
+      .close();
+  j.array("systems");
+  for (const auto& st : profiler_.stats())
+    j.element_object()
+        .field("name", st.name)
+        .field("calls", st.calls)
+        .field("total_s", st.total_s)
+        .field("mean_s", st.calls ? st.total_s / static_cast<double>(st.calls) : 0.0)
+        .field("share", profiler_.step_seconds() > 0 ? st.total_s / profiler_.step_seconds() : 0.0)
+        .close();
+  j.close();
+  j.object("observables");
+  for (const auto& [name, value] : obs.values) j.field(name, value);
+  j.close();
+  const std::string s = j.finish();
   // Written beside it and renamed: summary.json is whole or absent, never a 0-byte file.
   const std::string tmp = path + ".tmp";
   errno = 0;

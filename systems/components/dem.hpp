@@ -16,7 +16,7 @@ using engine::Vec3;
 
 /// Outward unit normal of a solid's wall particle, in its body's frame for floes and in the
 /// world frame for tanks and solid boxes (which translate but never turn) [1].
-/// Found once from the particle's same-body neighbours (see dem/wall_normals.hpp); used for the
+/// Found once from the particle's same-body neighbours (see common/wall_normals.hpp); used for the
 /// contact normal (paper rules after Eq. 19) and for the hydrodynamic force (Eqs. 30-31).
 struct WallNormal : engine::Component<Vec3> {
   static constexpr std::string_view kName = "wall_normal";

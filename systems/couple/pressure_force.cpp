@@ -5,7 +5,7 @@
 #include "engine/store/core_components.hpp"
 #include "systems/components/dem.hpp"
 #include "systems/components/mps.hpp"
-#include "systems/mps/kernel.hpp"
+#include "systems/common/kernel.hpp"
 #include "systems/mps/pressure_gradient.hpp"
 
 #include <cmath>
@@ -19,7 +19,7 @@ PressureForce::PressureForce(engine::SystemArgs& a)
   const auto fluid = mps::FluidParameters::read(a);
   density_ = fluid.density, n0_ = fluid.kernel.n0;
   auto gradient_params = a.root.table("system", "").table("mps/pressure_gradient", "");
-  pair_reaction_ = mps::PressureGradientOp::read_conservative(gradient_params);
+  pair_reaction_ = mps::PressureGradient::read_conservative(gradient_params);
 }
 
 void PressureForce::declare(engine::AccessList& a) const {
@@ -67,7 +67,7 @@ void PressureForce::pair_reaction(engine::StepContext& ctx) {
       if (b < 0) continue;
       const auto sj = static_cast<std::size_t>(j);
       const bool has_p = floe_wall.contains(j);  // inner particles mirror P_i
-      const Vec3 f = to_force * mps::PressureGradientOp::conservative_pair(p[si], p[sj], has_p, pos[sj] - pos[si], inter.weight[k], l0_);
+      const Vec3 f = to_force * mps::PressureGradient::conservative_pair(p[si], p[sj], has_p, pos[sj] - pos[si], inter.weight[k], l0_);
       auto& body = bodies[static_cast<std::size_t>(b)];
       body.force_hydro += f;
       body.torque_hydro += (pos[sj] - body.com).cross(f);

@@ -2,7 +2,7 @@
 #include "systems/dem/contact_search.hpp"
 
 #include "engine/store/core_components.hpp"
-#include "systems/dem/wall_normals.hpp"
+#include "systems/common/wall_normals.hpp"
 
 #include <fmt/format.h>
 #include <oneapi/tbb/parallel_for.h>

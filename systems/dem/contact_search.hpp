@@ -3,7 +3,7 @@
 #include "engine/store/body_store.hpp"
 #include "engine/system/registry.hpp"
 #include "systems/components/dem.hpp"
-#include "systems/dem/material.hpp"
+#include "systems/common/material.hpp"
 
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/parallel_for.h>

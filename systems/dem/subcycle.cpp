@@ -6,7 +6,7 @@
 #include "engine/store/core_components.hpp"
 #include "systems/components/dem.hpp"
 #include "systems/dem/contact_search.hpp"
-#include "systems/dem/material.hpp"
+#include "systems/common/material.hpp"
 
 #include <fmt/format.h>
 

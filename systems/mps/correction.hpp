@@ -2,7 +2,7 @@
 #pragma once
 #include "engine/system/registry.hpp"
 #include "systems/components/mps.hpp"
-#include "systems/mps/kernel.hpp"
+#include "systems/common/kernel.hpp"
 
 namespace systems::mps {
 

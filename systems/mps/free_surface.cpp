@@ -2,25 +2,25 @@
 #include "systems/mps/free_surface.hpp"
 
 #include "engine/store/core_components.hpp"
-#include "systems/mps/parallel.hpp"
+#include "systems/common/parallel.hpp"
 
 namespace systems::mps {
 
-FreeSurfaceNpcd::FreeSurfaceNpcd(engine::SystemArgs& a) : fluid_(FluidParameters::read(a)) {
+FreeSurface::FreeSurface(engine::SystemArgs& a) : fluid_(FluidParameters::read(a)) {
   beta_ = a.params.get_real("beta", 0.97, engine::Bounds::open_closed(0.0, 1.0), "surface threshold beta of Eq. 28");
   deviation_ = a.params.get_real("centroid_deviation", 0.2, engine::Bounds::non_negative(),
                                  "surface threshold rho of Eq. 28, in units of l0");
 }
 
-void FreeSurfaceNpcd::declare(engine::AccessList& a) const {
-  a.read<engine::Position>().read<Interactions>().read<NumberDensity>().write<FreeSurface>();
+void FreeSurface::declare(engine::AccessList& a) const {
+  a.read<engine::Position>().read<Interactions>().read<systems::NumberDensity>().write<systems::FreeSurface>();
 }
 
-void FreeSurfaceNpcd::run(engine::StepContext& ctx) {
+void FreeSurface::run(engine::StepContext& ctx) {
   const auto& inter = ctx.resource<Interactions>();
   const auto pos = ctx.read<engine::Position>();
-  const auto nd = ctx.read<NumberDensity>();
-  auto surface = ctx.write<FreeSurface>();
+  const auto nd = ctx.read<systems::NumberDensity>();
+  auto surface = ctx.write<systems::FreeSurface>();
   const double n0 = fluid_.kernel.n0, limit = deviation_ * fluid_.kernel.l0;
   const auto rows = ctx.range(engine::ParticleKind::Fluid, engine::ParticleKind::Wall);
   const auto floe = ctx.range(engine::ParticleKind::FloeWall);

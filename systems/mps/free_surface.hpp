@@ -2,7 +2,7 @@
 #pragma once
 #include "engine/system/registry.hpp"
 #include "systems/components/mps.hpp"
-#include "systems/mps/kernel.hpp"
+#include "systems/common/kernel.hpp"
 
 namespace systems::mps {
 
@@ -12,14 +12,12 @@ namespace systems::mps {
 ///   n_i < beta n0   and   sigma_i = | sum_j w_ij r_ij | / sum_j w_ij > rho_c l0,
 /// i.e. its support is deficient *and* lopsided. beta = 0.97, rho_c = 0.2 (Table 4).
 /// Reports the mean number-density error |n_i - n0| / n0 over the interior fluid.
-class FreeSurfaceNpcd final : public engine::SystemBase<FreeSurfaceNpcd> {
+class FreeSurface final : public engine::SystemBase<FreeSurface> {
  public:
   static constexpr std::string_view kName = "mps/free_surface";
   static constexpr engine::Phase kPhase = engine::Phase::Pressure;
-  explicit FreeSurfaceNpcd(engine::SystemArgs& args);
+  explicit FreeSurface(engine::SystemArgs& args);
   void declare(engine::AccessList& a) const override;
-  /// Creates the output column now, so the first snapshot (t = 0) already holds it.
-  void setup(engine::StepContext& ctx) override { ctx.write<FreeSurface>(); }
   void run(engine::StepContext& ctx) override;
 
  private:

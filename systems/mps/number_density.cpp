@@ -2,24 +2,24 @@
 #include "systems/mps/number_density.hpp"
 
 #include "engine/store/core_components.hpp"
-#include "systems/mps/parallel.hpp"
+#include "systems/common/parallel.hpp"
 
 namespace systems::mps {
 
-std::string NumberDensityOp::describe() const {
+std::string NumberDensity::describe() const {
   return fmt::format("r_e = {:.4g} m, n0 = {:.6g}, lambda = {:.6g} m^2", fluid_.kernel.re, fluid_.kernel.n0,
                      fluid_.kernel.lambda);
 }
 
-void NumberDensityOp::declare(engine::AccessList& a) const {
-  a.read<engine::Position>().read<NeighbourList>().write<NumberDensity>().write<Interactions>();
+void NumberDensity::declare(engine::AccessList& a) const {
+  a.read<engine::Position>().read<NeighbourList>().write<systems::NumberDensity>().write<Interactions>();
 }
 
-void NumberDensityOp::run(engine::StepContext& ctx) {
+void NumberDensity::run(engine::StepContext& ctx) {
   const auto& nl = ctx.resource<NeighbourList>();
   auto& inter = ctx.resource_mut<Interactions>();
   const auto pos = ctx.read<engine::Position>();
-  auto nd = ctx.write<NumberDensity>();
+  auto nd = ctx.write<systems::NumberDensity>();
   const std::size_t n = pos.size();
   inter.offsets.assign(nl.offsets.begin(), nl.offsets.end());
   inter.count.resize(n);

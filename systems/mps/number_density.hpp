@@ -2,7 +2,7 @@
 #pragma once
 #include "engine/system/registry.hpp"
 #include "systems/components/mps.hpp"
-#include "systems/mps/kernel.hpp"
+#include "systems/common/kernel.hpp"
 
 namespace systems::mps {
 
@@ -12,14 +12,12 @@ namespace systems::mps {
 /// (dummy and floe-inner particles complete the density of wall particles, §4.3).
 /// Also records the interacting pairs and their weights (resource `interactions`), which the
 /// free-surface test, the PPE and the pressure gradient reuse. Dimensionless.
-class NumberDensityOp final : public engine::SystemBase<NumberDensityOp> {
+class NumberDensity final : public engine::SystemBase<NumberDensity> {
  public:
   static constexpr std::string_view kName = "mps/number_density";
   static constexpr engine::Phase kPhase = engine::Phase::Pressure;
-  explicit NumberDensityOp(engine::SystemArgs& args) : fluid_(FluidParameters::read(args)) {}
+  explicit NumberDensity(engine::SystemArgs& args) : fluid_(FluidParameters::read(args)) {}
   void declare(engine::AccessList& a) const override;
-  /// Creates the output column now, so the first snapshot (t = 0) already holds it.
-  void setup(engine::StepContext& ctx) override { ctx.write<NumberDensity>(); }
   void run(engine::StepContext& ctx) override;
   std::string describe() const override;
 

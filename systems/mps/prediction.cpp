@@ -2,7 +2,7 @@
 #include "systems/mps/prediction.hpp"
 
 #include "engine/store/core_components.hpp"
-#include "systems/mps/parallel.hpp"
+#include "systems/common/parallel.hpp"
 
 #include <cmath>
 

@@ -2,7 +2,7 @@
 #include "systems/mps/pressure_gradient.hpp"
 
 #include "engine/store/core_components.hpp"
-#include "systems/mps/parallel.hpp"
+#include "systems/common/parallel.hpp"
 
 #include <Eigen/LU>
 
@@ -11,7 +11,7 @@
 namespace systems::mps {
 constexpr double kDetTol = 1e-3;  // det(C) relative to (tr C / 3)^3 below which C counts as singular
 
-PressureGradientOp::PressureGradientOp(engine::SystemArgs& a) : fluid_(FluidParameters::read(a)) {
+PressureGradient::PressureGradient(engine::SystemArgs& a) : fluid_(FluidParameters::read(a)) {
   stabilise_ = a.params.get_bool("minimum_pressure", true, "use P^_i = min over the neighbourhood (Eq. 18)");
   conservative_ = read_conservative(a.params);
   if (conservative_ && a.params.has("minimum_pressure"))
@@ -19,17 +19,17 @@ PressureGradientOp::PressureGradientOp(engine::SystemArgs& a) : fluid_(FluidPara
   volume_ = std::pow(a.scene.spacing, a.scene.dimension);
 }
 
-bool PressureGradientOp::read_conservative(engine::ConfigTable& params) {
+bool PressureGradient::read_conservative(engine::ConfigTable& params) {
   return params.get_choice("form", "corrected", {"corrected", "conservative"},
                            "corrected: Eq. 18 (paper); conservative: momentum-conserving pair form, "
                            "floes take the pairs' reaction") == "conservative";
 }
 
-void PressureGradientOp::declare(engine::AccessList& a) const {
-  a.read<engine::Position>().read<Pressure>().read<Interactions>().write<PressureGradient>();
+void PressureGradient::declare(engine::AccessList& a) const {
+  a.read<engine::Position>().read<Pressure>().read<Interactions>().write<systems::PressureGradient>();
 }
 
-Vec3 PressureGradientOp::gradient(std::size_t i, std::span<const Vec3> pos, std::span<const double> p,
+Vec3 PressureGradient::gradient(std::size_t i, std::span<const Vec3> pos, std::span<const double> p,
                                   const Interactions& inter, engine::IndexRange pressure_rows,
                                   engine::IndexRange floe_rows, int dim, double n0, double l0, bool stabilise) {
   auto has_pressure = [&](Index j) { return pressure_rows.contains(j) || floe_rows.contains(j); };
@@ -58,11 +58,11 @@ Vec3 PressureGradientOp::gradient(std::size_t i, std::span<const Vec3> pos, std:
   return (dim / n0) * g;  // degenerate support: the standard (uncorrected) MPS gradient
 }
 
-void PressureGradientOp::run(engine::StepContext& ctx) {
+void PressureGradient::run(engine::StepContext& ctx) {
   const auto& inter = ctx.resource<Interactions>();
   const auto pos = ctx.read<engine::Position>();
   const auto p = ctx.read<Pressure>();
-  auto grad = ctx.write<PressureGradient>();
+  auto grad = ctx.write<systems::PressureGradient>();
   const auto fluid = ctx.range(engine::ParticleKind::Fluid);
   const auto rows = ctx.range(engine::ParticleKind::Fluid, engine::ParticleKind::Wall);
   const auto floe = ctx.range(engine::ParticleKind::FloeWall);

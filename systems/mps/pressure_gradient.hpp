@@ -2,7 +2,7 @@
 #pragma once
 #include "engine/system/registry.hpp"
 #include "systems/components/mps.hpp"
-#include "systems/mps/kernel.hpp"
+#include "systems/common/kernel.hpp"
 
 #include <algorithm>
 
@@ -29,11 +29,11 @@ namespace systems::mps {
 /// Exact on a regular lattice for linear fields (d / n0 sum_j e e^T w = I there); not first-order
 /// consistent on a disordered one, where the pair term acts as a repulsion (pressures are >= 0,
 /// mps/pressure_poisson's clamp). The SPH momentum equation of DualSPHysics has this property.
-class PressureGradientOp final : public engine::SystemBase<PressureGradientOp> {
+class PressureGradient final : public engine::SystemBase<PressureGradient> {
  public:
   static constexpr std::string_view kName = "mps/pressure_gradient";
   static constexpr engine::Phase kPhase = engine::Phase::Correct;
-  explicit PressureGradientOp(engine::SystemArgs& args);
+  explicit PressureGradient(engine::SystemArgs& args);
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
 
@@ -53,7 +53,7 @@ class PressureGradientOp final : public engine::SystemBase<PressureGradientOp> {
     return ((pi + pt) * w / clamped_r2(rij, l0)) * rij;
   }
 
-  /// |r_ij|^2, at least (1e-3 l0)^2: the clamp of the kernel (mps/kernel.hpp), so two coincident
+  /// |r_ij|^2, at least (1e-3 l0)^2: the clamp of the kernel (common/kernel.hpp), so two coincident
   /// particles give a zero pair term (r_ij = 0 has no direction) instead of 0/0 = NaN.
   static double clamped_r2(const Vec3& rij, double l0) {
     const double floor = 1e-3 * l0;

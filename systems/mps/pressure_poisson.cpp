@@ -2,7 +2,7 @@
 #include "systems/mps/pressure_poisson.hpp"
 
 #include "engine/store/core_components.hpp"
-#include "systems/mps/parallel.hpp"
+#include "systems/common/parallel.hpp"
 
 #include <cmath>
 #include <chrono>

@@ -2,8 +2,8 @@
 #pragma once
 #include "engine/system/registry.hpp"
 #include "systems/components/mps.hpp"
-#include "systems/mps/aggregation_amg.hpp"
-#include "systems/mps/kernel.hpp"
+#include "systems/common/aggregation_amg.hpp"
+#include "systems/common/kernel.hpp"
 
 namespace systems::mps {
 
@@ -34,8 +34,6 @@ class PressurePoisson final : public engine::SystemBase<PressurePoisson> {
   static constexpr engine::Phase kPhase = engine::Phase::Pressure;
   explicit PressurePoisson(engine::SystemArgs& args);
   void declare(engine::AccessList& a) const override;
-  /// Creates the output column now, so the first snapshot (t = 0) already holds it.
-  void setup(engine::StepContext& ctx) override { ctx.write<Pressure>(); }
   void run(engine::StepContext& ctx) override;
   std::string describe() const override;
 

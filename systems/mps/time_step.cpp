@@ -3,8 +3,8 @@
 
 #include "engine/scene/scene.hpp"
 #include "engine/store/core_components.hpp"
-#include "systems/mps/kernel.hpp"
-#include "systems/mps/parallel.hpp"
+#include "systems/common/kernel.hpp"
+#include "systems/common/parallel.hpp"
 
 namespace systems::mps {
 

@@ -4,7 +4,7 @@
 #include "engine/store/body_store.hpp"
 #include "engine/store/core_components.hpp"
 #include "systems/components/mps.hpp"
-#include "systems/mps/parallel.hpp"
+#include "systems/common/parallel.hpp"
 #include "systems/observe/body_lookup.hpp"
 #include "systems/observe/fluid_neighbours.hpp"
 

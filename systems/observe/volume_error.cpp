@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "systems/observe/volume_error.hpp"
 
-#include "systems/mps/parallel.hpp"
+#include "systems/common/parallel.hpp"
 
 #include <cmath>
 

@@ -2,7 +2,7 @@
 #include "systems/observe/water_level.hpp"
 
 #include "engine/store/core_components.hpp"
-#include "systems/mps/parallel.hpp"
+#include "systems/common/parallel.hpp"
 #include "systems/observe/fluid_neighbours.hpp"
 
 #include <fmt/format.h>

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The AMG preconditioner must be symmetric positive definite (else CG is not valid) and must
 // actually precondition: on a 3D Poisson problem the V-cycle alone has to contract the error.
-#include "systems/mps/aggregation_amg.hpp"
+#include "systems/common/aggregation_amg.hpp"
 
 #include <doctest/doctest.h>
 

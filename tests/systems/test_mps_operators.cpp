@@ -3,7 +3,7 @@
 // fail if the kernel, lambda, n0 or the corrected gradient were wrong.
 #include "engine/store/core_components.hpp"
 #include "systems/components/mps.hpp"
-#include "systems/mps/kernel.hpp"
+#include "systems/common/kernel.hpp"
 #include "systems/mps/pressure_gradient.hpp"
 #include "tests/support/scene_runner.hpp"
 
@@ -209,7 +209,7 @@ TEST_CASE("PressureGradient.corrected_gradient_is_exact_on_linear_fields_and_zer
     for (const auto& r : c.pos) linear.push_back(5.0 + b.dot(r)), constant.push_back(7.0);
     const IndexRange all{0, static_cast<Index>(c.pos.size())}, none{0, 0};
     const std::size_t centre = c.pos.size() / 2;
-    const Vec3 g = systems::mps::PressureGradientOp::gradient(centre, c.pos, linear, c.inter, all, none, dim, k.n0, l0, false);
+    const Vec3 g = systems::mps::PressureGradient::gradient(centre, c.pos, linear, c.inter, all, none, dim, k.n0, l0, false);
     CHECK((g - b).norm() < 1e-9 * b.norm());
     // The uncorrected MPS gradient is not exact on this irregular cloud: the test can tell.
     Vec3 plain = Vec3::Zero();
@@ -221,7 +221,7 @@ TEST_CASE("PressureGradient.corrected_gradient_is_exact_on_linear_fields_and_zer
     CHECK((plain - b).norm() > 1e-3 * b.norm());
     // Gradient of a constant is zero, with and without the minimum-pressure stabiliser.
     for (bool stabilise : {false, true}) {
-      const Vec3 z = systems::mps::PressureGradientOp::gradient(centre, c.pos, constant, c.inter, all, none, dim, k.n0, l0, stabilise);
+      const Vec3 z = systems::mps::PressureGradient::gradient(centre, c.pos, constant, c.inter, all, none, dim, k.n0, l0, stabilise);
       CHECK(z.norm() < 1e-10);
     }
   }
@@ -251,12 +251,12 @@ TEST_CASE("PressureGradient.coincident_particles_give_a_finite_gradient_in_both_
     for (const auto& r : c.pos) linear.push_back(5.0 + b.dot(r));
     const IndexRange all{0, static_cast<Index>(c.pos.size())}, none{0, 0};
     for (bool stabilise : {false, true}) {
-      const Vec3 g = systems::mps::PressureGradientOp::gradient(centre, c.pos, linear, c.inter, all, none, dim, k.n0, l0, stabilise);
+      const Vec3 g = systems::mps::PressureGradient::gradient(centre, c.pos, linear, c.inter, all, none, dim, k.n0, l0, stabilise);
       CAPTURE(stabilise);
       CHECK(g.allFinite());
       if (!stabilise) CHECK((g - b).norm() < 1e-9 * b.norm());
     }
-    const Vec3 pair = systems::mps::PressureGradientOp::conservative_pair(linear[centre], linear[j], true, c.pos[j] - c.pos[centre],
+    const Vec3 pair = systems::mps::PressureGradient::conservative_pair(linear[centre], linear[j], true, c.pos[j] - c.pos[centre],
                                                                           c.inter.weight[first], l0);
     CHECK(pair.allFinite());
     CHECK(pair.norm() == 0.0);

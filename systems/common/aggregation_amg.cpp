@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-#include "systems/mps/aggregation_amg.hpp"
+#include "systems/common/aggregation_amg.hpp"
 
-#include "systems/mps/parallel.hpp"
+#include "systems/common/parallel.hpp"
 
 #include <oneapi/tbb/enumerable_thread_specific.h>
 

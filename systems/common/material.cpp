@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "systems/dem/material.hpp"
+#include "systems/common/material.hpp"
 
 #include <fmt/format.h>
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "systems/dem/wall_normals.hpp"
+#include "systems/common/wall_normals.hpp"
 
 #include "engine/store/particle_store.hpp"
 
