@@ -49,37 +49,46 @@ void ContactForce::run(engine::StepContext& ctx) {
   if (log.bodies.size() != bodies.size()) log.bodies.assign(bodies.size(), {});
   for (auto& b : bodies)
     if (b.motion == BodyMotion::Free) b.force_contact.setZero(), b.torque_contact.setZero();
-  auto& touching = touching_;  // per body: a pair in contact this sub-step (no allocation per sub-step)
-  touching.assign(bodies.size(), 0);
-  auto record_log = [&] {
-    for (std::size_t b = 0; b < bodies.size(); ++b) {
-      auto& e = log.bodies[b];
-      if (touching[b] && !e.touching) {
-        if (e.contacts_begun++ == 0) e.first_begin = now, e.velocity_before = bodies[b].velocity;
-      } else if (!touching[b] && e.touching) {
-        if (e.contacts_ended++ == 0) e.first_end = now, e.velocity_after = bodies[b].velocity;
-      }
-      e.touching = touching[b];
-    }
-  };
+  touching_.assign(bodies.size(), 0);  // per body: a pair in contact this sub-step (no allocation per sub-step)
   if (!cand.contact_possible()) {  // nothing can touch in this step: no contact work
     log.active_pairs = 0;
-    record_log();
+    record_log(log, bodies, now);
     report_step_extremes(ctx, sub, 0, 0.0);  // every step, so diagnostics.csv has the columns
     return;
   }
   // A body that moved more than half its skin since the search: search again.
   if (candidates_stale(bodies, state, cand)) ContactSearch::build(ctx, state, cand, dt * static_cast<double>(std::max(1L, sub.count - sub.index)));
+  const double l0 = state.l0;
+  find_partners(ctx, bodies, cand, l0);
+  const auto [active, deepest] = count_contacts(ctx, bodies, cand, l0);
+  pair_constants(bodies, cand, state);
+  pair_forces(ctx, cand, dt, pair_depth(state.dimension, l0));
+  sum_per_body(bodies, cand);
+  log.active_pairs = active;
+  record_log(log, bodies, now);
+  report_step_extremes(ctx, sub, active, deepest / l0);
+}
 
+void ContactForce::record_log(ContactLog& log, const std::vector<engine::Body>& bodies, double now) const {
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    auto& e = log.bodies[b];
+    if (touching_[b] && !e.touching) {
+      if (e.contacts_begun++ == 0) e.first_begin = now, e.velocity_before = bodies[b].velocity;
+    } else if (!touching_[b] && e.touching) {
+      if (e.contacts_ended++ == 0) e.first_end = now, e.velocity_after = bodies[b].velocity;
+    }
+    e.touching = touching_[b];
+  }
+}
+
+// Pass 1: partner (the candidate at the smallest distance), normal and overlap of every slot.
+void ContactForce::find_partners(const engine::StepContext& ctx, const std::vector<engine::Body>& bodies,
+                                 const ContactCandidates& cand, double l0) {
   const auto pos = ctx.read<engine::Position>();
-  const auto vel = ctx.read<engine::Velocity>();
   const auto normal = ctx.read<WallNormal>();
   const auto face = ctx.read<FaceFlag>();
-  const double l0 = state.l0;
   const std::size_t ns = cand.slots.size();
   if (scratch_.size() < ns) scratch_.resize(ns);
-
-  // Pass 1: partner (the candidate at the smallest distance), normal and overlap of every slot.
   axes_.resize(bodies.size());
   for (std::size_t b = 0; b < bodies.size(); ++b) axes_[b] = body_axes(bodies[b]);
   for_each_slot(ns, [&](std::size_t i) {
@@ -106,7 +115,13 @@ void ContactForce::run(engine::StepContext& ctx) {
     sc.overlap = 0.0;
     if (l >= 0 && best.gap < l0) sc.overlap = l0 - best.gap, sc.normal = best.normal;
   });
-  // Pairs in contact per body pair (the mass share of one pair).
+}
+
+// Pairs in contact per body pair (the mass share of one pair), the deepest overlap, and the
+// penetration check.
+ContactForce::Contacts ContactForce::count_contacts(const engine::StepContext& ctx, const std::vector<engine::Body>& bodies,
+                                                    const ContactCandidates& cand, double l0) {
+  const std::size_t ns = cand.slots.size();
   active_per_group_.assign(cand.groups.size(), 0);
   long active = 0;
   double deepest = 0.0;
@@ -124,8 +139,13 @@ void ContactForce::run(engine::StepContext& ctx) {
              bodies[static_cast<std::size_t>(sl.body_k)].label, bodies[static_cast<std::size_t>(sl.body_q)].label,
              deepest / l0, ctx.read<engine::ParticleId>()[static_cast<std::size_t>(sl.k)], max_overlap_fraction_);
   }
+  return {active, deepest};
+}
 
-  // Constants per body pair (Eqs. 19-23), then pass 2: forces.
+// Constants per body pair in contact (Eqs. 19-23).
+void ContactForce::pair_constants(const std::vector<engine::Body>& bodies, const ContactCandidates& cand,
+                                  const ContactSearchState& state) {
+  const double l0 = state.l0;
   const double l_kl = 0.5 * l0;
   const double sqrt_l = std::sqrt(l_kl);
   // Eq. 22's factors are the paper's sqrt(l0) and l0^(1/4) (not l_kl = l0/2: the paper writes
@@ -149,7 +169,13 @@ void ContactForce::run(engine::StepContext& ctx) {
     c.c_t = 2.0 / 7.0 * c.c_n * quart_l0;
     c.friction = m.friction;
   }
-  for_each_slot(ns, [&](std::size_t i) {
+}
+
+// Pass 2: the force of every slot in contact (Eqs. 19-24), its tangential spring updated.
+void ContactForce::pair_forces(const engine::StepContext& ctx, ContactCandidates& cand, double dt, double depth) {
+  const auto pos = ctx.read<engine::Position>();
+  const auto vel = ctx.read<engine::Velocity>();
+  for_each_slot(cand.slots.size(), [&](std::size_t i) {
     const auto& sl = cand.slots[i];
     auto& sc = scratch_[i];
     if (!(sc.overlap > 0.0)) {
@@ -185,25 +211,25 @@ void ContactForce::run(engine::StepContext& ctx) {
     sc.force = (f_n + f_t) / depth;  // per metre of depth in 2D
     sc.midpoint = 0.5 * (pos[static_cast<std::size_t>(sl.k)] + pos[static_cast<std::size_t>(sc.partner)]);
   });
-  // Sum per body in slot order (deterministic), Eqs. 25-27.
-  for (std::size_t i = 0; i < ns; ++i) {
+}
+
+// Sum per body in slot order (deterministic), Eqs. 25-27.
+void ContactForce::sum_per_body(std::vector<engine::Body>& bodies, const ContactCandidates& cand) {
+  for (std::size_t i = 0; i < cand.slots.size(); ++i) {
     const auto& sc = scratch_[i];
     if (!(sc.overlap > 0.0)) continue;
     const auto& sl = cand.slots[i];
     auto& bp = bodies[static_cast<std::size_t>(sl.body_k)];
     bp.force_contact += sc.force;
     bp.torque_contact += (sc.midpoint - bp.com).cross(sc.force);
-    touching[static_cast<std::size_t>(sl.body_k)] = 1;
+    touching_[static_cast<std::size_t>(sl.body_k)] = 1;
     auto& bq = bodies[static_cast<std::size_t>(sl.body_q)];
     if (bq.motion == BodyMotion::Free) {
       bq.force_contact -= sc.force;
       bq.torque_contact -= (sc.midpoint - bq.com).cross(sc.force);
-      touching[static_cast<std::size_t>(sl.body_q)] = 1;
+      touching_[static_cast<std::size_t>(sl.body_q)] = 1;
     }
   }
-  log.active_pairs = active;
-  record_log();
-  report_step_extremes(ctx, sub, active, deepest / l0);
 }
 
 // The diagnostics are per fluid step: the most pairs and the deepest overlap over its sub-steps

@@ -1,9 +1,12 @@
 // SPDX-License-Identifier: MIT
 #pragma once
+#include "engine/store/body_store.hpp"
 #include "engine/system/registry.hpp"
 #include "systems/components/dem.hpp"
 
 namespace systems::dem {
+
+struct ContactSearchState;
 
 /// Carries the tangential spring delta_t of a contact into the tangent plane of the current
 /// normal n (unit): the normal part is removed and the rest scaled back to the spring's old
@@ -107,6 +110,18 @@ class ContactForce final : public engine::SystemBase<ContactForce> {
   long step_pairs_ = 0;
   double step_overlap_l0_ = 0.0;
   void report_step_extremes(engine::StepContext& ctx, const DemSubStep& sub, long pairs, double overlap_l0);
+  struct Contacts {
+    long active = 0;       ///< slots in contact
+    double deepest = 0.0;  ///< largest overlap [m]
+  };
+  void record_log(ContactLog& log, const std::vector<engine::Body>& bodies, double now) const;
+  void find_partners(const engine::StepContext& ctx, const std::vector<engine::Body>& bodies, const ContactCandidates& cand,
+                     double l0);
+  Contacts count_contacts(const engine::StepContext& ctx, const std::vector<engine::Body>& bodies,
+                          const ContactCandidates& cand, double l0);
+  void pair_constants(const std::vector<engine::Body>& bodies, const ContactCandidates& cand, const ContactSearchState& state);
+  void pair_forces(const engine::StepContext& ctx, ContactCandidates& cand, double dt, double depth);
+  void sum_per_body(std::vector<engine::Body>& bodies, const ContactCandidates& cand);
   std::vector<GroupConstants> groups_;
   std::vector<Index> active_per_group_;
   double max_overlap_fraction_;
