@@ -121,15 +121,24 @@ void ContactSearch::run(engine::StepContext& ctx) {
   ctx.report("dem_searches", static_cast<double>(c.builds));
 }
 
-void ContactSearch::build(engine::StepContext& ctx, ContactSearchState& s, ContactCandidates& out, double horizon) {
-  const auto& bodies = ctx.resource<engine::BodyStore>().bodies;
+namespace {
+
+bool is_wall(std::uint8_t kind) {
+  const auto k = static_cast<ParticleKind>(kind);
+  return k == ParticleKind::Wall || k == ParticleKind::FloeWall;
+}
+
+/// Which free bodies are near another moving body, and which near a fixed wall (the broad
+/// phase), after each moving body's skin is set for the coming `horizon` seconds.
+struct NearBodies {
+  std::vector<char> moving, fixed;
+};
+NearBodies broad_phase(const engine::StepContext& ctx, const std::vector<engine::Body>& bodies, ContactSearchState& s,
+                       double horizon) {
   const auto pos = ctx.read<engine::Position>();
-  const auto vel = ctx.read<engine::Velocity>();
   const auto kind = ctx.read<engine::Kind>();
-  const auto bid = ctx.read<engine::BodyId>();
   const std::size_t nb = bodies.size();
   const double l0 = s.l0;
-
   // Per moving body: bounding box of its wall particles, its skin.
   std::vector<Vec3> lo(nb, Vec3::Constant(1e300)), hi(nb, Vec3::Constant(-1e300));
   std::vector<char> moving(nb, 0);
@@ -139,16 +148,15 @@ void ContactSearch::build(engine::StepContext& ctx, ContactSearchState& s, Conta
     moving[b] = 1;
     for (Index i : body.particles) {
       const auto si = static_cast<std::size_t>(i);
-      const auto k = static_cast<ParticleKind>(kind[si]);
-      if (k != ParticleKind::Wall && k != ParticleKind::FloeWall) continue;
+      if (!is_wall(kind[si])) continue;
       lo[b] = lo[b].cwiseMin(pos[si]), hi[b] = hi[b].cwiseMax(pos[si]);
     }
     const double speed = body.motion == BodyMotion::Free ? body.velocity.norm() + body.angular_velocity.norm() * s.radius[b]
                                                         : body.prescribed_velocity(ctx.clock().time).norm();
     s.skin[b] = std::min(2.0 * speed * horizon + 0.05 * l0, 0.25 * l0);
   }
-  // Broad phase among moving bodies (each pair with a free body), and free bodies vs fixed walls.
-  std::vector<char> near_moving(nb, 0), near_fixed(nb, 0);
+  // Each pair with a free body, and free bodies vs the coarse grid of the fixed walls.
+  NearBodies near{std::vector<char>(nb, 0), std::vector<char>(nb, 0)};
   for (std::size_t p = 0; p < nb; ++p) {
     if (bodies[p].motion != BodyMotion::Free) continue;
     for (std::size_t q = 0; q < nb; ++q) {
@@ -157,23 +165,40 @@ void ContactSearch::build(engine::StepContext& ctx, ContactSearchState& s, Conta
       bool overlap = true;
       for (int a = 0; a < 3; ++a)
         if (lo[p][a] - pad > hi[q][a] || lo[q][a] > hi[p][a] + pad) overlap = false;
-      if (overlap) near_moving[p] = near_moving[q] = 1;
+      if (overlap) near.moving[p] = near.moving[q] = 1;
     }
     const auto c0 = cell_of(lo[p] - Vec3::Constant(s.reach + s.skin[p]), s.coarse);
     const auto c1 = cell_of(hi[p] + Vec3::Constant(s.reach + s.skin[p]), s.coarse);
-    for (long i = c0[0]; i <= c1[0] && !near_fixed[p]; ++i)
-      for (long j = c0[1]; j <= c1[1] && !near_fixed[p]; ++j)
-        for (long k = c0[2]; k <= c1[2] && !near_fixed[p]; ++k)
-          if (s.static_coarse.count(cell_key(i, j, k))) near_fixed[p] = 1;
+    for (long i = c0[0]; i <= c1[0] && !near.fixed[p]; ++i)
+      for (long j = c0[1]; j <= c1[1] && !near.fixed[p]; ++j)
+        for (long k = c0[2]; k <= c1[2] && !near.fixed[p]; ++k)
+          if (s.static_coarse.count(cell_key(i, j, k))) near.fixed[p] = 1;
   }
+  return near;
+}
+
+/// The candidate slots of one block of floe-wall particles.
+struct BlockOut {
+  std::vector<ContactCandidates::Slot> slots;
+  std::vector<Index> partners;
+};
+
+/// Narrow phase: for the floe-wall particles of free bodies near something, in blocks (in
+/// order, so the result does not depend on the number of threads), the wall particles of every
+/// other body within reach + skin.
+std::vector<BlockOut> narrow_phase(const engine::StepContext& ctx, const std::vector<engine::Body>& bodies,
+                                   const ContactSearchState& s, const NearBodies& near) {
+  const auto pos = ctx.read<engine::Position>();
+  const auto kind = ctx.read<engine::Kind>();
+  const auto bid = ctx.read<engine::BodyId>();
+  const std::size_t nb = bodies.size();
   // Grid of the wall particles of the moving bodies that are near another moving body.
   std::vector<std::pair<std::uint64_t, Index>> dyn;
   for (std::size_t b = 0; b < nb; ++b) {
-    if (!near_moving[b]) continue;
+    if (!near.moving[b]) continue;
     for (Index i : bodies[b].particles) {
       const auto si = static_cast<std::size_t>(i);
-      const auto k = static_cast<ParticleKind>(kind[si]);
-      if (k != ParticleKind::Wall && k != ParticleKind::FloeWall) continue;
+      if (!is_wall(kind[si])) continue;
       const auto c = cell_of(pos[si], s.cell);
       dyn.emplace_back(cell_key(c[0], c[1], c[2]), i);
     }
@@ -185,21 +210,14 @@ void ContactSearch::build(engine::StepContext& ctx, ContactSearchState& s, Conta
     while (last != dyn.end() && last->first == key) ++last;
     return std::pair{first, last};
   };
-
-  // Narrow phase: the floe-wall particles of free bodies near something, in blocks (in order,
-  // so the result does not depend on the number of threads).
   std::vector<Index> work;
   for (std::size_t b = 0; b < nb; ++b) {
-    if (bodies[b].motion != BodyMotion::Free || !(near_moving[b] || near_fixed[b])) continue;
+    if (bodies[b].motion != BodyMotion::Free || !(near.moving[b] || near.fixed[b])) continue;
     for (Index i : bodies[b].particles)
       if (static_cast<ParticleKind>(kind[static_cast<std::size_t>(i)]) == ParticleKind::FloeWall) work.push_back(i);
   }
   constexpr std::size_t kBlock = 512;
   const std::size_t nblocks = (work.size() + kBlock - 1) / kBlock;
-  struct BlockOut {
-    std::vector<ContactCandidates::Slot> slots;
-    std::vector<Index> partners;
-  };
   std::vector<BlockOut> blocks(nblocks);
   const int ylo = s.dimension == 3 ? -1 : 0, yhi = s.dimension == 3 ? 1 : 0;
   oneapi::tbb::parallel_for(std::size_t{0}, nblocks, [&](std::size_t bi) {
@@ -217,7 +235,7 @@ void ContactSearch::build(engine::StepContext& ctx, ContactSearchState& s, Conta
         for (long dy = ylo; dy <= yhi; ++dy)
           for (long dz = -1; dz <= 1; ++dz) {
             const auto key = cell_key(c[0] + dx, c[1] + dy, c[2] + dz);
-            if (near_fixed[up]) {
+            if (near.fixed[up]) {
               auto it = s.static_cells.find(key);
               if (it != s.static_cells.end())
                 for (Index x = it->second.first; x < it->second.second; ++x) {
@@ -226,7 +244,7 @@ void ContactSearch::build(engine::StepContext& ctx, ContactSearchState& s, Conta
                   if ((pos[static_cast<std::size_t>(l)] - rk).squaredNorm() < r * r) found.emplace_back(bid[static_cast<std::size_t>(l)], l);
                 }
             }
-            if (near_moving[up]) {
+            if (near.moving[up]) {
               auto [first, last] = dyn_range(key);
               for (auto it = first; it != last; ++it) {
                 const Index l = it->second;
@@ -252,8 +270,12 @@ void ContactSearch::build(engine::StepContext& ctx, ContactSearchState& s, Conta
       }
     }
   });
+  return blocks;
+}
 
-  // Concatenate, keep the tangential springs of pairs that were candidates before.
+/// The blocks concatenated into `out`, keeping the tangential springs of pairs that were
+/// candidates before, and each slot's body-pair group.
+void merge_blocks(std::vector<BlockOut>& blocks, ContactCandidates& out) {
   std::vector<std::pair<std::uint64_t, Vec3>> previous;
   previous.reserve(out.slots.size());
   for (std::size_t i = 0; i < out.slots.size(); ++i)
@@ -282,8 +304,17 @@ void ContactSearch::build(engine::StepContext& ctx, ContactSearchState& s, Conta
     }
     sl.group = g->second;
   }
-  out.com_at_build.resize(nb), out.q_at_build.resize(nb);
-  for (std::size_t b = 0; b < nb; ++b) out.com_at_build[b] = bodies[b].com, out.q_at_build[b] = bodies[b].orientation;
+}
+
+}  // namespace
+
+void ContactSearch::build(engine::StepContext& ctx, ContactSearchState& s, ContactCandidates& out, double horizon) {
+  const auto& bodies = ctx.resource<engine::BodyStore>().bodies;
+  const NearBodies near = broad_phase(ctx, bodies, s, horizon);
+  auto blocks = narrow_phase(ctx, bodies, s, near);
+  merge_blocks(blocks, out);
+  out.com_at_build.resize(bodies.size()), out.q_at_build.resize(bodies.size());
+  for (std::size_t b = 0; b < bodies.size(); ++b) out.com_at_build[b] = bodies[b].com, out.q_at_build[b] = bodies[b].orientation;
   ++out.builds;
   plan(ctx, s, out, horizon);
 }
