@@ -6,11 +6,8 @@
 
 #include <fmt/format.h>
 
-#include <unistd.h>
-
 #include <array>
 #include <cerrno>
-#include <filesystem>
 
 namespace engine {
 
@@ -77,13 +74,7 @@ BodyWriter::BodyWriter(const std::string& dir, const StateSection& at) {
   csv_path_ = dir + "/bodies.csv", h5_path_ = dir + "/bodies.h5";
   csv_bytes_ = at.get<long>("csv_bytes");
   rows_ = at.get<hsize_t>("rows");
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(csv_path_, ec);
-  if (ec || static_cast<long>(size) < csv_bytes_)
-    throw CheckpointError(fmt::format("{} is missing or shorter than at the checkpoint ({} bytes): the folder does not hold "
-                                      "the run the checkpoint belongs to", csv_path_, csv_bytes_));
-  errno = 0;
-  check_write(::truncate(csv_path_.c_str(), csv_bytes_) == 0, csv_path_, "cutting off the rows after the checkpoint");
+  cut_back_to(csv_path_, csv_bytes_);
   csv_ = std::fopen(csv_path_.c_str(), "a");
   check_write(csv_ != nullptr, csv_path_, "opening for appending");
   file_ = H5Fopen(h5_path_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);

@@ -5,12 +5,7 @@
 
 #include <fmt/format.h>
 
-#include "engine/store/state.hpp"
-
-#include <unistd.h>
-
 #include <cerrno>
-#include <filesystem>
 
 namespace engine {
 
@@ -37,13 +32,7 @@ void CsvWriter::put(const std::string& text) {
 }
 
 CsvWriter CsvWriter::resume(const std::string& path, long bytes) {
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec || static_cast<long>(size) < bytes)
-    throw CheckpointError(fmt::format("{} is {} than at the checkpoint ({} bytes): the folder does not hold the run the "
-                                      "checkpoint belongs to", path, ec ? "missing, or no longer readable" : "shorter", bytes));
-  errno = 0;
-  check_write(::truncate(path.c_str(), bytes) == 0, path, "cutting off the rows after the checkpoint");
+  cut_back_to(path, bytes);
   CsvWriter w;
   w.path_ = path;
   w.f_ = std::fopen(path.c_str(), "a");

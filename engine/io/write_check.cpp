@@ -1,7 +1,12 @@
 // SPDX-License-Identifier: MIT
 #include "engine/io/write_check.hpp"
 
+#include "engine/store/state.hpp"
+
+#include <unistd.h>
+
 #include <cerrno>
+#include <filesystem>
 #include <cstdio>
 #include <cstring>
 
@@ -30,6 +35,16 @@ void probe_writable(const std::string& file) {
   std::fclose(f);
   errno = err;
   check_write(ok, file, "creating the file");
+}
+
+void cut_back_to(const std::string& file, long bytes) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(file, ec);
+  if (ec || static_cast<long>(size) < bytes)
+    throw CheckpointError(fmt::format("{} is {} than at the checkpoint ({} bytes): the folder does not hold the run the "
+                                      "checkpoint belongs to", file, ec ? "missing, or no longer readable" : "shorter", bytes));
+  errno = 0;
+  check_write(::truncate(file.c_str(), bytes) == 0, file, "cutting off what was written after the checkpoint");
 }
 
 void set_hdf5_error_printing(bool on) {

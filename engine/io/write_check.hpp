@@ -23,4 +23,10 @@ void probe_writable(const std::string& file);
 /// HDF5's automatic error printing: off by default in floe, on for --verbose.
 void set_hdf5_error_printing(bool on);
 
+/// Cuts a file a resumed run continues back to the length a checkpoint recorded (what was
+/// written after the checkpoint is written again). Throws CheckpointError if the file is
+/// missing or shorter (the folder does not hold the checkpoint's run), WriteError if it cannot
+/// be cut.
+void cut_back_to(const std::string& file, long bytes);
+
 }  // namespace engine

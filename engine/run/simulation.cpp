@@ -216,7 +216,6 @@ StateArchive Simulation::capture() const {
 
 void Simulation::restore(const StateArchive& archive) {
   setup_once();  // what setup() makes from the scene first; the checkpoint's state then replaces it
-  const StateSection root(archive, "");
   std::vector<Index> counts;
   StateSection(archive, "layout/").get_vector("counts", counts);
   for (std::size_t k = 0; k < kParticleKindCount; ++k) {

@@ -97,14 +97,6 @@ class ResourceStore {
     restoring_ = std::move(archive);
     for (const auto& [name, fns] : savers_) load_one(name);
   }
-  /// Names of resources the checkpoint holds that were not (yet) restored.
-  std::vector<std::string> not_restored() const {
-    std::vector<std::string> out;
-    if (!restoring_) return out;
-    for (const auto& n : StateSection(*restoring_, "resources/").get_strings("names"))
-      if (!restored_.count(n)) out.push_back(n);
-    return out;
-  }
   void finish_restore() { restoring_.reset(); }
 
  private:
@@ -114,7 +106,6 @@ class ResourceStore {
     if (std::find(listed.begin(), listed.end(), name) == listed.end())
       throw CheckpointError("it holds no resource '" + name + "', which this scene's systems keep (written by another floe version)");
     savers_.at(name).load(items_.at(name), StateSection(*restoring_, "resources/" + name + "/"));
-    restored_[name] = true;
   }
   struct SaveLoad {
     void (*save)(const std::any&, StateSection&);
@@ -123,7 +114,6 @@ class ResourceStore {
   std::map<std::string, std::any> items_;
   std::map<std::string, SaveLoad> savers_;
   std::shared_ptr<const StateArchive> restoring_;
-  std::map<std::string, bool> restored_;
 };
 
 }  // namespace engine

@@ -19,7 +19,13 @@
 
 namespace fs = std::filesystem;
 using floe_test::run_floe;
+using floe_test::fresh_dir;
+using floe_test::shell;
 using floe_test::write_temp;
+
+namespace {
+std::string read(const fs::path& p) { return floe_test::read_file(p.string()); }
+}  // namespace
 
 namespace {
 
@@ -46,30 +52,8 @@ type = "volume_error"
 name = "volume_error"
 )";
 
-std::string fresh_dir(const std::string& name) {
-  const fs::path d = fs::path(write_temp(name + ".keep", "")).parent_path() / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
-}
 
-std::string read(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 
-/// Runs a shell command line (not only floe) and returns its output.
-std::string shell(const std::string& cmd) {
-  std::string out;
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  REQUIRE(p);
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), static_cast<int>(buf.size()), p)) out += buf.data();
-  pclose(p);
-  return out;
-}
 
 }  // namespace
 

@@ -31,6 +31,30 @@ std::unique_ptr<engine::Simulation> load_text(const std::string& text, const std
   return engine::Simulation::from_string(text, "test.toml", overrides, registry());
 }
 
+std::string fresh_dir(const std::string& name) {
+  const std::filesystem::path d = std::filesystem::path(write_temp(name + ".keep", "")).parent_path() / name;
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d.string();
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string shell(const std::string& cmd) {
+  std::string out;
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) throw std::runtime_error("cannot run " + cmd);
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), static_cast<int>(buf.size()), p)) out += buf.data();
+  pclose(p);
+  return out;
+}
+
 Command run_floe(const std::string& args) {
   Command c;
   const std::string cmd = std::string(FLOE_EXE) + " " + args + " 2>&1";

@@ -27,6 +27,12 @@ struct Command {
 Command run_floe(const std::string& args);
 /// Writes `text` to a fresh file in a temporary directory and returns its path.
 std::string write_temp(const std::string& filename, const std::string& text);
+/// An empty folder `name` in the temporary directory (emptied if it exists).
+std::string fresh_dir(const std::string& name);
+/// A file's whole contents, bytes as they are ("" if it cannot be read).
+std::string read_file(const std::string& path);
+/// Runs a shell command line (not only floe) and returns its stdout and stderr.
+std::string shell(const std::string& cmd);
 
 /// The "observables" object of a run's summary.json (name -> value; `null` reads NaN).
 std::map<std::string, double> summary_observables(const std::string& run_dir);
