@@ -21,8 +21,11 @@ struct Kernel {
   /// w(r); r is clamped at 1e-3 l0 so two coincident particles give a large finite weight.
   double weight(double r) const {
     if (r >= re) return 0.0;
-    return re / std::max(r, 1e-3 * l0) - 1.0;
+    return weight_inside(r);
   }
+  /// w(r) for r < r_e, without the test: loops that weigh entries beyond r_e too (and mask
+  /// them) call it to stay branch-free. Finite for every r >= 0.
+  double weight_inside(double r) const { return re / std::max(r, 1e-3 * l0) - 1.0; }
   /// 2d / (lambda n0): the factor of the Laplacian model (Eqs. 7, 15) [1/m^2].
   double laplacian_factor() const { return 2.0 * dim / (lambda * n0); }
 

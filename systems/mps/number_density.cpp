@@ -30,14 +30,18 @@ void NumberDensity::run(engine::StepContext& ctx) {
     const auto si = static_cast<std::size_t>(i);
     std::size_t out = inter.offsets[si];
     double sum = 0.0;
+    // Branch-free: the list holds the skin too, and once the flow has disordered the lattice
+    // whether an entry lies within r_e follows no pattern a branch predictor can learn (about
+    // 40 % do not). Every entry is weighed and written; the cursor advances only for those
+    // inside, and the others add w * 0 = 0 to the sum (no sum changes: the same digits).
     for (std::size_t k = nl.offsets[si]; k < nl.offsets[si + 1]; ++k) {
       const Index j = nl.index[k];
       const double r2 = (pos[static_cast<std::size_t>(j)] - pos[si]).squaredNorm();
-      if (r2 >= re2) continue;
-      const double w = fluid_.kernel.weight(std::sqrt(r2));
+      const bool inside = r2 < re2;
+      const double w = fluid_.kernel.weight_inside(std::sqrt(r2)) * static_cast<double>(inside);
       inter.index[out] = j;
       inter.weight[out] = w;
-      ++out;
+      out += static_cast<std::size_t>(inside);
       sum += w;
     }
     inter.count[si] = static_cast<Index>(out - inter.offsets[si]);
