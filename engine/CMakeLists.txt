@@ -4,6 +4,7 @@ add_library(floe_engine STATIC
   scene/config.cpp
   scene/scene.cpp
   store/particle_store.cpp
+  store/motion_history.cpp
   system/system.cpp
   system/registry.cpp
   graph/step_graph.cpp

@@ -19,7 +19,8 @@ floe_add_test_suite(test_engine
   engine/test_particle_store.cpp
   engine/test_step_graph.cpp
   engine/test_scene_config.cpp
-  engine/test_output.cpp)
+  engine/test_output.cpp
+  engine/test_motion_history.cpp)
 floe_add_test_suite(test_systems
   systems/test_mps_operators.cpp
   systems/test_collision.cpp
@@ -27,7 +28,8 @@ floe_add_test_suite(test_systems
   systems/test_rigid_integrate.cpp
   systems/test_dem_contact.cpp
   systems/test_pressure_force.cpp
-  systems/test_observers.cpp)
+  systems/test_observers.cpp
+  systems/test_prescribed_motion.cpp)
 floe_add_test_suite(test_cli
   cli/test_scene_errors.cpp
   cli/test_tools.cpp

@@ -191,6 +191,10 @@ StateArchive Simulation::capture() const {
   meta.put_string("scene_text", scene_text_);
   meta.put_string("scene_file", cfg_->file());
   meta.put_strings("overrides", overrides_);
+  std::vector<std::string> attached_names, attached_texts;
+  for (const auto& [name, text] : cfg_->attachments()) attached_names.push_back(name), attached_texts.push_back(text);
+  meta.put_strings("attachment_names", attached_names);
+  meta.put_strings("attachment_texts", attached_texts);
   meta.put("force", static_cast<std::uint8_t>(force_));
   meta.put("threads", static_cast<int>(oneapi::tbb::this_task_arena::max_concurrency()));
   std::vector<Index> counts;
@@ -266,8 +270,16 @@ std::unique_ptr<Simulation> Simulation::resume(const std::string& dir, const Sys
     LoadOptions load = options.load;
     load.force = load.force || meta.get<std::uint8_t>("force") != 0;
     const std::string text = meta.get_string("scene_text");
-    sim.reset(new Simulation(SceneConfig::from_string(text, meta.get_string("scene_file")), text,
-                             meta.get_strings("overrides"), registry, load));
+    auto cfg = SceneConfig::from_string(text, meta.get_string("scene_file"));
+    // The files the scene named (CSV tables) as they were read, not as they are now (a
+    // checkpoint of a scene that names none may not hold the lists).
+    std::vector<std::string> names, texts;
+    if (meta.has("attachment_names")) names = meta.get_strings("attachment_names"), texts = meta.get_strings("attachment_texts");
+    if (names.size() != texts.size()) throw CheckpointError("its list of the scene's files is damaged");
+    std::map<std::string, std::string> attached;
+    for (std::size_t i = 0; i < names.size(); ++i) attached.emplace(names[i], texts[i]);
+    cfg->set_attachments(std::move(attached));
+    sim.reset(new Simulation(cfg, text, meta.get_strings("overrides"), registry, load));
     sim->restore(archive);
     if (!StateSection(archive, "").has("output/next_output"))
       throw CheckpointError("it holds no output state (damaged)");

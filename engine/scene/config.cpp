@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 namespace engine {
@@ -159,6 +160,29 @@ void SceneConfig::accept(const std::string& table_path, const std::string& key, 
 std::string SceneConfig::where(const toml::node* n) const {
   if (n && n->source().begin.line > 0) return fmt::format("{}:{}", file_, n->source().begin.line);
   return file_;
+}
+
+const std::string& SceneConfig::attachment(const std::string& path, const std::string& key_where) {
+  if (auto it = attachments_.find(path); it != attachments_.end()) return it->second;
+  std::filesystem::path full(path);
+  if (full.is_relative()) full = std::filesystem::path(file_).parent_path() / full;
+  // A regular file only (not a folder, a device or a pipe that never ends), of a size a table
+  // of points can have.
+  constexpr std::uintmax_t kMaxBytes = 64u << 20;
+  std::error_code ec;
+  const bool regular = std::filesystem::is_regular_file(full, ec);
+  std::ifstream in;
+  if (regular) in.open(full, std::ios::binary);
+  if (!regular || !in)
+    scene_error("{}: cannot read '{}' ({}; a relative path is taken from the scene file's folder); give a readable CSV file",
+                key_where, path, full.string());
+  if (const auto bytes = std::filesystem::file_size(full, ec); !ec && bytes > kMaxBytes)
+    scene_error("{}: '{}' holds {} bytes; a table of points up to {} MiB is accepted", key_where, path, bytes, kMaxBytes >> 20);
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string contents = text.str();
+  if (contents.find('\0') != std::string::npos) scene_error("{}: '{}' is not a text file; give a CSV file", key_where, path);
+  return attachments_.emplace(path, contents).first->second;
 }
 
 void SceneConfig::check_unknown_keys() const { check_table(root_, ""); }
@@ -317,6 +341,69 @@ std::vector<std::string> ConfigTable::get_string_list(std::string_view key, std:
     out.push_back(e.value<std::string>().value());
   }
   return out;
+}
+
+std::vector<std::vector<double>> ConfigTable::get_rows(std::string_view key, std::size_t columns, std::string_view header,
+                                                       std::string_view doc) {
+  record(key, fmt::format("array of [{}] rows, or a CSV file", header), doc, "none");
+  const toml::node* n = node(key);
+  std::vector<std::vector<double>> rows;
+  if (!n) return rows;
+  auto check_row = [&](const std::vector<double>& row, const std::string& where) {
+    if (row.size() != columns)
+      fail(key, fmt::format("{}has {} numbers, expected {}: [{}]", where, row.size(), columns, header));
+    for (double v : row)
+      if (!std::isfinite(v)) fail(key, fmt::format("{}has a number that is not finite", where));
+  };
+  if (const auto* path = n->as_string()) {
+    // CSV: numbers separated by commas (spaces around them allowed), one row a line.
+    const std::string file = path->get();
+    std::istringstream in(cfg_->attachment(file, fmt::format("{}: {}", cfg_->where(n), qualified(key))));
+    std::size_t line_no = 0;
+    bool header_seen = false;
+    for (std::string line; std::getline(in, line);) {
+      ++line_no;
+      if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      std::vector<double> row;
+      bool numeric = true;
+      std::stringstream fields(line);
+      for (std::string f; std::getline(fields, f, ',');) {
+        const auto b = f.find_first_not_of(" \t\r"), e = f.find_last_not_of(" \t\r");
+        const std::string field = b == std::string::npos ? std::string() : f.substr(b, e - b + 1);
+        char* end = nullptr;
+        const double v = std::strtod(field.c_str(), &end);
+        if (field.empty() || end != field.c_str() + field.size()) numeric = false;
+        row.push_back(v);
+      }
+      if (!numeric) {
+        if (rows.empty() && !header_seen) {  // the column names
+          header_seen = true;
+          continue;
+        }
+        fail(key, fmt::format("{}:{}: '{}' is not a row of numbers; expected {} numbers: {}", file, line_no, line, columns,
+                              header));
+      }
+      check_row(row, fmt::format("{}:{}: the row ", file, line_no));
+      rows.push_back(std::move(row));
+    }
+    if (rows.empty()) fail(key, fmt::format("{} holds no rows of numbers; expected rows of {}", file, header));
+    return rows;
+  }
+  const auto* arr = n->as_array();
+  if (!arr) fail(key, fmt::format("is {}, expected an array of [{}] rows or a CSV file name", type_name(*n), header));
+  for (std::size_t r = 0; r < arr->size(); ++r) {
+    const auto* row_arr = (*arr)[r].as_array();
+    if (!row_arr) fail(key, fmt::format("row {} is {}, expected an array [{}]", r, type_name((*arr)[r]), header));
+    std::vector<double> row;
+    for (const auto& e : *row_arr) {
+      if (!e.is_number()) fail(key, fmt::format("row {} has an element that is {}, expected numbers", r, type_name(e)));
+      row.push_back(e.value<double>().value());
+    }
+    check_row(row, fmt::format("row {} ", r));
+    rows.push_back(std::move(row));
+  }
+  return rows;
 }
 
 Vec3 ConfigTable::get_vector(std::string_view key, int dim, Vec3 fallback, std::string_view doc) {

@@ -64,6 +64,12 @@ class SceneConfig {
   void accept(const std::string& table_path, const std::string& key, KeyDoc doc);
   const std::map<std::string, std::map<std::string, KeyDoc>>& accepted() const { return accepted_; }
   std::string where(const toml::node* n) const;  ///< "file:line"
+  /// The text of a file the scene names (a CSV table), by the path as written there, relative to
+  /// the scene file's folder. Read once and kept: a checkpoint stores it, so a resumed run reads
+  /// the same numbers if the file has changed or gone. Throws SceneError naming `key_where`.
+  const std::string& attachment(const std::string& path, const std::string& key_where);
+  const std::map<std::string, std::string>& attachments() const { return attachments_; }
+  void set_attachments(std::map<std::string, std::string> a) { attachments_ = std::move(a); }
 
  private:
   void check_table(const toml::table& t, const std::string& path) const;
@@ -72,6 +78,7 @@ class SceneConfig {
   double memory_limit_ = 0.0;
   toml::table root_;
   std::map<std::string, std::map<std::string, KeyDoc>> accepted_;
+  std::map<std::string, std::string> attachments_;
 };
 
 /// A view of one table of the scene (the root, `[time]`, one `[[fluid_block]]`, ...).
@@ -100,6 +107,11 @@ class ConfigTable {
                                     std::string_view doc);
   std::vector<std::string> get_string_list(std::string_view key, std::vector<std::string> fallback,
                                            std::string_view doc);
+  /// Rows of `columns` finite numbers each (named by `header`, e.g. "t, vx, vy, vz"): an inline
+  /// array of arrays, or a string naming a CSV file (relative to the scene file; '#' comments,
+  /// blank lines and one header line of names are skipped). Absent: no rows.
+  std::vector<std::vector<double>> get_rows(std::string_view key, std::size_t columns, std::string_view header,
+                                            std::string_view doc);
 
   /// A sub-table; an absent one reads as empty (its keys then all take their defaults).
   ConfigTable table(std::string_view key, std::string_view doc);

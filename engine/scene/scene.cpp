@@ -76,9 +76,54 @@ struct Point {
 
 bool SceneDescription::has_moving_solids() const {
   for (const auto& s : solid_boxes)
-    if (s.velocity.squaredNorm() > 0.0) return true;
+    if (s.velocity.squaredNorm() > 0.0 || !s.history.empty()) return true;
   return false;
 }
+
+namespace {
+/// `velocity_history` or `position_history` of a [[solid_box]]: rows [t, components of dim],
+/// inline or from a CSV file, times strictly increasing from t >= 0; a position history starts
+/// at zero displacement (the box starts where min and max put it).
+void read_motion_history(ConfigTable& t, SolidBox& s, int dim) {
+  const std::string comps = dim == 2 ? "x, z" : "x, y, z";
+  const auto header = [&](const char* prefix) {
+    std::string h = "t";
+    for (char c : comps)
+      if (c != ',' && c != ' ') h += fmt::format(", {}{}", prefix, c);
+    return h;
+  };
+  const std::size_t columns = 1 + static_cast<std::size_t>(dim);
+  const auto v_rows = t.get_rows("velocity_history", columns, header("v"),
+                                 "prescribed velocity at points of time [s, m/s], linear between them, at rest "
+                                 "outside them; inline rows or a CSV file (instead of velocity)");
+  const auto x_rows = t.get_rows("position_history", columns, header("d"),
+                                 "displacement from where min/max put the box at points of time [s, m], a "
+                                 "monotone cubic between them, at rest outside them; inline rows or a CSV file");
+  if (v_rows.empty() && x_rows.empty()) return;
+  const char* key = v_rows.empty() ? "position_history" : "velocity_history";
+  if (!v_rows.empty() && !x_rows.empty()) t.fail("position_history", "give one of velocity_history and position_history");
+  for (const char* legacy : {"velocity", "motion_start", "motion_end"})
+    if (t.has(legacy))
+      t.fail(key, fmt::format("comes with {}: give either velocity (with motion_start, motion_end) or a history", legacy));
+  const auto& rows = v_rows.empty() ? x_rows : v_rows;
+  if (rows.size() < 2) t.fail(key, "needs at least two rows (points of time)");
+  std::vector<double> times;
+  std::vector<Vec3> values;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const auto& row = rows[r];
+    if (r == 0 && row[0] < 0.0) t.fail(key, fmt::format("row 0: t = {} is before the start (t >= 0 accepted)", row[0]));
+    if (r > 0 && !(row[0] > times.back()))
+      t.fail(key, fmt::format("row {}: t = {} does not come after the row before (t = {}); times must increase", r, row[0],
+                              times.back()));
+    times.push_back(row[0]);
+    values.push_back(dim == 2 ? Vec3(row[1], 0.0, row[2]) : Vec3(row[1], row[2], row[3]));
+  }
+  if (!x_rows.empty() && values.front().squaredNorm() > 0.0)
+    t.fail(key, "row 0: the displacement must be zero (the box starts where min and max put it; move them instead)");
+  s.history = v_rows.empty() ? MotionHistory::position_table(std::move(times), std::move(values))
+                             : MotionHistory::velocity_table(std::move(times), std::move(values));
+}
+}  // namespace
 
 namespace {
 /// Names end up as CSV headers and cells (observables.csv, bodies.csv): refuse the characters
@@ -213,6 +258,7 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
     s.motion_start = t.get_real("motion_start", 0.0, Bounds::non_negative(), "time the motion starts [s]");
     s.motion_end = t.get_real("motion_end", d.end_time, Bounds::non_negative(), "time the motion stops [s]");
     if (s.motion_end < s.motion_start) t.fail("motion_end", "must not be before motion_start");
+    read_motion_history(t, s, dim);
     s.material = t.get_string("material", "", "name of its [material.<name>] table (rigid-body contact)");
     d.solid_boxes.push_back(s);
   }
@@ -411,12 +457,19 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
     if (s.velocity.squaredNorm() > 0.0) {
       b.motion = BodyMotion::Prescribed;
       b.prescribed.push_back({s.motion_start, s.motion_end, s.velocity});
+    } else if (!s.history.empty()) {
+      b.motion = BodyMotion::Prescribed;
+      b.history = s.history;
     }
     const auto n = lattice_counts(boxes[si], "max", s.max - s.min, l0, dim, s.min_layers);
     d.notes.push_back(fmt::format("solid '{}': {:.4g} x {:.4g} x {:.4g} m on the lattice{}", s.label,
                                   static_cast<double>(n[0]) * l0, dim == 2 ? 0.0 : static_cast<double>(n[1]) * l0,
                                   static_cast<double>(n[2]) * l0,
-                                  b.motion == BodyMotion::Prescribed ? fmt::format(", moving at ({:.3g}, {:.3g}, {:.3g}) m/s from {} s to {} s",
+                                  !b.history.empty()
+                                      ? fmt::format(", moving with a {} history from {} s to {} s",
+                                                    b.history.kind() == MotionHistory::Kind::Velocity ? "velocity" : "position",
+                                                    b.history.t_first(), b.history.t_last())
+                                  : b.motion == BodyMotion::Prescribed ? fmt::format(", moving at ({:.3g}, {:.3g}, {:.3g}) m/s from {} s to {} s",
                                                                                    s.velocity.x(), s.velocity.y(), s.velocity.z(),
                                                                                    s.motion_start, s.motion_end)
                                                                      : ""));
@@ -568,7 +621,17 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
   for (const auto& p : solid) {
     const Body& b = bodies.bodies[static_cast<std::size_t>(p.body)];
     check_inside(p.r, fmt::format("a particle of solid '{}'", b.label));
-    if (b.motion == BodyMotion::Prescribed) {
+    if (!b.history.empty()) {
+      // The displacement's extremes lie at the table's points, where a velocity changes sign, or
+      // at the end time.
+      Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
+      for (double te : b.history.extreme_times(d.end_time)) {
+        const Vec3 x = b.history.displacement(te);
+        lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
+      }
+      check_inside(p.r + lo, fmt::format("during its prescribed motion, a particle of solid '{}'", b.label));
+      check_inside(p.r + hi, fmt::format("during its prescribed motion, a particle of solid '{}'", b.label));
+    } else if (b.motion == BodyMotion::Prescribed) {
       Vec3 travel = Vec3::Zero();
       for (const auto& seg : b.prescribed)
         travel += seg.velocity * std::max(0.0, std::min(seg.t_end, d.end_time) - seg.t_begin);

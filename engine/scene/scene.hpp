@@ -39,6 +39,7 @@ struct SolidBox {
   int min_layers = 3;
   Vec3 velocity = Vec3::Zero();
   double motion_start = 0.0, motion_end = 0.0;
+  MotionHistory history;  ///< velocity_history / position_history (then velocity is zero)
   std::string material;  ///< name of a [material.<name>] table (needed when floes touch it)
 };
 

@@ -4,6 +4,7 @@
 /// Every particle of a solid carries the body's index in its `body` column. The engine only
 /// stores the state; moving it is the job of systems (motion/prescribed, the DEM systems).
 #include "engine/core/types.hpp"
+#include "engine/store/motion_history.hpp"
 #include "engine/store/state.hpp"
 
 #include <Eigen/Geometry>
@@ -23,7 +24,8 @@ struct VelocitySegment {
 struct Body {
   std::string label;          ///< name in the scene (e.g. "gate", "tank", "B1")
   BodyMotion motion = BodyMotion::Fixed;
-  std::vector<VelocitySegment> prescribed;  ///< for BodyMotion::Prescribed
+  std::vector<VelocitySegment> prescribed;  ///< for BodyMotion::Prescribed: constant pieces, or
+  MotionHistory history;                    ///< a table of points (then `prescribed` is empty)
   double mass = 0.0;          ///< [kg]; 0 for fixed and prescribed solids
   Mat3 inertia_body = Mat3::Zero();   ///< inertia tensor in the body frame about the CM [kg m^2]
   Vec3 com = Vec3::Zero();            ///< centre of mass [m]
@@ -41,11 +43,23 @@ struct Body {
     const Mat3 r = orientation.toRotationMatrix();
     return r * inertia_body * r.transpose();
   }
-  /// Prescribed velocity at time t (zero outside every segment).
+  /// Prescribed velocity at time t (zero outside every segment and outside the table).
   Vec3 prescribed_velocity(double t) const {
+    if (!history.empty()) return history.velocity(t);
     for (const auto& s : prescribed)
       if (t >= s.t_begin && t < s.t_end) return s.velocity;
     return Vec3::Zero();
+  }
+  /// The velocity a step [t, t + dt] moves the body with: a constant piece's velocity is held
+  /// over the step in which t falls (so the step in which a piece ends moves a whole dt); a
+  /// table gives the mean velocity over the step, its displacement integrated exactly.
+  Vec3 prescribed_step_velocity(double t, double dt) const {
+    return history.empty() ? prescribed_velocity(t) : history.mean_velocity(t, dt);
+  }
+  /// A bound of the prescribed speed over [t, t + window] [m/s]; constant pieces give the
+  /// speed at t (what the contact skin has always used for them).
+  double prescribed_speed_bound(double t, double window) const {
+    return history.empty() ? prescribed_velocity(t).norm() : history.max_speed(t, t + window);
   }
 };
 

@@ -152,7 +152,7 @@ NearBodies broad_phase(const engine::StepContext& ctx, const std::vector<engine:
       lo[b] = lo[b].cwiseMin(pos[si]), hi[b] = hi[b].cwiseMax(pos[si]);
     }
     const double speed = body.motion == BodyMotion::Free ? body.velocity.norm() + body.angular_velocity.norm() * s.radius[b]
-                                                        : body.prescribed_velocity(ctx.clock().time).norm();
+                                                        : body.prescribed_speed_bound(ctx.clock().time, horizon);
     s.skin[b] = std::min(2.0 * speed * horizon + 0.05 * l0, 0.25 * l0);
   }
   // Each pair with a free body, and free bodies vs the coarse grid of the fixed walls.

@@ -17,8 +17,9 @@ void Prescribed::run(engine::StepContext& ctx) {
   auto vel = ctx.write<engine::Velocity>();
   for (auto& b : bodies.bodies) {
     if (b.motion != engine::BodyMotion::Prescribed) continue;
-    // Velocity held over [t, t + dt): the solid ends the step where the history puts it.
-    const engine::Vec3 v = b.prescribed_velocity(clock.time);
+    // The solid ends the step where the history puts it, its particles moving with the mean
+    // velocity over the step (Body::prescribed_step_velocity).
+    const engine::Vec3 v = b.prescribed_step_velocity(clock.time, clock.dt);
     for (engine::Index i : b.particles) {
       pos[static_cast<std::size_t>(i)] += clock.dt * v;
       vel[static_cast<std::size_t>(i)] = v;

@@ -250,6 +250,25 @@ TEST_CASE("Checkpoint.a_fluid_run_stopped_at_half_time_and_resumed_gives_the_sam
   check_same_run(full, part, false);
 }
 
+TEST_CASE("Checkpoint.a_gate_history_read_from_a_csv_resumes_with_the_numbers_it_was_read_with") {
+  // The dam break held by a gate that rises along a CSV position history. After the checkpoint
+  // the file is rewritten with other numbers: the resumed run must still follow the numbers the
+  // run started with (the checkpoint keeps them) and give the uninterrupted run's digits.
+  const std::string gate = "[[solid_box]]\nlabel = \"gate\"\nmin = [0.1, 0.0]\nmax = [0.12, 0.2]\n"
+                           "position_history = \"ck_gate.csv\"\n";
+  const std::string scene = write_temp("ck_gate.toml", kFluidScene + gate);
+  write_temp("ck_gate.csv", "t, dx, dz\n0, 0, 0\n0.02, 0, 0.002\n0.08, 0, 0.03\n0.2, 0, 0.04\n");
+  const std::string full = fresh_dir("ck_gate_full"), part = fresh_dir("ck_gate_part");
+  REQUIRE(run_floe("run " + scene + " --quiet --threads 2 --out " + full).exit_code == 0);
+  REQUIRE(run_floe("run " + scene + " --quiet --threads 2 --set end_time=0.1 --out " + part).exit_code == 0);
+  write_temp("ck_gate.csv", "t, dx, dz\n0, 0, 0\n0.2, 0, 0.001\n");
+  fs::remove(scene);
+  const auto r = run_floe("resume " + part + " --end-time 0.2 --quiet --threads 2");
+  CAPTURE(r.output);
+  REQUIRE(r.exit_code == 0);
+  check_same_run(full, part, false);
+}
+
 TEST_CASE("Checkpoint.floes_in_contact_interrupted_with_ctrl_c_and_resumed_give_the_same_digits") {
   const std::string scene = write_temp("ck_floes.toml", kFloeScene);
   const std::string full = fresh_dir("ck_floes_full"), part = fresh_dir("ck_floes_part");

@@ -93,6 +93,36 @@ TEST_CASE("SceneErrors.fluid_or_wall_outside_the_domain") {
                      "at the end of its prescribed motion, a particle of solid 'gate'");
 }
 
+TEST_CASE("SceneErrors.bad_gate_histories_are_refused_with_the_row_and_what_is_accepted") {
+  const std::string gate = kGood + "[[solid_box]]\nlabel = \"gate\"\nmin = [0.1, 0.0]\nmax = [0.11, 0.2]\n";
+  expect_input_error("history_columns.toml", gate + "velocity_history = [[0.0, 0.1], [0.1, 0.0, 0.1]]\n",
+                     "[solid_box[0]] velocity_history: row 0 has 2 numbers, expected 3: [t, vx, vz]");
+  expect_input_error("history_order.toml", gate + "velocity_history = [[0.0, 0.0, 0.1], [0.2, 0.0, 0.1], [0.1, 0.0, 0.0]]\n",
+                     "row 2: t = 0.1 does not come after the row before (t = 0.2); times must increase");
+  expect_input_error("history_one_row.toml", gate + "velocity_history = [[0.0, 0.0, 0.1]]\n", "needs at least two rows");
+  expect_input_error("history_and_velocity.toml", gate + "velocity = [0.0, 0.1]\nvelocity_history = [[0.0, 0.0, 0.1], [0.1, 0.0, 0.1]]\n",
+                     "velocity_history: comes with velocity: give either velocity (with motion_start, motion_end) or a history");
+  expect_input_error("two_histories.toml",
+                     gate + "velocity_history = [[0.0, 0.0, 0.1], [0.1, 0.0, 0.1]]\nposition_history = [[0.0, 0.0, 0.0], [0.1, 0.0, 0.01]]\n",
+                     "give one of velocity_history and position_history");
+  expect_input_error("history_jump.toml", gate + "position_history = [[0.0, 0.0, 0.01], [0.1, 0.0, 0.02]]\n",
+                     "row 0: the displacement must be zero");
+  // Up 12.5 cm and back to 5 cm by the end time: the highest point (t = 0.03 s) leaves the domain.
+  expect_input_error("history_leaves.toml", gate + "velocity_history = [[0.0, 0.0, 5.0], [0.02, 0.0, 5.0], [0.04, 0.0, -5.0], [0.05, 0.0, -5.0]]\n",
+                     "during its prescribed motion, a particle of solid 'gate'");
+  expect_input_error("history_no_file.toml", gate + "position_history = \"no_such_gate.csv\"\n",
+                     "[solid_box[0]] position_history: cannot read 'no_such_gate.csv'");
+  // A CSV beside the scene, named relatively: a row that is not numbers names the CSV's line.
+  write_temp("gate_bad.csv", "t, dx, dz\n0, 0, 0\n0.1, 0, oops\n");
+  expect_input_error("history_bad_csv.toml", gate + "position_history = \"gate_bad.csv\"\n",
+                     "gate_bad.csv:3: '0.1, 0, oops' is not a row of numbers; expected 3 numbers: t, dx, dz");
+  write_temp("gate_good.csv", "t, dx, dz\n0, 0, 0\n0.05, 0, 0.01 # tracked\n\n0.1, 0, 0.02\n");
+  const auto r = run_floe("check " + write_temp("history_good_csv.toml", gate + "position_history = \"gate_good.csv\"\n"));
+  CAPTURE(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK(r.output.find("moving with a position history from 0 s to 0.1 s") != std::string::npos);
+}
+
 TEST_CASE("SceneErrors.dt_breaking_cfl") {
   expect_input_error("cfl.toml", replaced("max_velocity = 1.0", "max_velocity = 1.0\ndt = 0.01"),
                      "[time] dt: 0.01 s breaks the CFL condition (Eq. 32)");

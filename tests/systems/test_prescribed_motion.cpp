@@ -1,0 +1,116 @@
+// SPDX-License-Identifier: MIT
+// motion/prescribed with a gate history (a [[solid_box]]'s velocity_history or position_history)
+// on the paper's case 1 in 2D at 5 mm: a table holding the paper's constant 0.4 m/s gives the
+// same digits as `velocity` with motion_start/motion_end (every particle, every bit); a variable
+// speed moves the gate to where the table's closed-form integral says; a position history read
+// from a CSV file moves it along the cubic through the file's points.
+#include "engine/store/body_store.hpp"
+#include "engine/store/core_components.hpp"
+#include "tests/support/scene_runner.hpp"
+
+#include <doctest/doctest.h>
+#include <fmt/format.h>
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+using namespace engine;
+
+namespace {
+
+const std::string kConstantGate =
+    "velocity = [0, 0.4]\nmotion_start = 0.0\nmotion_end = 0.75      # its bottom clears the walls\n";
+
+/// scenes/paper_case1_2d.toml with its gate's motion replaced by `motion` (TOML lines).
+std::string case1_2d_with_gate(const std::string& motion) {
+  std::string text = floe_test::read_file(std::string(FLOE_SOURCE_DIR) + "/scenes/paper_case1_2d.toml");
+  const auto at = text.find(kConstantGate);
+  REQUIRE(at != std::string::npos);
+  return text.replace(at, kConstantGate.size(), motion);
+}
+
+const Body& gate_of(Simulation& sim) {
+  for (const auto& b : sim.resources().get<BodyStore>().bodies)
+    if (b.label == "gate") return b;
+  FAIL("no gate");
+  throw;
+}
+
+/// How far every gate particle has moved in z since `start` (they all move alike: checked);
+/// checks that none moved in x.
+double gate_rise(Simulation& sim, const std::vector<Vec3>& start) {
+  const Body& gate = gate_of(sim);
+  const auto& pos = sim.store().column<Position>();
+  const auto first = static_cast<std::size_t>(gate.particles.front());
+  const double rise = pos[first].z() - start[first].z();
+  for (Index i : gate.particles) {
+    const auto si = static_cast<std::size_t>(i);
+    CHECK(pos[si].x() == start[si].x());
+    CHECK(pos[si].z() - start[si].z() == doctest::Approx(rise).epsilon(1e-12));
+  }
+  return rise;
+}
+
+void step_to(Simulation& sim, double t_end) {
+  while (sim.resources().get<Clock>().time < t_end) sim.step();
+}
+
+}  // namespace
+
+TEST_CASE("PrescribedMotion.a_constant_velocity_history_gives_the_digits_of_a_constant_velocity") {
+  const std::vector<std::string> set{"spacing=0.005"};
+  auto constant = floe_test::load_text(case1_2d_with_gate(kConstantGate), set);
+  auto table = floe_test::load_text(case1_2d_with_gate("velocity_history = [[0.0, 0.0, 0.4], [0.75, 0.0, 0.4]]\n"), set);
+  for (int n = 0; n < 150; ++n) constant->step(), table->step();  // 0.06 s: the wave is out, the floes move
+  CHECK(table->resources().get<Clock>().time == constant->resources().get<Clock>().time);
+  const auto& a = constant->store().column<Position>();
+  const auto& b = table->store().column<Position>();
+  const auto& va = constant->store().column<Velocity>();
+  const auto& vb = table->store().column<Velocity>();
+  REQUIRE(a.size() == b.size());
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) differ += (a[i] != b[i]) + (va[i] != vb[i]);
+  CHECK(differ == 0);
+  const auto& fa = constant->resources().get<BodyStore>().bodies;
+  const auto& fb = table->resources().get<BodyStore>().bodies;
+  for (std::size_t k = 0; k < fa.size(); ++k) CHECK((fa[k].com - fb[k].com).norm() == 0.0);
+}
+
+TEST_CASE("PrescribedMotion.a_variable_speed_moves_the_gate_where_the_table_says") {
+  // Accelerates at 16 m/s^2 to 0.8 m/s by 0.05 s, slows linearly to 0.2 m/s at 0.1 s and stops:
+  // z = 8 t^2 while accelerating, 0.02 + 0.025 = 0.045 m in all (the closed-form integral).
+  auto sim = floe_test::load_text(
+      case1_2d_with_gate("velocity_history = [[0.0, 0.0, 0.0], [0.05, 0.0, 0.8], [0.1, 0.0, 0.2]]\n"), {"spacing=0.005"});
+  const auto start = sim->store().column<Position>();
+  step_to(*sim, 0.03);
+  const double t = sim->resources().get<Clock>().time;
+  CHECK(gate_rise(*sim, start) == doctest::Approx(8.0 * t * t).epsilon(1e-10));
+  // The particles move with the mean velocity of the step just taken: 16 (t - dt/2).
+  const double dt = sim->resources().get<Clock>().dt;
+  const auto& vel = sim->store().column<Velocity>();
+  CHECK(vel[static_cast<std::size_t>(gate_of(*sim).particles.front())].z() == doctest::Approx(16.0 * (t - 0.5 * dt)).epsilon(1e-10));
+  step_to(*sim, 0.12);
+  CHECK(gate_rise(*sim, start) == doctest::Approx(0.045).epsilon(1e-10));
+  CHECK(vel[static_cast<std::size_t>(gate_of(*sim).particles.front())].norm() == 0.0);  // at rest after the table
+}
+
+TEST_CASE("PrescribedMotion.a_position_history_from_a_csv_file_moves_the_gate_along_its_points") {
+  // z(t) = A (1 - cos(pi t / T)) / 2 sampled every 10 ms into a CSV file with a header line and
+  // a comment: at the points the gate is where the file says (to the sums' round-off), between
+  // them within the cubic's error (MotionHistory tests: well under 1 % of A at this spacing).
+  const double A = 0.02, T = 0.1;
+  std::string csv = "# gate lift, tracked\nt, dx, dz\n";
+  for (int k = 0; k <= 10; ++k)
+    csv += fmt::format("{}, 0, {:.17g}\n", 0.01 * k, 0.5 * A * (1 - std::cos(std::numbers::pi * k / 10.0)));
+  const std::string file = floe_test::write_temp("gate_lift.csv", csv);
+  auto sim = floe_test::load_text(case1_2d_with_gate(fmt::format("position_history = \"{}\"\n", file)), {"spacing=0.005"});
+  const auto start = sim->store().column<Position>();
+  step_to(*sim, 0.05);
+  const double t = sim->resources().get<Clock>().time;
+  const double exact = 0.5 * A * (1 - std::cos(std::numbers::pi * t / T));
+  CHECK(gate_rise(*sim, start) == doctest::Approx(gate_of(*sim).history.displacement(t).z()).epsilon(1e-12));
+  CHECK(std::abs(gate_rise(*sim, start) - exact) < 0.002 * A);
+  step_to(*sim, 0.15);
+  CHECK(gate_rise(*sim, start) == doctest::Approx(A).epsilon(1e-12));
+}
