@@ -310,7 +310,9 @@ TEST_CASE("Checkpoint.after_kill_9_at_a_random_moment_every_file_is_readable_and
               " & p=$!; while [ ! -e " + part + "/checkpoint.h5 ]; do sleep 0.01; done; sleep " +
               std::to_string(delay_ms / 1000.0) + "; kill -9 $p; wait $p; echo rc=$?");
     CAPTURE(out);
-    const bool finished = out.find("rc=0") != std::string::npos;  // a slow kill may come after the end
+    // A slow kill may come after the end: after exit (rc=0), or after the run released its lock
+    // (the folder is complete; only the process's exit was left), which is a finished run too.
+    const bool finished = out.find("rc=0") != std::string::npos || !fs::exists(fs::path(part) / ".floe.lock");
     // Readable as the kill left them: HDF5 files open, CSVs have no ragged last line.
     for (const char* h5 : {"snapshots.h5", "bodies.h5", "checkpoint.h5"}) {
       CAPTURE(h5);
