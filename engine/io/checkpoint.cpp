@@ -113,9 +113,19 @@ void write_checkpoint(const std::string& dir, const StateArchive& archive, const
   sync_path(tmp, false);
   std::error_code ec;
   if (keep_previous && fs::exists(final_path, ec)) {
+    // The previous checkpoint gets its second name by a hard link renamed over the old one, so
+    // that at every moment checkpoint.h5 is a whole checkpoint (the old or the new one): moving
+    // it away first left a moment without one, and a kill -9 there left only .prev and .tmp.
     const std::string prev = (fs::path(dir) / "checkpoint.prev.h5").string();
+    const std::string prev_tmp = prev + ".tmp";
+    std::remove(prev_tmp.c_str());
     errno = 0;
-    check_write(std::rename(final_path.c_str(), prev.c_str()) == 0, prev, "keeping the previous checkpoint");
+    if (::link(final_path.c_str(), prev_tmp.c_str()) == 0) {
+      check_write(std::rename(prev_tmp.c_str(), prev.c_str()) == 0, prev, "keeping the previous checkpoint");
+    } else {  // a file system without hard links: the old way, with its short gap
+      errno = 0;
+      check_write(std::rename(final_path.c_str(), prev.c_str()) == 0, prev, "keeping the previous checkpoint");
+    }
   }
   errno = 0;
   check_write(std::rename(tmp.c_str(), final_path.c_str()) == 0, final_path, "replacing the checkpoint");
