@@ -17,6 +17,7 @@ add_library(floe_engine STATIC
   io/checkpoint.cpp
   run/run_files.cpp
   run/simulation.cpp
+  ensemble/ensemble_spec.cpp
 )
 add_library(floe::engine ALIAS floe_engine)
 target_include_directories(floe_engine PUBLIC ${PROJECT_SOURCE_DIR})

@@ -40,6 +40,10 @@ class JsonWriter {
     return key_then(key).raw(fmt::format("{}", v));
   }
 
+  /// A number or a string as the next element of the array being written.
+  JsonWriter& element(double v) { return next().raw(number(v)); }
+  JsonWriter& element(std::string_view text) { return next().raw(quoted(text)); }
+
   /// The document, closed.
   std::string finish() {
     while (!levels_.empty()) close();

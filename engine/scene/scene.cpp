@@ -364,12 +364,24 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
     const Vec3 centre = read_centre(t, f);
     auto on_lattice = [&](double extent) { return static_cast<double>(std::max(1L, std::lround(extent / l0))) * l0; };
     const double pitch_x = on_lattice(f.size.x()) + gap, pitch_y = dim == 2 ? 0.0 : on_lattice(f.size.y()) + gap_y;
+    // Per-floe shifts from the even spacing (the experiment's hand-placed blocks; ensembles vary
+    // them): one row per floe in label order A1, A2, ..., B1, ...
+    const auto offsets = t.get_rows("offsets", dim == 2 ? 1 : 2, dim == 2 ? "dx" : "dx, dy",
+                                    "shift of each floe from the even spacing [m], one row per floe in label order "
+                                    "(A1, A2, ..., B1, ...); floes must still not touch");
+    if (!offsets.empty() && offsets.size() != static_cast<std::size_t>(rows * cols))
+      t.fail("offsets", fmt::format("has {} rows; the array has {} x {} = {} floes, one row each", offsets.size(), rows, cols,
+                                    rows * cols));
     for (long r = 0; r < rows; ++r)
       for (long c = 0; c < cols; ++c) {
         FloeBox g = f;
         g.label = prefix + std::string(1, static_cast<char>(first_row[0] + r)) + std::to_string(c + 1);
         g.centre = centre + Vec3((static_cast<double>(c) - 0.5 * static_cast<double>(cols - 1)) * pitch_x,
                                  (static_cast<double>(r) - 0.5 * static_cast<double>(rows - 1)) * pitch_y, 0.0);
+        if (!offsets.empty()) {
+          const auto& o = offsets[static_cast<std::size_t>(r * cols + c)];
+          g.centre += Vec3(o[0], dim == 2 ? 0.0 : o[1], 0.0);
+        }
         for (const auto& o : d.floes)
           if (o.label == g.label) t.fail("label_prefix", fmt::format("floe label '{}' is used twice; give a label_prefix", g.label));
         g.from_array = true, g.table_index = array_index;
@@ -377,6 +389,7 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
       }
     ++array_index;
   }
+  d.ensemble = read_ensemble(root, *cfg);
   auto out = root.table("output", "what is written and how often");
   d.output.every = out.get_real("every", 0.02, Bounds::positive(), "simulated seconds between outputs");
   d.output.snapshot_every = out.get_real("snapshot_every", d.output.every, Bounds::positive(),
@@ -572,6 +585,16 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
       if (!in)
         table.fail("centre", fmt::format("floe '{}' reaches outside the interior of tank '{}' at ({:.4g}, {:.4g}, {:.4g}) m",
                                                   b.label, k.label, p.r.x(), p.r.y(), p.r.z()));
+    }
+    // Nor start inside a solid box (a gate): its particles and the floe's would overlap.
+    for (std::size_t si = 0; si < exclusions.size(); ++si) {
+      bool in = true;
+      for (int a = 0; a < 3; ++a)
+        if (!(dim == 2 && a == 1) && (p.r[a] <= exclusions[si].lo[a] || p.r[a] >= exclusions[si].hi[a])) in = false;
+      if (in)
+        table.fail("centre", fmt::format("floe '{}' overlaps solid box '{}' at the start (particles closer than {:.2g} l0) "
+                                         "at ({:.4g}, {:.4g}, {:.4g}) m; move it clear",
+                                         b.label, d.solid_boxes[si].label, kOverlapFraction, p.r.x(), p.r.y(), p.r.z()));
     }
   }
 

@@ -5,6 +5,7 @@
 /// The engine reads the keys every scene shares (dimension, spacing, time span, domain, gravity,
 /// geometry, output) and fills the particle store on one lattice of spacing l0. Physics keys
 /// ([fluid], [time], [system."…"]) are read by the systems that need them.
+#include "engine/ensemble/ensemble_spec.hpp"
 #include "engine/scene/config.hpp"
 #include "engine/store/body_store.hpp"
 #include "engine/store/particle_store.hpp"
@@ -83,6 +84,7 @@ struct SceneDescription {
   std::vector<FloeBox> floes;
   std::vector<ObservableSpec> observables;
   OutputSpec output;
+  EnsembleSpec ensemble;  ///< what `floe ensemble` varies (a plain run ignores it)
   /// Rounded lattice extents the builder used, for `floe check` (one line per object).
   std::vector<std::string> notes;
   /// The resource estimate, from the lattice counts alone (before any particle is built).

@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: MIT
-/// @file The floe command line: run, resume, check, graph, keys, systems.
+/// @file The floe command line: run, resume, ensemble, check, graph, keys, systems.
 /// Exit codes: 0 done, 1 numerical failure or failed write, 2 input error (scene, key, value,
 /// file, an output folder that cannot be used, a checkpoint that cannot be resumed), 130
 /// interrupted.
 #include "engine/run/simulation.hpp"
 #include "systems/register_builtin.hpp"
+#include "tools/floe/ensemble.hpp"
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -21,7 +22,17 @@
 
 namespace {
 
-void on_interrupt(int) { engine::Simulation::request_stop(); }
+void on_interrupt(int) {
+  engine::Simulation::request_stop();
+  floe_cli::request_ensemble_stop();
+}
+
+/// Ctrl-C, a kill and a closed terminal all stop cleanly: a checkpoint and summary.json.
+void install_stop_handlers() {
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
+  std::signal(SIGHUP, on_interrupt);
+}
 
 /// Transparent huge pages for the particle columns, neighbour lists and matrices. Debian's
 /// kernels give them only to memory that asks (THP "madvise" mode), and glibc's malloc asks only
@@ -40,6 +51,30 @@ void rerun_with_huge_pages(char** argv) {
   value += value.empty() ? "glibc.malloc.hugetlb=1" : ":glibc.malloc.hugetlb=1";
   if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
   execv(self, argv);  // returns only if it failed: go on with 4 KB pages
+}
+
+/// Runs a subcommand and turns what it throws into floe's exit codes (see the file's comment),
+/// with one message on stderr.
+template <class Body>
+int exit_code_of(Body&& body) {
+  try {
+    return body();
+  } catch (const engine::SceneError& e) {
+    fmt::print(stderr, "floe: input error: {}\n", e.what());
+    return 2;
+  } catch (const engine::CheckpointError& e) {
+    fmt::print(stderr, "floe: cannot resume: {}\n", e.what());
+    return 2;
+  } catch (const engine::NumericalError& e) {
+    fmt::print(stderr, "floe: numerical failure: {}\n", e.what());
+    return 1;
+  } catch (const engine::WriteError& e) {
+    fmt::print(stderr, "floe: write failed: {}\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "floe: error: {}\n", e.what());
+    return 1;
+  }
 }
 
 }  // namespace
@@ -80,6 +115,19 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   resume->add_flag("--quiet", quiet, "no progress line and no table");
   resume->add_flag("--verbose", verbose, "on a failed write, also print HDF5's own error stack");
+
+  floe_cli::EnsembleOptions ens;
+  long ens_seed = 0;
+  auto* ensemble = app.add_subcommand("ensemble", "run N members of a scene, each perturbed as its [ensemble] table says");
+  ensemble->add_option("scene", ens.scene, "scene file (.toml) with [[ensemble.vary]] tables")->required();
+  ensemble->add_option("--members", ens.members, "how many (default: [ensemble] members)")->check(CLI::Range(1L, 100000L));
+  auto* seed_option = ensemble->add_option("--seed", ens_seed, "seed of the draws (default: [ensemble] seed)")
+                          ->check(CLI::Range(0L, 9007199254740992L));
+  ensemble->add_option("--jobs", ens.jobs, "members at a time (default: one per two cores)")->check(CLI::Range(1, 256));
+  ensemble->add_option("--out", ens.out_dir, "the ensemble's folder: a run folder per member, ensemble.csv, ensemble.json")
+      ->required();
+  ensemble->add_option("--set", ens.overrides, "override a scene key for every member, KEY=VALUE");
+  ensemble->add_flag("--quiet", ens.quiet, "print nothing but errors");
 
   auto* check = app.add_subcommand("check", "validate a scene and print the systems and graph it builds");
   check->add_option("scene", scene, "scene file (.toml)")->required();
@@ -131,11 +179,17 @@ int main(int argc, char** argv) {
     return 0;
   }
 
+  if (ensemble->parsed()) {
+    if (*seed_option) ens.seed = static_cast<std::uint64_t>(ens_seed);
+    install_stop_handlers();
+    return exit_code_of([&] { return floe_cli::run_ensemble(ens, registry); });
+  }
+
   std::unique_ptr<oneapi::tbb::global_control> limit;
   if (threads > 0)
     limit = std::make_unique<oneapi::tbb::global_control>(oneapi::tbb::global_control::max_allowed_parallelism,
                                                           static_cast<std::size_t>(threads));
-  try {
+  return exit_code_of([&]() -> int {
     engine::LoadOptions load;
     load.trace = !trace.empty();
     load.force = force;
@@ -187,9 +241,7 @@ int main(int argc, char** argv) {
       fmt::print("{}", sim.dot());
       return 0;
     }
-    std::signal(SIGINT, on_interrupt);
-    std::signal(SIGTERM, on_interrupt);
-    std::signal(SIGHUP, on_interrupt);  // a closed terminal: stop cleanly, with summary.json
+    install_stop_handlers();
     engine::RunOptions opt;
     opt.out_dir = out_dir;
     opt.trace_file = trace;
@@ -212,20 +264,5 @@ int main(int argc, char** argv) {
                  sim.resources().get<engine::Clock>().step, r.wall_s, out_dir);
     }
     return r.status == engine::RunStatus::Interrupted ? 130 : 0;
-  } catch (const engine::SceneError& e) {
-    fmt::print(stderr, "floe: input error: {}\n", e.what());
-    return 2;
-  } catch (const engine::CheckpointError& e) {
-    fmt::print(stderr, "floe: cannot resume: {}\n", e.what());
-    return 2;
-  } catch (const engine::NumericalError& e) {
-    fmt::print(stderr, "floe: numerical failure: {}\n", e.what());
-    return 1;
-  } catch (const engine::WriteError& e) {
-    fmt::print(stderr, "floe: write failed: {}\n", e.what());
-    return 1;
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "floe: error: {}\n", e.what());
-    return 1;
-  }
+  });
 }
