@@ -264,6 +264,18 @@ TEST_CASE("Ensemble.bad_ensemble_tables_are_refused_before_any_member_runs") {
   auto r = run_floe("ensemble " + none + " --out " + fresh_dir("ensemble_none"));
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("no [[ensemble.vary]]") != std::string::npos);
+  // --only names a key the scene does not vary; --dry-run proves the bounds and runs nothing.
+  const std::string good = write_temp("ensemble_good.toml", kScene + kVary);
+  const std::string dry = fresh_dir("ensemble_dry");
+  r = run_floe("ensemble " + good + " --out " + dry + " --only gravity");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("--only gravity: " + good + " varies no such key; accepted: floe_array.0.offsets, solid_box.0.velocity, "
+                      "material.polypropylene.friction") != std::string::npos);
+  r = run_floe("ensemble " + good + " --out " + dry + " --dry-run --only material.polypropylene.friction");
+  CHECK_MESSAGE(r.exit_code == 0, r.output);
+  CHECK(r.output.find("member   2: --set 'material.polypropylene.friction=") != std::string::npos);
+  CHECK(r.output.find("offsets") == std::string::npos);  // the others stay at their base
+  CHECK(!fs::exists(dry + "/member_000"));
   // A plain run of a scene with an [ensemble] table ignores it.
   r = run_floe("check " + write_temp("ensemble_plain.toml", kScene + kVary));
   CHECK_MESSAGE(r.exit_code == 0, r.output);

@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -142,8 +143,16 @@ void request_ensemble_stop() {
 int run_ensemble(const EnsembleOptions& opt, const engine::SystemRegistry& registry) {
   engine::LoadOptions load;
   auto base = std::make_unique<engine::Simulation>(opt.scene, opt.overrides, registry, load);
-  const engine::EnsembleSpec spec = base->scene().ensemble;
+  engine::EnsembleSpec spec = base->scene().ensemble;
   base.reset();
+  if (!opt.only.empty()) {
+    std::string keys;
+    for (const auto& e : spec.vary) keys += (keys.empty() ? "" : ", ") + e.key;
+    for (const auto& k : opt.only)
+      if (std::none_of(spec.vary.begin(), spec.vary.end(), [&](const auto& e) { return e.key == k; }))
+        throw engine::SceneError(fmt::format("--only {}: {} varies no such key; accepted: {}", k, opt.scene, keys));
+    std::erase_if(spec.vary, [&](const auto& e) { return std::find(opt.only.begin(), opt.only.end(), e.key) == opt.only.end(); });
+  }
   if (!spec.declared())
     throw engine::SceneError(fmt::format("{}: no [[ensemble.vary]] table: an ensemble needs at least one key that varies "
                                          "(scenes/README.md, \"Ensembles\")", opt.scene));
@@ -186,6 +195,15 @@ int run_ensemble(const EnsembleOptions& opt, const engine::SystemRegistry& regis
   };
   for (const auto& c : corners) build(c.overrides, c.description);
   for (const auto& m : list) build(m.overrides, fmt::format("member {}", m.index));
+  if (opt.dry_run) {
+    for (const auto& m : list) {
+      fmt::print("member {:3}:", m.index);
+      for (const auto& o : m.overrides) fmt::print(" --set '{}'", o);
+      fmt::print("\n");
+    }
+    fmt::print("bounds proven; nothing run (--dry-run)\n");
+    return 0;
+  }
 
   std::error_code ec;
   std::filesystem::create_directories(opt.out_dir, ec);

@@ -27,6 +27,8 @@ struct EnsembleOptions {
   std::optional<long> members;
   std::optional<std::uint64_t> seed;
   int jobs = 0;     ///< members at a time (0: one per two cores)
+  std::vector<std::string> only;  ///< --only: vary these keys alone (a one-at-a-time sensitivity)
+  bool dry_run = false;           ///< prove the bounds and print the members' --set lists; run nothing
   bool quiet = false;
 };
 

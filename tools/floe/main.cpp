@@ -127,6 +127,8 @@ int main(int argc, char** argv) {
   ensemble->add_option("--out", ens.out_dir, "the ensemble's folder: a run folder per member, ensemble.csv, ensemble.json")
       ->required();
   ensemble->add_option("--set", ens.overrides, "override a scene key for every member, KEY=VALUE");
+  ensemble->add_option("--only", ens.only, "vary only this key (repeatable): a one-at-a-time sensitivity");
+  ensemble->add_flag("--dry-run", ens.dry_run, "prove the bounds and print each member's --set list; run nothing");
   ensemble->add_flag("--quiet", ens.quiet, "print nothing but errors");
 
   auto* check = app.add_subcommand("check", "validate a scene and print the systems and graph it builds");
