@@ -104,7 +104,10 @@ def main():
         label = obs[len("max_dx_"):]
         if exp:
             te = t_exp if t_exp else 1.5
-            ax.plot([te, te], exp, color="k", lw=3, solid_capstyle="butt")
+            if exp[0] == exp[1]:  # one number ("about 0.18 m"): a diamond
+                ax.plot([te], [exp[0]], "kD", ms=6)
+            else:
+                ax.plot([te, te], exp, color="k", lw=3, solid_capstyle="butt")
             ax.annotate("exp. %s" % label, (te, exp[1]), textcoords="offset points", xytext=(4, 2), fontsize=8)
         if model is not None:
             ax.plot([t_model], [model], "ko", ms=5, mfc="none")
@@ -135,7 +138,7 @@ def main():
         cell = lambda v: "" if v is None else "%.4g" % v  # noqa: E731
         lines.append("| %s | %d | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
             name, s["n"], cell(s["mean"]), cell(s["sd"]), cell(s["min"]), cell(s["q10"]), cell(s["q50"]),
-            cell(s["q90"]), cell(s["max"]), "%.3g-%.3g" % exp if exp else "", cell(model), overlap))
+            cell(s["q90"]), cell(s["max"]), ("%.3g" % exp[0] if exp[0] == exp[1] else "%.3g-%.3g" % exp) if exp else "", cell(model), overlap))
     sampled = [k for k in rows[0].keys() if k not in ("member", "status") and k not in stats] if rows else []
     watched = [n for n in stats if n in given] or list(stats)[:4]
     if done and sampled:
