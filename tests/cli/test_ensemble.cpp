@@ -304,3 +304,33 @@ TEST_CASE("FloeArray.offsets_move_each_floe_and_a_shift_into_a_neighbour_or_the_
   refused({"floe_array.0.offsets=[[0.001], [-0.001]]"}, "floes 'B1' and 'B2' overlap at the start");
   refused({"floe_array.0.offsets=[[0.0], [0.006]]"}, "floe 'B2' overlaps solid box 'gate' at the start");
 }
+
+TEST_CASE("Ensemble.a_stopped_ensemble_loses_no_member_and_goes_on_where_it_stopped") {
+  // Members of 0.6 s (several seconds each): the ensemble is stopped by SIGTERM while member 1
+  // runs. It passes the stop on, writes ensemble.csv with what it has and exits 130; the same
+  // command again keeps member 0, resumes member 1 from its checkpoint and runs member 2, and
+  // the table is the one an ensemble never stopped gives.
+  const std::string scene = write_temp("ensemble_stop.toml", kScene + kVary);
+  const std::string dir = fresh_dir("ensemble_stop"), whole = fresh_dir("ensemble_whole");
+  const std::string args = scene + " --set end_time=0.6 --quiet --jobs 1";
+  const std::string pid_file = dir + ".pid";
+  floe_test::shell(std::string(FLOE_EXE) + " ensemble " + args + " --out " + dir + " > /dev/null 2>&1 & echo $! > " + pid_file);
+  const std::string pid = floe_test::shell("cat " + pid_file).substr(0, floe_test::shell("cat " + pid_file).find('\n'));
+  // Wait for member 1's first checkpoint (the scene's default: every end_time / 10), then stop.
+  for (int i = 0; i < 3000 && !fs::exists(dir + "/member_001/checkpoint.h5"); ++i) floe_test::shell("sleep 0.1");
+  REQUIRE(fs::exists(dir + "/member_001/checkpoint.h5"));
+  floe_test::shell("kill -TERM " + pid + "; while kill -0 " + pid + " 2>/dev/null; do sleep 0.1; done");
+  const auto rows = lines(read_file(dir + "/ensemble.csv"));
+  REQUIRE(rows.size() == 4);
+  CHECK(split(rows[1])[1] == "done");
+  CHECK(split(rows[2])[1] == "interrupted");
+  CHECK(split(rows[3])[1] == "not run");
+
+  const auto again = run_floe("ensemble " + args + " --out " + dir);
+  REQUIRE_MESSAGE(again.exit_code == 0, again.output);
+  const auto fresh = run_floe("ensemble " + args + " --out " + whole);
+  REQUIRE_MESSAGE(fresh.exit_code == 0, fresh.output);
+  CHECK(read_file(dir + "/ensemble.csv") == read_file(whole + "/ensemble.csv"));
+  CHECK(read_file(dir + "/member_001/bodies.csv") == read_file(whole + "/member_001/bodies.csv"));
+  CHECK(read_file(dir + "/member_001/summary.json").find("\"resumed_from_step\"") != std::string::npos);
+}

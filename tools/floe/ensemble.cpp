@@ -100,17 +100,23 @@ struct Member {
   pid_t pid = 0;
 };
 
-pid_t spawn_member(const std::string& exe, const Member& m, const EnsembleOptions& opt, int threads) {
-  std::vector<std::string> args = {exe, "run", opt.scene, "--out", m.dir, "--threads", std::to_string(threads), "--quiet",
-                                   "--overwrite"};
-  for (const auto& o : opt.overrides) args.insert(args.end(), {"--set", o});
-  for (const auto& o : m.overrides) args.insert(args.end(), {"--set", o});
+/// `floe run` of the member's scene, or `floe resume` of the member's folder when `resume`.
+pid_t spawn_member(const std::string& exe, const Member& m, const EnsembleOptions& opt, int threads, bool resume) {
+  std::vector<std::string> args = {exe, resume ? "resume" : "run"};
+  if (resume) {
+    args.insert(args.end(), {m.dir, "--threads", std::to_string(threads), "--quiet"});
+  } else {
+    args.insert(args.end(), {opt.scene, "--out", m.dir, "--threads", std::to_string(threads), "--quiet", "--overwrite"});
+    for (const auto& o : opt.overrides) args.insert(args.end(), {"--set", o});
+    for (const auto& o : m.overrides) args.insert(args.end(), {"--set", o});
+  }
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, m.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, m.log.c_str(), O_WRONLY | O_CREAT | (resume ? O_APPEND : O_TRUNC),
+                                   0644);
   posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
   pid_t pid = 0;
   const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
@@ -236,8 +242,14 @@ int run_ensemble(const EnsembleOptions& opt, const engine::SystemRegistry& regis
         if (!opt.quiet) fmt::print("member {:3} kept from an earlier run ({}/{})\n", m.index, done, list.size());
         continue;
       }
+      // A member stopped part-way (Ctrl-C, a kill) with the same values goes on from its
+      // checkpoint; any other is run afresh. The plan beside the folder says which values it has.
+      const std::string plan_file = m.dir + ".plan.json";
+      const bool resume = read_text(plan_file) == m.plan && std::filesystem::exists(m.dir + "/checkpoint.h5");
       std::filesystem::remove(m.dir + "/member.json", ec);
-      m.pid = spawn_member(exe, m, opt, threads);
+      if (!resume) write_text(plan_file, m.plan);
+      if (!opt.quiet && resume) fmt::print("member {:3} resumed from its checkpoint\n", m.index);
+      m.pid = spawn_member(exe, m, opt, threads, resume);
       for (auto& c : g_children)
         if (c == 0) {
           c = m.pid;

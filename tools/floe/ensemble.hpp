@@ -5,13 +5,15 @@
 ///
 ///     DIR/member_000/ ...      each a normal run folder, + member.json (its seed, index, --set)
 ///     DIR/member_000.log       what the member printed
+///     DIR/member_000.plan.json member.json's text, written before the member starts
 ///     DIR/ensemble.csv         one row per member: status, the sampled numbers, the observables
 ///     DIR/ensemble.json        per observable: n, mean, sd, min, max, q10, q50, q90
 ///
 /// Every bound is proven before any member runs: the scene is built at the ends of each entry's
 /// range (and with each pair of rows moving towards each other), and every member's own scene is
 /// built; a refusal is an input error (exit 2) naming the entry. Running the same command again
-/// keeps the members that finished with the same values and runs the others.
+/// keeps the members that finished with the same values, resumes those that were stopped from
+/// their checkpoints, and runs the others.
 #include "engine/system/registry.hpp"
 
 #include <cstdint>
