@@ -30,23 +30,23 @@ std::uint64_t checksum(const StateArchive& a) {
   auto mix = [&](const unsigned char* p, std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ULL;
   };
-  for (const auto& [key, bytes] : a.entries) {
+  a.for_each([&](const std::string& key, const unsigned char* data, std::size_t size) {
     mix(reinterpret_cast<const unsigned char*>(key.data()), key.size());
-    const std::uint64_t n = bytes.size();
+    const std::uint64_t n = size;
     mix(reinterpret_cast<const unsigned char*>(&n), sizeof(n));
-    mix(bytes.data(), bytes.size());
-  }
+    mix(data, size);
+  });
   return h;
 }
 
-void write_bytes(hid_t file, const std::string& path, const std::string& name, const std::vector<unsigned char>& bytes,
+void write_bytes(hid_t file, const std::string& path, const std::string& name, const unsigned char* data, std::size_t size,
                  hid_t lcpl) {
-  const hsize_t n = bytes.size();
+  const hsize_t n = size;
   const hid_t space = H5Screate_simple(1, &n, nullptr);
   const hid_t set = H5Dcreate2(file, name.c_str(), H5T_NATIVE_UCHAR, space, lcpl, H5P_DEFAULT, H5P_DEFAULT);
   if (set < 0) H5Sclose(space);
   check_hdf5(set, path, "creating a checkpoint entry");
-  const herr_t ok = n > 0 ? H5Dwrite(set, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data()) : 0;
+  const herr_t ok = n > 0 ? H5Dwrite(set, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) : 0;
   const herr_t closed = H5Dclose(set);
   H5Sclose(space);
   check_hdf5(ok < 0 ? ok : closed, path, "writing a checkpoint entry");
@@ -87,11 +87,11 @@ void write_checkpoint(const std::string& dir, const StateArchive& archive, const
     const hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
     H5Pset_create_intermediate_group(lcpl, 1);
     std::string keys;
-    for (const auto& [key, bytes] : archive.entries) {
-      write_bytes(file, tmp, "state/" + key, bytes, lcpl);
+    archive.for_each([&](const std::string& key, const unsigned char* data, std::size_t size) {
+      write_bytes(file, tmp, "state/" + key, data, size, lcpl);
       keys += key, keys += '\0';
-    }
-    write_bytes(file, tmp, "keys", std::vector<unsigned char>(keys.begin(), keys.end()), lcpl);
+    });
+    write_bytes(file, tmp, "keys", reinterpret_cast<const unsigned char*>(keys.data()), keys.size(), lcpl);
     H5Pclose(lcpl);
     const int format = kCheckpointFormat;
     write_attribute(file, tmp, "format", H5T_NATIVE_INT, &format);

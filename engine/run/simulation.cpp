@@ -202,7 +202,7 @@ StateArchive Simulation::capture() const {
   StateSection(a, "layout/").put_vector("counts", counts);
   StateSection columns(a, "columns/"), info(a, "column_info/");
   for (const auto& [name, col] : store_.columns()) {
-    columns.put_bytes(name, col->data(), col->length() * col->value_size());
+    columns.put_view(name, col->data(), col->length() * col->value_size());  // written before the run goes on
     info.put_string(name, fmt::format("{} bytes of {}", col->value_size(), col->value_type().name()));
   }
   resources_.save(a);

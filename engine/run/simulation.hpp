@@ -79,7 +79,9 @@ class Simulation {
   static std::unique_ptr<Simulation> resume(const std::string& dir, const SystemRegistry& registry,
                                             const ResumeOptions& options = {});
   /// The whole state of the run now (every column, checkpointed resource and system state,
-  /// the scene text): what a checkpoint holds, less the output files' positions.
+  /// the scene text): what a checkpoint holds, less the output files' positions. The particle
+  /// columns and the neighbour list are borrowed, not copied (StateArchive::borrowed): write
+  /// the archive before the next step.
   StateArchive capture() const;
   /// Puts a captured state back (after setup); throws CheckpointError naming what differs.
   void restore(const StateArchive& archive);

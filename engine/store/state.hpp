@@ -32,6 +32,27 @@ class CheckpointError : public std::runtime_error {
 
 struct StateArchive {
   std::map<std::string, std::vector<unsigned char>> entries;
+  /// Entries that point at live memory instead of holding a copy (the particle columns while a
+  /// checkpoint is written: a copy would raise the run's peak memory by the whole store, 370
+  /// bytes a particle in the 3D paper case). Valid only while the run waits for the write; keys
+  /// never repeat those of `entries`. A checkpoint read back holds everything in `entries`.
+  std::map<std::string, std::pair<const unsigned char*, std::size_t>> borrowed;
+
+  /// Every entry, owned or borrowed, in key order (what the writer and the checksum see).
+  template <class F>
+  void for_each(F&& f) const {
+    auto a = entries.begin();
+    auto b = borrowed.begin();
+    while (a != entries.end() || b != borrowed.end()) {
+      if (b == borrowed.end() || (a != entries.end() && a->first < b->first)) {
+        f(a->first, a->second.data(), a->second.size());
+        ++a;
+      } else {
+        f(b->first, b->second.first, b->second.second);
+        ++b;
+      }
+    }
+  }
 };
 
 class StateSection {
@@ -58,6 +79,13 @@ class StateSection {
   void put_vector(std::string_view key, const std::vector<T>& values) {
     static_assert(!std::is_pointer_v<T>, "a pointer's bytes are no state");
     put_bytes(key, values.data(), values.size() * sizeof(T));
+  }
+  /// put_vector without the copy (put_view): for large arrays that stay as they are until the
+  /// archive is written.
+  template <class T>
+  void put_vector_view(std::string_view key, const std::vector<T>& values) {
+    static_assert(!std::is_pointer_v<T>, "a pointer's bytes are no state");
+    put_view(key, values.data(), values.size() * sizeof(T));
   }
   void put_string(std::string_view key, const std::string& text) { put_bytes(key, text.data(), text.size()); }
   /// A list of strings, each ended by a NUL.
@@ -100,6 +128,12 @@ class StateSection {
     if (it == archive_->entries.end())
       throw CheckpointError("it has no entry '" + full(key) + "' (written by another floe version, or damaged)");
     return it->second;
+  }
+  /// Records where `size` bytes live without copying them: they must stay unchanged until the
+  /// archive has been written (see StateArchive::borrowed).
+  void put_view(std::string_view key, const void* data, std::size_t size) {
+    if (read_only_) throw std::logic_error("StateSection: write into a checkpoint being read");
+    archive_->borrowed[full(key)] = {static_cast<const unsigned char*>(data), size};
   }
   void put_bytes(std::string_view key, const void* data, std::size_t size) {
     if (read_only_) throw std::logic_error("StateSection: write into a checkpoint being read");

@@ -65,7 +65,7 @@ struct NeighbourList {
   // Checkpointed whole: the next build and the next sort come at the same step as in an
   // uninterrupted run only if the list and its counters are the ones it had.
   void save(engine::StateSection& out) const {
-    out.put_vector("offsets", offsets), out.put_vector("index", index);
+    out.put_vector_view("offsets", offsets), out.put_vector_view("index", index);  // ~30 entries a particle: no copy
     out.put("cutoff", cutoff), out.put("skin", skin), out.put("builds", builds), out.put("sorts", sorts);
   }
   void load(const engine::StateSection& in) {
