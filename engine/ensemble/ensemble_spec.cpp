@@ -53,6 +53,56 @@ std::optional<double> number_of(const toml::node& n) {
 
 std::string describe_range(double lo, double hi) { return fmt::format("[{:.6g}, {:.6g}]", lo, hi); }
 
+/// The entry's base value from the scene (after --set), and its columns and bounds checked
+/// against it: only `floe ensemble` needs it (SceneConfig::resolve_ensemble).
+void resolve_key(ConfigTable& v, VaryEntry& entry, const std::vector<double>& columns, SceneConfig& cfg) {
+  const toml::node* n = find_key(cfg.root(), entry.key);
+  if (!n)
+    v.fail("key", fmt::format("'{}' is not in the scene; accepted: the --set path of a number, list or table of rows that "
+                              "the scene gives (write its base value there, e.g. offsets = [[0, 0], [0, 0]])", entry.key));
+  if (n->is_string())
+    v.fail("key", fmt::format("'{}' names a file ({}); write its table inline to vary it", entry.key, n->as_string()->get()));
+  if (n->is_integer())
+    v.fail("key", fmt::format("'{}' is an integer; only real numbers vary (write {}.0 if it is one)", entry.key,
+                              n->as_integer()->get()));
+  if (const auto x = number_of(*n)) {
+    entry.base = {KeyValue::Shape::Number, {{*x}}};
+  } else if (const auto* arr = n->as_array(); arr && !arr->empty()) {
+    entry.base.shape = arr->front().is_array() ? KeyValue::Shape::Rows : KeyValue::Shape::List;
+    for (const auto& item : *arr) {
+      std::vector<double> row;
+      if (entry.base.shape == KeyValue::Shape::List) {
+        if (const auto x2 = number_of(item)) row.push_back(*x2);
+      } else if (const auto* r = item.as_array()) {
+        for (const auto& c : *r)
+          if (const auto x2 = number_of(c)) row.push_back(*x2);
+        if (row.size() != r->size() || row.empty()) row.clear();
+      }
+      if (row.empty() || (!entry.base.rows.empty() && row.size() != entry.base.rows.front().size()))
+        v.fail("key", fmt::format("'{}' is an array of mixed shapes; accepted: a number, a list of numbers or rows of equal "
+                                  "length", entry.key));
+      entry.base.rows.push_back(std::move(row));
+    }
+  } else {
+    v.fail("key", fmt::format("'{}' is not a number, a list or a table of rows of numbers", entry.key));
+  }
+  const std::size_t ncols = entry.base.rows.front().size();
+  for (double c : columns) {
+    if (c != std::floor(c) || c >= static_cast<double>(ncols))
+      v.fail("columns", fmt::format("{} is not a column of '{}': accepted whole numbers 0 to {}", c, entry.key, ncols - 1));
+    if (entry.base.shape != KeyValue::Shape::Rows) v.fail("columns", "only a table of rows has columns");
+    entry.columns.push_back(static_cast<std::size_t>(c));
+  }
+  if (entry.bounds)
+    for (std::size_t i = 0; i < entry.base.rows.size(); ++i)
+      for (std::size_t j = 0; j < ncols; ++j) {
+        const double b = entry.base.rows[i][j];
+        if (entry.varies(j) && (b < entry.bounds->first || b > entry.bounds->second))
+          v.fail("bounds", fmt::format("the base value {} of {} (row {}) lies outside {}; the bounds must hold it", b, entry.key,
+                                       i, describe_range(entry.bounds->first, entry.bounds->second)));
+      }
+}
+
 }  // namespace
 
 std::string KeyValue::toml() const {
@@ -135,52 +185,9 @@ EnsembleSpec read_ensemble(ConfigTable& root, SceneConfig& cfg) {
     for (std::size_t k2 = 0; k2 < k; ++k2)
       if (spec.vary[k2].key == entry.key) v.fail("key", fmt::format("'{}' varies in entry #{} already", entry.key, k2));
 
-    const toml::node* n = find_key(cfg.root(), entry.key);
-    if (!n)
-      v.fail("key", fmt::format("'{}' is not in the scene; accepted: the --set path of a number, list or table of rows that "
-                                "the scene gives (write its base value there, e.g. offsets = [[0, 0], [0, 0]])", entry.key));
-    if (n->is_string())
-      v.fail("key", fmt::format("'{}' names a file ({}); write its table inline to vary it", entry.key, n->as_string()->get()));
-    if (n->is_integer())
-      v.fail("key", fmt::format("'{}' is an integer; only real numbers vary (write {}.0 if it is one)", entry.key,
-                                n->as_integer()->get()));
-    if (const auto x = number_of(*n)) {
-      entry.base = {KeyValue::Shape::Number, {{*x}}};
-    } else if (const auto* arr = n->as_array(); arr && !arr->empty()) {
-      entry.base.shape = arr->front().is_array() ? KeyValue::Shape::Rows : KeyValue::Shape::List;
-      for (const auto& item : *arr) {
-        std::vector<double> row;
-        if (entry.base.shape == KeyValue::Shape::List) {
-          if (const auto x2 = number_of(item)) row.push_back(*x2);
-        } else if (const auto* r = item.as_array()) {
-          for (const auto& c : *r)
-            if (const auto x2 = number_of(c)) row.push_back(*x2);
-          if (row.size() != r->size() || row.empty()) row.clear();
-        }
-        if (row.empty() || (!entry.base.rows.empty() && row.size() != entry.base.rows.front().size()))
-          v.fail("key", fmt::format("'{}' is an array of mixed shapes; accepted: a number, a list of numbers or rows of equal "
-                                    "length", entry.key));
-        entry.base.rows.push_back(std::move(row));
-      }
-    } else {
-      v.fail("key", fmt::format("'{}' is not a number, a list or a table of rows of numbers", entry.key));
-    }
-    const std::size_t ncols = entry.base.rows.front().size();
-    for (double c : columns) {
-      if (c != std::floor(c) || c >= static_cast<double>(ncols))
-        v.fail("columns", fmt::format("{} is not a column of '{}': accepted whole numbers 0 to {}", c, entry.key, ncols - 1));
-      if (entry.base.shape != KeyValue::Shape::Rows) v.fail("columns", "only a table of rows has columns");
-      entry.columns.push_back(static_cast<std::size_t>(c));
-    }
-    if (entry.bounds)
-      for (std::size_t i = 0; i < entry.base.rows.size(); ++i)
-        for (std::size_t j = 0; j < ncols; ++j) {
-          const double b = entry.base.rows[i][j];
-          if (entry.varies(j) && (b < entry.bounds->first || b > entry.bounds->second))
-            v.fail("bounds", fmt::format("the base value {} of {} lies outside {}; the bounds must hold it", b,
-                                         entry.column_names().at(0) == entry.key ? entry.key : fmt::format("{} (row {})", entry.key, i),
-                                         describe_range(entry.bounds->first, entry.bounds->second)));
-        }
+    for (double c : columns)
+      if (c != std::floor(c)) v.fail("columns", fmt::format("{} is not a column: accepted whole numbers from 0", c));
+    if (cfg.resolve_ensemble()) resolve_key(v, entry, columns, cfg);
     spec.vary.push_back(std::move(entry));
   }
   return spec;

@@ -68,9 +68,10 @@ struct EnsembleSpec {
   bool declared() const { return !vary.empty(); }
 };
 
-/// Reads `[ensemble]` (present in any scene; a plain run ignores it). The base values are read
-/// from the scene as it stands (after --set); a key that is absent, not a number, list or table
-/// of numbers, or names a CSV file is refused here.
+/// Reads `[ensemble]` (present in any scene; a plain run checks its tables and ignores it). For
+/// `floe ensemble` (SceneConfig::resolve_ensemble) the base values are read from the scene as it
+/// stands (after --set), and a key that is absent, not a number, list or table of numbers, or
+/// names a CSV file is refused here.
 EnsembleSpec read_ensemble(ConfigTable& root, SceneConfig& cfg);
 
 /// One member's values: for each vary entry, its key's value after the draws.

@@ -76,6 +76,7 @@ Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, std::string scene_text,
       profiler_(load.trace) {
   for (const auto& o : overrides) cfg_->set_override(o);
   cfg_->set_force(load.force);
+  cfg_->set_resolve_ensemble(load.ensemble);
   cfg_->set_memory_limit(load.memory_limit_bytes);
   root_ = std::make_unique<ConfigTable>(cfg_, &cfg_->root(), "", "");
   desc_ = read_scene(cfg_, *root_);

@@ -41,6 +41,7 @@ struct LoadOptions {
   /// Called once the scene is read and its particle count estimated, before any particle is
   /// built, so a long build is announced with its size (floe check / run print it).
   std::function<void(const SceneDescription&)> on_estimate;
+  bool ensemble = false;  ///< floe ensemble: resolve the [[ensemble.vary]] keys (SceneConfig::set_resolve_ensemble)
 };
 
 /// How a run ended; summary.json's `status` holds its name (to_string).

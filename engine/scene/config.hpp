@@ -57,6 +57,11 @@ class SceneConfig {
   /// more than 1e8 steps). Only those checks read it; a meaningless parameter is refused anyway.
   void set_force(bool force) { force_ = force; }
   bool force() const { return force_; }
+  /// `floe ensemble`: resolve every `[[ensemble.vary]]` key to its value in the scene. A plain
+  /// run only checks the tables' own keys, so a scene edited to drop a varied key (a gate given
+  /// a history instead of `velocity`) still runs.
+  void set_resolve_ensemble(bool resolve) { resolve_ensemble_ = resolve; }
+  bool resolve_ensemble() const { return resolve_ensemble_; }
   /// Memory the resource estimate may plan for [bytes]; 0: what the machine (and any ulimit or
   /// cgroup limit) allows. The fuzzer sets a small one so that no input builds for minutes.
   void set_memory_limit(double bytes) { memory_limit_ = bytes; }
@@ -75,6 +80,7 @@ class SceneConfig {
   void check_table(const toml::table& t, const std::string& path) const;
   std::string file_;
   bool force_ = false;
+  bool resolve_ensemble_ = false;
   double memory_limit_ = 0.0;
   toml::table root_;
   std::map<std::string, std::map<std::string, KeyDoc>> accepted_;

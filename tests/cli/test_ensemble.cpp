@@ -121,8 +121,11 @@ std::vector<std::string> split(const std::string& line) {
   return out;
 }
 
+// The spec as `floe ensemble` reads it (its keys resolved to their base values).
 engine::EnsembleSpec spec_of(const std::string& text) {
-  auto sim = floe_test::load_text(text);
+  engine::LoadOptions load;
+  load.ensemble = true;
+  auto sim = engine::Simulation::from_string(text, "ensemble_spec.toml", {}, floe_test::registry(), load);
   return sim->scene().ensemble;
 }
 
@@ -197,11 +200,13 @@ TEST_CASE("Ensemble.draws_stay_in_their_bounds_and_have_the_declared_spread") {
   CHECK(std::abs(so.mean) < 3.0 * 0.0008 / std::sqrt(3.0) / std::sqrt(static_cast<double>(n)));
   CHECK(so.sd == doctest::Approx(0.0008 / std::sqrt(3.0)).epsilon(0.03));
   CHECK(so.q10 == doctest::Approx(-0.8 * 0.0008).epsilon(0.05));
-  // Normal(0.412, 0.05) cut at [0.3, 0.52] (-2.24 and +2.16 sd): mean 0.4113 and sd 0.0457 from
-  // the truncated normal's moments; 4000 draws give both to a few 1e-3 relative.
+  // Normal(0.412, 0.05) cut at [0.3, 0.52] (a = -2.24, b = +2.16 sd): the truncated normal's
+  // mean mu + sigma (phi(a) - phi(b)) / Z = 0.4117 and sd sigma sqrt(1 + (a phi(a) - b phi(b)) / Z
+  // - ((phi(a) - phi(b)) / Z)^2) = 0.0458 (Z = 0.972); 4000 draws give the mean to 0.0007 (1 sd)
+  // and the sd to about 1 %.
   const auto sf = engine::summarise(friction);
-  CHECK(sf.mean == doctest::Approx(0.4113).epsilon(0.005));
-  CHECK(sf.sd == doctest::Approx(0.0457).epsilon(0.05));
+  CHECK(sf.mean == doctest::Approx(0.4117).epsilon(0.005));
+  CHECK(sf.sd == doctest::Approx(0.0458).epsilon(0.05));
   // Member m is the same whatever else is drawn: its own stream.
   CHECK(engine::draw_member(spec, 7, 5).varied_numbers(spec) == engine::draw_member(spec, 7, 5).varied_numbers(spec));
   CHECK(engine::draw_member(spec, 7, 5).varied_numbers(spec) != engine::draw_member(spec, 8, 5).varied_numbers(spec));
@@ -276,8 +281,11 @@ TEST_CASE("Ensemble.bad_ensemble_tables_are_refused_before_any_member_runs") {
   CHECK(r.output.find("member   2: --set 'material.polypropylene.friction=") != std::string::npos);
   CHECK(r.output.find("offsets") == std::string::npos);  // the others stay at their base
   CHECK(!fs::exists(dry + "/member_000"));
-  // A plain run of a scene with an [ensemble] table ignores it.
+  // A plain run of a scene with an [ensemble] table ignores it, even one whose varied key the
+  // scene no longer gives (a gate given a history instead of `velocity`).
   r = run_floe("check " + write_temp("ensemble_plain.toml", kScene + kVary));
+  CHECK_MESSAGE(r.exit_code == 0, r.output);
+  r = run_floe("check " + write_temp("ensemble_plain_absent.toml", kScene + cases[0].vary));
   CHECK_MESSAGE(r.exit_code == 0, r.output);
 }
 

@@ -147,8 +147,9 @@ void request_ensemble_stop() {
 }
 
 int run_ensemble(const EnsembleOptions& opt, const engine::SystemRegistry& registry) {
-  engine::LoadOptions load;
-  auto base = std::make_unique<engine::Simulation>(opt.scene, opt.overrides, registry, load);
+  engine::LoadOptions load, resolve;
+  resolve.ensemble = true;  // the varied keys' base values
+  auto base = std::make_unique<engine::Simulation>(opt.scene, opt.overrides, registry, resolve);
   engine::EnsembleSpec spec = base->scene().ensemble;
   base.reset();
   if (!opt.only.empty()) {
