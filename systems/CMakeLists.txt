@@ -34,6 +34,8 @@ add_library(floe_systems STATIC
   observe/front_arrival.cpp
   observe/fluid_energy.cpp
   observe/surface_profile.cpp
+  shapes/cuboid.cpp
+  shapes/cylinder.cpp
 )
 add_library(floe::systems ALIAS floe_systems)
 target_link_libraries(floe_systems PUBLIC floe_engine)

@@ -34,6 +34,8 @@
 #include "systems/observe/surge_front.hpp"
 #include "systems/observe/volume_error.hpp"
 #include "systems/observe/water_level.hpp"
+#include "systems/shapes/cuboid.hpp"
+#include "systems/shapes/cylinder.hpp"
 
 namespace systems {
 
@@ -68,6 +70,10 @@ void register_builtin(engine::SystemRegistry& r) {
   r.add<observe::FrontArrival>("time the surge front reaches a wall");
   r.add<observe::FluidEnergy>("mechanical energy of the water and its largest gain");
   r.add<observe::SurfaceProfile>("free-surface profile along x at given times (CSV)");
+
+  // Floe shapes: the `shape` key of [[floe]] and [[floe_array]].
+  r.add_floe_shape<shapes::Cuboid>("a box: size = [x, y, z]");
+  r.add_floe_shape<shapes::Cylinder>("vertical axis: radius, height; 3D");
 
   // The MPS fluid step (paper §4.1, Fig. 6), with only what the scene needs.
   r.set_pipeline(

@@ -42,6 +42,7 @@ floe_add_test_suite(test_physics
   physics/test_dam_break.cpp
   physics/test_dem_scenes.cpp
   physics/test_float.cpp
+  physics/test_floe_shapes.cpp
   physics/test_action_reaction.cpp
   physics/test_paper_cases.cpp
   physics/test_convergence.cpp)

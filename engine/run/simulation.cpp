@@ -79,7 +79,7 @@ Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, std::string scene_text,
   cfg_->set_resolve_ensemble(load.ensemble);
   cfg_->set_memory_limit(load.memory_limit_bytes);
   root_ = std::make_unique<ConfigTable>(cfg_, &cfg_->root(), "", "");
-  desc_ = read_scene(cfg_, *root_);
+  desc_ = read_scene(cfg_, *root_, registry);
   if (load.on_estimate) load.on_estimate(desc_);
   auto& bodies = resources_.emplace<BodyStore>();
   build_particles(desc_, store_, bodies);

@@ -2,6 +2,7 @@
 #include "engine/scene/scene.hpp"
 
 #include "engine/store/core_components.hpp"
+#include "engine/system/registry.hpp"
 
 #include <fmt/format.h>
 
@@ -184,7 +185,7 @@ void check_particle_estimate(SceneDescription& d, ConfigTable& root) {
     count += std::isfinite(outer) ? outer - cells(k.min, k.max) : outer;
   }
   for (const auto& b : d.solid_boxes) count += cells(b.min, b.max);
-  for (const auto& f : d.floes) count += cells(-0.5 * f.size, 0.5 * f.size);
+  for (const auto& f : d.floes) count += f.shape->particle_count(l0, dim);
   const double bytes_each = SceneDescription::kEstimatedBytesPerParticle;
   const double limit = root.scene().memory_limit();
   const double memory = limit > 0 ? limit : usable_memory_bytes();
@@ -201,7 +202,7 @@ void check_particle_estimate(SceneDescription& d, ConfigTable& root) {
 }
 }  // namespace
 
-SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root) {
+SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root, const SystemRegistry& registry) {
   SceneDescription d;
   d.config = cfg;
   auto& info = d.info;
@@ -264,9 +265,10 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
   }
   // What a floe and an array of floes share: shape, mass, material, initial motion.
   auto read_floe_body = [&](ConfigTable& t, FloeBox& f) {
-    f.size = t.require_vector("size", dim, "edge lengths in the floe's frame [m]");
-    for (int a = 0; a < 3; ++a)
-      if (!(dim == 2 && a == 1) && !(f.size[a] > 0.0)) t.fail("size", "every edge must be positive");
+    f.shape_name = t.get_string("shape", "cuboid", "shape of the floe: a registered floe shape, which reads its own size keys "
+                                                   "(\"cuboid\": size; \"cylinder\": radius, height)");
+    FloeShapeArgs shape_args{t, d.info};
+    f.shape = registry.create_floe_shape(f.shape_name, shape_args);
     const auto density = t.optional_real("density", Bounds::positive(), "density of the floe [kg/m^3]");
     const auto mass = t.optional_real("mass", Bounds::positive(), "mass of one floe [kg] (3D; per metre of depth in 2D)");
     if (density.has_value() == mass.has_value()) t.fail("density", "give exactly one of density and mass");
@@ -292,7 +294,7 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
     const auto c = t.get_real_list("centre", {}, {}, "horizontal position of the centre [m] (x, y; x in 2D)");
     if (c.size() != static_cast<std::size_t>(dim - 1))
       t.fail("centre", fmt::format("with `waterline` give the horizontal position only: {} number{}", dim - 1, dim == 2 ? "" : "s"));
-    const double height = static_cast<double>(std::max(1L, std::lround(f.size.z() / l0))) * l0;
+    const double height = f.shape->extent(l0, dim).z();
     double bottom = *waterline - ratio * height;
     if (!d.fluid_blocks.empty()) {
       double z0 = d.fluid_blocks.front().min.z();
@@ -346,11 +348,13 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
     // The floes' edges are whole particles; where rounding would make the array longer than the
     // region it must fit in (the reservoir), each floe loses particles along that axis.
     auto fit_axis = [&](const char* key, int axis, long count, double gap_here) {
-      long n = std::max(1L, std::lround(f.size[axis] / l0));
+      long n = f.shape->particles_along(axis, l0);
       const auto range = t.get_real_list(key, {}, {}, "the array must fit between these two coordinates [m] (the "
                                                       "reservoir); floes lose particles along this axis until it does");
       if (range.empty()) return n;
       if (range.size() != 2 || !(range[1] > range[0])) t.fail(key, "two coordinates, the lower first");
+      if (!f.shape->with_particles_along(axis, n, l0))
+        t.fail(key, fmt::format("shape \"{}\" cannot be shortened to fit; accepted with shape = \"cuboid\" only", f.shape_name));
       const double room = range[1] - range[0] - static_cast<double>(count - 1) * gap_here;
       const long n0 = n;
       while (n > 3 && static_cast<double>(count * n) * l0 > room) --n;
@@ -359,11 +363,13 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root)
                                       static_cast<double>(n) * l0, "xyz"[axis], n0, key));
       return n;
     };
-    f.size.x() = static_cast<double>(fit_axis("fit_x", 0, cols, gap)) * l0;
-    if (dim == 3) f.size.y() = static_cast<double>(fit_axis("fit_y", 1, rows, gap_y)) * l0;
+    for (int axis = 0; axis < dim - 1; ++axis) {
+      const long n = fit_axis(axis == 0 ? "fit_x" : "fit_y", axis, axis == 0 ? cols : rows, axis == 0 ? gap : gap_y);
+      if (n != f.shape->particles_along(axis, l0)) f.shape = f.shape->with_particles_along(axis, n, l0);
+    }
     const Vec3 centre = read_centre(t, f);
-    auto on_lattice = [&](double extent) { return static_cast<double>(std::max(1L, std::lround(extent / l0))) * l0; };
-    const double pitch_x = on_lattice(f.size.x()) + gap, pitch_y = dim == 2 ? 0.0 : on_lattice(f.size.y()) + gap_y;
+    const Vec3 footprint = f.shape->extent(l0, dim);
+    const double pitch_x = footprint.x() + gap, pitch_y = dim == 2 ? 0.0 : footprint.y() + gap_y;
     // Per-floe shifts from the even spacing (the experiment's hand-placed blocks; ensembles vary
     // them): one row per floe in label order A1, A2, ..., B1, ...
     const auto offsets = t.get_rows("offsets", dim == 2 ? 1 : 2, dim == 2 ? "dx" : "dx, dy",
@@ -500,11 +506,11 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
     bodies.bodies.push_back(std::move(b));
   }
 
-  // Free rigid bodies: a cuboid lattice in the body frame, shell = floe wall, inside = floe inner.
+  // Free rigid bodies: their shape's lattice in the body frame, shell = floe wall, inside = floe inner.
   struct FloeFrame {
     Vec3 centre;
     Mat3 rotation;
-    Vec3 half;  // half extent of the particle centres, + the overlap distance
+    const FloeShape* shape;
     std::string label;
   };
   std::vector<FloeFrame> frames;
@@ -526,45 +532,40 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
                                  Eigen::AngleAxisd(f.rotation_deg.x() * M_PI / 180.0, Vec3::UnitX());
     b.orientation = q.normalized();
     const Mat3 rot = b.orientation.toRotationMatrix();
-    const auto n = lattice_counts(floe_table(f), "size", f.size, l0, dim);
-    for (int a = 0; a < 3; ++a)
-      if (!(dim == 2 && a == 1) && n[static_cast<std::size_t>(a)] < 3)
-        floe_table(f).fail("size", fmt::format("floe '{}' is only {} particle(s) across along {} at l0 = {} m; a floe needs at "
-                                               "least 3 (a wall shell around inner particles): use a smaller spacing",
-                                               f.label, n[static_cast<std::size_t>(a)], "xyz"[a], l0));
-    const double cells = static_cast<double>(n[0] * n[1] * n[2]);
+    const Vec3 extent = f.shape->extent(l0, dim);
+    for (int a = 0; a < 3; ++a) {
+      const long across = std::lround(extent[a] / l0);
+      if (!(dim == 2 && a == 1) && across < 3)
+        floe_table(f).fail(f.shape_name == "cuboid" ? "size" : "shape",
+                           fmt::format("floe '{}' is only {} particle(s) across along {} at l0 = {} m; a floe needs at least 3 "
+                                       "(a wall shell around inner particles): use a smaller spacing",
+                                       f.label, across, "xyz"[a], l0));
+    }
+    const ShapeLattice lattice = f.shape->lattice(l0, dim);
+    const double cells = static_cast<double>(lattice.offset.size());
     const double volume = cells * std::pow(l0, dim);
     b.mass = f.mass > 0.0 ? f.mass : f.density * volume;
     const double mp = b.mass / cells;
-    const Vec3 corner = -0.5 * l0 * Vec3(static_cast<double>(n[0]), static_cast<double>(n[1]), static_cast<double>(n[2]));
-    for (long i = 0; i < n[0]; ++i)
-      for (long j = 0; j < n[1]; ++j)
-        for (long m = 0; m < n[2]; ++m) {
-          const Vec3 o = lattice_point(corner, i, j, m, l0, dim);  // centred on the CM
-          // Each particle stands for its cubic cell: point inertia + the cell's own (l0^2 / 6),
-          // which makes the sum the exact inertia of the continuous cuboid.
-          b.inertia_body += mp * ((o.squaredNorm() + l0 * l0 / 6.0) * Mat3::Identity() - o * o.transpose());
-          const bool shell = on_lattice_surface(i, j, m, n, dim);
-          solid.push_back({f.centre + rot * o, f.velocity + f.angular_velocity.cross(rot * o),
-                           shell ? ParticleKind::FloeWall : ParticleKind::FloeInner, body});
-          solid.back().offset = o;
-        }
+    for (std::size_t k = 0; k < lattice.offset.size(); ++k) {
+      const Vec3& o = lattice.offset[k];  // centred on the CM
+      // Each particle stands for its cubic cell: point inertia + the cell's own (l0^2 / 6),
+      // which makes the sum the exact inertia of the union of the cells.
+      b.inertia_body += mp * ((o.squaredNorm() + l0 * l0 / 6.0) * Mat3::Identity() - o * o.transpose());
+      solid.push_back({f.centre + rot * o, f.velocity + f.angular_velocity.cross(rot * o),
+                       lattice.shell[k] ? ParticleKind::FloeWall : ParticleKind::FloeInner, body});
+      solid.back().offset = o;
+    }
     b.com = f.centre;
     b.velocity = f.velocity;
     b.angular_velocity = f.angular_velocity;
     b.angular_momentum = b.inertia_world() * f.angular_velocity;
-    d.notes.push_back(fmt::format("floe '{}': {:.4g} x {:.4g} x {:.4g} m on the lattice, {} particles, mass {:.4g} kg{}",
-                                  f.label, static_cast<double>(n[0]) * l0, dim == 2 ? 0.0 : static_cast<double>(n[1]) * l0,
-                                  static_cast<double>(n[2]) * l0, n[0] * n[1] * n[2], b.mass, dim == 2 ? " per m" : ""));
-    const Vec3 half(0.5 * static_cast<double>(n[0] - 1) * l0 + kOverlapFraction * l0,
-                    dim == 2 ? 1.0 : 0.5 * static_cast<double>(n[1] - 1) * l0 + kOverlapFraction * l0,
-                    0.5 * static_cast<double>(n[2] - 1) * l0 + kOverlapFraction * l0);
-    frames.push_back({f.centre, rot, half, f.label});
+    d.notes.push_back(fmt::format("floe '{}': {} on the lattice, {} particles, mass {:.4g} kg{}", f.label,
+                                  f.shape->describe(l0, dim), lattice.offset.size(), b.mass, dim == 2 ? " per m" : ""));
+    frames.push_back({f.centre, rot, f.shape.get(), f.label});
     bodies.bodies.push_back(std::move(b));
   }
   auto inside_floe = [&](const Vec3& r, const FloeFrame& fr) {
-    const Vec3 local = fr.rotation.transpose() * (r - fr.centre);
-    return (local.cwiseAbs().array() < fr.half.array()).all();
+    return fr.shape->near(fr.rotation.transpose() * (r - fr.centre), kOverlapFraction * l0, l0, dim);
   };
   // Floes must not overlap each other or leave a tank's interior at the start.
   for (const auto& p : solid) {

@@ -7,6 +7,7 @@
 /// ([fluid], [time], [system."…"]) are read by the systems that need them.
 #include "engine/ensemble/ensemble_spec.hpp"
 #include "engine/scene/config.hpp"
+#include "engine/scene/floe_shape.hpp"
 #include "engine/store/body_store.hpp"
 #include "engine/store/particle_store.hpp"
 #include "engine/system/system.hpp"
@@ -44,12 +45,14 @@ struct SolidBox {
   std::string material;  ///< name of a [material.<name>] table (needed when floes touch it)
 };
 
-/// A free rigid body (an ice floe): a cuboid of particles on the lattice of its own frame, the
+/// A free rigid body (an ice floe): its shape's particles on the lattice of its own frame, the
 /// shell floe-wall particles and the inside floe-inner particles (paper Fig. 5). Its mass comes
 /// from `density` or `mass`; its inertia tensor from its particles (see build_particles).
 struct FloeBox {
   std::string label, material;
-  Vec3 size = Vec3::Zero(), centre = Vec3::Zero();
+  std::string shape_name = "cuboid";       ///< the `shape` key: a registered FloeShape
+  std::shared_ptr<const FloeShape> shape;  ///< its size keys, read from the floe's table
+  Vec3 centre = Vec3::Zero();
   Vec3 rotation_deg = Vec3::Zero();  ///< about x, then y, then z (fixed axes) [degrees]
   double density = 0.0, mass = 0.0;  ///< one of them is given
   Vec3 velocity = Vec3::Zero(), angular_velocity = Vec3::Zero();
@@ -100,8 +103,11 @@ struct SceneDescription {
   bool has_floes() const { return !floes.empty(); }
 };
 
-/// Reads the engine-level keys of a scene (the root ConfigTable must outlive the description).
-SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root);
+class SystemRegistry;
+
+/// Reads the engine-level keys of a scene (the root ConfigTable must outlive the description);
+/// floe shapes come from the registry.
+SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root, const SystemRegistry& registry);
 
 /// Builds particles and bodies; checks that everything (including moving solids over their whole
 /// trajectory) stays inside the domain. Declares the core components.

@@ -6,6 +6,7 @@
 /// @code registry.add<systems::mps::PressureGradient>("corrected first-order gradient, Eq. 18"); @endcode
 /// A system class provides `kName`, `kPhase` and a constructor taking `SystemArgs&`.
 #include "engine/scene/config.hpp"
+#include "engine/scene/floe_shape.hpp"
 #include "engine/system/system.hpp"
 
 #include <functional>
@@ -40,6 +41,24 @@ class SystemRegistry {
         [](SystemArgs& a) -> std::unique_ptr<System> { return std::make_unique<S>(a); });
   }
   void add(std::string name, Phase phase, std::string doc, Factory f);
+
+  /// Floe shapes (engine/scene/floe_shape.hpp): a class with `kName` (the `shape` key's value)
+  /// and a constructor taking `FloeShapeArgs&` that reads the shape's own keys.
+  using ShapeFactory = std::function<std::unique_ptr<FloeShape>(FloeShapeArgs&)>;
+  template <class S>
+  void add_floe_shape(std::string doc) {
+    add_floe_shape(std::string(S::kName), std::move(doc),
+                   [](FloeShapeArgs& a) -> std::unique_ptr<FloeShape> { return std::make_unique<S>(a); });
+  }
+  void add_floe_shape(std::string name, std::string doc, ShapeFactory f);
+  /// Reads the shape `name` from `args.table`; an unknown name fails at the table's `shape` key,
+  /// listing the registered shapes.
+  std::unique_ptr<FloeShape> create_floe_shape(const std::string& name, FloeShapeArgs& args) const;
+  struct ShapeEntry {
+    std::string name, doc;
+    ShapeFactory factory;
+  };
+  const std::vector<ShapeEntry>& floe_shapes() const { return shapes_; }
   void set_pipeline(std::string name, Pipeline p, std::string doc);
 
   bool contains(const std::string& name) const;
@@ -58,6 +77,7 @@ class SystemRegistry {
 
  private:
   std::vector<Entry> entries_;
+  std::vector<ShapeEntry> shapes_;
   std::vector<std::tuple<std::string, Pipeline, std::string>> pipelines_;
 };
 

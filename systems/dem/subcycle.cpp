@@ -47,23 +47,14 @@ SubCycle::SubCycle(engine::SystemArgs& args) {
   const int dim = args.scene.dimension;
   double limit = 1e300;
   std::string worst;
-  // Particles per axis of a floe on the lattice, sorted, and its mass (as build_particles).
-  auto lattice = [&](const engine::FloeBox& f) {
-    std::array<double, 3> n{};
-    for (int a = 0; a < 3; ++a)
-      n[static_cast<std::size_t>(a)] = dim == 2 && a == 1 ? 1.0 : static_cast<double>(std::max(1L, std::lround(f.size[a] / l0)));
-    std::sort(n.begin(), n.end());
-    return n;
-  };
+  // A floe's mass as build_particles makes it (density x its cells' volume, or `mass`).
   auto mass_of = [&](const engine::FloeBox& f) {
-    const auto n = lattice(f);
-    return f.mass > 0 ? f.mass : f.density * n[0] * n[1] * n[2] * std::pow(l0, dim);
+    return f.mass > 0 ? f.mass : f.density * f.shape->particle_count(l0, dim) * std::pow(l0, dim);
   };
   for (std::size_t i = 0; i < d.floes.size(); ++i) {
     const auto& f = d.floes[i];
     if (f.fixed) continue;  // a held floe does not move: it is the solid others land on
-    const auto n = lattice(f);
-    const double face = dim == 3 ? n[1] * n[2] : n[2];  // its largest face
+    const double face = f.shape->largest_face_particles(l0, dim);  // its stiffest contact: a whole face
     const double mass = mass_of(f);
     for (std::size_t b = 0; b < materials.body_count(); ++b) {
       if (b == first_floe + i) continue;

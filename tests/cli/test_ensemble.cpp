@@ -323,7 +323,8 @@ TEST_CASE("Ensemble.a_stopped_ensemble_loses_no_member_and_goes_on_where_it_stop
   const std::string args = scene + " --set end_time=0.6 --quiet --jobs 1";
   const std::string pid_file = dir + ".pid";
   floe_test::shell(std::string(FLOE_EXE) + " ensemble " + args + " --out " + dir + " > /dev/null 2>&1 & echo $! > " + pid_file);
-  const std::string pid = floe_test::shell("cat " + pid_file).substr(0, floe_test::shell("cat " + pid_file).find('\n'));
+  std::string pid = floe_test::read_file(pid_file);
+  pid = pid.substr(0, pid.find('\n'));
   // Wait for member 1's first checkpoint (the scene's default: every end_time / 10), then stop.
   for (int i = 0; i < 3000 && !fs::exists(dir + "/member_001/checkpoint.h5"); ++i) floe_test::shell("sleep 0.1");
   REQUIRE(fs::exists(dir + "/member_001/checkpoint.h5"));

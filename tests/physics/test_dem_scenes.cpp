@@ -4,6 +4,7 @@
 // tests/systems/test_dem_contact.cpp for the reference) and the 3 x 3 array at rest for 2 s.
 #include "engine/store/body_store.hpp"
 #include "engine/store/core_components.hpp"
+#include "tests/support/damped_hertz.hpp"
 #include "tests/support/scene_runner.hpp"
 
 #include <doctest/doctest.h>
@@ -16,18 +17,11 @@
 
 namespace {
 constexpr double kL0 = 0.005;
-const double kPpOnPlexiglass = 1.0 / ((1 - 0.37 * 0.37) / 1.0e9 + (1 - 0.40 * 0.40) / 3.3e9);
-const double kPpOnPp = 1.0 / (2 * (1 - 0.40 * 0.40) / 3.3e9);
-// xi_n = 0.05 -> alpha = sqrt(4.5) 0.05 = 0.1061: e and tau(alpha)/tau(0) interpolated in
-// ../shared/validation/analytic_damped_hertz_restitution_vs_alpha.csv (0.1 -> 0.868805,
-// 3.26638; 0.2 -> 0.754181, 3.32131; tau(0) = 3.21807).
-const double kAlpha = std::sqrt(4.5) * 0.05;
-const double kE = 0.868805 + (kAlpha - 0.1) / 0.1 * (0.754181 - 0.868805);
-const double kTauRatio = (3.26638 + (kAlpha - 0.1) / 0.1 * (3.32131 - 3.26638)) / 3.21807;
+using floe_test::hertz::kE;
+using floe_test::hertz::kPpOnPlexiglass;
+using floe_test::hertz::kPpOnPp;
 
-double hertz_time(double m_kl, double modulus, double v) {
-  return 2.87 * std::pow(m_kl * m_kl / (0.5 * kL0 * modulus * modulus * v), 0.2) * kTauRatio;
-}
+double hertz_time(double m_kl, double modulus, double v) { return floe_test::hertz::contact_time(m_kl, modulus, v, kL0); }
 
 /// Particles of body `b` on its face whose outward normal is +axis (sign > 0) or -axis.
 double face_particles(engine::Simulation& sim, std::size_t b, int axis, double sign) {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "tests/support/scene_runner.hpp"
 
+#include "engine/io/summary_reader.hpp"
 #include "systems/register_builtin.hpp"
 
 #include <array>
@@ -79,27 +80,8 @@ std::string write_temp(const std::string& filename, const std::string& text) {
 }
 
 std::map<std::string, double> summary_observables(const std::string& run_dir) {
-  std::ifstream f(run_dir + "/summary.json");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  const std::string text = ss.str();
   std::map<std::string, double> out;
-  std::size_t at = text.find("\"observables\": {");
-  if (at == std::string::npos) return out;
-  const std::size_t end = text.find('}', at);
-  at = text.find('{', at) + 1;
-  // Entries `"name": value` separated by commas (floe writes numbers or null).
-  while (at < end) {
-    const std::size_t q0 = text.find('"', at);
-    if (q0 == std::string::npos || q0 > end) break;
-    const std::size_t q1 = text.find('"', q0 + 1);
-    const std::size_t colon = text.find(':', q1);
-    std::size_t stop = text.find_first_of(",}", colon);
-    std::string value = text.substr(colon + 1, stop - colon - 1);
-    value.erase(0, value.find_first_not_of(" \n"));
-    out[text.substr(q0 + 1, q1 - q0 - 1)] = value.rfind("null", 0) == 0 ? std::nan("") : std::stod(value);
-    at = stop + 1;
-  }
+  for (const auto& [name, value] : engine::read_run_summary(run_dir + "/summary.json").observables) out[name] = value;
   return out;
 }
 

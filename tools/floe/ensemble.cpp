@@ -3,6 +3,7 @@
 
 #include "engine/ensemble/statistics.hpp"
 #include "engine/io/json_writer.hpp"
+#include "engine/io/summary_reader.hpp"
 #include "engine/run/simulation.hpp"
 
 #include <fcntl.h>
@@ -12,11 +13,11 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <thread>
@@ -53,35 +54,6 @@ void write_text(const std::string& path, const std::string& text) {
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) throw engine::WriteError(path, fmt::format("cannot replace ({})", ec.message()));
-}
-
-/// The `"observables": {...}` object and `"status"` of a summary.json floe wrote (flat, one
-/// `"name": number|null` a line): enough JSON for our own file.
-struct MemberSummary {
-  std::string status;  ///< "" when there is no summary
-  std::vector<std::pair<std::string, double>> observables;
-};
-MemberSummary read_summary(const std::string& path) {
-  MemberSummary m;
-  const std::string s = read_text(path);
-  if (s.empty()) return m;
-  if (auto p = s.find("\"status\": \""); p != std::string::npos) {
-    p += 11;
-    m.status = s.substr(p, s.find('"', p) - p);
-  }
-  auto p = s.find("\"observables\": {");
-  if (p == std::string::npos) return m;
-  const auto end = s.find('}', p);
-  std::stringstream body(s.substr(p + 16, end - p - 16));
-  for (std::string item; std::getline(body, item, ',');) {
-    const auto q0 = item.find('"'), q1 = item.find('"', q0 + 1), colon = item.find(':', q1);
-    if (q0 == std::string::npos || q1 == std::string::npos || colon == std::string::npos) continue;
-    const std::string value = item.substr(colon + 1);
-    double v = std::numeric_limits<double>::quiet_NaN();
-    if (value.find("null") == std::string::npos) v = std::strtod(value.c_str(), nullptr);
-    m.observables.emplace_back(item.substr(q0 + 1, q1 - q0 - 1), v);
-  }
-  return m;
 }
 
 std::string self_exe() {
@@ -237,7 +209,7 @@ int run_ensemble(const EnsembleOptions& opt, const engine::SystemRegistry& regis
     while (!g_stop && next < list.size() && static_cast<int>(running.size()) < jobs) {
       Member& m = list[next++];
       // A member that finished with the same values in an earlier try is kept.
-      if (read_text(m.dir + "/member.json") == m.plan && read_summary(m.dir + "/summary.json").status == "done") {
+      if (read_text(m.dir + "/member.json") == m.plan && engine::read_run_summary(m.dir + "/summary.json").status == "done") {
         m.status = "done";
         ++done;
         if (!opt.quiet) fmt::print("member {:3} kept from an earlier run ({}/{})\n", m.index, done, list.size());
@@ -275,7 +247,7 @@ int run_ensemble(const EnsembleOptions& opt, const engine::SystemRegistry& regis
   std::vector<std::map<std::string, double>> observed(list.size());
   for (std::size_t i = 0; i < list.size(); ++i) {
     if (list[i].status != "done") continue;
-    for (const auto& [name, v] : read_summary(list[i].dir + "/summary.json").observables) {
+    for (const auto& [name, v] : engine::read_run_summary(list[i].dir + "/summary.json").observables) {
       if (std::find(observable_names.begin(), observable_names.end(), name) == observable_names.end())
         observable_names.push_back(name);
       observed[i][name] = v;

@@ -144,7 +144,7 @@ int main(int argc, char** argv) {
   keys->add_option("scene", scene, "scene file (.toml)")->required();
   keys->add_option("--set", overrides, "override a scene key, KEY=VALUE");
 
-  auto* list = app.add_subcommand("systems", "list the registered systems");
+  auto* list = app.add_subcommand("systems", "list the registered systems and floe shapes");
 
   std::string system_name;
   auto* describe = app.add_subcommand("describe", "one system: phase, doc, parameters (type, bounds, default), reads, writes");
@@ -178,6 +178,8 @@ int main(int argc, char** argv) {
   systems::register_builtin(registry);
   if (list->parsed()) {
     for (const auto& e : registry.entries()) fmt::print("{:<26} [{}] {}\n", e.name, engine::to_string(e.phase), e.doc);
+    fmt::print("\nfloe shapes ([[floe]] shape = \"...\"):\n");
+    for (const auto& e : registry.floe_shapes()) fmt::print("{:<26} {}\n", e.name, e.doc);
     return 0;
   }
 

@@ -1,0 +1,37 @@
+// SPDX-License-Identifier: MIT
+#include "engine/io/summary_reader.hpp"
+
+#include <cstdlib>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace engine {
+
+RunSummary read_run_summary(const std::string& path) {
+  RunSummary m;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return m;
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string s = text.str();
+  if (auto p = s.find("\"status\": \""); p != std::string::npos) {
+    p += 11;
+    m.status = s.substr(p, s.find('"', p) - p);
+  }
+  const auto p = s.find("\"observables\": {");
+  if (p == std::string::npos) return m;
+  const auto end = s.find('}', p);
+  std::stringstream body(s.substr(p + 16, end - p - 16));
+  for (std::string item; std::getline(body, item, ',');) {
+    const auto q0 = item.find('"'), q1 = item.find('"', q0 + 1), colon = item.find(':', q1);
+    if (q0 == std::string::npos || q1 == std::string::npos || colon == std::string::npos) continue;
+    const std::string value = item.substr(colon + 1);
+    double v = std::numeric_limits<double>::quiet_NaN();
+    if (value.find("null") == std::string::npos) v = std::strtod(value.c_str(), nullptr);
+    m.observables.emplace_back(item.substr(q0 + 1, q1 - q0 - 1), v);
+  }
+  return m;
+}
+
+}  // namespace engine

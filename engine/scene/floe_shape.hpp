@@ -1,0 +1,61 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// @file The shape of a free rigid body on the lattice of its own frame: a plugin interface.
+///
+/// A `[[floe]]` (or `[[floe_array]]`) names its shape with `shape = "<name>"` (default
+/// "cuboid"); the shape reads its own size keys from the same table and lays its particles on
+/// the lattice of the body frame (z up at rotation 0). Everything else a floe is (label, mass,
+/// material, placement, initial motion, the overlap checks, the inertia from its particles) is
+/// the same for every shape. A new shape is one file under systems/shapes/ and one line in
+/// systems/register_builtin.cpp (`r.add_floe_shape<shapes::Cylinder>("...")`).
+#include "engine/core/types.hpp"
+#include "engine/scene/config.hpp"
+#include "engine/system/system.hpp"
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace engine {
+
+/// Particle centres of a shape in the body frame, centred on their centroid, and which of them
+/// form the shell (floe-wall particles: the ones the fluid and the other solids touch).
+struct ShapeLattice {
+  std::vector<Vec3> offset;
+  std::vector<std::uint8_t> shell;
+};
+
+class FloeShape {
+ public:
+  virtual ~FloeShape() = default;
+  /// The particles (built once per floe, when the scene's particles are built).
+  virtual ShapeLattice lattice(double l0, int dim) const = 0;
+  /// How many particles lattice() gives, without building it (the resource estimate, the Eq. 33
+  /// check of the sub-step); and how many lie on its largest flat face (the contact of a whole
+  /// face is the stiffest one a floe can make).
+  virtual double particle_count(double l0, int dim) const = 0;
+  virtual double largest_face_particles(double l0, int dim) const = 0;
+  /// Edge lengths of the box around the lattice's cells (particles x l0 per axis; 0 along y in
+  /// 2D) [m]: the height places a floe by its draft, x and y are the pitch of an array.
+  virtual Vec3 extent(double l0, int dim) const = 0;
+  /// True when a point of the body frame lies within `margin` (< l0) of the shape's particles,
+  /// per axis: where the fluid lattice leaves a hole for the floe and floes overlap [m].
+  virtual bool near(const Vec3& local, double margin, double l0, int dim) const = 0;
+  /// The same shape with `n` particles along the horizontal axis `axis` (an array that must fit
+  /// a reservoir); null when the shape cannot be shortened that way.
+  virtual std::unique_ptr<FloeShape> with_particles_along(int axis, long n, double l0) const = 0;
+  /// Particles along a horizontal axis (what with_particles_along shortens).
+  virtual long particles_along(int axis, double l0) const = 0;
+  /// One phrase for `floe check`: "0.0725 x 0.0725 x 0.0195 m on the lattice".
+  virtual std::string describe(double l0, int dim) const = 0;
+};
+
+/// What a shape's reader gets: the floe's table (its size keys are read from it) and the scene.
+struct FloeShapeArgs {
+  ConfigTable& table;
+  const SceneInfo& scene;
+};
+
+}  // namespace engine
