@@ -1,7 +1,7 @@
 # One doctest executable per folder; ctest lists every case (doctest_discover_tests).
 include(${doctest_DIR}/doctest.cmake)
 
-add_library(floe_test_support STATIC support/main.cpp support/scene_runner.cpp)
+add_library(floe_test_support STATIC support/main.cpp support/scene_runner.cpp support/system_fixture.cpp)
 target_link_libraries(floe_test_support PUBLIC floe_systems doctest::doctest)
 target_include_directories(floe_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(floe_test_support PUBLIC

@@ -76,3 +76,132 @@ TEST_CASE("Observers.water_level_and_surge_front_read_a_still_column_anywhere_in
     CHECK(m.at("bore_m") == 0.0);                            // no water above 0.15 m + l0: no bore front
   }
 }
+
+// The observers below run alone on a hand-made store (tests/support/system_fixture.hpp): each is
+// fed a state whose answer is known in closed form, including the cases where a running
+// maximum must not forget or a window must close.
+#include "systems/components/dem.hpp"
+#include "tests/support/system_fixture.hpp"
+
+#include <cmath>
+
+using engine::Vec3;
+
+TEST_CASE("Observers.drift_is_the_largest_distance_a_floe_came_from_its_start") {
+  floe_test::SystemFixture f(3, 0.01);
+  f.add_floe("A", Vec3(0.1, 0.1, 0.1), 1.0);
+  f.add_floe("B", Vec3(0.3, 0.1, 0.1), 1.0);
+  f.add("observe/drift", "name = \"all_m\"");
+  f.add("observe/drift", "name = \"b_m\"\nbody = \"B\"");
+  f.run(0.0);
+  CHECK(f.observable("all_m") == 0.0);
+  auto& b = f.bodies().bodies;
+  b[0].com += Vec3(0.03, 0.0, 0.04);  // 0.05 m away (3-4-5)
+  f.run(0.1);
+  CHECK(f.observable("all_m") == doctest::Approx(0.05).epsilon(1e-12));
+  CHECK(f.observable("b_m") == 0.0);  // only B counts
+  b[0].com = Vec3(0.11, 0.1, 0.1), b[1].com += Vec3(0.0, -0.02, 0.0);
+  f.run(0.2);
+  CHECK(f.observable("all_m") == doctest::Approx(0.05).epsilon(1e-12));  // the largest, not the last
+  CHECK(f.observable("b_m") == doctest::Approx(0.02).epsilon(1e-12));
+}
+
+TEST_CASE("Observers.max_displacement_keeps_each_floes_largest_excursion_inside_its_window") {
+  floe_test::SystemFixture f(3, 0.01);
+  f.add_floe("B1", Vec3(0.1, 0.0, 0.0), 1.0);
+  f.add_floe("B2", Vec3(0.2, 0.0, 0.0), 1.0);
+  f.add("observe/max_displacement", "name = \"max_dx\"\nt_end = 1.0");
+  auto& b = f.bodies().bodies;
+  b[0].com.x() -= 0.07, b[1].com.x() += 0.02, b[1].com.z() += 0.5;  // |dx|, either way; z does not count
+  f.run(0.5);
+  CHECK(f.observable("max_dx_B1") == doctest::Approx(0.07).epsilon(1e-12));
+  CHECK(f.observable("max_dx_B2") == doctest::Approx(0.02).epsilon(1e-12));
+  b[1].com.x() += 0.10;
+  f.run(1.0);  // the window's end counts
+  CHECK(f.observable("max_dx_B2") == doctest::Approx(0.12).epsilon(1e-12));
+  b[1].com.x() += 0.30;
+  f.run(1.01);  // after it nothing does (paper Fig. 16 reads x up to 1.5 s)
+  CHECK(f.observable("max_dx_B2") == doctest::Approx(0.12).epsilon(1e-12));
+  CHECK(f.observable("max_dx_B1") == doctest::Approx(0.07).epsilon(1e-12));
+}
+
+// E = 1/2 m v^2 + 1/2 w . L - m g . x_cm over the free floes: raising a 2 kg floe by 0.1 m gains
+// m g dz = 1.962 J, giving it 1 m/s another 1 J, spinning it (L = I w) 1/2 I w^2; lowering it
+// again leaves the largest gain.
+TEST_CASE("Observers.energy_gain_is_the_largest_rise_of_the_floes_mechanical_energy") {
+  floe_test::SystemFixture f(3, 0.01);
+  f.add_floe("F", Vec3(0.0, 0.0, 0.2), 2.0);
+  f.add("observe/energy_gain", "name = \"gain_J\"");
+  f.run(0.0);
+  CHECK(f.observable("gain_J") == 0.0);
+  auto& b = f.bodies().bodies[0];
+  b.com.z() += 0.1;
+  f.run(0.1);
+  CHECK(f.observable("gain_J") == doctest::Approx(2.0 * 9.81 * 0.1).epsilon(1e-12));
+  b.velocity = Vec3(1.0, 0.0, 0.0);
+  b.angular_velocity = Vec3(0.0, 0.0, 3.0), b.angular_momentum = Vec3(0.0, 0.0, 0.01 * 3.0);  // I_zz = 0.01 kg m^2
+  f.run(0.2);
+  CHECK(f.observable("gain_J") == doctest::Approx(1.962 + 1.0 + 0.5 * 0.01 * 9.0).epsilon(1e-12));
+  b.com.z() -= 0.5, b.velocity.setZero(), b.angular_velocity.setZero(), b.angular_momentum.setZero();
+  f.run(0.3);
+  CHECK(f.observable("gain_J") == doctest::Approx(1.962 + 1.0 + 0.045).epsilon(1e-12));
+}
+
+// E = m_p sum_i (1/2 |u_i|^2 - g . r_i) with m_p = rho l0^d, and its largest gain over t = 0.
+TEST_CASE("Observers.fluid_energy_is_the_particles_kinetic_plus_potential_energy") {
+  floe_test::SystemFixture f(2, 0.01, "[fluid]\ndensity = 1000.0\nviscosity = 1.0e-6\n");
+  f.set_particles({{Vec3(0.0, 0.0, 0.10)}, {Vec3(0.5, 0.0, 0.30)}, {Vec3(0.2, 0.0, 0.0), Vec3(3.0, 0.0, 4.0)}});
+  f.add("observe/fluid_energy", "name = \"E_J\"");
+  const double mp = 1000.0 * 0.01 * 0.01;
+  const double e0 = mp * (9.81 * 0.10 + 9.81 * 0.30 + 0.5 * 25.0);
+  f.run(0.0);
+  CHECK(f.observable("E_J") == doctest::Approx(e0).epsilon(1e-12));
+  CHECK(f.observable("E_J_gain") == 0.0);
+  auto& vel = f.store().column<engine::Velocity>();
+  for (auto& v : vel) v.setZero();  // the fast particle stops: E falls by m_p 12.5 J/kg
+  f.run(0.1);
+  CHECK(f.observable("E_J") == doctest::Approx(e0 - mp * 12.5).epsilon(1e-12));
+  CHECK(f.observable("E_J_gain") == 0.0);  // a loss is no gain
+}
+
+// The contact observers read the first contact dem/contact_force logged: e = -(v_after . n_b)
+// / |v_before| along the impact direction, relative to `other` when given; t_c = end - begin;
+// no finished contact reads NaN (written as null).
+TEST_CASE("Observers.rebound_ratio_and_contact_time_read_the_first_logged_contact") {
+  floe_test::SystemFixture f(3, 0.01);
+  f.add_floe("A", Vec3(0.0, 0.0, 0.1), 1.0);
+  f.add_floe("B", Vec3(0.1, 0.0, 0.1), 1.0);
+  f.add("observe/rebound_ratio", "name = \"e_A\"\nbody = \"A\"");
+  f.add("observe/rebound_ratio", "name = \"e_AB\"\nbody = \"A\"\nother = \"B\"");
+  f.add("observe/contact_time", "name = \"tc_A\"\nbody = \"A\"");
+  auto& log = f.resources().get<systems::ContactLog>();
+  log.bodies.resize(2);
+  f.run(0.0);
+  CHECK(std::isnan(f.observable("e_A")));
+  CHECK(std::isnan(f.observable("tc_A")));
+  log.bodies[0].contacts_ended = 1, log.bodies[0].first_begin = 0.010, log.bodies[0].first_end = 0.0125;
+  log.bodies[0].velocity_before = Vec3(0.0, 0.0, -0.6), log.bodies[0].velocity_after = Vec3(0.1, 0.0, 0.48);
+  log.bodies[1].velocity_before = Vec3(0.0, 0.0, 0.2), log.bodies[1].velocity_after = Vec3(0.0, 0.0, 0.0);
+  f.run(0.02);
+  CHECK(f.observable("e_A") == doctest::Approx(0.8).epsilon(1e-12));  // the sideways 0.1 m/s does not count
+  CHECK(f.observable("e_AB") == doctest::Approx(0.48 / 0.8).epsilon(1e-12));  // relative: -0.8 before, +0.48 after
+  CHECK(f.observable("tc_A") == doctest::Approx(0.0025).epsilon(1e-12));
+}
+
+// The least-squares slope of v . d over the window: a floe sliding with v = v0 + a t (sampled
+// inside and outside the window) reads a exactly, whatever v0 and the sideways motion.
+TEST_CASE("Observers.slide_accel_fits_the_acceleration_along_its_direction_inside_its_window") {
+  floe_test::SystemFixture f(3, 0.01);
+  f.add_floe("F", Vec3(0.0, 0.0, 0.1), 1.0);
+  f.add("observe/slide_accel", "name = \"a\"\nbody = \"F\"\ndirection = [3.0, 0.0, -4.0]\nt_begin = 0.1\nt_end = 0.3");
+  auto& b = f.bodies().bodies[0];
+  const Vec3 d = Vec3(3.0, 0.0, -4.0) / 5.0, side = Vec3(0.0, 1.0, 0.0);
+  for (int k = 0; k <= 40; ++k) {
+    const double t = 0.01 * k;
+    // a = 2.5 m/s^2 inside [0.1, 0.3]; outside it the floe does something else entirely.
+    const double along = t >= 0.1 && t <= 0.3 ? 0.2 + 2.5 * t : -7.0 * t;
+    b.velocity = along * d + std::sin(40 * t) * side;
+    f.run(t);
+  }
+  CHECK(f.observable("a") == doctest::Approx(2.5).epsilon(1e-9));
+}
