@@ -24,14 +24,14 @@ std::vector<GraphEdge> derive_edges(const std::vector<AccessList>& access) {
   // before everything after it, whatever they touch.
   std::vector<int> barriers;
   for (int s = 0; s < n; ++s) {
-    const Access* st = access[static_cast<std::size_t>(s)].find(Structural::kName);
+    const Access* st = access[as_size(s)].find(Structural::kName);
     if (st && st->write) barriers.push_back(s);
   }
   for (int b : barriers)
     for (int s = 0; s < n; ++s)
       if (s != b) hazards[{std::min(s, b), std::max(s, b)}].insert(std::string(Structural::kName));
   for (int s = 0; s < n; ++s) {
-    for (const auto& a : access[static_cast<std::size_t>(s)].items()) {
+    for (const auto& a : access[as_size(s)].items()) {
       if (a.name == Structural::kName) continue;
       auto& st = state[a.name];
       if (!a.write) {
@@ -47,20 +47,20 @@ std::vector<GraphEdge> derive_edges(const std::vector<AccessList>& access) {
     }
   }
   // Transitive reduction: drop u->v if v is reachable from u through another successor.
-  std::vector<std::vector<int>> succ(static_cast<std::size_t>(n));
-  for (const auto& [e, r] : hazards) succ[static_cast<std::size_t>(e.first)].push_back(e.second);
+  std::vector<std::vector<int>> succ(as_size(n));
+  for (const auto& [e, r] : hazards) succ[as_size(e.first)].push_back(e.second);
   auto reachable_without = [&](int u, int v) {
-    std::vector<char> seen(static_cast<std::size_t>(n), 0);
+    std::vector<char> seen(as_size(n), 0);
     std::vector<int> stack;
-    for (int w : succ[static_cast<std::size_t>(u)])
+    for (int w : succ[as_size(u)])
       if (w != v) stack.push_back(w);
     while (!stack.empty()) {
       const int w = stack.back();
       stack.pop_back();
       if (w == v) return true;
-      if (seen[static_cast<std::size_t>(w)]) continue;
-      seen[static_cast<std::size_t>(w)] = 1;
-      for (int x : succ[static_cast<std::size_t>(w)]) stack.push_back(x);
+      if (seen[as_size(w)]) continue;
+      seen[as_size(w)] = 1;
+      for (int x : succ[as_size(w)]) stack.push_back(x);
     }
     return false;
   };
@@ -82,8 +82,8 @@ StepGraph::StepGraph(std::vector<Node> nodes, Profiler* profiler) : nodes_(std::
         graph_, [this, i](const flow::continue_msg&) { execute(i); }));
   std::vector<int> in_degree(nodes_.size(), 0);
   for (const auto& e : edges_) {
-    flow::make_edge(*tbb_nodes_[static_cast<std::size_t>(e.from)], *tbb_nodes_[static_cast<std::size_t>(e.to)]);
-    ++in_degree[static_cast<std::size_t>(e.to)];
+    flow::make_edge(*tbb_nodes_[as_size(e.from)], *tbb_nodes_[as_size(e.to)]);
+    ++in_degree[as_size(e.to)];
   }
   for (std::size_t i = 0; i < nodes_.size(); ++i)
     if (in_degree[i] == 0) flow::make_edge(*start_, *tbb_nodes_[i]);
@@ -117,7 +117,7 @@ int StepGraph::critical_path_length() const {
   for (std::size_t v = 0; v < nodes_.size(); ++v)
     for (const auto& e : edges_)
       if (e.to == static_cast<int>(v))
-        depth[v] = std::max(depth[v], depth[static_cast<std::size_t>(e.from)] + 1);
+        depth[v] = std::max(depth[v], depth[as_size(e.from)] + 1);
   return nodes_.empty() ? 0 : *std::max_element(depth.begin(), depth.end());
 }
 
@@ -134,8 +134,8 @@ std::string StepGraph::text() const {
   std::string s;
   std::vector<std::vector<std::string>> after_of(nodes_.size());  // one pass over the edges, not one per node
   for (const auto& e : edges_)
-    after_of[static_cast<std::size_t>(e.to)].push_back(
-        fmt::format("{} ({})", nodes_[static_cast<std::size_t>(e.from)].system->name(), fmt::join(e.resources, ",")));
+    after_of[as_size(e.to)].push_back(
+        fmt::format("{} ({})", nodes_[as_size(e.from)].system->name(), fmt::join(e.resources, ",")));
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
     const auto& after = after_of[i];
     s += fmt::format("  {:2d}. {:<26} [{}]{}{}\n", i + 1, nodes_[i].system->name(), to_string(nodes_[i].system->phase()),

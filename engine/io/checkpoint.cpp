@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "engine/io/checkpoint.hpp"
 
+#include "engine/core/types.hpp"
 #include "engine/io/write_check.hpp"
 
 #include <fcntl.h>
@@ -148,7 +149,7 @@ StateArchive read_checkpoint(const std::string& path) {
     const hid_t space = H5Dget_space(set);
     const hssize_t n = H5Sget_simple_extent_npoints(space);
     H5Sclose(space);
-    out.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
+    out.resize(n > 0 ? as_size(n) : 0);
     const herr_t ok = n > 0 ? H5Dread(set, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) : 0;
     H5Dclose(set);
     return ok >= 0 && n >= 0;

@@ -115,7 +115,7 @@ void SnapshotWriter::write(const ParticleStore& store, double time, long step) {
   hid_t group = H5Gcreate2(file_, group_name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   check_hdf5(group, path_, "creating a snapshot group");
   const hsize_t n = store.size();
-  Frame frame{group_name, time, static_cast<std::size_t>(n), {}};
+  Frame frame{group_name, time, as_size(n), {}};
   for (const auto& [name, col] : store.columns()) {
     if (!col->output || col->type == ColumnType::Other) continue;
     frame.fields.push_back({name, col->type});

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "engine/profile/profiler.hpp"
 
+#include "engine/core/types.hpp"
+
 #include <fmt/format.h>
 #include <oneapi/tbb/task_arena.h>
 #include <sys/resource.h>
@@ -20,7 +22,7 @@ int Profiler::add_system(const std::string& name) {
 
 void Profiler::record(int slot, clock::time_point t0, clock::time_point t1) {
   // A slot belongs to one node, and a node never runs concurrently with itself: no lock needed.
-  auto& s = stats_[static_cast<std::size_t>(slot)];
+  auto& s = stats_[as_size(slot)];
   ++s.calls;
   s.total_s += std::chrono::duration<double>(t1 - t0).count();
   if (!trace_) return;
@@ -45,7 +47,7 @@ void Profiler::write_chrome_trace(const std::string& path) const {
   for (std::size_t i = 0; i < events_.size(); ++i) {
     const auto& e = events_[i];
     out << fmt::format(R"({{"name":"{}","cat":"system","ph":"X","pid":1,"tid":{},"ts":{:.3f},"dur":{:.3f}}})",
-                       stats_[static_cast<std::size_t>(e.slot)].name, e.thread, e.t0_us, e.dur_us)
+                       stats_[as_size(e.slot)].name, e.thread, e.t0_us, e.dur_us)
         << (i + 1 < events_.size() ? ",\n" : "\n");
   }
   out << "]\n";

@@ -418,12 +418,12 @@ Vec3 ConfigTable::require_vector(std::string_view key, int dim, std::string_view
   const std::string shape = dim == 2 ? "[x, z] (2D scene)" : "[x, y, z]";
   if (!n) fail(key, fmt::format("is required: {} {}", shape, doc));
   const auto* arr = n->as_array();
-  if (!arr || arr->size() != static_cast<std::size_t>(dim))
+  if (!arr || arr->size() != as_size(dim))
     fail(key, fmt::format("is {}, expected {} numbers {}", arr ? fmt::format("an array of {}", arr->size()) : type_name(*n),
                           dim, shape));
   double v[3] = {0, 0, 0};
   for (int i = 0; i < dim; ++i) {
-    const auto& e = (*arr)[static_cast<std::size_t>(i)];
+    const auto& e = (*arr)[as_size(i)];
     if (!e.is_number()) fail(key, fmt::format("element {} is {}, expected a number", i, type_name(e)));
     v[i] = e.value<double>().value();
     if (!std::isfinite(v[i])) fail(key, "elements must be finite numbers");

@@ -35,7 +35,7 @@ std::array<long, 3> lattice_counts(ConfigTable& t, const char* key, const Vec3& 
                                    long at_least = 1) {
   std::array<long, 3> n{1, 1, 1};
   for (int a = 0; a < 3; ++a)
-    if (!(dim == 2 && a == 1)) n[static_cast<std::size_t>(a)] = std::max(lattice_count(t, key, extent[a], l0), at_least);
+    if (!(dim == 2 && a == 1)) n[as_size(a)] = std::max(lattice_count(t, key, extent[a], l0), at_least);
   return n;
 }
 
@@ -93,7 +93,7 @@ void read_motion_history(ConfigTable& t, SolidBox& s, int dim) {
       if (c != ',' && c != ' ') h += fmt::format(", {}{}", prefix, c);
     return h;
   };
-  const std::size_t columns = 1 + static_cast<std::size_t>(dim);
+  const std::size_t columns = 1 + as_size(dim);
   const auto v_rows = t.get_rows("velocity_history", columns, header("v"),
                                  "prescribed velocity at points of time [s, m/s], linear between them, at rest "
                                  "outside them; inline rows or a CSV file (instead of velocity)");
@@ -292,7 +292,7 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root,
                                         "fraction of the floe's height below the waterline at t = 0 (its density over the "
                                         "water's, Archimedes: 0.868 for polypropylene in fresh water)");
     const auto c = t.get_real_list("centre", {}, {}, "horizontal position of the centre [m] (x, y; x in 2D)");
-    if (c.size() != static_cast<std::size_t>(dim - 1))
+    if (c.size() != as_size(dim - 1))
       t.fail("centre", fmt::format("with `waterline` give the horizontal position only: {} number{}", dim - 1, dim == 2 ? "" : "s"));
     const double height = f.shape->extent(l0, dim).z();
     double bottom = *waterline - ratio * height;
@@ -375,7 +375,7 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root,
     const auto offsets = t.get_rows("offsets", dim == 2 ? 1 : 2, dim == 2 ? "dx" : "dx, dy",
                                     "shift of each floe from the even spacing [m], one row per floe in label order "
                                     "(A1, A2, ..., B1, ...); floes must still not touch");
-    if (!offsets.empty() && offsets.size() != static_cast<std::size_t>(rows * cols))
+    if (!offsets.empty() && offsets.size() != as_size(rows * cols))
       t.fail("offsets", fmt::format("has {} rows; the array has {} x {} = {} floes, one row each", offsets.size(), rows, cols,
                                     rows * cols));
     for (long r = 0; r < rows; ++r)
@@ -385,7 +385,7 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root,
         g.centre = centre + Vec3((static_cast<double>(c) - 0.5 * static_cast<double>(cols - 1)) * pitch_x,
                                  (static_cast<double>(r) - 0.5 * static_cast<double>(rows - 1)) * pitch_y, 0.0);
         if (!offsets.empty()) {
-          const auto& o = offsets[static_cast<std::size_t>(r * cols + c)];
+          const auto& o = offsets[as_size(r * cols + c)];
           g.centre += Vec3(o[0], dim == 2 ? 0.0 : o[1], 0.0);
         }
         for (const auto& o : d.floes)
@@ -570,8 +570,8 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
   // Floes must not overlap each other or leave a tank's interior at the start.
   for (const auto& p : solid) {
     if (p.kind != ParticleKind::FloeWall) continue;
-    const Body& b = bodies.bodies[static_cast<std::size_t>(p.body)];
-    auto& table = floe_table(d.floes[static_cast<std::size_t>(p.body - first_floe_body)]);
+    const Body& b = bodies.bodies[as_size(p.body)];
+    auto& table = floe_table(d.floes[as_size(p.body - first_floe_body)]);
     for (std::size_t k = 0; k < frames.size(); ++k)
       if (frames[k].label != b.label && inside_floe(p.r, frames[k]))
         table.fail("centre", fmt::format("floes '{}' and '{}' overlap at the start (particles closer than {:.2g} l0); "
@@ -643,7 +643,7 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
   };
   for (const auto& p : fluid) check_inside(p.r, "a fluid particle");
   for (const auto& p : solid) {
-    const Body& b = bodies.bodies[static_cast<std::size_t>(p.body)];
+    const Body& b = bodies.bodies[as_size(p.body)];
     check_inside(p.r, fmt::format("a particle of solid '{}'", b.label));
     if (!b.history.empty()) {
       // The displacement's extremes lie at the table's points, where a velocity changes sign, or
@@ -666,7 +666,7 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
   // Lay the particles out kind by kind: fluid | wall | dummy | floe wall | floe inner.
   std::array<Index, kParticleKindCount> count{};
   count[0] = static_cast<Index>(fluid.size());
-  for (const auto& p : solid) ++count[static_cast<std::size_t>(p.kind)];
+  for (const auto& p : solid) ++count[as_size(p.kind)];
   store.set_layout(count);
   auto& pos = store.declare<Position>();
   auto& vel = store.declare<Velocity>();
@@ -677,13 +677,13 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
   std::array<Index, kParticleKindCount> next{};
   for (std::size_t k = 0; k < kParticleKindCount; ++k) next[k] = store.range(static_cast<ParticleKind>(k)).begin;
   auto place = [&](const Point& p) {
-    const Index i = next[static_cast<std::size_t>(p.kind)]++;
-    pos[static_cast<std::size_t>(i)] = p.r;
-    vel[static_cast<std::size_t>(i)] = p.u;
-    kind[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(p.kind);
-    bid[static_cast<std::size_t>(i)] = p.body;
-    off[static_cast<std::size_t>(i)] = p.offset;
-    if (p.body >= 0) bodies.bodies[static_cast<std::size_t>(p.body)].particles.push_back(i);
+    const Index i = next[as_size(p.kind)]++;
+    pos[as_size(i)] = p.r;
+    vel[as_size(i)] = p.u;
+    kind[as_size(i)] = static_cast<std::uint8_t>(p.kind);
+    bid[as_size(i)] = p.body;
+    off[as_size(i)] = p.offset;
+    if (p.body >= 0) bodies.bodies[as_size(p.body)].particles.push_back(i);
   };
   for (const auto& p : fluid) place(p);
   for (const auto& p : solid) place(p);

@@ -60,7 +60,7 @@ MotionHistory MotionHistory::position_table(std::vector<double> t, std::vector<V
 
 std::size_t MotionHistory::piece(double t) const {
   const auto it = std::upper_bound(t_.begin(), t_.end(), t);
-  const auto k = static_cast<std::size_t>(std::max<std::ptrdiff_t>(it - t_.begin() - 1, 0));
+  const auto k = as_size(std::max<std::ptrdiff_t>(it - t_.begin() - 1, 0));
   return std::min(k, t_.size() - 2);
 }
 

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
+#include "engine/core/types.hpp"
+
 #include <array>
 #include <cstdint>
 #include <string_view>
@@ -21,7 +23,7 @@ inline constexpr std::array<std::string_view, kParticleKindCount> kParticleKindN
     "fluid", "wall", "dummy", "floe_wall", "floe_inner"};
 
 constexpr std::string_view to_string(ParticleKind k) {
-  return kParticleKindNames[static_cast<std::size_t>(k)];
+  return kParticleKindNames[as_size(k)];
 }
 
 }  // namespace engine

@@ -9,7 +9,7 @@ void ParticleStore::set_layout(const std::array<Index, kParticleKindCount>& coun
     ranges_[k] = {begin, begin + count_per_kind[k]};
     begin += count_per_kind[k];
   }
-  size_ = static_cast<std::size_t>(begin);
+  size_ = as_size(begin);
   for (auto& [name, col] : columns_) col->resize(size_);
 }
 

@@ -59,7 +59,7 @@ class Column final : public ColumnBase {
   }
   void permute(std::size_t begin, std::span<const Index> perm) override {
     scratch.resize(perm.size());
-    for (std::size_t k = 0; k < perm.size(); ++k) scratch[k] = values[begin + static_cast<std::size_t>(perm[k])];
+    for (std::size_t k = 0; k < perm.size(); ++k) scratch[k] = values[begin + as_size(perm[k])];
     std::copy(scratch.begin(), scratch.end(), values.begin() + static_cast<std::ptrdiff_t>(begin));
   }
   const void* data() const override { return values.data(); }
@@ -113,7 +113,7 @@ class ParticleStore {
   std::size_t size() const { return size_; }
   /// Sets the number of particles and the kind ranges; every column is resized.
   void set_layout(const std::array<Index, kParticleKindCount>& count_per_kind);
-  IndexRange range(ParticleKind k) const { return ranges_[static_cast<std::size_t>(k)]; }
+  IndexRange range(ParticleKind k) const { return ranges_[as_size(k)]; }
   /// The union of the ranges of kinds [first, last] (they are adjacent).
   IndexRange range(ParticleKind first, ParticleKind last) const {
     return {range(first).begin, range(last).end};

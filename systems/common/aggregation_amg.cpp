@@ -21,7 +21,7 @@ void AggregationAmg::setup(std::span<const std::size_t> row_start, std::span<con
   l0.vals.resize(vals.size());
   l0.diag.resize(diag.size());
   parallel_range(0, static_cast<Index>(diag.size()), [&](Index i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     l0.diag[si] = static_cast<float>(diag[si]);
     for (std::size_t q = row_start[si]; q < row_start[si + 1]; ++q) l0.vals[q] = static_cast<float>(vals[q]);
   });
@@ -43,16 +43,16 @@ void AggregationAmg::setup(std::span<const std::size_t> row_start, std::span<con
   }
   levels_.resize(k + 1);
   for (auto& l : levels_) {
-    l.inv_diag.resize(static_cast<std::size_t>(l.n));
-    for (Index i = 0; i < l.n; ++i) l.inv_diag[static_cast<std::size_t>(i)] = 1.0f / l.diag[static_cast<std::size_t>(i)];
-    l.b.resize(static_cast<std::size_t>(l.n)), l.x.resize(static_cast<std::size_t>(l.n)), l.r.resize(static_cast<std::size_t>(l.n));
+    l.inv_diag.resize(as_size(l.n));
+    for (Index i = 0; i < l.n; ++i) l.inv_diag[as_size(i)] = 1.0f / l.diag[as_size(i)];
+    l.b.resize(as_size(l.n)), l.x.resize(as_size(l.n)), l.r.resize(as_size(l.n));
   }
   // Exact solve on the coarsest level.
   const Level& c = levels_.back();
   coarse_dense_.setZero(c.n, c.n);
   for (Index i = 0; i < c.n; ++i) {
-    coarse_dense_(i, i) = c.diag[static_cast<std::size_t>(i)];
-    for (std::size_t q = c.row_start[static_cast<std::size_t>(i)]; q < c.row_start[static_cast<std::size_t>(i) + 1]; ++q)
+    coarse_dense_(i, i) = c.diag[as_size(i)];
+    for (std::size_t q = c.row_start[as_size(i)]; q < c.row_start[as_size(i) + 1]; ++q)
       coarse_dense_(i, c.cols[q]) += c.vals[q];
   }
   coarse_llt_.compute(coarse_dense_);
@@ -60,7 +60,7 @@ void AggregationAmg::setup(std::span<const std::size_t> row_start, std::span<con
 }
 
 void AggregationAmg::aggregate(Level& fine, Level& coarse) {
-  const auto n = static_cast<std::size_t>(fine.n);
+  const auto n = as_size(fine.n);
   std::array<std::int32_t, 3> lo{std::numeric_limits<std::int32_t>::max(), std::numeric_limits<std::int32_t>::max(),
                                  std::numeric_limits<std::int32_t>::max()};
   std::array<std::int32_t, 3> hi{std::numeric_limits<std::int32_t>::min(), std::numeric_limits<std::int32_t>::min(),
@@ -69,13 +69,13 @@ void AggregationAmg::aggregate(Level& fine, Level& coarse) {
     for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a]);
   const std::int64_t nx = hi[0] - lo[0] + 1, ny = hi[1] - lo[1] + 1, nz = hi[2] - lo[2] + 1;
   // A dense map from cell to aggregate number, in order of first appearance (deterministic).
-  key_.assign(static_cast<std::size_t>(nx * ny * nz), -1);
+  key_.assign(as_size(nx * ny * nz), -1);
   fine.aggregate.resize(n);
   coarse.cell.clear();
   Index next = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const auto& c = fine.cell[i];
-    auto& slot = key_[static_cast<std::size_t>(((c[2] - lo[2]) * ny + (c[1] - lo[1])) * nx + (c[0] - lo[0]))];
+    auto& slot = key_[as_size(((c[2] - lo[2]) * ny + (c[1] - lo[1])) * nx + (c[0] - lo[0]))];
     if (slot < 0) {
       slot = next++;
       coarse.cell.push_back(c);
@@ -84,13 +84,13 @@ void AggregationAmg::aggregate(Level& fine, Level& coarse) {
   }
   coarse.n = next;
   // Members of each aggregate (counting sort, stable).
-  fine.member_start.assign(static_cast<std::size_t>(next) + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) ++fine.member_start[static_cast<std::size_t>(fine.aggregate[i]) + 1];
-  for (Index a = 0; a < next; ++a) fine.member_start[static_cast<std::size_t>(a) + 1] += fine.member_start[static_cast<std::size_t>(a)];
+  fine.member_start.assign(as_size(next) + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) ++fine.member_start[as_size(fine.aggregate[i]) + 1];
+  for (Index a = 0; a < next; ++a) fine.member_start[as_size(a) + 1] += fine.member_start[as_size(a)];
   fine.members.resize(n);
-  order_.resize(static_cast<std::size_t>(next));
-  for (Index a = 0; a < next; ++a) order_[static_cast<std::size_t>(a)] = static_cast<Index>(fine.member_start[static_cast<std::size_t>(a)]);
-  for (std::size_t i = 0; i < n; ++i) fine.members[static_cast<std::size_t>(order_[static_cast<std::size_t>(fine.aggregate[i])]++)] = static_cast<Index>(i);
+  order_.resize(as_size(next));
+  for (Index a = 0; a < next; ++a) order_[as_size(a)] = static_cast<Index>(fine.member_start[as_size(a)]);
+  for (std::size_t i = 0; i < n; ++i) fine.members[as_size(order_[as_size(fine.aggregate[i])]++)] = static_cast<Index>(i);
 }
 
 void AggregationAmg::galerkin(Level& fine, Level& coarse) {
@@ -100,24 +100,24 @@ void AggregationAmg::galerkin(Level& fine, Level& coarse) {
   // The sums are formed in double and stored in float (A_c from the float AP: its rounding,
   // 6e-8, is that of the whole cycle).
   const Index nc = coarse.n, nf = fine.n;
-  oneapi::tbb::enumerable_thread_specific<std::vector<Index>> markers([nc] { return std::vector<Index>(static_cast<std::size_t>(nc), -1); });
-  oneapi::tbb::enumerable_thread_specific<std::vector<std::size_t>> slots([nc] { return std::vector<std::size_t>(static_cast<std::size_t>(nc), 0); });
+  oneapi::tbb::enumerable_thread_specific<std::vector<Index>> markers([nc] { return std::vector<Index>(as_size(nc), -1); });
+  oneapi::tbb::enumerable_thread_specific<std::vector<std::size_t>> slots([nc] { return std::vector<std::size_t>(as_size(nc), 0); });
   auto prefix = [](std::vector<std::size_t>& start, const std::vector<Index>& count) {
     start.resize(count.size() + 1);
     start[0] = 0;
-    for (std::size_t i = 0; i < count.size(); ++i) start[i + 1] = start[i] + static_cast<std::size_t>(count[i]);
+    for (std::size_t i = 0; i < count.size(); ++i) start[i + 1] = start[i] + as_size(count[i]);
   };
   // AP.
-  count_.resize(static_cast<std::size_t>(nf));
+  count_.resize(as_size(nf));
   parallel_range(0, nf, [&](Index i) {
     auto& mark = markers.local();
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     const Index own = fine.aggregate[si];
-    mark[static_cast<std::size_t>(own)] = i;
+    mark[as_size(own)] = i;
     Index c = 1;
     for (std::size_t q = fine.row_start[si]; q < fine.row_start[si + 1]; ++q) {
-      const Index J = fine.aggregate[static_cast<std::size_t>(fine.cols[q])];
-      if (mark[static_cast<std::size_t>(J)] != i) mark[static_cast<std::size_t>(J)] = i, ++c;
+      const Index J = fine.aggregate[as_size(fine.cols[q])];
+      if (mark[as_size(J)] != i) mark[as_size(J)] = i, ++c;
     }
     count_[si] = c;
   });
@@ -130,46 +130,46 @@ void AggregationAmg::galerkin(Level& fine, Level& coarse) {
     auto& mark = markers.local();
     auto& slot = slots.local();
     auto& acc = row_sums.local();
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     const std::size_t first = fine.ap_start[si];
     acc.assign(fine.ap_start[si + 1] - first, 0.0);
     std::size_t out = 0;
     const Index own = fine.aggregate[si];
-    mark[static_cast<std::size_t>(own)] = i, slot[static_cast<std::size_t>(own)] = out;
+    mark[as_size(own)] = i, slot[as_size(own)] = out;
     fine.ap_cols[first + out] = own, acc[out] = fine.diag[si], ++out;
     for (std::size_t q = fine.row_start[si]; q < fine.row_start[si + 1]; ++q) {
-      const Index J = fine.aggregate[static_cast<std::size_t>(fine.cols[q])];
-      if (mark[static_cast<std::size_t>(J)] != i) {
-        mark[static_cast<std::size_t>(J)] = i, slot[static_cast<std::size_t>(J)] = out;
+      const Index J = fine.aggregate[as_size(fine.cols[q])];
+      if (mark[as_size(J)] != i) {
+        mark[as_size(J)] = i, slot[as_size(J)] = out;
         fine.ap_cols[first + out] = J, acc[out] = fine.vals[q], ++out;
       } else {
-        acc[slot[static_cast<std::size_t>(J)]] += fine.vals[q];
+        acc[slot[as_size(J)]] += fine.vals[q];
       }
     }
     for (std::size_t q = 0; q < out; ++q) fine.ap_vals[first + q] = static_cast<float>(acc[q]);
   });
   // A_c = P^T AP.
   for (auto& m : markers) std::fill(m.begin(), m.end(), -1);
-  count_.resize(static_cast<std::size_t>(nc));
-  coarse.diag.assign(static_cast<std::size_t>(nc), 0.0f);
+  count_.resize(as_size(nc));
+  coarse.diag.assign(as_size(nc), 0.0f);
   parallel_range(0, nc, [&](Index I) {
     auto& mark = markers.local();
     Index c = 0;
     double d = 0.0;
-    for (std::size_t m = fine.member_start[static_cast<std::size_t>(I)]; m < fine.member_start[static_cast<std::size_t>(I) + 1]; ++m) {
-      const auto i = static_cast<std::size_t>(fine.members[m]);
+    for (std::size_t m = fine.member_start[as_size(I)]; m < fine.member_start[as_size(I) + 1]; ++m) {
+      const auto i = as_size(fine.members[m]);
       for (std::size_t q = fine.ap_start[i]; q < fine.ap_start[i + 1]; ++q) {
         const Index J = fine.ap_cols[q];
         if (J == I) {
           d += fine.ap_vals[q];
-        } else if (mark[static_cast<std::size_t>(J)] != I) {
-          mark[static_cast<std::size_t>(J)] = I;
+        } else if (mark[as_size(J)] != I) {
+          mark[as_size(J)] = I;
           ++c;
         }
       }
     }
-    count_[static_cast<std::size_t>(I)] = c;
-    coarse.diag[static_cast<std::size_t>(I)] = static_cast<float>(d);
+    count_[as_size(I)] = c;
+    coarse.diag[as_size(I)] = static_cast<float>(d);
   });
   prefix(coarse.row_start_own, count_);
   coarse.cols_own.resize(coarse.row_start_own.back());
@@ -179,30 +179,30 @@ void AggregationAmg::galerkin(Level& fine, Level& coarse) {
   parallel_range(0, nc, [&](Index I) {
     auto& mark = markers.local();
     auto& slot = slots.local();
-    std::size_t out = coarse.row_start_own[static_cast<std::size_t>(I)];
-    for (std::size_t m = fine.member_start[static_cast<std::size_t>(I)]; m < fine.member_start[static_cast<std::size_t>(I) + 1]; ++m) {
-      const auto i = static_cast<std::size_t>(fine.members[m]);
+    std::size_t out = coarse.row_start_own[as_size(I)];
+    for (std::size_t m = fine.member_start[as_size(I)]; m < fine.member_start[as_size(I) + 1]; ++m) {
+      const auto i = as_size(fine.members[m]);
       for (std::size_t q = fine.ap_start[i]; q < fine.ap_start[i + 1]; ++q) {
         const Index J = fine.ap_cols[q];
         if (J == I) continue;
-        if (mark[static_cast<std::size_t>(J)] != I) {
-          mark[static_cast<std::size_t>(J)] = I, slot[static_cast<std::size_t>(J)] = out;
+        if (mark[as_size(J)] != I) {
+          mark[as_size(J)] = I, slot[as_size(J)] = out;
           coarse.cols_own[out] = J, sums_[out] = fine.ap_vals[q], ++out;
         } else {
-          sums_[slot[static_cast<std::size_t>(J)]] += fine.ap_vals[q];
+          sums_[slot[as_size(J)]] += fine.ap_vals[q];
         }
       }
     }
-    for (std::size_t q = coarse.row_start_own[static_cast<std::size_t>(I)]; q < out; ++q) coarse.vals[q] = static_cast<float>(sums_[q]);
+    for (std::size_t q = coarse.row_start_own[as_size(I)]; q < out; ++q) coarse.vals[q] = static_cast<float>(sums_[q]);
   });
   coarse.row_start = coarse.row_start_own, coarse.cols = coarse.cols_own;
 }
 
 void AggregationAmg::residual(const Level& l, std::span<float> out) const {
   parallel_range(0, l.n, [&](Index i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     float s = l.b[si] - l.diag[si] * l.x[si];
-    for (std::size_t q = l.row_start[si]; q < l.row_start[si + 1]; ++q) s -= l.vals[q] * l.x[static_cast<std::size_t>(l.cols[q])];
+    for (std::size_t q = l.row_start[si]; q < l.row_start[si + 1]; ++q) s -= l.vals[q] * l.x[as_size(l.cols[q])];
     out[si] = s;
   });
 }
@@ -210,7 +210,7 @@ void AggregationAmg::residual(const Level& l, std::span<float> out) const {
 double AggregationAmg::cycle(std::size_t k, std::span<const double> in, std::span<double> out) {
   Level& l = levels_[k];
   const bool top = !in.empty();  // level 0: b comes from the caller's r, x goes to its z
-  const auto n = static_cast<std::size_t>(l.n);
+  const auto n = as_size(l.n);
   if (k + 1 == levels_.size()) {
     if (top)
       for (std::size_t i = 0; i < n; ++i) l.b[i] = static_cast<float>(in[i]);
@@ -229,13 +229,13 @@ double AggregationAmg::cycle(std::size_t k, std::span<const double> in, std::spa
   const float oc = static_cast<float>(options_.over_correction);
   // Pre-smoothing from x = 0 (at level 0 the caller's residual is converted in the same pass).
   parallel_range(0, l.n, [&](Index i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     if (top) l.b[si] = static_cast<float>(in[si]);
     l.x[si] = w * l.inv_diag[si] * l.b[si];
   });
   for (int s = 1; s < options_.sweeps; ++s) {
     residual(l, l.r);
-    parallel_range(0, l.n, [&](Index i) { l.x[static_cast<std::size_t>(i)] += w * l.inv_diag[static_cast<std::size_t>(i)] * l.r[static_cast<std::size_t>(i)]; });
+    parallel_range(0, l.n, [&](Index i) { l.x[as_size(i)] += w * l.inv_diag[as_size(i)] * l.r[as_size(i)]; });
   }
   // Restrict the residual (computed in row order: the rows of one aggregate are scattered
   // through memory, and a pass in aggregate order measured slower).
@@ -243,9 +243,9 @@ double AggregationAmg::cycle(std::size_t k, std::span<const double> in, std::spa
   Level& c = levels_[k + 1];
   parallel_range(0, c.n, [&](Index I) {
     float sum = 0.0f;
-    for (std::size_t m = l.member_start[static_cast<std::size_t>(I)]; m < l.member_start[static_cast<std::size_t>(I) + 1]; ++m)
-      sum += l.r[static_cast<std::size_t>(l.members[m])];
-    c.b[static_cast<std::size_t>(I)] = sum;
+    for (std::size_t m = l.member_start[as_size(I)]; m < l.member_start[as_size(I) + 1]; ++m)
+      sum += l.r[as_size(l.members[m])];
+    c.b[as_size(I)] = sum;
   });
   cycle(k + 1, {}, {});
   // The coarse correction x += oc P x_c and the first post-smoothing sweep in one pass: that
@@ -254,25 +254,25 @@ double AggregationAmg::cycle(std::size_t k, std::span<const double> in, std::spa
   // symmetric) take the full residual.
   auto correct_and_smooth = [&](std::size_t i) {
     float t = 0.0f;
-    for (std::size_t q = l.ap_start[i]; q < l.ap_start[i + 1]; ++q) t += l.ap_vals[q] * c.x[static_cast<std::size_t>(l.ap_cols[q])];
+    for (std::size_t q = l.ap_start[i]; q < l.ap_start[i + 1]; ++q) t += l.ap_vals[q] * c.x[as_size(l.ap_cols[q])];
     const float r = l.r[i] - oc * t;
     l.r[i] = r;
-    return l.x[i] + oc * c.x[static_cast<std::size_t>(l.aggregate[i])] + w * l.inv_diag[i] * r;
+    return l.x[i] + oc * c.x[as_size(l.aggregate[i])] + w * l.inv_diag[i] * r;
   };
   if (top && options_.sweeps == 1)  // the usual case: write z and reduce r.z in the same pass
     return parallel_sum(0, l.n, [&](Index i) {
-      const auto si = static_cast<std::size_t>(i);
+      const auto si = as_size(i);
       out[si] = correct_and_smooth(si);
       return in[si] * out[si];
     });
-  parallel_range(0, l.n, [&](Index i) { l.x[static_cast<std::size_t>(i)] = correct_and_smooth(static_cast<std::size_t>(i)); });
+  parallel_range(0, l.n, [&](Index i) { l.x[as_size(i)] = correct_and_smooth(as_size(i)); });
   for (int s = 1; s < options_.sweeps; ++s) {
     residual(l, l.r);
-    parallel_range(0, l.n, [&](Index i) { l.x[static_cast<std::size_t>(i)] += w * l.inv_diag[static_cast<std::size_t>(i)] * l.r[static_cast<std::size_t>(i)]; });
+    parallel_range(0, l.n, [&](Index i) { l.x[as_size(i)] += w * l.inv_diag[as_size(i)] * l.r[as_size(i)]; });
   }
   if (!top) return 0.0;
   return parallel_sum(0, l.n, [&](Index i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     out[si] = l.x[si];
     return in[si] * out[si];
   });

@@ -31,6 +31,7 @@
 namespace systems::mps {
 
 using engine::Index;
+using engine::as_size;
 
 class AggregationAmg {
  public:
@@ -49,7 +50,7 @@ class AggregationAmg {
   /// conjugate gradients need it next and the last pass of the cycle has both at hand).
   double apply(std::span<const double> r, std::span<double> z);
   int levels() const { return static_cast<int>(levels_.size()); }
-  Index size(int level) const { return levels_[static_cast<std::size_t>(level)].n; }
+  Index size(int level) const { return levels_[as_size(level)].n; }
 
  private:
   struct Level {

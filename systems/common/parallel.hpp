@@ -15,6 +15,7 @@
 namespace systems::mps {
 
 using engine::Index;
+using engine::as_size;
 
 inline constexpr Index kGrain = 1024;
 

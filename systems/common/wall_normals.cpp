@@ -28,9 +28,9 @@ void compute_wall_normals(const engine::BodyStore& bodies, std::span<const Vec3>
   for (const auto& b : bodies.bodies) {
     if (b.particles.empty()) continue;
     // Floes (free or held) are lattices in their own frame; tanks and boxes in the world's.
-    const auto first_kind = static_cast<engine::ParticleKind>(kind[static_cast<std::size_t>(b.particles.front())]);
+    const auto first_kind = static_cast<engine::ParticleKind>(kind[engine::as_size(b.particles.front())]);
     const bool floe = first_kind == engine::ParticleKind::FloeWall || first_kind == engine::ParticleKind::FloeInner;
-    auto coord = [&](engine::Index i) { return floe ? body_offset[static_cast<std::size_t>(i)] : position[static_cast<std::size_t>(i)]; };
+    auto coord = [&](engine::Index i) { return floe ? body_offset[engine::as_size(i)] : position[engine::as_size(i)]; };
     const Vec3 ref = coord(b.particles.front());
     auto cell = [&](engine::Index i) {
       const Vec3 c = (coord(i) - ref) / l0;
@@ -43,7 +43,7 @@ void compute_wall_normals(const engine::BodyStore& bodies, std::span<const Vec3>
       occupied.insert(pack(c[0], c[1], c[2]));
     }
     for (engine::Index i : b.particles) {
-      const auto k = static_cast<engine::ParticleKind>(kind[static_cast<std::size_t>(i)]);
+      const auto k = static_cast<engine::ParticleKind>(kind[engine::as_size(i)]);
       if (k != engine::ParticleKind::Wall && k != engine::ParticleKind::FloeWall) continue;
       const auto c = cell(i);
       int count = 0;
@@ -57,12 +57,12 @@ void compute_wall_normals(const engine::BodyStore& bodies, std::span<const Vec3>
             ++count;
             sum += Vec3(static_cast<double>(dx), static_cast<double>(dy), static_cast<double>(dz));
           }
-      const auto si = static_cast<std::size_t>(i);
+      const auto si = engine::as_size(i);
       if (sum.squaredNorm() > 0.0) normal[si] = -sum.normalized();
       for (int a = 0; a < 3; ++a) {
         if (dimension == 2 && a == 1) continue;
         std::array<long, 3> step{0, 0, 0};
-        step[static_cast<std::size_t>(a)] = 1;
+        step[engine::as_size(a)] = 1;
         if (!occupied.count(pack(c[0] + step[0], c[1] + step[1], c[2] + step[2]))) area[si][a] += 1.0;
         if (!occupied.count(pack(c[0] - step[0], c[1] - step[1], c[2] - step[2]))) area[si][a] -= 1.0;
       }

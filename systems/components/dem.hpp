@@ -12,6 +12,7 @@
 namespace systems {
 
 using engine::Index;
+using engine::as_size;
 using engine::Vec3;
 
 /// Outward unit normal of a solid's wall particle, in its body's frame for floes and in the

@@ -11,6 +11,7 @@
 namespace systems {
 
 using engine::Index;
+using engine::as_size;
 using engine::Vec3;
 
 /// Pressure P [Pa]: solved for fluid and wall particles (Eq. 14); zero on the free surface and
@@ -87,7 +88,7 @@ struct Interactions {
   std::vector<Index> index;
   std::vector<double> weight;
   std::size_t begin(std::size_t i) const { return offsets[i]; }
-  std::size_t end(std::size_t i) const { return offsets[i] + static_cast<std::size_t>(count[i]); }
+  std::size_t end(std::size_t i) const { return offsets[i] + as_size(count[i]); }
 };
 
 }  // namespace systems

@@ -49,26 +49,26 @@ void PressureForce::pair_reaction(engine::StepContext& ctx) {
   const auto floe_wall = ctx.range(engine::ParticleKind::FloeWall);
   const auto floe_all = ctx.range(engine::ParticleKind::FloeWall, engine::ParticleKind::FloeInner);
   // Which body each floe particle belongs to (bodies keep their rows, but rebuild: it is cheap).
-  body_of_.assign(static_cast<std::size_t>(floe_all.size()), -1);
+  body_of_.assign(as_size(floe_all.size()), -1);
   for (std::size_t b = 0; b < bodies.size(); ++b) {
     for (engine::Index i : bodies[b].particles)
-      if (floe_all.contains(i)) body_of_[static_cast<std::size_t>(i - floe_all.begin)] = static_cast<int>(b);
+      if (floe_all.contains(i)) body_of_[as_size(i - floe_all.begin)] = static_cast<int>(b);
     bodies[b].force_hydro = bodies[b].torque_hydro = Vec3::Zero();
   }
   // Serial over fluid rows in row order: the sums are the same digits on any number of threads,
   // and fluid-floe pairs are a small part of the step (the row scan is a few ms at 10^5 rows).
   const double to_force = std::pow(l0_, dim_) * dim_ / n0_;  // the reaction: +V d/n0 (pair term)
   for (engine::Index i = fluid.begin; i < fluid.end; ++i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     for (std::size_t k = inter.begin(si); k < inter.end(si); ++k) {
       const engine::Index j = inter.index[k];
       if (!floe_all.contains(j)) continue;
-      const int b = body_of_[static_cast<std::size_t>(j - floe_all.begin)];
+      const int b = body_of_[as_size(j - floe_all.begin)];
       if (b < 0) continue;
-      const auto sj = static_cast<std::size_t>(j);
+      const auto sj = as_size(j);
       const bool has_p = floe_wall.contains(j);  // inner particles mirror P_i
       const Vec3 f = to_force * mps::PressureGradient::conservative_pair(p[si], p[sj], has_p, pos[sj] - pos[si], inter.weight[k], l0_);
-      auto& body = bodies[static_cast<std::size_t>(b)];
+      auto& body = bodies[as_size(b)];
       body.force_hydro += f;
       body.torque_hydro += (pos[sj] - body.com).cross(f);
     }
@@ -89,16 +89,16 @@ void PressureForce::wall_pressure(engine::StepContext& ctx) {
   const auto area = ctx.read<WallArea>();
   const double face = std::pow(l0_, dim_ - 1);
   for (auto& b : bodies) {
-    if (b.particles.empty() || static_cast<engine::ParticleKind>(kind[static_cast<std::size_t>(b.particles.front())]) !=
+    if (b.particles.empty() || static_cast<engine::ParticleKind>(kind[as_size(b.particles.front())]) !=
                                    engine::ParticleKind::FloeWall)
       continue;  // tanks and boxes: their force is not needed
     // Pressure gradient of the fluid moving with the wall, in the body frame.
-    const Vec3 g_eff = gravity_ - mean_acceleration(b, static_cast<std::size_t>(&b - bodies.data()), ctx.clock().time);
+    const Vec3 g_eff = gravity_ - mean_acceleration(b, as_size(&b - bodies.data()), ctx.clock().time);
     const Mat3 r = b.orientation.toRotationMatrix();
     const Vec3 head = density_ * 0.5 * l0_ * (r.transpose() * g_eff);  // rho (g - a) l0/2, body frame
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     for (engine::Index i : b.particles) {
-      const auto si = static_cast<std::size_t>(i);
+      const auto si = as_size(i);
       if (static_cast<engine::ParticleKind>(kind[si]) != engine::ParticleKind::FloeWall) continue;
       const Vec3& a = area[si];
       // sum over the exposed faces n_f of P_face n_f, P_face = P_k + head . n_f (wet only)

@@ -94,19 +94,19 @@ void ContactForce::find_partners(const engine::StepContext& ctx, const std::vect
   for_each_slot(ns, [&](std::size_t i) {
     const auto& sl = cand.slots[i];
     auto& sc = scratch_[i];
-    const auto sk = static_cast<std::size_t>(sl.k);
-    const auto& bk = bodies[static_cast<std::size_t>(sl.body_k)];
-    const auto& bq = bodies[static_cast<std::size_t>(sl.body_q)];
+    const auto sk = as_size(sl.k);
+    const auto& bk = bodies[as_size(sl.body_k)];
+    const auto& bq = bodies[as_size(sl.body_q)];
     const Vec3 rk = pos[sk];
     const Vec3 nk = world_normal(bk, normal[sk]);
     const bool k_face = face[sk] != 0;
-    const auto& ak = axes_[static_cast<std::size_t>(sl.body_k)];
-    const auto& aq = axes_[static_cast<std::size_t>(sl.body_q)];
+    const auto& ak = axes_[as_size(sl.body_k)];
+    const auto& aq = axes_[as_size(sl.body_q)];
     PairGeometry best{Vec3::Zero(), 1e300};
     Index l = -1;
     for (Index x = sl.first; x < sl.last; ++x) {
-      const Index c = cand.partners[static_cast<std::size_t>(x)];
-      const auto sc_ = static_cast<std::size_t>(c);
+      const Index c = cand.partners[as_size(x)];
+      const auto sc_ = as_size(c);
       if ((pos[sc_] - rk).squaredNorm() > 2.25 * l0 * l0) continue;  // beyond reach: cannot touch
       const auto g = pair_geometry(rk, pos[sc_], k_face, face[sc_] != 0, nk, world_normal(bq, normal[sc_]), ak, aq, l0);
       if (g.gap < best.gap) best = g, l = c;
@@ -128,7 +128,7 @@ ContactForce::Contacts ContactForce::count_contacts(const engine::StepContext& c
   std::size_t deepest_slot = 0;
   for (std::size_t i = 0; i < ns; ++i)
     if (scratch_[i].overlap > 0.0) {
-      ++active_per_group_[static_cast<std::size_t>(cand.slots[i].group)];
+      ++active_per_group_[as_size(cand.slots[i].group)];
       ++active;
       if (scratch_[i].overlap > deepest) deepest = scratch_[i].overlap, deepest_slot = i;
     }
@@ -136,8 +136,8 @@ ContactForce::Contacts ContactForce::count_contacts(const engine::StepContext& c
     const auto& sl = cand.slots[deepest_slot];
     ctx.fail("body '{}' penetrates body '{}': overlap {:.3g} l0 at particle {} (more than {} l0); the sub-step or the "
              "stiffness is too small for this impact",
-             bodies[static_cast<std::size_t>(sl.body_k)].label, bodies[static_cast<std::size_t>(sl.body_q)].label,
-             deepest / l0, ctx.read<engine::ParticleId>()[static_cast<std::size_t>(sl.k)], max_overlap_fraction_);
+             bodies[as_size(sl.body_k)].label, bodies[as_size(sl.body_q)].label,
+             deepest / l0, ctx.read<engine::ParticleId>()[as_size(sl.k)], max_overlap_fraction_);
   }
   return {active, deepest};
 }
@@ -156,10 +156,10 @@ void ContactForce::pair_constants(const std::vector<engine::Body>& bodies, const
   for (std::size_t g = 0; g < cand.groups.size(); ++g) {
     if (active_per_group_[g] == 0) continue;
     const auto [p, q] = cand.groups[g];
-    const auto& bp = bodies[static_cast<std::size_t>(p)];
-    const auto& bq = bodies[static_cast<std::size_t>(q)];
+    const auto& bp = bodies[as_size(p)];
+    const auto& bq = bodies[as_size(q)];
     const bool q_free = bq.motion == BodyMotion::Free;
-    const PairMaterial m = state.materials.pair(static_cast<std::size_t>(p), static_cast<std::size_t>(q), q_free);
+    const PairMaterial m = state.materials.pair(as_size(p), as_size(q), q_free);
     const double reduced = q_free ? bp.mass * bq.mass / (bp.mass + bq.mass) : bp.mass;
     const double m_kl = reduced * depth / static_cast<double>(active_per_group_[g]);
     auto& c = groups_[g];
@@ -183,11 +183,11 @@ void ContactForce::pair_forces(const engine::StepContext& ctx, ContactCandidates
       sc.force.setZero();
       return;
     }
-    const auto& c = groups_[static_cast<std::size_t>(sl.group)];
+    const auto& c = groups_[as_size(sl.group)];
     const double k_n = c.k_n, c_n = c.c_n, k_t = c.k_t, c_t = c.c_t;
     const Vec3& n = sc.normal;
     const double d = sc.overlap;
-    const Vec3 u_rel = vel[static_cast<std::size_t>(sl.k)] - vel[static_cast<std::size_t>(sc.partner)];
+    const Vec3 u_rel = vel[as_size(sl.k)] - vel[as_size(sc.partner)];
     const double rate = -u_rel.dot(n);
     const Vec3 f_n = (k_n * d * std::sqrt(d) + c_n * std::sqrt(std::sqrt(d)) * rate) * n;
     // Tangential spring in the current tangent plane, then stick or slide.
@@ -209,7 +209,7 @@ void ContactForce::pair_forces(const engine::StepContext& ctx, ContactCandidates
       spring = k_t > 0.0 ? Vec3(-(f_t + c_t * v_t) / k_t) : Vec3::Zero();
     }
     sc.force = (f_n + f_t) / depth;  // per metre of depth in 2D
-    sc.midpoint = 0.5 * (pos[static_cast<std::size_t>(sl.k)] + pos[static_cast<std::size_t>(sc.partner)]);
+    sc.midpoint = 0.5 * (pos[as_size(sl.k)] + pos[as_size(sc.partner)]);
   });
 }
 
@@ -219,15 +219,15 @@ void ContactForce::sum_per_body(std::vector<engine::Body>& bodies, const Contact
     const auto& sc = scratch_[i];
     if (!(sc.overlap > 0.0)) continue;
     const auto& sl = cand.slots[i];
-    auto& bp = bodies[static_cast<std::size_t>(sl.body_k)];
+    auto& bp = bodies[as_size(sl.body_k)];
     bp.force_contact += sc.force;
     bp.torque_contact += (sc.midpoint - bp.com).cross(sc.force);
-    touching_[static_cast<std::size_t>(sl.body_k)] = 1;
-    auto& bq = bodies[static_cast<std::size_t>(sl.body_q)];
+    touching_[as_size(sl.body_k)] = 1;
+    auto& bq = bodies[as_size(sl.body_q)];
     if (bq.motion == BodyMotion::Free) {
       bq.force_contact -= sc.force;
       bq.torque_contact -= (sc.midpoint - bq.com).cross(sc.force);
-      touching_[static_cast<std::size_t>(sl.body_q)] = 1;
+      touching_[as_size(sl.body_q)] = 1;
     }
   }
 }

@@ -76,7 +76,7 @@ void ContactSearch::setup(engine::StepContext& ctx) {
   for (std::size_t b = 0; b < bodies.bodies.size(); ++b) {
     const auto& body = bodies.bodies[b];
     for (Index i : body.particles) {
-      const auto si = static_cast<std::size_t>(i);
+      const auto si = as_size(i);
       if (body.motion == BodyMotion::Free) s.radius[b] = std::max(s.radius[b], offset[si].norm());
       // Fixed solids: tank and box walls, and the wall shell of a held floe (`fixed = true`),
       // which a free floe must hit like any fixed solid.
@@ -147,7 +147,7 @@ NearBodies broad_phase(const engine::StepContext& ctx, const std::vector<engine:
     if (body.motion == BodyMotion::Fixed) continue;
     moving[b] = 1;
     for (Index i : body.particles) {
-      const auto si = static_cast<std::size_t>(i);
+      const auto si = as_size(i);
       if (!is_wall(kind[si])) continue;
       lo[b] = lo[b].cwiseMin(pos[si]), hi[b] = hi[b].cwiseMax(pos[si]);
     }
@@ -197,7 +197,7 @@ std::vector<BlockOut> narrow_phase(const engine::StepContext& ctx, const std::ve
   for (std::size_t b = 0; b < nb; ++b) {
     if (!near.moving[b]) continue;
     for (Index i : bodies[b].particles) {
-      const auto si = static_cast<std::size_t>(i);
+      const auto si = as_size(i);
       if (!is_wall(kind[si])) continue;
       const auto c = cell_of(pos[si], s.cell);
       dyn.emplace_back(cell_key(c[0], c[1], c[2]), i);
@@ -214,7 +214,7 @@ std::vector<BlockOut> narrow_phase(const engine::StepContext& ctx, const std::ve
   for (std::size_t b = 0; b < nb; ++b) {
     if (bodies[b].motion != BodyMotion::Free || !(near.moving[b] || near.fixed[b])) continue;
     for (Index i : bodies[b].particles)
-      if (static_cast<ParticleKind>(kind[static_cast<std::size_t>(i)]) == ParticleKind::FloeWall) work.push_back(i);
+      if (static_cast<ParticleKind>(kind[as_size(i)]) == ParticleKind::FloeWall) work.push_back(i);
   }
   constexpr std::size_t kBlock = 512;
   const std::size_t nblocks = (work.size() + kBlock - 1) / kBlock;
@@ -225,9 +225,9 @@ std::vector<BlockOut> narrow_phase(const engine::StepContext& ctx, const std::ve
     std::vector<std::pair<Index, Index>> found;  // (body q, particle l)
     for (std::size_t w = bi * kBlock; w < std::min(work.size(), (bi + 1) * kBlock); ++w) {
       const Index k = work[w];
-      const auto sk = static_cast<std::size_t>(k);
+      const auto sk = as_size(k);
       const Index p = bid[sk];
-      const auto up = static_cast<std::size_t>(p);
+      const auto up = as_size(p);
       const Vec3 rk = pos[sk];
       found.clear();
       const auto c = cell_of(rk, s.cell);
@@ -239,20 +239,20 @@ std::vector<BlockOut> narrow_phase(const engine::StepContext& ctx, const std::ve
               auto it = s.static_cells.find(key);
               if (it != s.static_cells.end())
                 for (Index x = it->second.first; x < it->second.second; ++x) {
-                  const Index l = s.static_particles[static_cast<std::size_t>(x)];
+                  const Index l = s.static_particles[as_size(x)];
                   const double r = s.reach + s.skin[up];
-                  if ((pos[static_cast<std::size_t>(l)] - rk).squaredNorm() < r * r) found.emplace_back(bid[static_cast<std::size_t>(l)], l);
+                  if ((pos[as_size(l)] - rk).squaredNorm() < r * r) found.emplace_back(bid[as_size(l)], l);
                 }
             }
             if (near.moving[up]) {
               auto [first, last] = dyn_range(key);
               for (auto it = first; it != last; ++it) {
                 const Index l = it->second;
-                const Index q = bid[static_cast<std::size_t>(l)];
-                const auto uq = static_cast<std::size_t>(q);
+                const Index q = bid[as_size(l)];
+                const auto uq = as_size(q);
                 if (q == p || (bodies[uq].motion == BodyMotion::Free && q < p)) continue;  // floe pairs once
                 const double r = s.reach + s.skin[up] + s.skin[uq];
-                if ((pos[static_cast<std::size_t>(l)] - rk).squaredNorm() < r * r) found.emplace_back(q, l);
+                if ((pos[as_size(l)] - rk).squaredNorm() < r * r) found.emplace_back(q, l);
               }
             }
           }
@@ -333,15 +333,15 @@ void ContactSearch::plan(engine::StepContext& ctx, const ContactSearchState& s, 
   std::vector<double> speed(out.groups.size(), 0.0);
   out.can_touch = 0;
   for (const auto& sl : out.slots) {
-    const auto sk = static_cast<std::size_t>(sl.k);
-    const auto& bk = bodies[static_cast<std::size_t>(sl.body_k)];
-    const auto& bq = bodies[static_cast<std::size_t>(sl.body_q)];
+    const auto sk = as_size(sl.k);
+    const auto& bk = bodies[as_size(sl.body_k)];
+    const auto& bq = bodies[as_size(sl.body_q)];
     const Vec3 nk = world_normal(bk, normal[sk]);
     const engine::Mat3 ak = body_axes(bk), aq = body_axes(bq);
     bool can = false;
     double fastest = 0.0;
     for (Index x = sl.first; x < sl.last; ++x) {
-      const auto l = static_cast<std::size_t>(out.partners[static_cast<std::size_t>(x)]);
+      const auto l = as_size(out.partners[as_size(x)]);
       const double u = (vel[sk] - vel[l]).norm();
       const auto geo = pair_geometry(pos[sk], pos[l], face[sk] != 0, face[l] != 0, nk, world_normal(bq, normal[l]), ak, aq, l0);
       const double closing = 2.0 * u * horizon + 0.02 * l0;  // u includes the rotation
@@ -350,19 +350,19 @@ void ContactSearch::plan(engine::StepContext& ctx, const ContactSearchState& s, 
     }
     if (!can) continue;
     ++out.can_touch;
-    ++per_group[static_cast<std::size_t>(sl.group)];
-    speed[static_cast<std::size_t>(sl.group)] = std::max(speed[static_cast<std::size_t>(sl.group)], fastest);
+    ++per_group[as_size(sl.group)];
+    speed[as_size(sl.group)] = std::max(speed[as_size(sl.group)], fastest);
   }
   out.substep_limit = 1e300;
   for (std::size_t g = 0; g < out.groups.size(); ++g) {
     if (per_group[g] == 0) continue;
     const auto [p, q] = out.groups[g];
-    const auto& bp = bodies[static_cast<std::size_t>(p)];
-    const auto& bq = bodies[static_cast<std::size_t>(q)];
+    const auto& bp = bodies[as_size(p)];
+    const auto& bq = bodies[as_size(q)];
     const bool q_free = bq.motion == BodyMotion::Free;
     const double reduced = q_free ? bp.mass * bq.mass / (bp.mass + bq.mass) : bp.mass;
     const double m_kl = reduced * pair_depth(s.dimension, l0) / static_cast<double>(per_group[g]);
-    const double e_kl = s.materials.pair(static_cast<std::size_t>(p), static_cast<std::size_t>(q), q_free).modulus;
+    const double e_kl = s.materials.pair(as_size(p), as_size(q), q_free).modulus;
     const double v = std::max(speed[g], s.min_impact_speed);
     const double t_c = hertz_contact_time(m_kl, 0.5 * l0, e_kl, v);
     out.substep_limit = std::min(out.substep_limit, t_c / 100.0);

@@ -36,7 +36,7 @@ void FrameStep::setup(engine::StepContext& ctx) {
   const auto offset = ctx.read<engine::BodyOffset>();
   radius_.assign(bodies.size(), 0.0);
   for (std::size_t b = 0; b < bodies.size(); ++b)
-    for (auto i : bodies[b].particles) radius_[b] = std::max(radius_[b], offset[static_cast<std::size_t>(i)].norm());
+    for (auto i : bodies[b].particles) radius_[b] = std::max(radius_[b], offset[engine::as_size(i)].norm());
 }
 
 void FrameStep::run(engine::StepContext& ctx) {

@@ -56,7 +56,7 @@ void RigidIntegrate::run(engine::StepContext& ctx) {
       ctx.fail("body '{}' has a non-finite state (centre of mass or angular velocity)", b.label);
     const Mat3 r = b.orientation.toRotationMatrix();
     auto place = [&](std::size_t p) {
-      const auto si = static_cast<std::size_t>(b.particles[p]);
+      const auto si = as_size(b.particles[p]);
       const Vec3 arm = r * offset[si];
       pos[si] = b.com + arm;
       vel[si] = b.velocity + b.angular_velocity.cross(arm);

@@ -21,8 +21,8 @@ void Prescribed::run(engine::StepContext& ctx) {
     // velocity over the step (Body::prescribed_step_velocity).
     const engine::Vec3 v = b.prescribed_step_velocity(clock.time, clock.dt);
     for (engine::Index i : b.particles) {
-      pos[static_cast<std::size_t>(i)] += clock.dt * v;
-      vel[static_cast<std::size_t>(i)] = v;
+      pos[engine::as_size(i)] += clock.dt * v;
+      vel[engine::as_size(i)] = v;
     }
     b.com += clock.dt * v;
     b.velocity = v;

@@ -29,11 +29,11 @@ void Collision::run(engine::StepContext& ctx) {
   const auto fluid = ctx.range(engine::ParticleKind::Fluid);
   const double d2 = distance_ * distance_;
   parallel_range(fluid.begin, fluid.end, [&](Index i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     Vec3 change = Vec3::Zero();
     for (std::size_t k = nl.offsets[si]; k < nl.offsets[si + 1]; ++k) {
       const Index j = nl.index[k];
-      const auto sj = static_cast<std::size_t>(j);
+      const auto sj = as_size(j);
       const Vec3 rij = pos[sj] - pos[si];
       const double r2 = rij.squaredNorm();
       if (r2 > d2 || r2 == 0.0) continue;
@@ -45,7 +45,7 @@ void Collision::run(engine::StepContext& ctx) {
     du[si] = change;
   });
   parallel_range(fluid.begin, fluid.end, [&](Index i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     vel[si] += du[si];
     pos[si] += dt * du[si];
   });

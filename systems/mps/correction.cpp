@@ -32,7 +32,7 @@ void Correction::run(engine::StepContext& ctx) {
   const double k = dt / fluid_.density;
   const double keep = ctx.clock().time < settle_time_ ? std::exp(-dt / settle_tau_) : 1.0;
   const double v2 = parallel_sum(fluid.begin, fluid.end, [&](Index i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     const Vec3 du = -k * grad[si];
     vel[si] += du;
     pos[si] += dt * du;
@@ -41,9 +41,9 @@ void Correction::run(engine::StepContext& ctx) {
   });
   if (!std::isfinite(v2)) {
     for (Index i = fluid.begin; i < fluid.end; ++i)
-      if (!vel[static_cast<std::size_t>(i)].allFinite())
+      if (!vel[as_size(i)].allFinite())
         ctx.fail("fluid particle {} has a non-finite velocity after the pressure correction",
-                 ctx.read<engine::ParticleId>()[static_cast<std::size_t>(i)]);
+                 ctx.read<engine::ParticleId>()[as_size(i)]);
   }
   const double mass = fluid_.density * std::pow(fluid_.kernel.l0, ctx.scene().dimension);
   ctx.report("kinetic_energy", 0.5 * mass * v2);

@@ -25,12 +25,12 @@ void FreeSurface::run(engine::StepContext& ctx) {
   const auto rows = ctx.range(engine::ParticleKind::Fluid, engine::ParticleKind::Wall);
   const auto floe = ctx.range(engine::ParticleKind::FloeWall);
   auto classify = [&](Index i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     std::uint8_t s = 0;
     if (nd[si] < beta_ * n0) {
       Vec3 centroid = Vec3::Zero();
       for (std::size_t k = inter.begin(si); k < inter.end(si); ++k)
-        centroid += inter.weight[k] * (pos[static_cast<std::size_t>(inter.index[k])] - pos[si]);
+        centroid += inter.weight[k] * (pos[as_size(inter.index[k])] - pos[si]);
       const double sigma = nd[si] > 0.0 ? centroid.norm() / nd[si] : 1e300;
       s = sigma > limit ? 1 : 0;
     }
@@ -41,10 +41,10 @@ void FreeSurface::run(engine::StepContext& ctx) {
 
   const auto fluid = ctx.range(engine::ParticleKind::Fluid);
   const double interior = parallel_sum(fluid.begin, fluid.end, [&](Index i) {
-    return surface[static_cast<std::size_t>(i)] ? 0.0 : 1.0;
+    return surface[as_size(i)] ? 0.0 : 1.0;
   });
   const double err = parallel_sum(fluid.begin, fluid.end, [&](Index i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     return surface[si] ? 0.0 : std::abs(nd[si] - n0) / n0;
   });
   ctx.report("mean_pnd_error", interior > 0 ? err / interior : 0.0);

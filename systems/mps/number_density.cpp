@@ -27,7 +27,7 @@ void NumberDensity::run(engine::StepContext& ctx) {
   inter.weight.resize(nl.index.size());
   const double re2 = fluid_.kernel.re * fluid_.kernel.re;
   parallel_range(0, static_cast<Index>(n), [&](Index i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     std::size_t out = inter.offsets[si];
     double sum = 0.0;
     // Branch-free: the list holds the skin too, and once the flow has disordered the lattice
@@ -36,12 +36,12 @@ void NumberDensity::run(engine::StepContext& ctx) {
     // inside, and the others add w * 0 = 0 to the sum (no sum changes: the same digits).
     for (std::size_t k = nl.offsets[si]; k < nl.offsets[si + 1]; ++k) {
       const Index j = nl.index[k];
-      const double r2 = (pos[static_cast<std::size_t>(j)] - pos[si]).squaredNorm();
+      const double r2 = (pos[as_size(j)] - pos[si]).squaredNorm();
       const bool inside = r2 < re2;
       const double w = fluid_.kernel.weight_inside(std::sqrt(r2)) * static_cast<double>(inside);
       inter.index[out] = j;
       inter.weight[out] = w;
-      out += static_cast<std::size_t>(inside);
+      out += as_size(inside);
       sum += w;
     }
     inter.count[si] = static_cast<Index>(out - inter.offsets[si]);

@@ -30,11 +30,11 @@ void Prediction::run(engine::StepContext& ctx) {
   const double re2 = kernel.re * kernel.re;
   // Two passes: every Laplacian sees the velocities of the previous step.
   parallel_range(fluid.begin, fluid.end, [&](Index i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     Vec3 lap = Vec3::Zero();
     if (visc > 0.0)
       for (std::size_t k = nl.offsets[si]; k < nl.offsets[si + 1]; ++k) {
-        const auto j = static_cast<std::size_t>(nl.index[k]);
+        const auto j = as_size(nl.index[k]);
         // The list holds the skin too: about half its entries lie beyond r_e, where w = 0;
         // skipping them before the square root changes no sum.
         const double r2 = (pos[j] - pos[si]).squaredNorm();
@@ -44,7 +44,7 @@ void Prediction::run(engine::StepContext& ctx) {
     acc[si] = visc * lap + gravity_;
   });
   parallel_range(fluid.begin, fluid.end, [&](Index i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     vel[si] += dt * acc[si];
     pos[si] += dt * vel[si];
   });

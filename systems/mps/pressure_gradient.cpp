@@ -37,14 +37,14 @@ Vec3 PressureGradient::gradient(std::size_t i, std::span<const Vec3> pos, std::s
   if (stabilise)
     for (std::size_t k = inter.begin(i); k < inter.end(i); ++k) {
       const Index j = inter.index[k];
-      if (has_pressure(j)) pmin = std::min(pmin, p[static_cast<std::size_t>(j)]);
+      if (has_pressure(j)) pmin = std::min(pmin, p[as_size(j)]);
     }
   engine::Mat3 c = engine::Mat3::Zero();
   Vec3 g = Vec3::Zero();
   for (std::size_t k = inter.begin(i); k < inter.end(i); ++k) {
     const Index j = inter.index[k];
     if (!has_pressure(j)) continue;
-    const auto sj = static_cast<std::size_t>(j);
+    const auto sj = as_size(j);
     const Vec3 rij = pos[sj] - pos[i];
     const double r2 = clamped_r2(rij, l0);
     const double w = inter.weight[k];
@@ -70,26 +70,26 @@ void PressureGradient::run(engine::StepContext& ctx) {
   const double n0 = fluid_.kernel.n0, l0 = fluid_.kernel.l0;
   if (!conservative_) {
     parallel_range(fluid.begin, fluid.end, [&](Index i) {
-      grad[static_cast<std::size_t>(i)] = gradient(static_cast<std::size_t>(i), pos, p, inter, rows, floe, dim, n0, l0, stabilise_);
+      grad[as_size(i)] = gradient(as_size(i), pos, p, inter, rows, floe, dim, n0, l0, stabilise_);
     });
     return;
   }
   const auto floe_all = ctx.range(engine::ParticleKind::FloeWall, engine::ParticleKind::FloeInner);
-  floe_share_.resize(static_cast<std::size_t>(fluid.size()));
+  floe_share_.resize(as_size(fluid.size()));
   const double to_force = -volume_ * dim / n0;  // force on i = -V <grad P>_i
   parallel_range(fluid.begin, fluid.end, [&](Index i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     Vec3 g = Vec3::Zero(), from_floes = Vec3::Zero();
     for (std::size_t k = inter.begin(si); k < inter.end(si); ++k) {
       const Index j = inter.index[k];
-      const auto sj = static_cast<std::size_t>(j);
+      const auto sj = as_size(j);
       const bool has_p = rows.contains(j) || floe.contains(j);
       const Vec3 t = conservative_pair(p[si], p[sj], has_p, pos[sj] - pos[si], inter.weight[k], l0);
       g += t;
       if (floe_all.contains(j)) from_floes += t;
     }
     grad[si] = (dim / n0) * g;
-    floe_share_[static_cast<std::size_t>(i - fluid.begin)] = to_force * from_floes;
+    floe_share_[as_size(i - fluid.begin)] = to_force * from_floes;
   });
   if (floe_all.size() == 0) return;
   Vec3 total = Vec3::Zero();  // fixed order: the same digits on any number of threads

@@ -65,27 +65,27 @@ void PressurePoisson::assemble(engine::StepContext& ctx) {
   row_of_.assign(n, -1);
   particle_of_.clear();
   for (Index i = 0; i < static_cast<Index>(n); ++i)
-    if (has_pressure(i) && !surface[static_cast<std::size_t>(i)]) {
-      row_of_[static_cast<std::size_t>(i)] = static_cast<Index>(particle_of_.size());
+    if (has_pressure(i) && !surface[as_size(i)]) {
+      row_of_[as_size(i)] = static_cast<Index>(particle_of_.size());
       particle_of_.push_back(i);
     }
   const Index m = static_cast<Index>(particle_of_.size());
-  row_nnz_.resize(static_cast<std::size_t>(m));
+  row_nnz_.resize(as_size(m));
   parallel_range(0, m, [&](Index u) {
-    const auto si = static_cast<std::size_t>(particle_of_[static_cast<std::size_t>(u)]);
+    const auto si = as_size(particle_of_[as_size(u)]);
     Index c = 0;
-    for (std::size_t k = inter.begin(si); k < inter.end(si); ++k) c += row_of_[static_cast<std::size_t>(inter.index[k])] >= 0;
-    row_nnz_[static_cast<std::size_t>(u)] = c;
+    for (std::size_t k = inter.begin(si); k < inter.end(si); ++k) c += row_of_[as_size(inter.index[k])] >= 0;
+    row_nnz_[as_size(u)] = c;
   });
-  row_start_.resize(static_cast<std::size_t>(m) + 1);
+  row_start_.resize(as_size(m) + 1);
   row_start_[0] = 0;
   for (Index u = 0; u < m; ++u)
-    row_start_[static_cast<std::size_t>(u) + 1] = row_start_[static_cast<std::size_t>(u)] + static_cast<std::size_t>(row_nnz_[static_cast<std::size_t>(u)]);
+    row_start_[as_size(u) + 1] = row_start_[as_size(u)] + as_size(row_nnz_[as_size(u)]);
   cols_.resize(row_start_.back());
   vals_.resize(row_start_.back());
-  diag_.resize(static_cast<std::size_t>(m));
-  inv_diag_.resize(static_cast<std::size_t>(m));
-  b_.resize(static_cast<std::size_t>(m));
+  diag_.resize(as_size(m));
+  inv_diag_.resize(as_size(m));
+  b_.resize(as_size(m));
 
   const double dt = ctx.clock().dt;
   const double a = fluid_.kernel.laplacian_factor();
@@ -94,8 +94,8 @@ void PressurePoisson::assemble(engine::StepContext& ctx) {
   const double source = relaxation_ * rho / (dt * dt);
   // -(Eq. 14):  sum_j a w_ij (P_i - P_j) + c P_i = gamma rho / dt^2 (n_i - n0) / n0.
   parallel_range(0, m, [&](Index u) {
-    const auto su = static_cast<std::size_t>(u);
-    const auto si = static_cast<std::size_t>(particle_of_[su]);
+    const auto su = as_size(u);
+    const auto si = as_size(particle_of_[su]);
     double d = c;
     std::size_t out = row_start_[su];
     for (std::size_t k = inter.begin(si); k < inter.end(si); ++k) {
@@ -103,7 +103,7 @@ void PressurePoisson::assemble(engine::StepContext& ctx) {
       if (!has_pressure(j)) continue;  // dummy / inner: no pressure, no term
       const double coef = a * inter.weight[k];
       d += coef;
-      const Index col = row_of_[static_cast<std::size_t>(j)];
+      const Index col = row_of_[as_size(j)];
       if (col >= 0) {
         cols_[out] = col;
         vals_[out] = -coef;
@@ -116,10 +116,10 @@ void PressurePoisson::assemble(engine::StepContext& ctx) {
   });
   if (preconditioner_ == Preconditioner::Amg) {
     const auto pos = ctx.read<engine::Position>();
-    cells_.resize(static_cast<std::size_t>(m));
+    cells_.resize(as_size(m));
     parallel_range(0, m, [&](Index u) {
-      const Vec3 g = (pos[static_cast<std::size_t>(particle_of_[static_cast<std::size_t>(u)])] - origin_) / cell_size_;
-      cells_[static_cast<std::size_t>(u)] = {static_cast<std::int32_t>(std::floor(g.x())), static_cast<std::int32_t>(std::floor(g.y())),
+      const Vec3 g = (pos[as_size(particle_of_[as_size(u)])] - origin_) / cell_size_;
+      cells_[as_size(u)] = {static_cast<std::int32_t>(std::floor(g.x())), static_cast<std::int32_t>(std::floor(g.y())),
                                              static_cast<std::int32_t>(std::floor(g.z()))};
     });
     auto ta = std::chrono::steady_clock::now();
@@ -132,9 +132,9 @@ void PressurePoisson::assemble(engine::StepContext& ctx) {
 double PressurePoisson::apply(const std::vector<double>& x, std::vector<double>& y) const {
   // y = A x, and x.y in the same pass (CG needs p.Ap next; a deterministic sum).
   return parallel_sum(0, static_cast<Index>(diag_.size()), [&](Index u) {
-    const auto su = static_cast<std::size_t>(u);
+    const auto su = as_size(u);
     double s = diag_[su] * x[su];
-    for (std::size_t k = row_start_[su]; k < row_start_[su + 1]; ++k) s += vals_[k] * x[static_cast<std::size_t>(cols_[k])];
+    for (std::size_t k = row_start_[su]; k < row_start_[su + 1]; ++k) s += vals_[k] * x[as_size(cols_[k])];
     y[su] = s;
     return x[su] * s;
   });
@@ -142,14 +142,14 @@ double PressurePoisson::apply(const std::vector<double>& x, std::vector<double>&
 
 int PressurePoisson::solve(engine::StepContext& ctx) {
   const Index m = static_cast<Index>(diag_.size());
-  const auto sm = static_cast<std::size_t>(m);
+  const auto sm = as_size(m);
   x_.resize(sm), r_.resize(sm), z_.resize(sm), p_.resize(sm), q_.resize(sm);
   const bool jacobi = preconditioner_ == Preconditioner::Jacobi, amg = preconditioner_ == Preconditioner::Amg;
   {
     const auto pressure = ctx.read<Pressure>();
-    parallel_range(0, m, [&](Index u) { x_[static_cast<std::size_t>(u)] = pressure[static_cast<std::size_t>(particle_of_[static_cast<std::size_t>(u)])]; });
+    parallel_range(0, m, [&](Index u) { x_[as_size(u)] = pressure[as_size(particle_of_[as_size(u)])]; });
   }
-  const double bnorm = std::sqrt(parallel_sum(0, m, [&](Index u) { return b_[static_cast<std::size_t>(u)] * b_[static_cast<std::size_t>(u)]; }));
+  const double bnorm = std::sqrt(parallel_sum(0, m, [&](Index u) { return b_[as_size(u)] * b_[as_size(u)]; }));
   if (bnorm == 0.0) {
     std::fill(x_.begin(), x_.end(), 0.0);
     residual_ = 0.0;
@@ -157,17 +157,17 @@ int PressurePoisson::solve(engine::StepContext& ctx) {
   }
   apply(x_, q_);
   parallel_range(0, m, [&](Index u) {
-    const auto s = static_cast<std::size_t>(u);
+    const auto s = as_size(u);
     r_[s] = b_[s] - q_[s];
     z_[s] = jacobi ? r_[s] * inv_diag_[s] : r_[s];
   });
   if (amg) amg_.apply(r_, z_);
   double rz = parallel_sum(0, m, [&](Index u) {
-    const auto s = static_cast<std::size_t>(u);
+    const auto s = as_size(u);
     p_[s] = z_[s];
     return r_[s] * z_[s];
   });
-  double rnorm = std::sqrt(parallel_sum(0, m, [&](Index u) { return r_[static_cast<std::size_t>(u)] * r_[static_cast<std::size_t>(u)]; }));
+  double rnorm = std::sqrt(parallel_sum(0, m, [&](Index u) { return r_[as_size(u)] * r_[as_size(u)]; }));
   int it = 0;
   const double target = tolerance_ * bnorm;
   while (rnorm > target && it < max_iterations_) {
@@ -182,7 +182,7 @@ int PressurePoisson::solve(engine::StepContext& ctx) {
         oneapi::tbb::blocked_range<Index>(0, m, kGrain), Pair{},
         [&](const auto& rg, Pair acc) {
           for (Index u = rg.begin(); u != rg.end(); ++u) {
-            const auto s = static_cast<std::size_t>(u);
+            const auto s = as_size(u);
             x_[s] += alpha * p_[s];
             r_[s] -= alpha * q_[s];
             if (!amg) {  // the AMG writes z itself, and returns r.z
@@ -202,7 +202,7 @@ int PressurePoisson::solve(engine::StepContext& ctx) {
     ++it;
     if (rnorm <= target) break;
     parallel_range(0, m, [&](Index u) {
-      const auto s = static_cast<std::size_t>(u);
+      const auto s = as_size(u);
       p_[s] = z_[s] + beta * p_[s];
     });
   }
@@ -227,8 +227,8 @@ void PressurePoisson::run(engine::StepContext& ctx) {
   auto pressure = ctx.write<Pressure>();
   std::fill(pressure.begin(), pressure.end(), 0.0);
   parallel_range(0, static_cast<Index>(particle_of_.size()), [&](Index u) {
-    const double x = x_[static_cast<std::size_t>(u)];
-    pressure[static_cast<std::size_t>(particle_of_[static_cast<std::size_t>(u)])] = clamp_negative_ ? std::max(x, 0.0) : x;
+    const double x = x_[as_size(u)];
+    pressure[as_size(particle_of_[as_size(u)])] = clamp_negative_ ? std::max(x, 0.0) : x;
   });
   ctx.report("ppe_iterations", iterations_);
   ctx.report("ppe_residual", residual_);

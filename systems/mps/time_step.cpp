@@ -57,7 +57,7 @@ void TimeStep::run(engine::StepContext& ctx) {
   const auto fluid = ctx.range(engine::ParticleKind::Fluid);
   const auto vel = ctx.read<engine::Velocity>();
   const double vmax = std::sqrt(std::max(0.0, parallel_max(fluid.begin, fluid.end, [&](Index i) {
-    return vel[static_cast<std::size_t>(i)].squaredNorm();
+    return vel[as_size(i)].squaredNorm();
   })));  // no fluid left: 0
   double dt;
   if (fixed_dt_ > 0) {

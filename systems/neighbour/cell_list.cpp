@@ -86,7 +86,7 @@ bool CellList::park_escaped(engine::StepContext& ctx) {
   const Vec3 lo = ctx.scene().domain_min, hi = ctx.scene().domain_max;
   bool moved = false;
   for (Index i = fluid.begin; i < fluid.end; ++i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     const Vec3& p = pos[si];
     if (!p.allFinite()) continue;  // stays a numerical failure
     bool inside = true;
@@ -154,21 +154,21 @@ void CellList::bin(engine::StepContext& ctx) {
     return;
   }
   if (bad >= 0) {
-    const auto id = ctx.read<engine::ParticleId>()[static_cast<std::size_t>(bad)];
-    const Vec3& p = pos[static_cast<std::size_t>(bad)];
+    const auto id = ctx.read<engine::ParticleId>()[as_size(bad)];
+    const Vec3& p = pos[as_size(bad)];
     ctx.fail("particle {} ({}) left the domain or is not finite: position ({:.5g}, {:.5g}, {:.5g}) m", id,
              engine::to_string(ctx.layout().kind_of(static_cast<Index>(bad))), p.x(), p.y(), p.z());
   }
   // Counting sort of particles by cell (serial and stable: deterministic for any thread count).
-  const std::size_t ncell = static_cast<std::size_t>(n_[0] * n_[1] * n_[2]);
+  const std::size_t ncell = as_size(n_[0] * n_[1] * n_[2]);
   // Counts, their inclusive prefix sums (the end of each cell), then a backward placement that
   // leaves each entry at its cell's start: no second array of cell size (the grid has ~10
   // cells per particle at l0 = 2 mm, so every array over it costs ~40 bytes per particle).
   cell_start_.assign(ncell + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) ++cell_start_[static_cast<std::size_t>(particle_cell_[i])];
+  for (std::size_t i = 0; i < n; ++i) ++cell_start_[as_size(particle_cell_[i])];
   for (std::size_t c = 1; c <= ncell; ++c) cell_start_[c] += cell_start_[c - 1];
   cell_particles_.resize(n);
-  for (std::size_t i = n; i-- > 0;) cell_particles_[--cell_start_[static_cast<std::size_t>(particle_cell_[i])]] = static_cast<Index>(i);
+  for (std::size_t i = n; i-- > 0;) cell_particles_[--cell_start_[as_size(particle_cell_[i])]] = static_cast<Index>(i);
 }
 
 void CellList::build(engine::StepContext& ctx) {
@@ -178,10 +178,10 @@ void CellList::build(engine::StepContext& ctx) {
   if (sort_every_ > 0 && list.builds % sort_every_ == 0 && fluid.size() > 1) {
     bin(ctx);
     std::vector<Index> order;
-    order.reserve(static_cast<std::size_t>(fluid.size()));
+    order.reserve(as_size(fluid.size()));
     for (Index p : cell_particles_)
       if (fluid.contains(p)) order.push_back(p - fluid.begin);
-    ctx.permute(static_cast<std::size_t>(fluid.begin), order);
+    ctx.permute(as_size(fluid.begin), order);
     ++list.sorts;
   }
   bin(ctx);
@@ -195,14 +195,14 @@ void CellList::build(engine::StepContext& ctx) {
   // surface (P = 0) until fluid comes closer than the cutoff, which cannot happen before the
   // next build (the list is rebuilt before anything moves skin/2). Cells holding fluid mark it.
   wet_cell_.assign(cell_start_.size() - 1, 0);
-  for (Index i = fluid.begin; i < fluid.end; ++i) wet_cell_[static_cast<std::size_t>(particle_cell_[static_cast<std::size_t>(i)])] = 1;
+  for (Index i = fluid.begin; i < fluid.end; ++i) wet_cell_[as_size(particle_cell_[as_size(i)])] = 1;
   auto near_fluid = [&](std::size_t i) {
     const long c = particle_cell_[i];
     const long cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
     for (long z = cz - reach_; z <= cz + reach_; ++z)
       for (long y = cy - dy; y <= cy + dy; ++y)
         for (long x = cx - reach_; x <= cx + reach_; ++x)
-          if (wet_cell_[static_cast<std::size_t>((z * ny + y) * nx + x)]) return true;
+          if (wet_cell_[as_size((z * ny + y) * nx + x)]) return true;
     return false;
   };
   // Whether a particle gets a row. Wall particles come in runs that share a cell (walls are
@@ -224,7 +224,7 @@ void CellList::build(engine::StepContext& ctx) {
   const float cut2 = cutoff2_float_;
   cell_x_.resize(n), cell_y_.resize(n), cell_z_.resize(n);
   oneapi::tbb::parallel_for(std::size_t{0}, n, [&](std::size_t k) {
-    const Vec3 p = pos[static_cast<std::size_t>(cell_particles_[k])] - origin_;
+    const Vec3 p = pos[as_size(cell_particles_[k])] - origin_;
     cell_x_[k] = static_cast<float>(p.x()), cell_y_[k] = static_cast<float>(p.y()), cell_z_[k] = static_cast<float>(p.z());
   });
   // Appends row i's candidates to buf from position `used` on. Branch-free compaction: every
@@ -245,8 +245,8 @@ void CellList::build(engine::StepContext& ctx) {
     const auto self = static_cast<Index>(i);
     for (long z = cz - reach_; z <= cz + reach_; ++z)
       for (long y = cy - dy; y <= cy + dy; ++y) {
-        const auto first = static_cast<std::size_t>((z * ny + y) * nx + cx - reach_);
-        const std::size_t begin = starts[first], end = starts[first + static_cast<std::size_t>(span_cells)];
+        const auto first = as_size((z * ny + y) * nx + cx - reach_);
+        const std::size_t begin = starts[first], end = starts[first + as_size(span_cells)];
         if (buf.size() < used + (end - begin)) {  // grows by a quarter (resize alone would double it)
           buf.reserve(used + (end - begin) + buf.size() / 4 + 1024);
           buf.resize(buf.capacity());
@@ -256,7 +256,7 @@ void CellList::build(engine::StepContext& ctx) {
           const float ex = xs[k] - px, ey = ys[k] - py, ez = zs[k] - pz;
           const Index j = ids[k];
           out[used] = j;
-          used += static_cast<std::size_t>((ex * ex + ey * ey + ez * ez < cut2) & (j != self));
+          used += as_size((ex * ex + ey * ey + ez * ez < cut2) & (j != self));
         }
       }
     return used;
@@ -281,7 +281,7 @@ void CellList::build(engine::StepContext& ctx) {
   });
   list.offsets.resize(n + 1);
   list.offsets[0] = 0;
-  for (std::size_t i = 0; i < n; ++i) list.offsets[i + 1] = list.offsets[i] + static_cast<std::size_t>(counts_[i]);
+  for (std::size_t i = 0; i < n; ++i) list.offsets[i + 1] = list.offsets[i] + as_size(counts_[i]);
   list.index.resize(list.offsets[n]);
   oneapi::tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
     const auto& buf = chunk_lists_[c];

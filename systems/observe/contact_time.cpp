@@ -16,8 +16,8 @@ void ContactTime::run(engine::StepContext& ctx) {
   double t = std::numeric_limits<double>::quiet_NaN();
   if (ctx.has<ContactLog>()) {
     const auto& log = ctx.resource<ContactLog>();
-    if (static_cast<std::size_t>(body_) < log.bodies.size()) {
-      const auto& e = log.bodies[static_cast<std::size_t>(body_)];
+    if (as_size(body_) < log.bodies.size()) {
+      const auto& e = log.bodies[as_size(body_)];
       if (e.contacts_ended > 0) t = e.first_end - e.first_begin;
     }
   }

@@ -25,14 +25,14 @@ void Draft::run(engine::StepContext& ctx) {
   const auto& inter = ctx.resource<Interactions>();
   const auto fluid = ctx.range(engine::ParticleKind::Fluid);
   const double level = mps::parallel_max(fluid.begin, fluid.end, [&](Index i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     if (std::abs(pos[si].x() - x_) > l0_ || (dim_ == 3 && std::abs(pos[si].y() - y_) > l0_)) return -1e300;
     if (fluid_neighbours(inter, si, fluid) < 3) return -1e300;
     return pos[si].z();
   });
   double bottom = 1e300;
-  for (Index i : ctx.resource<engine::BodyStore>().bodies[static_cast<std::size_t>(body_)].particles)
-    bottom = std::min(bottom, pos[static_cast<std::size_t>(i)].z());
+  for (Index i : ctx.resource<engine::BodyStore>().bodies[as_size(body_)].particles)
+    bottom = std::min(bottom, pos[as_size(i)].z());
   ctx.resource_mut<engine::Observables>().set(name_, (level + 0.5 * l0_) - (bottom - 0.5 * l0_));
 }
 

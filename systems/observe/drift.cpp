@@ -18,7 +18,7 @@ void Drift::run(engine::StepContext& ctx) {
   const auto& bodies = ctx.resource<engine::BodyStore>().bodies;
   const std::size_t first = bodies.size() - start_.size();
   for (std::size_t i = 0; i < start_.size(); ++i) {
-    if (body_ >= 0 && static_cast<std::size_t>(body_) != first + i) continue;
+    if (body_ >= 0 && engine::as_size(body_) != first + i) continue;
     max_ = std::max(max_, (bodies[first + i].com - start_[i]).norm());
   }
   ctx.resource_mut<engine::Observables>().set(name_, max_);

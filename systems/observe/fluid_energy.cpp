@@ -25,7 +25,7 @@ double FluidEnergy::energy(engine::StepContext& ctx) const {
   const auto vel = ctx.read<engine::Velocity>();
   const auto fluid = ctx.range(engine::ParticleKind::Fluid);
   return particle_mass_ * mps::parallel_sum(fluid.begin, fluid.end, [&](engine::Index i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = engine::as_size(i);
     return 0.5 * vel[si].squaredNorm() - gravity_.dot(pos[si]);
   });
 }

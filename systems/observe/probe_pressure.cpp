@@ -35,14 +35,14 @@ void ProbePressure::run(engine::StepContext& ctx) {
   double sw = 0.0, swp = 0.0;
   int count = 0;
   for (Index i = fluid.begin; i < fluid.end; ++i) {
-    const Vec3 d = pos[static_cast<std::size_t>(i)] - at_;
+    const Vec3 d = pos[as_size(i)] - at_;
     const double w = kernel_.weight(d.norm());
     if (w <= 0.0) continue;
     const Eigen::Vector4d phi(1.0, d.x(), dim == 3 ? d.y() : 0.0, d.z());
     m.noalias() += w * phi * phi.transpose();
-    rhs += w * p[static_cast<std::size_t>(i)] * phi;
+    rhs += w * p[as_size(i)] * phi;
     sw += w;
-    swp += w * p[static_cast<std::size_t>(i)];
+    swp += w * p[as_size(i)];
     ++count;
   }
   double value = 0.0;

@@ -20,12 +20,12 @@ void ReboundRatio::run(engine::StepContext& ctx) {
   double e = std::numeric_limits<double>::quiet_NaN();
   if (ctx.has<ContactLog>()) {
     const auto& log = ctx.resource<ContactLog>();
-    if (static_cast<std::size_t>(std::max(body_, other_)) < log.bodies.size()) {
-      const auto& a = log.bodies[static_cast<std::size_t>(body_)];
+    if (as_size(std::max(body_, other_)) < log.bodies.size()) {
+      const auto& a = log.bodies[as_size(body_)];
       if (a.contacts_ended > 0) {
         engine::Vec3 before = a.velocity_before, after = a.velocity_after;
         if (other_ >= 0) {
-          const auto& b = log.bodies[static_cast<std::size_t>(other_)];
+          const auto& b = log.bodies[as_size(other_)];
           before -= b.velocity_before, after -= b.velocity_after;
         }
         if (before.norm() > 0.0) e = -after.dot(before.normalized()) / before.norm();

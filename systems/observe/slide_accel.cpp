@@ -20,7 +20,7 @@ void SlideAccel::declare(engine::AccessList& a) const {
 
 void SlideAccel::run(engine::StepContext& ctx) {
   const double t = ctx.clock().time;  // observers run after the step, the clock already advanced
-  const auto& b = ctx.resource<engine::BodyStore>().bodies[static_cast<std::size_t>(body_)];
+  const auto& b = ctx.resource<engine::BodyStore>().bodies[engine::as_size(body_)];
   if (t >= t_begin_ && t <= t_end_) {
     const double v = b.velocity.dot(direction_);
     n_ += 1, st_ += t, sv_ += v, stt_ += t * t, stv_ += t * v;

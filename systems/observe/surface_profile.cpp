@@ -60,7 +60,7 @@ void SurfaceProfile::run(engine::StepContext& ctx) {
     return c < 0.0 || c >= static_cast<double>(columns) ? columns : static_cast<std::size_t>(c);
   };
   for (Index i = fluid.begin; i < fluid.end; ++i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     const std::size_t c = column(pos[si].x());
     if (c == columns || fluid_neighbours(inter, si, fluid) < min_neighbours_) continue;
     heights[c].emplace_back(pos[si].z(), 1);
@@ -68,7 +68,7 @@ void SurfaceProfile::run(engine::StepContext& ctx) {
   for (auto kind : {engine::ParticleKind::FloeWall, engine::ParticleKind::FloeInner}) {
     const auto r = ctx.range(kind);
     for (Index i = r.begin; i < r.end; ++i) {
-      const auto si = static_cast<std::size_t>(i);
+      const auto si = as_size(i);
       if (const std::size_t c = column(pos[si].x()); c != columns) heights[c].emplace_back(pos[si].z(), 0);
     }
   }

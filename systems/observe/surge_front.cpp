@@ -36,7 +36,7 @@ double front_x(engine::StepContext& ctx, double z_lo, double z_hi, long min_neig
   const auto& inter = ctx.resource<Interactions>();
   const auto fluid = ctx.range(ParticleKind::Fluid);
   const double x = parallel_max(fluid.begin, fluid.end, [&](Index i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     if (pos[si].z() < z_lo || pos[si].z() > z_hi) return -1e300;
     if (fluid_neighbours(inter, si, fluid) < min_neighbours) return -1e300;
     return pos[si].x();

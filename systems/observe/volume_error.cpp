@@ -22,15 +22,15 @@ void VolumeError::run(engine::StepContext& ctx) {
   const double n0 = kernel_.n0;
   auto bulk = [&](std::size_t i) { return !surface[i] && nd[i] >= 0.5 * n0; };
   const double count = mps::parallel_sum(fluid.begin, fluid.end, [&](Index i) {
-    return bulk(static_cast<std::size_t>(i)) ? 1.0 : 0.0;
+    return bulk(as_size(i)) ? 1.0 : 0.0;
   });
   const double sum = mps::parallel_sum(fluid.begin, fluid.end, [&](Index i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     return bulk(si) ? n0 / nd[si] - 1.0 : 0.0;
   });
   // Compression and expansion cancel in the mean; the mean of |n_i / n0 - 1| cannot.
   const double spread = mps::parallel_sum(fluid.begin, fluid.end, [&](Index i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     return bulk(si) ? std::abs(nd[si] / n0 - 1.0) : 0.0;
   });
   auto& obs = ctx.resource_mut<engine::Observables>();

@@ -34,7 +34,7 @@ void WaterLevel::run(engine::StepContext& ctx) {
   const auto& inter = ctx.resource<Interactions>();
   const auto fluid = ctx.range(engine::ParticleKind::Fluid);
   const double z = mps::parallel_max(fluid.begin, fluid.end, [&](Index i) {
-    const auto si = static_cast<std::size_t>(i);
+    const auto si = as_size(i);
     if (std::abs(pos[si].x() - x_) > l0_ || (dim_ == 3 && std::abs(pos[si].y() - y_) > l0_)) return -1e300;
     if (fluid_neighbours(inter, si, fluid) < min_neighbours_) return -1e300;
     return pos[si].z();

@@ -25,7 +25,7 @@ Cuboid::Cuboid(engine::FloeShapeArgs& a) {
 std::array<long, 3> Cuboid::counts(double l0, int dim) const {
   std::array<long, 3> n{1, 1, 1};
   for (int k = 0; k < 3; ++k)
-    if (!(dim == 2 && k == 1)) n[static_cast<std::size_t>(k)] = std::max(1L, std::lround(size_[k] / l0));
+    if (!(dim == 2 && k == 1)) n[engine::as_size(k)] = std::max(1L, std::lround(size_[k] / l0));
   return n;
 }
 
@@ -33,7 +33,7 @@ engine::ShapeLattice Cuboid::lattice(double l0, int dim) const {
   const auto n = counts(l0, dim);
   const Vec3 corner = -0.5 * l0 * Vec3(static_cast<double>(n[0]), static_cast<double>(n[1]), static_cast<double>(n[2]));
   engine::ShapeLattice out;
-  out.offset.reserve(static_cast<std::size_t>(n[0] * n[1] * n[2]));
+  out.offset.reserve(engine::as_size(n[0] * n[1] * n[2]));
   out.shell.reserve(out.offset.capacity());
   for (long i = 0; i < n[0]; ++i)
     for (long j = 0; j < n[1]; ++j)
@@ -68,7 +68,7 @@ bool Cuboid::near(const Vec3& local, double margin, double l0, int dim) const {
   const auto n = counts(l0, dim);
   for (int k = 0; k < 3; ++k) {
     if (dim == 2 && k == 1) continue;
-    const double half = 0.5 * static_cast<double>(n[static_cast<std::size_t>(k)] - 1) * l0 + margin;
+    const double half = 0.5 * static_cast<double>(n[engine::as_size(k)] - 1) * l0 + margin;
     if (!(std::abs(local[k]) < half)) return false;
   }
   return true;

@@ -47,7 +47,7 @@ bool Cylinder::in_disc(long i, long j) const {
 
 engine::ShapeLattice Cylinder::lattice(double l0, int) const {
   engine::ShapeLattice out;
-  out.offset.reserve(static_cast<std::size_t>(columns_ * layers_));
+  out.offset.reserve(engine::as_size(columns_ * layers_));
   out.shell.reserve(out.offset.capacity());
   const double z0 = -0.5 * static_cast<double>(layers_) * l0;
   for (long i = 0; i < 2 * m_; ++i)

@@ -60,7 +60,7 @@ std::string self_exe() {
   char buf[4096];
   const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
   if (n <= 0) throw std::runtime_error("cannot find the floe executable (/proc/self/exe)");
-  return std::string(buf, static_cast<std::size_t>(n));
+  return std::string(buf, engine::as_size(n));
 }
 
 struct Member {
@@ -228,7 +228,7 @@ int run_ensemble(const EnsembleOptions& opt, const engine::SystemRegistry& regis
           c = m.pid;
           break;
         }
-      running[m.pid] = static_cast<std::size_t>(&m - list.data());
+      running[m.pid] = engine::as_size(&m - list.data());
     }
     if (running.empty()) break;
     int ws = 0;

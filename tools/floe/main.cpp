@@ -192,7 +192,7 @@ int main(int argc, char** argv) {
   std::unique_ptr<oneapi::tbb::global_control> limit;
   if (threads > 0)
     limit = std::make_unique<oneapi::tbb::global_control>(oneapi::tbb::global_control::max_allowed_parallelism,
-                                                          static_cast<std::size_t>(threads));
+                                                          engine::as_size(threads));
   return exit_code_of([&]() -> int {
     engine::LoadOptions load;
     load.trace = !trace.empty();
