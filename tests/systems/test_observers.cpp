@@ -81,6 +81,7 @@ TEST_CASE("Observers.water_level_and_surge_front_read_a_still_column_anywhere_in
 // fed a state whose answer is known in closed form, including the cases where a running
 // maximum must not forget or a window must close.
 #include "systems/components/dem.hpp"
+#include "systems/components/mps.hpp"
 #include "tests/support/system_fixture.hpp"
 
 #include <cmath>
@@ -204,4 +205,26 @@ TEST_CASE("Observers.slide_accel_fits_the_acceleration_along_its_direction_insid
     f.run(t);
   }
   CHECK(f.observable("a") == doctest::Approx(2.5).epsilon(1e-9));
+}
+
+// The probe fits P(r) = a + b . (r - x) by kernel-weighted least squares and reads a: a linear
+// field is read exactly wherever the probe sits: in the middle of the water (where a weighted
+// mean would be exact too, by symmetry) and 2 mm under its surface, where the kernel's support
+// is one-sided and a weighted mean reads the field at the particles' weighted centroid instead.
+TEST_CASE("Observers.probe_pressure_reads_a_linear_field_exactly_even_at_the_edge_of_the_water") {
+  const double l0 = 0.01;
+  floe_test::SystemFixture f(2, l0, "[fluid]\ndensity = 1000.0\nviscosity = 1.0e-6\n");
+  std::vector<floe_test::FixtureParticle> water;
+  for (int i = 0; i < 20; ++i)
+    for (int k = 0; k < 10; ++k) water.push_back({Vec3((i + 0.5) * l0, 0.0, (k + 0.5) * l0)});
+  f.set_particles(water);
+  f.add("observe/probe_pressure", "name = \"mid_Pa\"\nat = [0.1, 0.05]");
+  f.add("observe/probe_pressure", "name = \"edge_Pa\"\nat = [0.103, 0.093]");
+  auto field = [](const Vec3& r) { return 1000.0 * 9.81 * (0.1 - r.z()) + 250.0 * r.x(); };
+  const auto& pos = f.store().column<engine::Position>();
+  auto& p = f.store().column<systems::Pressure>();
+  for (std::size_t i = 0; i < pos.size(); ++i) p[i] = field(pos[i]);
+  f.run(0.0);
+  CHECK(f.observable("mid_Pa") == doctest::Approx(field(Vec3(0.1, 0.0, 0.05))).epsilon(1e-9));
+  CHECK(f.observable("edge_Pa") == doctest::Approx(field(Vec3(0.103, 0.0, 0.093))).epsilon(1e-9));
 }
