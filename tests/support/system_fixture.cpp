@@ -40,7 +40,9 @@ engine::Body& SystemFixture::add_floe(const std::string& label, const engine::Ve
   engine::FloeBox f;
   f.label = label, f.centre = centre, f.mass = mass;
   // The shape reads its `size` as from a scene table (so systems that ask for it get a cuboid).
-  auto cfg = engine::SceneConfig::from_string(fmt::format("size = [{}, {}, {}]", size.x(), size.y(), size.z()), "(fixture floe)");
+  const std::string edges = desc_.info.dimension == 2 ? fmt::format("[{}, {}]", size.x(), size.z())
+                                                        : fmt::format("[{}, {}, {}]", size.x(), size.y(), size.z());
+  auto cfg = engine::SceneConfig::from_string("size = " + edges, "(fixture floe)");
   engine::ConfigTable table(cfg, &cfg->root(), "", "");
   engine::FloeShapeArgs args{table, desc_.info};
   f.shape = std::make_shared<systems::shapes::Cuboid>(args);
@@ -84,6 +86,13 @@ engine::System& SystemFixture::add(const std::string& name, const std::string& p
   a->system = registry().create(name, args, "fixture");
   a->params_config->check_unknown_keys();  // a misspelt parameter fails here, as in a scene
   a->system->declare(a->access);
+  // As the engine refuses a scene whose systems read a resource nobody writes: here the
+  // systems that compute it must be added first.
+  for (const auto& item : a->access.items())
+    if (item.resource && !item.write && !item.optional && !resources_.has(item.name))
+      throw std::logic_error(fmt::format("SystemFixture: '{}' reads '{}', which no system added before it writes (add "
+                                         "the one that computes it first)",
+                                         name, item.name));
   for (const auto& item : a->access.items()) {
     if (item.create_column) item.create_column(store_);
     if (item.create_resource) item.create_resource(resources_);

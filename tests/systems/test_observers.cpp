@@ -228,3 +228,35 @@ TEST_CASE("Observers.probe_pressure_reads_a_linear_field_exactly_even_at_the_edg
   CHECK(f.observable("mid_Pa") == doctest::Approx(field(Vec3(0.1, 0.0, 0.05))).epsilon(1e-9));
   CHECK(f.observable("edge_Pa") == doctest::Approx(field(Vec3(0.103, 0.0, 0.093))).epsilon(1e-9));
 }
+
+// draft = (water level at the gauge) - (the floe's bottom), both at the particles' cell faces:
+// the top fluid particle's centre + l0/2 (a lone drop above the water, with fewer than 3
+// neighbours, does not count) minus the lowest floe particle's centre - l0/2. The neighbour
+// list the observers share comes from neighbour/cell_list and mps/number_density run first,
+// as in a step.
+TEST_CASE("Observers.draft_is_the_water_level_at_the_gauge_minus_the_floes_bottom") {
+  const double l0 = 0.01;
+  floe_test::SystemFixture f(2, l0, "[fluid]\ndensity = 1000.0\nviscosity = 1.0e-6\n[time]\nmax_velocity = 1.0\n");
+  f.add_floe("F", Vec3(0.15, 0.0, 0.08), 1.0);
+  std::vector<floe_test::FixtureParticle> particles;
+  for (int i = 0; i < 20; ++i)
+    for (int k = 0; k < 7; ++k) {
+      const Vec3 r((i + 0.5) * l0, 0.0, (k + 0.5) * l0);  // water to z = 0.07
+      if (std::abs(r.x() - 0.15) > 0.03 || r.z() < 0.05) particles.push_back({r});
+    }
+  particles.push_back({Vec3(0.025, 0.0, 0.125)});  // a drop over the gauge: spray, not the level
+  for (int i = 0; i < 6; ++i)
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 o((i - 2.5) * l0, 0.0, (k - 1.0) * l0);
+      particles.push_back({Vec3(0.15, 0.0, 0.06) + o, Vec3::Zero(),
+                           k == 1 && i > 0 && i < 5 ? engine::ParticleKind::FloeInner : engine::ParticleKind::FloeWall, 0, o});
+    }
+  f.set_particles(particles);
+  f.add("neighbour/cell_list");
+  f.add("mps/number_density");  // the pairs and their weights, which the observers count
+  f.add("observe/draft", "name = \"draft_m\"\nbody = \"F\"\ngauge_x = 0.025");
+  f.add("observe/water_level", "name = \"level_m\"\nx = 0.025");
+  f.run(0.0);
+  CHECK(f.observable("level_m") == doctest::Approx(0.07).epsilon(1e-12));
+  CHECK(f.observable("draft_m") == doctest::Approx(0.07 - 0.045).epsilon(1e-12));  // bottom centre 0.05, face 0.045
+}
