@@ -18,6 +18,15 @@ Cylinder::Cylinder(engine::FloeShapeArgs& a) : l0_(a.scene.spacing) {
   radius_ = a.table.require_real("radius", engine::Bounds::positive(), "radius of the cylinder [m] (shape = \"cylinder\")");
   const double height = a.table.require_real("height", engine::Bounds::positive(),
                                              "height of the cylinder along its axis, z of the floe's frame [m]");
+  // Beyond 10^7 particles across, the lattice could not be built anyway (and the counts below
+  // would overflow); the memory estimate refuses far smaller floes.
+  constexpr double kMostAcross = 1e7;
+  if (!(radius_ / l0_ < kMostAcross))
+    a.table.fail("radius", fmt::format("{} m is more than {:.0g} particle spacings: a smaller radius or a larger spacing", radius_,
+                                       kMostAcross));
+  if (!(height / l0_ < kMostAcross))
+    a.table.fail("height", fmt::format("{} m is more than {:.0g} particle spacings: a smaller height or a larger spacing", height,
+                                       kMostAcross));
   layers_ = std::lround(height / l0_);
   if (layers_ < 3)
     a.table.fail("height", fmt::format("{} m is {} particle layer(s) at l0 = {} m; a floe needs at least 3: a larger height or "
@@ -89,6 +98,8 @@ long Cylinder::particles_along(int, double) const {
 
 bool Cylinder::near(const Vec3& local, double margin, double l0, int) const {
   if (!(std::abs(local.z()) < 0.5 * static_cast<double>(layers_ - 1) * l0 + margin)) return false;
+  const double reach = static_cast<double>(m_) * l0 + margin;  // beyond it no column is near
+  if (!(std::abs(local.x()) < reach && std::abs(local.y()) < reach)) return false;
   // Columns whose centre is closer than `margin` along x and along y (margin < l0: at most two
   // per axis).
   const double u = local.x() / l0 + static_cast<double>(m_) - 0.5, v = local.y() / l0 + static_cast<double>(m_) - 0.5;
