@@ -81,6 +81,7 @@ TEST_CASE("Observers.water_level_and_surge_front_read_a_still_column_anywhere_in
 // fed a state whose answer is known in closed form, including the cases where a running
 // maximum must not forget or a window must close.
 #include "systems/components/dem.hpp"
+#include "systems/common/kernel.hpp"
 #include "systems/components/mps.hpp"
 #include "tests/support/system_fixture.hpp"
 
@@ -259,4 +260,50 @@ TEST_CASE("Observers.draft_is_the_water_level_at_the_gauge_minus_the_floes_botto
   f.run(0.0);
   CHECK(f.observable("level_m") == doctest::Approx(0.07).epsilon(1e-12));
   CHECK(f.observable("draft_m") == doctest::Approx(0.07 - 0.045).epsilon(1e-12));  // bottom centre 0.05, face 0.045
+}
+
+// volume_error = mean over the bulk (not free surface, n_i >= n0 / 2) of n0 / n_i - 1, and
+// volume_error_abs the mean of |n_i / n0 - 1|: fed number densities with known deviations,
+// a surface particle and a splash particle that must not count.
+TEST_CASE("Observers.volume_error_averages_the_bulk_particles_number_density_deviation") {
+  const double l0 = 0.01;
+  floe_test::SystemFixture f(2, l0, "[fluid]\ndensity = 1000.0\nviscosity = 1.0e-6\n");
+  std::vector<floe_test::FixtureParticle> water;
+  for (int i = 0; i < 6; ++i) water.push_back({Vec3((i + 0.5) * l0, 0.0, 0.005)});
+  f.set_particles(water);
+  f.add("observe/volume_error", "name = \"ve\"");
+  const double n0 = systems::mps::Kernel::on_lattice(2, l0, 2.1 * l0).n0;
+  auto& nd = f.store().column<systems::NumberDensity>();
+  auto& surface = f.store().column<systems::FreeSurface>();
+  const std::vector<double> ratio{1.02, 0.98, 1.05, 1.0, 0.3, 0.5};  // n_i / n0
+  for (std::size_t i = 0; i < nd.size(); ++i) nd[i] = ratio[i] * n0;
+  surface[3] = 1;  // a surface particle does not count, nor one under n0 / 2 (0.3: a splash); 0.5 does
+  f.run(0.0);
+  const std::vector<double> bulk{1.02, 0.98, 1.05, 0.5};
+  double mean = 0, spread = 0;
+  for (double r : bulk) mean += (1 / r - 1) / 4, spread += std::abs(r - 1) / 4;
+  CHECK(f.observable("ve") == doctest::Approx(mean).epsilon(1e-12));
+  CHECK(f.observable("ve_abs") == doctest::Approx(spread).epsilon(1e-12));
+}
+
+// The surge front is the largest x of water within 3 l0 of the bed, + l0/2, from origin_x: a
+// thin tongue counts, a lone drop ahead of it (under 3 neighbours) and water above the band do
+// not; on a wet bed (still_depth) only water higher than the still layer by l0 counts.
+TEST_CASE("Observers.surge_front_is_the_leading_edge_of_the_water_on_the_bed") {
+  const double l0 = 0.01;
+  floe_test::SystemFixture f(2, l0, "[fluid]\ndensity = 1000.0\nviscosity = 1.0e-6\n[time]\nmax_velocity = 1.0\n");
+  std::vector<floe_test::FixtureParticle> water;
+  for (int i = 0; i < 10; ++i)
+    for (int k = 0; k < 8; ++k) water.push_back({Vec3(0.1 + (i + 0.5) * l0, 0.0, (k + 0.5) * l0)});  // a column x in [0.1, 0.2]
+  for (int i = 10; i < 25; ++i)
+    for (int k = 0; k < 2; ++k) water.push_back({Vec3(0.1 + (i + 0.5) * l0, 0.0, (k + 0.5) * l0)});  // a tongue to x = 0.35
+  water.push_back({Vec3(0.405, 0.0, 0.005)});  // a drop on the bed ahead of it
+  f.set_particles(water);
+  f.add("neighbour/cell_list");
+  f.add("mps/number_density");
+  f.add("observe/surge_front", "name = \"front_m\"\norigin_x = 0.1");
+  f.add("observe/surge_front", "name = \"bore_m\"\norigin_x = 0.1\nstill_depth = 0.02");
+  f.run(0.0);
+  CHECK(f.observable("front_m") == doctest::Approx(0.25).epsilon(1e-12));  // the tongue's end, 0.35 - 0.1
+  CHECK(f.observable("bore_m") == doctest::Approx(0.10).epsilon(1e-12));   // the column's, above the 2 cm layer
 }
