@@ -307,3 +307,29 @@ TEST_CASE("Observers.surge_front_is_the_leading_edge_of_the_water_on_the_bed") {
   CHECK(f.observable("front_m") == doctest::Approx(0.25).epsilon(1e-12));  // the tongue's end, 0.35 - 0.1
   CHECK(f.observable("bore_m") == doctest::Approx(0.10).epsilon(1e-12));   // the column's, above the 2 cm layer
 }
+
+// The front reaches the wall (wall_x - within l0) between two output times: the time is
+// interpolated linearly between them, so a front moving at constant speed reads the exact
+// arrival, and it is kept once found (NaN, written null, until then).
+TEST_CASE("Observers.front_arrival_interpolates_the_time_the_front_reaches_the_wall") {
+  const double l0 = 0.01;
+  floe_test::SystemFixture f(2, l0, "[fluid]\ndensity = 1000.0\nviscosity = 1.0e-6\n[time]\nmax_velocity = 1.0\n");
+  std::vector<floe_test::FixtureParticle> water;
+  for (int i = 0; i < 10; ++i)
+    for (int k = 0; k < 3; ++k) water.push_back({Vec3(0.1 + (i + 0.5) * l0, 0.0, (k + 0.5) * l0)});  // front at x = 0.2
+  f.set_particles(water);
+  f.add("neighbour/cell_list");
+  f.add("mps/number_density");
+  f.add("observe/front_arrival", "name = \"t_wall\"\nwall_x = 0.4\nwithin = 1.0");
+  auto& pos = f.store().column<engine::Position>();
+  const auto start = pos;
+  auto at = [&](double t) {  // the block moves at 1 m/s: front x = 0.2 + t
+    for (std::size_t i = 0; i < pos.size(); ++i) pos[i] = start[i] + Vec3(t, 0.0, 0.0);
+    f.run(t);
+    return f.observable("t_wall");
+  };
+  CHECK(std::isnan(at(0.0)));
+  CHECK(std::isnan(at(0.1)));
+  CHECK(at(0.2) == doctest::Approx(0.19).epsilon(1e-9));  // x = 0.39 m = wall_x - l0 at t = 0.19 s
+  CHECK(at(0.3) == doctest::Approx(0.19).epsilon(1e-9));
+}
