@@ -333,3 +333,39 @@ TEST_CASE("Observers.front_arrival_interpolates_the_time_the_front_reaches_the_w
   CHECK(at(0.2) == doctest::Approx(0.19).epsilon(1e-9));  // x = 0.39 m = wall_x - l0 at t = 0.19 s
   CHECK(at(0.3) == doctest::Approx(0.19).epsilon(1e-9));
 }
+
+// The profile at each listed time: per l0 column from x_min, the top of the water connected to
+// the bed (the highest fluid particle + l0/2 before a vertical gap wider than max_gap), the bed
+// where the column is dry. A blob of spray high above the water (it has neighbours enough, but
+// a gap of 8 l0 below it) is not the surface.
+TEST_CASE("Observers.surface_profile_is_the_top_of_the_water_column_connected_to_the_bed") {
+  const double l0 = 0.01;
+  floe_test::SystemFixture f(2, l0, "[fluid]\ndensity = 1000.0\nviscosity = 1.0e-6\n[time]\nmax_velocity = 1.0\n");
+  std::vector<floe_test::FixtureParticle> water;
+  auto block = [&](int i0, int i1, int k0, int k1) {
+    for (int i = i0; i < i1; ++i)
+      for (int k = k0; k < k1; ++k) water.push_back({Vec3((i + 0.5) * l0, 0.0, (k + 0.5) * l0)});
+  };
+  block(0, 10, 0, 8);    // 8 cm deep over x in [0, 0.1]
+  block(10, 20, 0, 3);   // 3 cm over [0.1, 0.2]; dry beyond
+  block(2, 5, 15, 18);   // spray at z in [0.15, 0.18] over [0.02, 0.05]
+  f.set_particles(water);
+  f.add("neighbour/cell_list");
+  f.add("mps/number_density");
+  f.add("observe/surface_profile", "times = [0.5]\nx_min = 0.0\nx_max = 0.3");
+  auto& tables = f.resources().get<engine::ObservedTables>().pending;
+  f.run(0.4);
+  CHECK(tables.empty());  // not yet
+  f.run(0.5);
+  REQUIRE(tables.size() == 1);
+  CHECK(tables[0].file == "profile_0.50.csv");
+  REQUIRE(tables[0].rows.size() == 30);
+  for (std::size_t c = 0; c < 30; ++c) {
+    const double expected = c < 10 ? 0.08 : c < 20 ? 0.03 : 0.0;
+    CAPTURE(c);
+    CHECK(tables[0].rows[c][0] == doctest::Approx((static_cast<double>(c) + 0.5) * l0).epsilon(1e-12));
+    CHECK(tables[0].rows[c][1] == doctest::Approx(expected).epsilon(1e-12));
+  }
+  f.run(0.6);
+  CHECK(tables.size() == 1);  // each time once
+}
