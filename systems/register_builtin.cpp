@@ -71,6 +71,10 @@ void register_builtin(engine::SystemRegistry& r) {
   r.add<observe::FluidEnergy>("mechanical energy of the water and its largest gain");
   r.add<observe::SurfaceProfile>("free-surface profile along x at given times (CSV)");
 
+  // Body loads: a force and torque per body, summed by dem/rigid_integrate (bodies.csv fh.., fc..).
+  r.add_body_load("hydro", "fh", "pressure force and torque of the fluid, Eqs. 30-31 (couple/pressure_force)");
+  r.add_body_load("contact", "fc", "contact forces and torques, Eqs. 19-27 (dem/contact_force)");
+
   // Floe shapes: the `shape` key of [[floe]] and [[floe_array]].
   r.add_floe_shape<shapes::Cuboid>("a box: size = [x, y, z]");
   r.add_floe_shape<shapes::Cylinder>("vertical axis: radius, height; 3D");

@@ -12,12 +12,13 @@
 namespace engine {
 
 namespace {
-constexpr std::size_t kNumeric = 21;  // every column but `label`
+constexpr std::size_t kMotionNumbers = 15;  // t, body, x..wz: every motion column but `label`
 }
 
-const std::vector<std::string>& BodyWriter::columns() {
-  static const std::vector<std::string> c{"t",  "body", "label", "x",  "y",   "z",   "vx",  "vy",  "vz",  "qw",  "qx",
-                                          "qy", "qz",   "wx",    "wy", "wz",  "fhx", "fhy", "fhz", "fcx", "fcy", "fcz"};
+std::vector<std::string> BodyWriter::columns(const BodyStore& bodies) {
+  std::vector<std::string> c{"t", "body", "label", "x", "y", "z", "vx", "vy", "vz", "qw", "qx", "qy", "qz", "wx", "wy", "wz"};
+  for (const auto& ch : bodies.channels)
+    for (const char* axis : {"x", "y", "z"}) c.push_back(ch.column + axis);
   return c;
 }
 
@@ -26,7 +27,8 @@ BodyWriter::BodyWriter(const std::string& dir, const BodyStore& bodies) {
   errno = 0;
   csv_ = std::fopen(csv_path_.c_str(), "w");
   check_write(csv_ != nullptr, csv_path_, "opening for writing");
-  const auto& c = columns();
+  const auto c = columns(bodies);
+  width_ = c.size() - 1;
   std::string header;
   for (std::size_t i = 0; i < c.size(); ++i) header += (i ? "," : "") + c[i];
   put_csv(header + "\n");
@@ -35,7 +37,7 @@ BodyWriter::BodyWriter(const std::string& dir, const BodyStore& bodies) {
   errno = 0;
   file_ = H5Fcreate(h5_path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   check_hdf5(file_, h5_path_, "creating the file");
-  const std::array<hsize_t, 2> dims{0, kNumeric}, maxdims{H5S_UNLIMITED, kNumeric}, chunk{256, kNumeric};
+  const std::array<hsize_t, 2> dims{0, width_}, maxdims{H5S_UNLIMITED, width_}, chunk{256, width_};
   const hid_t space = H5Screate_simple(2, dims.data(), maxdims.data());
   const hid_t plist = H5Pcreate(H5P_DATASET_CREATE);
   H5Pset_chunk(plist, 2, chunk.data());
@@ -87,7 +89,8 @@ BodyWriter::BodyWriter(const std::string& dir, const StateSection& at) {
   H5Sclose(space);
   if (dims[0] < rows_)
     throw CheckpointError(fmt::format("{}: holds {} rows, fewer than the {} at the checkpoint", h5_path_, dims[0], rows_));
-  const std::array<hsize_t, 2> extent{rows_, kNumeric};
+  width_ = dims[1];
+  const std::array<hsize_t, 2> extent{rows_, width_};
   errno = 0;
   check_hdf5(H5Dset_extent(dataset_, extent.data()), h5_path_, "cutting off the rows after the checkpoint");
 }
@@ -125,36 +128,34 @@ void BodyWriter::write(const BodyStore& bodies, double time) {
     const Body& b = bodies.bodies[i];
     if (b.motion != BodyMotion::Free) continue;
     const auto& q = b.orientation;
-    const std::array<double, kNumeric> v{time,
-                                         static_cast<double>(i),
-                                         b.com.x(),
-                                         b.com.y(),
-                                         b.com.z(),
-                                         b.velocity.x(),
-                                         b.velocity.y(),
-                                         b.velocity.z(),
-                                         q.w(),
-                                         q.x(),
-                                         q.y(),
-                                         q.z(),
-                                         b.angular_velocity.x(),
-                                         b.angular_velocity.y(),
-                                         b.angular_velocity.z(),
-                                         b.force_hydro.x(),
-                                         b.force_hydro.y(),
-                                         b.force_hydro.z(),
-                                         b.force_contact.x(),
-                                         b.force_contact.y(),
-                                         b.force_contact.z()};
+    std::vector<double> v{time,
+                          static_cast<double>(i),
+                          b.com.x(),
+                          b.com.y(),
+                          b.com.z(),
+                          b.velocity.x(),
+                          b.velocity.y(),
+                          b.velocity.z(),
+                          q.w(),
+                          q.x(),
+                          q.y(),
+                          q.z(),
+                          b.angular_velocity.x(),
+                          b.angular_velocity.y(),
+                          b.angular_velocity.z()};
+    for (const auto& load : b.loads) v.insert(v.end(), {load.force.x(), load.force.y(), load.force.z()});
+    if (v.size() != width_)
+      throw std::logic_error(fmt::format("bodies.csv: body '{}' has {} loads; the file was opened with {}", b.label, b.loads.size(),
+                                         (width_ - kMotionNumbers) / 3));
     std::string line = fmt::format("{:.9g},{},{}", v[0], i, b.label);
-    for (std::size_t k = 2; k < kNumeric; ++k) line += fmt::format(",{:.10g}", v[k]);
+    for (std::size_t k = 2; k < v.size(); ++k) line += fmt::format(",{:.10g}", v[k]);
     rows += line + "\n";
     block.insert(block.end(), v.begin(), v.end());
   }
   put_csv(rows);
-  const hsize_t n = block.size() / kNumeric;
+  const hsize_t n = block.size() / width_;
   if (n == 0) return;
-  const std::array<hsize_t, 2> size{rows_ + n, kNumeric}, start{rows_, 0}, count{n, kNumeric};
+  const std::array<hsize_t, 2> size{rows_ + n, width_}, start{rows_, 0}, count{n, width_};
   errno = 0;
   check_hdf5(H5Dset_extent(dataset_, size.data()), h5_path_, "extending the series");
   const hid_t fspace = H5Dget_space(dataset_);

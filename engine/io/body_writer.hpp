@@ -3,12 +3,13 @@
 /// @file The per-body time series of the free rigid bodies: DIR/bodies.csv and DIR/bodies.h5.
 ///
 /// One row per free body and output time, columns
-///   t,body,label,x,y,z,vx,vy,vz,qw,qx,qy,qz,wx,wy,wz,fhx,fhy,fhz,fcx,fcy,fcz
+///   t,body,label,x,y,z,vx,vy,vz,qw,qx,qy,qz,wx,wy,wz, then three per registered body load
 /// (SI units; x.. centre of mass, v.. its velocity, q.. orientation quaternion, w.. angular
-/// velocity in the world frame, fh.. hydrodynamic and fc.. contact force on the body, both as
-/// held over the last step). bodies.h5 holds the same numbers: dataset `series` (rows x 21,
-/// every column but `label`, named in its attribute `columns`) and `labels` (label per body
-/// index). Both files are flushed after every output time, so a killed run keeps its rows.
+/// velocity in the world frame; the built-in loads give fhx,fhy,fhz the hydrodynamic and
+/// fcx,fcy,fcz the contact force on the body, as held over the last step). bodies.h5 holds the
+/// same numbers: dataset `series` (every column but `label`, named in its attribute `columns`)
+/// and `labels` (label per body index). Both files are flushed after every output time, so a
+/// killed run keeps its rows.
 #include "engine/store/body_store.hpp"
 #include "engine/store/state.hpp"
 
@@ -22,7 +23,8 @@ namespace engine {
 
 class BodyWriter {
  public:
-  static const std::vector<std::string>& columns();  ///< the CSV header, in order
+  /// The CSV header, in order: the motion, then fx, fy, fz of each of the store's load channels.
+  static std::vector<std::string> columns(const BodyStore& bodies);
   /// Opens DIR/bodies.csv and DIR/bodies.h5 for the free bodies of `bodies`.
   BodyWriter(const std::string& dir, const BodyStore& bodies);
   /// Continues the files of a run at the point a checkpoint recorded (see save()): rows
@@ -41,6 +43,7 @@ class BodyWriter {
   std::string csv_path_, h5_path_;
   hid_t file_ = -1, dataset_ = -1;
   hsize_t rows_ = 0;
+  hsize_t width_ = 0;  ///< numbers a row (every column but `label`)
   long csv_bytes_ = 0;
 };
 

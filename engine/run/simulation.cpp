@@ -83,6 +83,7 @@ Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, std::string scene_text,
   if (load.on_estimate) load.on_estimate(desc_);
   auto& bodies = resources_.emplace<BodyStore>();
   build_particles(desc_, store_, bodies);
+  bodies.set_channels(registry.body_loads());
   auto& clock = resources_.emplace<Clock>();
   clock.end_time = desc_.end_time;
   resources_.emplace<Observables>();

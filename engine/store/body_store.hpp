@@ -8,7 +8,9 @@
 #include "engine/store/state.hpp"
 
 #include <Eigen/Geometry>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace engine {
@@ -19,6 +21,20 @@ enum class BodyMotion { Fixed, Prescribed, Free };
 struct VelocitySegment {
   double t_begin = 0.0, t_end = 0.0;
   Vec3 velocity = Vec3::Zero();
+};
+
+/// A force and torque (about the centre of mass) that one kind of interaction puts on a body,
+/// as held over the last step [N, N m]. Which kinds there are is registered with the systems
+/// (`SystemRegistry::add_body_load`: the fluid's pressure, the contacts, a method developer's
+/// drag), not fixed here; the free-body integrator sums them all.
+struct BodyLoad {
+  Vec3 force = Vec3::Zero(), torque = Vec3::Zero();
+};
+
+/// One registered kind of load: `name` (what systems look it up by), `column` (the prefix of
+/// its three force columns in bodies.csv: "fh" -> fhx, fhy, fhz) and what computes it.
+struct LoadChannel {
+  std::string name, column, doc;
 };
 
 struct Body {
@@ -34,8 +50,7 @@ struct Body {
   Vec3 angular_velocity = Vec3::Zero();  ///< world frame [rad/s]
   Vec3 angular_momentum = Vec3::Zero();  ///< world frame, about the CM [kg m^2/s] (free bodies)
   std::string material;                  ///< name of a [material.<name>] table (free bodies)
-  Vec3 force_hydro = Vec3::Zero(), torque_hydro = Vec3::Zero();
-  Vec3 force_contact = Vec3::Zero(), torque_contact = Vec3::Zero();
+  std::vector<BodyLoad> loads;           ///< one per BodyStore::channels entry
   std::vector<Index> particles;       ///< store indices (wall and dummy ranges are never sorted)
 
   /// Inertia tensor in the world frame, R I_body R^T.
@@ -66,6 +81,20 @@ struct Body {
 struct BodyStore {
   static constexpr std::string_view kName = "bodies";
   std::vector<Body> bodies;
+  std::vector<LoadChannel> channels;  ///< the registered loads, in registration order
+  /// Gives every body one load per channel (the engine, once the bodies are built).
+  void set_channels(std::vector<LoadChannel> c) {
+    channels = std::move(c);
+    for (auto& b : bodies) b.loads.assign(channels.size(), BodyLoad{});
+  }
+  /// Index of the load channel `name` in every Body::loads; throws std::logic_error if no
+  /// such load is registered (a system asking for one that register_builtin.cpp lacks).
+  std::size_t channel(std::string_view name) const {
+    for (std::size_t k = 0; k < channels.size(); ++k)
+      if (channels[k].name == name) return k;
+    throw std::logic_error("no body load '" + std::string(name) + "' is registered");
+  }
+  const BodyLoad& load(std::size_t body, std::string_view name) const { return bodies.at(body).loads.at(channel(name)); }
   bool any(BodyMotion m) const {
     for (const auto& b : bodies)
       if (b.motion == m) return true;
@@ -74,18 +103,20 @@ struct BodyStore {
   /// The moving part of each body (the rest comes from the scene, which a checkpoint keeps).
   void save(StateSection& out) const {
     std::vector<std::string> labels;
-    std::vector<Vec3> com, v, w, l, fh, th, fc, tc;
+    std::vector<Vec3> com, v, w, l;
     std::vector<Eigen::Quaterniond> q;
     for (const auto& b : bodies) {
       labels.push_back(b.label), com.push_back(b.com), q.push_back(b.orientation), v.push_back(b.velocity);
       w.push_back(b.angular_velocity), l.push_back(b.angular_momentum);
-      fh.push_back(b.force_hydro), th.push_back(b.torque_hydro), fc.push_back(b.force_contact), tc.push_back(b.torque_contact);
     }
     out.put_strings("labels", labels);
     out.put_vector("com", com), out.put_vector("orientation", q), out.put_vector("velocity", v);
     out.put_vector("angular_velocity", w), out.put_vector("angular_momentum", l);
-    out.put_vector("force_hydro", fh), out.put_vector("torque_hydro", th);
-    out.put_vector("force_contact", fc), out.put_vector("torque_contact", tc);
+    for (std::size_t k = 0; k < channels.size(); ++k) {  // force_hydro, torque_hydro, force_contact, ...
+      std::vector<Vec3> f, t;
+      for (const auto& b : bodies) f.push_back(b.loads[k].force), t.push_back(b.loads[k].torque);
+      out.put_vector("force_" + channels[k].name, f), out.put_vector("torque_" + channels[k].name, t);
+    }
   }
   void load(const StateSection& in) {
     const auto labels = in.get_strings("labels");
@@ -94,19 +125,23 @@ struct BodyStore {
     for (std::size_t b = 0; b < bodies.size(); ++b)
       if (labels[b] != bodies[b].label)
         throw CheckpointError("its body " + std::to_string(b) + " is '" + labels[b] + "'; the scene's is '" + bodies[b].label + "'");
-    std::vector<Vec3> com, v, w, l, fh, th, fc, tc;
+    std::vector<Vec3> com, v, w, l;
     std::vector<Eigen::Quaterniond> q;
     in.get_vector("com", com), in.get_vector("orientation", q), in.get_vector("velocity", v);
     in.get_vector("angular_velocity", w), in.get_vector("angular_momentum", l);
-    in.get_vector("force_hydro", fh), in.get_vector("torque_hydro", th);
-    in.get_vector("force_contact", fc), in.get_vector("torque_contact", tc);
-    for (const auto* x : {&com, &v, &w, &l, &fh, &th, &fc, &tc})
+    std::vector<std::vector<Vec3>> f(channels.size()), t(channels.size());
+    for (std::size_t k = 0; k < channels.size(); ++k)
+      in.get_vector("force_" + channels[k].name, f[k]), in.get_vector("torque_" + channels[k].name, t[k]);
+    for (const auto* x : {&com, &v, &w, &l})
       if (x->size() != bodies.size()) throw CheckpointError("its body state has the wrong length (damaged)");
+    for (std::size_t k = 0; k < channels.size(); ++k)
+      if (f[k].size() != bodies.size() || t[k].size() != bodies.size())
+        throw CheckpointError("its body loads have the wrong length (damaged)");
     if (q.size() != bodies.size()) throw CheckpointError("its body orientations have the wrong length (damaged)");
     for (std::size_t b = 0; b < bodies.size(); ++b) {
       auto& x = bodies[b];
       x.com = com[b], x.orientation = q[b], x.velocity = v[b], x.angular_velocity = w[b], x.angular_momentum = l[b];
-      x.force_hydro = fh[b], x.torque_hydro = th[b], x.force_contact = fc[b], x.torque_contact = tc[b];
+      for (std::size_t k = 0; k < channels.size(); ++k) x.loads[k] = {f[k][b], t[k][b]};
     }
   }
 };

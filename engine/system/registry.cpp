@@ -55,6 +55,12 @@ std::unique_ptr<FloeShape> SystemRegistry::create_floe_shape(const std::string& 
   args.table.fail("shape", fmt::format("unknown shape \"{}\"; accepted: {}", name, fmt::join(known, ", ")));
 }
 
+void SystemRegistry::add_body_load(std::string name, std::string column, std::string doc) {
+  for (const auto& e : loads_)
+    if (e.name == name || e.column == column) throw std::logic_error("body load '" + name + "' registered twice");
+  loads_.push_back({std::move(name), std::move(column), std::move(doc)});
+}
+
 std::vector<std::string> SystemRegistry::pipeline_names() const {
   std::vector<std::string> out;
   for (const auto& [n, p, doc] : pipelines_) out.push_back(n);

@@ -7,6 +7,7 @@
 /// A system class provides `kName`, `kPhase` and a constructor taking `SystemArgs&`.
 #include "engine/scene/config.hpp"
 #include "engine/scene/floe_shape.hpp"
+#include "engine/store/body_store.hpp"
 #include "engine/system/system.hpp"
 
 #include <functional>
@@ -59,6 +60,13 @@ class SystemRegistry {
     ShapeFactory factory;
   };
   const std::vector<ShapeEntry>& floe_shapes() const { return shapes_; }
+
+  /// Body loads (engine/store/body_store.hpp): a force and torque per body that one kind of
+  /// interaction computes, `column` the prefix of its bodies.csv columns ("fh" -> fhx, fhy, fhz).
+  /// Every scene's bodies carry every registered load (zero where no system of the scene writes
+  /// it), so the output columns are the same for every scene.
+  void add_body_load(std::string name, std::string column, std::string doc);
+  const std::vector<LoadChannel>& body_loads() const { return loads_; }
   void set_pipeline(std::string name, Pipeline p, std::string doc);
 
   bool contains(const std::string& name) const;
@@ -78,6 +86,7 @@ class SystemRegistry {
  private:
   std::vector<Entry> entries_;
   std::vector<ShapeEntry> shapes_;
+  std::vector<LoadChannel> loads_;
   std::vector<std::tuple<std::string, Pipeline, std::string>> pipelines_;
 };
 

@@ -15,6 +15,11 @@ using engine::Index;
 using engine::as_size;
 using engine::Vec3;
 
+/// The body loads the built-in systems write (registered in register_builtin.cpp; a system
+/// finds its slot in Body::loads with BodyStore::channel(name)).
+inline constexpr std::string_view kHydroLoad = "hydro";      ///< couple/pressure_force, Eqs. 30-31
+inline constexpr std::string_view kContactLoad = "contact";  ///< dem/contact_force, Eqs. 19-27
+
 /// Outward unit normal of a solid's wall particle, in its body's frame for floes and in the
 /// world frame for tanks and solid boxes (which translate but never turn) [1].
 /// Found once from the particle's same-body neighbours (see common/wall_normals.hpp); used for the

@@ -34,14 +34,18 @@ void PressureForce::run(engine::StepContext& ctx) {
     wall_pressure(ctx);
   }
   Vec3 total = Vec3::Zero();
-  for (const auto& b : ctx.resource<engine::BodyStore>().bodies) total += b.force_hydro;
+  const auto& store = ctx.resource<engine::BodyStore>();
+  const std::size_t hydro = store.channel(kHydroLoad);
+  for (const auto& b : store.bodies) total += b.loads[hydro].force;
   ctx.report("floe_force_x", total.x());
   if (dim_ == 3) ctx.report("floe_force_y", total.y());
   ctx.report("floe_force_z", total.z());
 }
 
 void PressureForce::pair_reaction(engine::StepContext& ctx) {
-  auto& bodies = ctx.resource_mut<engine::BodyStore>().bodies;
+  auto& store = ctx.resource_mut<engine::BodyStore>();
+  auto& bodies = store.bodies;
+  const std::size_t hydro = store.channel(kHydroLoad);
   const auto& inter = ctx.resource<Interactions>();
   const auto pos = ctx.read<engine::Position>();
   const auto p = ctx.read<Pressure>();
@@ -53,7 +57,7 @@ void PressureForce::pair_reaction(engine::StepContext& ctx) {
   for (std::size_t b = 0; b < bodies.size(); ++b) {
     for (engine::Index i : bodies[b].particles)
       if (floe_all.contains(i)) body_of_[as_size(i - floe_all.begin)] = static_cast<int>(b);
-    bodies[b].force_hydro = bodies[b].torque_hydro = Vec3::Zero();
+    bodies[b].loads[hydro] = {};
   }
   // Serial over fluid rows in row order: the sums are the same digits on any number of threads,
   // and fluid-floe pairs are a small part of the step (the row scan is a few ms at 10^5 rows).
@@ -69,8 +73,8 @@ void PressureForce::pair_reaction(engine::StepContext& ctx) {
       const bool has_p = floe_wall.contains(j);  // inner particles mirror P_i
       const Vec3 f = to_force * mps::PressureGradient::conservative_pair(p[si], p[sj], has_p, pos[sj] - pos[si], inter.weight[k], l0_);
       auto& body = bodies[as_size(b)];
-      body.force_hydro += f;
-      body.torque_hydro += (pos[sj] - body.com).cross(f);
+      body.loads[hydro].force += f;
+      body.loads[hydro].torque += (pos[sj] - body.com).cross(f);
     }
   }
 }
@@ -82,7 +86,9 @@ Vec3 PressureForce::mean_acceleration(const engine::Body& b, std::size_t index, 
 }
 
 void PressureForce::wall_pressure(engine::StepContext& ctx) {
-  auto& bodies = ctx.resource_mut<engine::BodyStore>().bodies;
+  auto& store = ctx.resource_mut<engine::BodyStore>();
+  auto& bodies = store.bodies;
+  const std::size_t hydro = store.channel(kHydroLoad);
   const auto pos = ctx.read<engine::Position>();
   const auto kind = ctx.read<engine::Kind>();
   const auto p = ctx.read<Pressure>();
@@ -110,7 +116,7 @@ void PressureForce::wall_pressure(engine::StepContext& ctx) {
       f += df;
       t += (pos[si] - b.com).cross(df);
     }
-    b.force_hydro = f, b.torque_hydro = t;
+    b.loads[hydro] = {f, t};
   }
   // The velocities this step's pressure was solved with: the next step's mean acceleration.
   last_velocity_.resize(bodies.size());

@@ -39,7 +39,9 @@ void ContactForce::declare(engine::AccessList& a) const {
 }
 
 void ContactForce::run(engine::StepContext& ctx) {
-  auto& bodies = ctx.resource_mut<engine::BodyStore>().bodies;
+  auto& store = ctx.resource_mut<engine::BodyStore>();
+  auto& bodies = store.bodies;
+  contact_ = store.channel(kContactLoad);
   auto& cand = ctx.resource_mut<ContactCandidates>();
   auto& state = ctx.resource_mut<ContactSearchState>();
   auto& log = ctx.resource_mut<ContactLog>();
@@ -48,7 +50,7 @@ void ContactForce::run(engine::StepContext& ctx) {
   const double now = sub.dt > 0 ? sub.time : ctx.clock().time;
   if (log.bodies.size() != bodies.size()) log.bodies.assign(bodies.size(), {});
   for (auto& b : bodies)
-    if (b.motion == BodyMotion::Free) b.force_contact.setZero(), b.torque_contact.setZero();
+    if (b.motion == BodyMotion::Free) b.loads[contact_] = {};
   touching_.assign(bodies.size(), 0);  // per body: a pair in contact this sub-step (no allocation per sub-step)
   if (!cand.contact_possible()) {  // nothing can touch in this step: no contact work
     log.active_pairs = 0;
@@ -220,13 +222,13 @@ void ContactForce::sum_per_body(std::vector<engine::Body>& bodies, const Contact
     if (!(sc.overlap > 0.0)) continue;
     const auto& sl = cand.slots[i];
     auto& bp = bodies[as_size(sl.body_k)];
-    bp.force_contact += sc.force;
-    bp.torque_contact += (sc.midpoint - bp.com).cross(sc.force);
+    bp.loads[contact_].force += sc.force;
+    bp.loads[contact_].torque += (sc.midpoint - bp.com).cross(sc.force);
     touching_[as_size(sl.body_k)] = 1;
     auto& bq = bodies[as_size(sl.body_q)];
     if (bq.motion == BodyMotion::Free) {
-      bq.force_contact -= sc.force;
-      bq.torque_contact -= (sc.midpoint - bq.com).cross(sc.force);
+      bq.loads[contact_].force -= sc.force;
+      bq.loads[contact_].torque -= (sc.midpoint - bq.com).cross(sc.force);
       touching_[as_size(sl.body_q)] = 1;
     }
   }

@@ -107,6 +107,7 @@ class ContactForce final : public engine::SystemBase<ContactForce> {
   std::vector<Scratch> scratch_;
   std::vector<engine::Mat3> axes_;
   std::vector<char> touching_;
+  std::size_t contact_ = 0;  ///< this system's slot in Body::loads
   long step_pairs_ = 0;
   double step_overlap_l0_ = 0.0;
   void report_step_extremes(engine::StepContext& ctx, const DemSubStep& sub, long pairs, double overlap_l0);

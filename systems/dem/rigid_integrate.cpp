@@ -27,10 +27,17 @@ void RigidIntegrate::declare(engine::AccessList& a) const {
 }
 
 void RigidIntegrate::advance(engine::Body& b, const Vec3& gravity, double dt) {
-  const Vec3 force = b.force_hydro + b.force_contact + b.mass * gravity;
+  // Every registered load (the fluid's, the contacts', any other system's), summed in
+  // registration order from the first (not from zero: the same digits as a + b + ...).
+  Vec3 load_force = Vec3::Zero(), load_torque = Vec3::Zero();
+  for (std::size_t k = 0; k < b.loads.size(); ++k) {
+    load_force = k == 0 ? b.loads[k].force : Vec3(load_force + b.loads[k].force);
+    load_torque = k == 0 ? b.loads[k].torque : Vec3(load_torque + b.loads[k].torque);
+  }
+  const Vec3 force = load_force + b.mass * gravity;
   b.velocity += dt * force / b.mass;
   b.com += dt * b.velocity;
-  b.angular_momentum += dt * (b.torque_hydro + b.torque_contact);
+  b.angular_momentum += dt * load_torque;
   // w at the start of the rotation, then the exact rotation by |w| dt about w.
   const Vec3 w = b.inertia_world().inverse() * b.angular_momentum;
   const double angle = w.norm() * dt;

@@ -44,7 +44,7 @@ TEST_CASE("Coupling.conservative_form_fluid_and_floe_forces_are_equal_and_opposi
     const double fx = diag.get("floe_force_x", std::nan("")), fz = diag.get("floe_force_z", std::nan(""));
     const double gx = diag.get("fluid_force_from_floes_x", std::nan("")), gz = diag.get("fluid_force_from_floes_z", std::nan(""));
     REQUIRE(std::isfinite(fx + fz + gx + gz));
-    REQUIRE(fx == doctest::Approx(body.force_hydro.x()).epsilon(1e-14));
+    REQUIRE(fx == doctest::Approx(floe_test::hydro(body).force.x()).epsilon(1e-14));
     if (std::abs(fz) > 0.1 * weight) ++loaded;
     worst = std::max({worst, std::abs(fx + gx), std::abs(fz + gz)});
     if (std::abs(fx + gx) > tolerance || std::abs(fz + gz) > tolerance)

@@ -33,7 +33,7 @@ FloatStats float_stats(engine::Simulation& sim, double t_from) {
     if (clock.time < t_from) continue;
     for (const auto& [name, v] : sim.resources().get<engine::Observables>().values)
       if (name == "draft_m") s.draft += v, s.lo = std::min(s.lo, v), s.hi = std::max(s.hi, v);
-    s.force += body.force_hydro.z();
+    s.force += floe_test::hydro(body).force.z();
     ++s.samples;
   }
   if (s.samples > 0) s.draft /= s.samples, s.force /= s.samples;
@@ -91,7 +91,7 @@ HeldForce held_block_force(double l0, double t0, double t1) {
     sim->step();
     if (clock.time <= t0) continue;
     const auto k = std::min<std::size_t>(9, static_cast<std::size_t>((clock.time - t0) / window));
-    sum[k] += body.force_hydro.z(), count[k] += 1;
+    sum[k] += floe_test::hydro(body).force.z(), count[k] += 1;
   }
   double mean = 0, var = 0;
   for (std::size_t k = 0; k < 10; ++k) mean += sum[k] / count[k] / 10;

@@ -168,7 +168,7 @@ TEST_CASE("FloeShapes.cylinder_floats_at_its_archimedes_draft") {
     sim->observe();
     if (clock.time < 0.3) continue;
     draft += sim->resources().get<engine::Observables>().values.at(0).second;
-    force += disc.force_hydro.z();
+    force += floe_test::hydro(disc).force.z();
     ++samples;
   }
   REQUIRE(samples > 25);

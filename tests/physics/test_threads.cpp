@@ -76,7 +76,7 @@ TEST_CASE("Threads.one_and_two_threads_agree_with_floes_in_contact") {
     for (std::size_t b = 0; b < one.bodies.size(); ++b) {
       dx = std::max(dx, (one.bodies[b].com - two.bodies[b].com).norm());
       dv = std::max(dv, (one.bodies[b].velocity - two.bodies[b].velocity).norm());
-      dv = std::max(dv, (one.bodies[b].force_contact - two.bodies[b].force_contact).norm());
+      dv = std::max(dv, (floe_test::contact(one.bodies[b]).force - floe_test::contact(two.bodies[b]).force).norm());
     }
     MESSAGE(fmt::format("{}: most pairs in contact {}; largest difference: position {:.2e} m, body velocity or contact force {:.2e}",
                         scene, one.pairs_seen, dx, dv));

@@ -79,6 +79,13 @@ std::string write_temp(const std::string& filename, const std::string& text) {
   return path.string();
 }
 
+std::size_t load_slot(std::string_view name) {
+  const auto& loads = registry().body_loads();
+  for (std::size_t k = 0; k < loads.size(); ++k)
+    if (loads[k].name == name) return k;
+  throw std::logic_error("no body load '" + std::string(name) + "' is registered");
+}
+
 std::map<std::string, double> summary_observables(const std::string& run_dir) {
   std::map<std::string, double> out;
   for (const auto& [name, value] : engine::read_run_summary(run_dir + "/summary.json").observables) out[name] = value;

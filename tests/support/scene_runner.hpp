@@ -6,12 +6,20 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace floe_test {
 
 /// The registry with every built-in system.
 const engine::SystemRegistry& registry();
+
+/// Slot of a registered body load in Body::loads, and the two built-in loads of a body: the
+/// fluid's (couple/pressure_force) and the contacts' (dem/contact_force).
+std::size_t load_slot(std::string_view name);
+inline const engine::BodyLoad& hydro(const engine::Body& b) { return b.loads.at(load_slot("hydro")); }
+inline const engine::BodyLoad& contact(const engine::Body& b) { return b.loads.at(load_slot("contact")); }
+inline engine::BodyLoad& contact(engine::Body& b) { return b.loads.at(load_slot("contact")); }
 
 /// Loads scenes/<name> from the source tree with overrides.
 std::unique_ptr<engine::Simulation> load_scene(const std::string& name, const std::vector<std::string>& overrides = {});

@@ -27,7 +27,7 @@ SystemFixture::SystemFixture(int dimension, double spacing, const std::string& s
   info.dimension = dimension, info.spacing = spacing, info.gravity = gravity;
   info.domain_min = engine::Vec3::Constant(-1.0), info.domain_max = engine::Vec3::Constant(1.0);
   desc_.end_time = 1e9;
-  resources_.emplace<engine::BodyStore>();
+  resources_.emplace<engine::BodyStore>().set_channels(registry().body_loads());
   resources_.emplace<engine::Clock>().end_time = desc_.end_time;
   resources_.emplace<engine::Observables>();
   resources_.emplace<engine::ObservedTables>();
@@ -50,6 +50,7 @@ engine::Body& SystemFixture::add_floe(const std::string& label, const engine::Ve
   desc_.floes.push_back(f);
   engine::Body b;
   b.label = label, b.motion = engine::BodyMotion::Free, b.mass = mass, b.com = centre;
+  b.loads.assign(bodies().channels.size(), engine::BodyLoad{});
   bodies().bodies.push_back(std::move(b));
   return bodies().bodies.back();
 }

@@ -50,8 +50,8 @@ TEST_CASE("PressureForce.uniform_pressure_gives_no_net_force_or_torque_on_a_clos
     const auto& b = sim->resources().get<BodyStore>().bodies.front();
     // Scale: the force of 1000 Pa on one face, 1000 x 0.04 x 0.03 = 1.2 N.
     CAPTURE(rot);
-    CHECK(b.force_hydro.norm() < 1e-12 * 1.2);
-    CHECK(b.torque_hydro.norm() < 1e-12 * 1.2 * 0.05);
+    CHECK(floe_test::hydro(b).force.norm() < 1e-12 * 1.2);
+    CHECK(floe_test::hydro(b).torque.norm() < 1e-12 * 1.2 * 0.05);
   }
 }
 
@@ -69,12 +69,13 @@ TEST_CASE("PressureForce.hydrostatic_field_gives_archimedes_exactly_and_no_torqu
     // (5 mm)^3, exactly (each exposed face gets the pressure at its centre); no torque.
     const double archimedes = 1000.0 * 9.81 * 0.04 * 0.03 * 0.02;
     CAPTURE(rot);
-    MESSAGE(fmt::format("F_h = ({:.3g}, {:.3g}, {:.6f}) N, rho g V = {:.6f} N", b.force_hydro.x(), b.force_hydro.y(), b.force_hydro.z(),
+    const engine::Vec3 fh = floe_test::hydro(b).force;
+    MESSAGE(fmt::format("F_h = ({:.3g}, {:.3g}, {:.6f}) N, rho g V = {:.6f} N", fh.x(), fh.y(), fh.z(),
                         archimedes));
-    CHECK(b.force_hydro.z() == doctest::Approx(archimedes).epsilon(1e-12));
-    CHECK(std::abs(b.force_hydro.x()) < 1e-12 * archimedes);
-    CHECK(std::abs(b.force_hydro.y()) < 1e-12 * archimedes);
-    CHECK(b.torque_hydro.norm() < 1e-12 * archimedes * 0.05);
+    CHECK(floe_test::hydro(b).force.z() == doctest::Approx(archimedes).epsilon(1e-12));
+    CHECK(std::abs(floe_test::hydro(b).force.x()) < 1e-12 * archimedes);
+    CHECK(std::abs(floe_test::hydro(b).force.y()) < 1e-12 * archimedes);
+    CHECK(floe_test::hydro(b).torque.norm() < 1e-12 * archimedes * 0.05);
   }
 }
 
@@ -106,14 +107,14 @@ TEST_CASE("PressureForce.accelerating_floe_in_fluid_accelerating_with_it_gets_rh
     body.velocity = a * dt;  // what a step of acceleration a does
     // ... for instance a contact spike at the end of the step, 50 times the step's mean force,
     // which the fluid never saw: it must not enter the hydrodynamic force.
-    body.force_contact = 50.0 * body.mass * a;
+    floe_test::contact(body).force = 50.0 * body.mass * a;
     fill();
     sim->step();
     const Vec3 expected = 1000.0 * 0.04 * 0.03 * 0.02 * (a - g);
     CAPTURE(rot);
-    MESSAGE(fmt::format("F_h = ({:.6f}, {:.6f}, {:.6f}) N, rho V (a - g) = ({:.6f}, {:.6f}, {:.6f}) N", body.force_hydro.x(),
-                        body.force_hydro.y(), body.force_hydro.z(), expected.x(), expected.y(), expected.z()));
-    CHECK((body.force_hydro - expected).norm() < 1e-9 * expected.norm());
-    CHECK(body.torque_hydro.norm() < 1e-9 * expected.norm() * 0.05);
+    MESSAGE(fmt::format("F_h = ({:.6f}, {:.6f}, {:.6f}) N, rho V (a - g) = ({:.6f}, {:.6f}, {:.6f}) N", floe_test::hydro(body).force.x(),
+                        floe_test::hydro(body).force.y(), floe_test::hydro(body).force.z(), expected.x(), expected.y(), expected.z()));
+    CHECK((floe_test::hydro(body).force - expected).norm() < 1e-9 * expected.norm());
+    CHECK(floe_test::hydro(body).torque.norm() < 1e-9 * expected.norm() * 0.05);
   }
 }

@@ -4,6 +4,7 @@
 // failure modes, as cheap tests.
 #include "engine/store/body_store.hpp"
 #include "engine/store/core_components.hpp"
+#include "systems/register_builtin.hpp"
 #include "tests/support/scene_runner.hpp"
 
 #include <doctest/doctest.h>
@@ -160,4 +161,48 @@ TEST_CASE("RigidBody.floe_falls_freely_under_gravity") {
   // Semi-implicit Euler: exact velocity, position off by g t dt / 2.
   CHECK(b.velocity.z() == doctest::Approx(v0.z() - 9.81 * t).epsilon(1e-12));
   CHECK(b.com.z() == doctest::Approx(c0.z() + v0.z() * t - 0.5 * 9.81 * t * t - 0.5 * 9.81 * t * 1e-4).epsilon(1e-9));
+}
+
+// A method developer's force on the floes is one system and one registered body load: here a
+// constant push of 0.2 N along x, registered as load "push" (bodies.csv columns fpx, fpy, fpz).
+// dem/rigid_integrate sums every registered load, so the floe accelerates at F / m (exactly, in
+// the semi-implicit Euler velocity), and the load's columns are written with the others.
+namespace {
+class ConstantPush final : public engine::SystemBase<ConstantPush> {
+ public:
+  static constexpr std::string_view kName = "test/constant_push";
+  static constexpr engine::Phase kPhase = engine::Phase::Rigid;
+  explicit ConstantPush(engine::SystemArgs&) {}
+  void declare(engine::AccessList& a) const override { a.write<BodyStore>(); }
+  void run(engine::StepContext& ctx) override {
+    auto& store = ctx.resource_mut<BodyStore>();
+    const std::size_t push = store.channel("push");
+    for (auto& b : store.bodies)
+      if (b.motion == BodyMotion::Free) b.loads[push].force = Vec3(0.2, 0.0, 0.0);
+  }
+};
+}  // namespace
+
+TEST_CASE("RigidBody.a_registered_body_load_from_a_new_system_moves_the_floe_and_is_written") {
+  engine::SystemRegistry registry;
+  systems::register_builtin(registry);
+  registry.add<ConstantPush>("constant push on every free body (test)");
+  registry.add_body_load("push", "fp", "a constant push (test)");
+  std::string scene = floe_scene(kTwoFloes);
+  scene.replace(scene.find(R"(systems = ["mps/time_step", "dem/rigid_integrate"])"), 50,
+                R"(systems = ["mps/time_step", "test/constant_push", "dem/rigid_integrate"])");
+  auto sim = engine::Simulation::from_string(scene, "push.toml", {"end_time=0.01"}, registry, {});
+  const auto& b = sim->resources().get<BodyStore>().bodies[0];
+  const Vec3 v0 = b.velocity;
+  engine::RunOptions opt;
+  opt.out_dir = floe_test::fresh_dir("push_run");
+  sim->run(opt);
+  const double t = sim->resources().get<Clock>().time;
+  CHECK(t == doctest::Approx(0.01).epsilon(1e-12));
+  CHECK(b.velocity.x() == doctest::Approx(v0.x() + 0.2 / b.mass * t).epsilon(1e-12));
+  CHECK(b.velocity.y() == doctest::Approx(v0.y()).epsilon(1e-12));
+  const std::string csv = floe_test::read_file(opt.out_dir + "/bodies.csv");
+  CHECK(csv.substr(0, csv.find('\n')) ==
+        "t,body,label,x,y,z,vx,vy,vz,qw,qx,qy,qz,wx,wy,wz,fhx,fhy,fhz,fcx,fcy,fcz,fpx,fpy,fpz");
+  CHECK(csv.find(",0.2,0,0\n") != std::string::npos);  // the push, as written
 }
