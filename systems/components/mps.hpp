@@ -4,6 +4,7 @@
 #include "engine/core/types.hpp"
 #include "engine/store/component.hpp"
 #include "engine/store/state.hpp"
+#include "systems/common/uninitialised.hpp"
 
 #include <cstddef>
 #include <vector>
@@ -54,41 +55,66 @@ struct PositionAtNeighbourBuild : engine::Component<Vec3> {
   static constexpr std::string_view kUnits = "m";
 };
 
-/// All pairs closer than cutoff = r_e + skin, in compressed rows (one row per particle; rows of
-/// dummy and inner particles are empty). Built by neighbour/cell_list, valid while no particle
-/// has moved more than skin/2 since; every operator of the step reuses it.
-struct NeighbourList {
+/// Where the rows of a pair list live. Rows come in chunks of kRowsPerChunk consecutive
+/// particles; chunk c owns entries [c * chunk_capacity, (c + 1) * chunk_capacity) of the arrays
+/// and fills its rows from the start of that room, so row i is [begin(i), end(i)) and a chunk
+/// can be built on its own thread with no count pass and no copy into one compact array. The
+/// arrays are uninitialised (systems/common/uninitialised.hpp): the room a chunk does not use
+/// is address space, not memory, so a list costs the entries it holds (each chunk rounded up
+/// to a page), where a per-chunk buffer and a compact copy cost twice that.
+struct PairRowLayout {
+  static constexpr std::size_t kRowsPerChunk = 512;
+  std::vector<std::size_t> offsets;  ///< first entry of row i
+  std::vector<Index> count;          ///< entries of row i
+  std::size_t chunk_capacity = 0;    ///< entries reserved for each chunk
+  std::size_t entries = 0;           ///< entries held, all rows
+  std::size_t begin(std::size_t i) const { return offsets[i]; }
+  std::size_t end(std::size_t i) const { return offsets[i] + as_size(count[i]); }
+  std::size_t rows() const { return count.size(); }
+  std::size_t chunks() const { return (rows() + kRowsPerChunk - 1) / kRowsPerChunk; }
+  std::size_t chunk_base(std::size_t c) const { return c * chunk_capacity; }
+  std::size_t reserved() const { return chunks() * chunk_capacity; }
+};
+
+/// All pairs closer than cutoff = r_e + skin (one row per particle; rows of dummy and inner
+/// particles are empty). Built by neighbour/cell_list, valid while no particle has moved more
+/// than skin/2 since; every operator of the step reuses it.
+struct NeighbourList : PairRowLayout {
   static constexpr std::string_view kName = "neighbour_list";
-  std::vector<std::size_t> offsets;  ///< row i is index[offsets[i] .. offsets[i+1])
-  std::vector<Index> index;
+  UninitialisedVector<Index> index;
   double cutoff = 0.0, skin = 0.0;
   long builds = 0, sorts = 0;
-  // Checkpointed whole: the next build and the next sort come at the same step as in an
-  // uninterrupted run only if the list and its counters are the ones it had.
+  /// Set by load(): the list is to be rebuilt from the positions of its last build
+  /// (PositionAtNeighbourBuild, a checkpointed column) before it is used.
+  bool restored = false;
+  // The next build and the next sort come at the same step as in an uninterrupted run only if
+  // the list and its counters are the ones it had. The counters are saved; the list is not:
+  // building it again from the positions it was built from gives the same rows, entry for
+  // entry (the binning is a stable sort by index and nothing reorders particles between
+  // builds), so a checkpoint needs no copy of the largest structure of a step.
   void save(engine::StateSection& out) const {
-    out.put_vector_view("offsets", offsets), out.put_vector_view("index", index);  // ~30 entries a particle: no copy
     out.put("cutoff", cutoff), out.put("skin", skin), out.put("builds", builds), out.put("sorts", sorts);
   }
   void load(const engine::StateSection& in) {
-    in.get_vector("offsets", offsets), in.get_vector("index", index);
+    // Checkpoints written before the list was rebuilt on load also hold "offsets" and
+    // "index": the same rows the rebuild gives, left unread.
     cutoff = in.get<double>("cutoff"), skin = in.get<double>("skin");
     builds = in.get<long>("builds"), sorts = in.get<long>("sorts");
+    offsets.clear(), count.clear(), entries = 0;
+    restored = true;
   }
 };
 
 /// The pairs of this step that interact (|r_ij| < r_e at the positions after collision) and their
 /// kernel weights w_ij (Eq. 8). Built by mps/number_density; read by the free-surface test, the
-/// PPE and the pressure gradient, so the kernel is evaluated once per pair and step.
-/// Row i is index/weight[offsets[i] .. offsets[i] + count[i]) (rows share the neighbour list's
-/// offsets, so building them needs no allocation and no compaction pass).
-struct Interactions {
+/// PPE and the pressure gradient, so the kernel is evaluated once per pair and step. Laid out
+/// chunk by chunk like the neighbour list (the same chunks and room: a row never holds more than
+/// its list row), each chunk's rows packed from the start of its room, so it holds only the
+/// ~60 % of the list's entries that lie inside r_e.
+struct Interactions : PairRowLayout {
   static constexpr std::string_view kName = "interactions";
-  std::vector<std::size_t> offsets;
-  std::vector<Index> count;
-  std::vector<Index> index;
-  std::vector<double> weight;
-  std::size_t begin(std::size_t i) const { return offsets[i]; }
-  std::size_t end(std::size_t i) const { return offsets[i] + as_size(count[i]); }
+  UninitialisedVector<Index> index;
+  UninitialisedVector<double> weight;
 };
 
 }  // namespace systems

@@ -31,7 +31,7 @@ void Collision::run(engine::StepContext& ctx) {
   parallel_range(fluid.begin, fluid.end, [&](Index i) {
     const auto si = as_size(i);
     Vec3 change = Vec3::Zero();
-    for (std::size_t k = nl.offsets[si]; k < nl.offsets[si + 1]; ++k) {
+    for (std::size_t k = nl.begin(si); k < nl.end(si); ++k) {
       const Index j = nl.index[k];
       const auto sj = as_size(j);
       const Vec3 rij = pos[sj] - pos[si];

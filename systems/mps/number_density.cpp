@@ -4,6 +4,9 @@
 #include "engine/store/core_components.hpp"
 #include "systems/common/parallel.hpp"
 
+#include <algorithm>
+#include <atomic>
+
 namespace systems::mps {
 
 std::string NumberDensity::describe() const {
@@ -21,32 +24,40 @@ void NumberDensity::run(engine::StepContext& ctx) {
   const auto pos = ctx.read<engine::Position>();
   auto nd = ctx.write<systems::NumberDensity>();
   const std::size_t n = pos.size();
-  inter.offsets.assign(nl.offsets.begin(), nl.offsets.end());
-  inter.count.resize(n);
-  inter.index.resize(nl.index.size());
-  inter.weight.resize(nl.index.size());
+  // Each chunk of rows packs its pairs from the start of the chunk's room (the list's layout:
+  // a row has at most its list row's entries), so only the pairs inside r_e take memory.
+  inter.offsets.resize(n), inter.count.resize(n);
+  inter.chunk_capacity = nl.chunk_capacity;
+  reallocate_uninitialised(inter.index, nl.reserved());
+  reallocate_uninitialised(inter.weight, nl.reserved());
   const double re2 = fluid_.kernel.re * fluid_.kernel.re;
-  parallel_range(0, static_cast<Index>(n), [&](Index i) {
-    const auto si = as_size(i);
-    std::size_t out = inter.offsets[si];
-    double sum = 0.0;
-    // Branch-free: the list holds the skin too, and once the flow has disordered the lattice
-    // whether an entry lies within r_e follows no pattern a branch predictor can learn (about
-    // 40 % do not). Every entry is weighed and written; the cursor advances only for those
-    // inside, and the others add w * 0 = 0 to the sum (no sum changes: the same digits).
-    for (std::size_t k = nl.offsets[si]; k < nl.offsets[si + 1]; ++k) {
-      const Index j = nl.index[k];
-      const double r2 = (pos[as_size(j)] - pos[si]).squaredNorm();
-      const bool inside = r2 < re2;
-      const double w = fluid_.kernel.weight_inside(std::sqrt(r2)) * static_cast<double>(inside);
-      inter.index[out] = j;
-      inter.weight[out] = w;
-      out += as_size(inside);
-      sum += w;
+  constexpr std::size_t kRows = NeighbourList::kRowsPerChunk;
+  std::atomic<std::size_t> entries{0};
+  oneapi::tbb::parallel_for(std::size_t{0}, nl.chunks(), [&](std::size_t c) {
+    std::size_t out = inter.chunk_base(c);
+    for (std::size_t si = c * kRows; si < std::min(n, (c + 1) * kRows); ++si) {
+      inter.offsets[si] = out;
+      double sum = 0.0;
+      // Branch-free: the list holds the skin too, and once the flow has disordered the lattice
+      // whether an entry lies within r_e follows no pattern a branch predictor can learn (about
+      // 40 % do not). Every entry is weighed and written; the cursor advances only for those
+      // inside, and the others add w * 0 = 0 to the sum (no sum changes: the same digits).
+      for (std::size_t k = nl.begin(si); k < nl.end(si); ++k) {
+        const Index j = nl.index[k];
+        const double r2 = (pos[as_size(j)] - pos[si]).squaredNorm();
+        const bool inside = r2 < re2;
+        const double w = fluid_.kernel.weight_inside(std::sqrt(r2)) * static_cast<double>(inside);
+        inter.index[out] = j;
+        inter.weight[out] = w;
+        out += as_size(inside);
+        sum += w;
+      }
+      inter.count[si] = static_cast<Index>(out - inter.offsets[si]);
+      nd[si] = sum;
     }
-    inter.count[si] = static_cast<Index>(out - inter.offsets[si]);
-    nd[si] = sum;
+    entries.fetch_add(out - inter.chunk_base(c), std::memory_order_relaxed);
   });
+  inter.entries = entries.load();
 }
 
 }  // namespace systems::mps

@@ -33,7 +33,7 @@ void Prediction::run(engine::StepContext& ctx) {
     const auto si = as_size(i);
     Vec3 lap = Vec3::Zero();
     if (visc > 0.0)
-      for (std::size_t k = nl.offsets[si]; k < nl.offsets[si + 1]; ++k) {
+      for (std::size_t k = nl.begin(si); k < nl.end(si); ++k) {
         const auto j = as_size(nl.index[k]);
         // The list holds the skin too: about half its entries lie beyond r_e, where w = 0;
         // skipping them before the square root changes no sum.

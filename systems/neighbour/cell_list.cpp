@@ -11,11 +11,61 @@
 #include <oneapi/tbb/parallel_reduce.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 namespace systems::neighbour {
 
 using engine::ParticleKind;
+
+namespace {
+
+/// What the candidate scan of one row reads: positions in cell order (floats from the domain's
+/// corner), the particles in that order, the cells' starts and the stencil.
+struct RowScan {
+  const float* xs;
+  const float* ys;
+  const float* zs;
+  const Index* ids;
+  const std::uint32_t* starts;
+  long nx, ny, reach, dy, span_cells;
+  float cut2;
+};
+
+constexpr std::size_t kFull = ~std::size_t{0};
+
+/// Appends the candidates of the particle `self` (in `cell`, at px, py, pz) to out from `used`
+/// on and returns the new end, or kFull (the row unfinished) when a span might not fit below
+/// `limit`. Branch-free compaction: every candidate is written and the cursor advances only
+/// when it is within the cutoff (about half are: a branch on it mispredicts constantly), so the
+/// inner loop is a straight stream over the span's floats. A function of its own, not a lambda
+/// inlined into the chunk loop: there GCC 12 spilled the loop's operands to the stack and the
+/// build took twice as long (perf annotate).
+[[gnu::noinline]] std::size_t append_row(const RowScan& s, long cell, float px, float py, float pz, Index self,
+                                         Index* __restrict out, std::size_t used, std::size_t limit) {
+  const float* __restrict xs = s.xs;
+  const float* __restrict ys = s.ys;
+  const float* __restrict zs = s.zs;
+  const Index* __restrict ids = s.ids;
+  const float cut2 = s.cut2;
+  const long nx = s.nx, ny = s.ny;
+  const long cx = cell % nx, cy = (cell / nx) % ny, cz = cell / (nx * ny);
+  for (long z = cz - s.reach; z <= cz + s.reach; ++z)
+    for (long y = cy - s.dy; y <= cy + s.dy; ++y) {
+      const auto first = as_size((z * ny + y) * nx + cx - s.reach);
+      const std::size_t begin = s.starts[first], end = s.starts[first + as_size(s.span_cells)];
+      if (used + (end - begin) > limit) return kFull;
+      for (std::size_t k = begin; k < end; ++k) {
+        const float ex = xs[k] - px, ey = ys[k] - py, ez = zs[k] - pz;
+        const Index j = ids[k];
+        out[used] = j;
+        used += as_size((ex * ex + ey * ey + ez * ez < cut2) & (j != self));
+      }
+    }
+  return used;
+}
+
+}  // namespace
 
 CellList::CellList(engine::SystemArgs& a) : dim_(a.scene.dimension) {
   auto mps = a.root.table("mps", "parameters shared by the MPS systems (paper Table 4)");
@@ -50,6 +100,11 @@ CellList::CellList(engine::SystemArgs& a) : dim_(a.scene.dimension) {
   const double extent = (a.scene.domain_max - origin_).cwiseAbs().maxCoeff() + cutoff_;
   const double cut_f = cutoff_ + 8.0 * extent * std::ldexp(1.0, -24);
   cutoff2_float_ = static_cast<float>(cut_f * cut_f);
+  // Room for a chunk of rows: twice the pairs a row of the lattice has within the cutoff, so
+  // the first build rarely needs a second pass (room is address space: see PairRowLayout).
+  const double reach = cutoff_ / a.scene.spacing;
+  const double per_row = dim_ == 3 ? 4.18879 * reach * reach * reach : 3.14159 * reach * reach;
+  initial_chunk_capacity_ = NeighbourList::kRowsPerChunk * (2 * static_cast<std::size_t>(per_row) + 64);
 }
 
 std::string CellList::describe() const {
@@ -122,8 +177,8 @@ void CellList::declare(engine::AccessList& a) const {
       .write<NeighbourList>();
 }
 
-void CellList::bin(engine::StepContext& ctx) {
-  const auto pos = ctx.read<engine::Position>();
+void CellList::bin(engine::StepContext& ctx, bool current) {
+  const auto pos = current ? ctx.read<engine::Position>() : ctx.read<PositionAtNeighbourBuild>();
   const std::size_t n = pos.size();
   particle_cell_.resize(n);
   const Vec3 lo = ctx.scene().domain_min, hi = ctx.scene().domain_max;
@@ -149,8 +204,8 @@ void CellList::bin(engine::StepContext& ctx) {
         return found;
       },
       [](long a, long b) { return a < 0 ? b : (b < 0 ? a : std::min(a, b)); });
-  if (bad >= 0 && park_ && park_escaped(ctx)) {
-    bin(ctx);  // again, with the parked particles on their spots
+  if (bad >= 0 && current && park_ && park_escaped(ctx)) {
+    bin(ctx, current);  // again, with the parked particles on their spots
     return;
   }
   if (bad >= 0) {
@@ -176,7 +231,7 @@ void CellList::build(engine::StepContext& ctx) {
   const auto fluid = ctx.range(ParticleKind::Fluid);
   // Reorder the fluid by cell now and then, before binning the final order.
   if (sort_every_ > 0 && list.builds % sort_every_ == 0 && fluid.size() > 1) {
-    bin(ctx);
+    bin(ctx, true);
     std::vector<Index> order;
     order.reserve(as_size(fluid.size()));
     for (Index p : cell_particles_)
@@ -184,8 +239,20 @@ void CellList::build(engine::StepContext& ctx) {
     ctx.permute(as_size(fluid.begin), order);
     ++list.sorts;
   }
-  bin(ctx);
+  fill(ctx, true);
   const auto pos = ctx.read<engine::Position>();
+  auto ref = ctx.write<PositionAtNeighbourBuild>();
+  oneapi::tbb::parallel_for(std::size_t{0}, pos.size(), [&](std::size_t i) { ref[i] = pos[i]; });
+  list.cutoff = cutoff_;
+  list.skin = skin_;
+  ++list.builds;
+}
+
+void CellList::fill(engine::StepContext& ctx, bool current) {
+  auto& list = ctx.resource_mut<NeighbourList>();
+  const auto fluid = ctx.range(ParticleKind::Fluid);
+  bin(ctx, current);
+  const auto pos = current ? ctx.read<engine::Position>() : ctx.read<PositionAtNeighbourBuild>();
   const std::size_t n = pos.size();
   const auto walls = ctx.range(ParticleKind::Wall);
   const auto floe_rows = ctx.range(ParticleKind::FloeWall);
@@ -227,77 +294,64 @@ void CellList::build(engine::StepContext& ctx) {
     const Vec3 p = pos[as_size(cell_particles_[k])] - origin_;
     cell_x_[k] = static_cast<float>(p.x()), cell_y_[k] = static_cast<float>(p.y()), cell_z_[k] = static_cast<float>(p.z());
   });
-  // Appends row i's candidates to buf from position `used` on. Branch-free compaction: every
-  // candidate is written and the cursor advances only when it is within the cutoff (about half
-  // are: a branch on it mispredicts constantly), so the inner loop is a straight stream over
-  // the span's floats.
   const float* __restrict xs = cell_x_.data();
   const float* __restrict ys = cell_y_.data();
   const float* __restrict zs = cell_z_.data();
   const Index* __restrict ids = cell_particles_.data();
   const std::uint32_t* starts = cell_start_.data();
   const long span_cells = 2 * reach_ + 1;
-  auto append_row = [&](std::size_t i, std::vector<Index>& buf, std::size_t used) {
-    const long c = particle_cell_[i];
-    const long cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
-    const Vec3 p = pos[i] - origin_;
-    const float px = static_cast<float>(p.x()), py = static_cast<float>(p.y()), pz = static_cast<float>(p.z());
-    const auto self = static_cast<Index>(i);
-    for (long z = cz - reach_; z <= cz + reach_; ++z)
-      for (long y = cy - dy; y <= cy + dy; ++y) {
-        const auto first = as_size((z * ny + y) * nx + cx - reach_);
-        const std::size_t begin = starts[first], end = starts[first + as_size(span_cells)];
-        if (buf.size() < used + (end - begin)) {  // grows by a quarter (resize alone would double it)
-          buf.reserve(used + (end - begin) + buf.size() / 4 + 1024);
-          buf.resize(buf.capacity());
-        }
-        Index* __restrict out = buf.data();
-        for (std::size_t k = begin; k < end; ++k) {
-          const float ex = xs[k] - px, ey = ys[k] - py, ez = zs[k] - pz;
-          const Index j = ids[k];
-          out[used] = j;
-          used += as_size((ex * ex + ey * ey + ez * ez < cut2) & (j != self));
-        }
-      }
-    return used;
-  };
-  // One distance pass: each fixed chunk of rows fills its own buffer (kept between builds), then
-  // the chunks are copied into the compressed rows. Fixed chunks keep the order deterministic.
-  counts_.resize(n);
-  const std::size_t chunks = (n + kChunk - 1) / kChunk;
-  chunk_lists_.resize(chunks);
+  const RowScan scan{xs, ys, zs, ids, starts, nx, ny, reach_, dy, span_cells, cut2};
+  // One distance pass: each fixed chunk of rows fills its own room of list.index. A chunk
+  // that runs out of room stops; the room of every chunk is then doubled (address space only,
+  // see PairRowLayout) and the pass repeated, which happens on the first build or two and when
+  // the flow packs much denser than before. Fixed chunks keep the order deterministic.
+  constexpr std::size_t kRows = NeighbourList::kRowsPerChunk;
+  list.offsets.resize(n);
+  list.count.resize(n);
+  const std::size_t chunks = list.chunks();
+  if (list.chunk_capacity == 0) list.chunk_capacity = initial_chunk_capacity_;
   chunk_used_.resize(chunks);
-  oneapi::tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
-    auto& buf = chunk_lists_[c];
-    std::size_t used = 0;
-    long last_cell = -1;
-    bool last_near = false;
-    for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
-      const std::size_t before = used;
-      if (has_row(i, last_cell, last_near)) used = append_row(i, buf, used);
-      counts_[i] = static_cast<Index>(used - before);
-    }
-    chunk_used_[c] = used;
-  });
-  list.offsets.resize(n + 1);
-  list.offsets[0] = 0;
-  for (std::size_t i = 0; i < n; ++i) list.offsets[i + 1] = list.offsets[i] + as_size(counts_[i]);
-  list.index.resize(list.offsets[n]);
-  oneapi::tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
-    const auto& buf = chunk_lists_[c];
-    std::copy(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(chunk_used_[c]),
-              list.index.begin() + static_cast<std::ptrdiff_t>(list.offsets[c * kChunk]));
-  });
-  auto ref = ctx.write<PositionAtNeighbourBuild>();
-  oneapi::tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) { ref[i] = pos[i]; });
-  list.cutoff = cutoff_;
-  list.skin = skin_;
-  ++list.builds;
+  for (;;) {
+    reallocate_uninitialised(list.index, list.reserved());
+    std::atomic<bool> overflow{false};
+    oneapi::tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
+      const std::size_t base = list.chunk_base(c), limit = base + list.chunk_capacity;
+      Index* out = list.index.data();
+      std::size_t used = base;
+      long last_cell = -1;
+      bool last_near = false;
+      for (std::size_t i = c * kRows; i < std::min(n, (c + 1) * kRows); ++i) {
+        const std::size_t row = used;
+        if (has_row(i, last_cell, last_near)) {
+          const Vec3 p = pos[i] - origin_;
+          used = append_row(scan, particle_cell_[i], static_cast<float>(p.x()), static_cast<float>(p.y()),
+                            static_cast<float>(p.z()), static_cast<Index>(i), out, used, limit);
+        }
+        if (used == kFull) {
+          overflow.store(true, std::memory_order_relaxed);
+          return;
+        }
+        list.offsets[i] = row;
+        list.count[i] = static_cast<Index>(used - row);
+      }
+      chunk_used_[c] = used - base;
+    });
+    if (!overflow.load()) break;
+    list.chunk_capacity *= 2;
+  }
+  list.entries = 0;
+  for (std::size_t c = 0; c < chunks; ++c) list.entries += chunk_used_[c];
+}
+
+void CellList::restore(engine::StepContext& ctx) {
+  fill(ctx, false);
+  ctx.resource_mut<NeighbourList>().restored = false;
 }
 
 void CellList::run(engine::StepContext& ctx) {
   const auto& list = ctx.resource<NeighbourList>();
-  bool rebuild = list.builds == 0 || list.offsets.size() != ctx.layout().size() + 1;
+  if (list.restored) restore(ctx);
+  bool rebuild = list.builds == 0 || list.rows() != ctx.layout().size();
   if (!rebuild) {
     const auto pos = ctx.read<engine::Position>();
     const auto ref = ctx.read<PositionAtNeighbourBuild>();
@@ -323,7 +377,7 @@ void CellList::run(engine::StepContext& ctx) {
   ctx.report("neighbour_builds", static_cast<double>(ctx.resource<NeighbourList>().builds));
   // Entries held (pairs within r_e + skin, both directions): the list's and the interactions'
   // memory and the neighbour loops' work scale with it.
-  ctx.report("neighbour_entries", static_cast<double>(ctx.resource<NeighbourList>().index.size()));
+  ctx.report("neighbour_entries", static_cast<double>(ctx.resource<NeighbourList>().entries));
   if (park_) ctx.report("fluid_parked", static_cast<double>(parked_.size()));
 }
 

@@ -45,7 +45,13 @@ class CellList final : public engine::SystemBase<CellList> {
     in.get_vector("parked", parked_);
   }
  private:
-  void bin(engine::StepContext& ctx);
+  /// Bins the particles by cell at their current positions, or (current = false) at those of
+  /// the last build.
+  void bin(engine::StepContext& ctx, bool current);
+  /// Fills the list's rows from the current positions or those of the last build.
+  void fill(engine::StepContext& ctx, bool current);
+  /// Rebuilds the list a checkpoint left out, from the positions it was built from.
+  void restore(engine::StepContext& ctx);
   void setup(engine::StepContext& ctx) override;
   /// Moves escaped fluid particles to their parking spots; true if it moved any.
   bool park_escaped(engine::StepContext& ctx);
@@ -62,12 +68,11 @@ class CellList final : public engine::SystemBase<CellList> {
   long n_[3] = {1, 1, 1};
   double gravity_ = 0.0;
   std::vector<std::uint32_t> cell_start_;  // first particle of each cell (cell_particles_), n at the end
-  std::vector<Index> cell_particles_, particle_cell_, counts_;
+  std::vector<Index> cell_particles_, particle_cell_;
   std::vector<std::uint8_t> wet_cell_;
   std::vector<float> cell_x_, cell_y_, cell_z_;  // positions in cell order, from the domain's corner
-  static constexpr std::size_t kChunk = 512;       // rows per build chunk
-  std::vector<std::vector<Index>> chunk_lists_;  // per-chunk neighbour buffers, reused
-  std::vector<std::size_t> chunk_used_;          // entries of each buffer in use
+  std::size_t initial_chunk_capacity_ = 0;  // room of a chunk of rows at the first build [entries]
+  std::vector<std::size_t> chunk_used_;     // entries each chunk of rows holds
 };
 
 }  // namespace systems::neighbour

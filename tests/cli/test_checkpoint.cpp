@@ -9,6 +9,7 @@
 #include <doctest/doctest.h>
 #include <hdf5.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -350,16 +351,24 @@ TEST_CASE("Checkpoint.a_damaged_checkpoint_or_one_of_another_version_is_refused_
     CHECK(r.output.find("checkpoint.h5") != std::string::npos);
   }
   SUBCASE("a flipped byte in the state") {
-    // A column's bytes are most of the file: flip one in the middle of the largest entry.
+    // Flip a byte in the middle of the largest entry whose bytes there occur once in the file
+    // (a column of zeros, like a fluid-only scene's body offsets, matches the file's padding).
     std::string bad = good;
     const auto archive = engine::read_checkpoint(ck.string());
-    std::string largest;
-    for (const auto& [key, bytes] : archive.entries)
-      if (largest.empty() || bytes.size() > archive.entries.at(largest).size()) largest = key;
-    const auto& bytes = archive.entries.at(largest);
-    const std::string needle(bytes.begin() + static_cast<long>(bytes.size() / 2 - 8),
-                             bytes.begin() + static_cast<long>(bytes.size() / 2 + 8));
-    const auto at = bad.find(needle);
+    std::vector<std::pair<std::size_t, std::string>> by_size;
+    for (const auto& [key, bytes] : archive.entries) by_size.emplace_back(bytes.size(), key);
+    std::sort(by_size.rbegin(), by_size.rend());
+    std::size_t at = std::string::npos;
+    for (const auto& [size, key] : by_size) {
+      if (size < 64) break;
+      const auto& bytes = archive.entries.at(key);
+      const std::string needle(bytes.begin() + static_cast<long>(size / 2 - 8), bytes.begin() + static_cast<long>(size / 2 + 8));
+      const auto first = bad.find(needle);
+      if (first != std::string::npos && bad.find(needle, first + 1) == std::string::npos) {
+        at = first;
+        break;
+      }
+    }
     REQUIRE(at != std::string::npos);
     bad[at + 8] = static_cast<char>(bad[at + 8] ^ 0x10);
     std::ofstream(ck, std::ios::binary | std::ios::trunc) << bad;

@@ -114,7 +114,7 @@ TEST_CASE("CellList.lists_every_pair_within_the_cutoff_and_none_beyond_its_round
     std::size_t missing = 0, too_far = 0, pairs = 0, near_cutoff = 0;
     for (std::size_t i = 0; i < moved.size(); ++i) {
       std::vector<char> listed(moved.size(), 0);
-      for (std::size_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+      for (std::size_t k = list.begin(i); k < list.end(i); ++k) {
         const auto j = static_cast<std::size_t>(list.index[k]);
         listed[j] = 1;
         too_far += (moved[j] - moved[i]).norm() >= beyond;
@@ -180,19 +180,31 @@ Cloud jittered_cloud(int dim, int n, double l0, double jitter, const Kernel& k) 
       for (int m = 0; m < n; ++m)
         c.pos.emplace_back((i + jitter * rnd()) * l0, dim == 3 ? (j + jitter * rnd()) * l0 : 0.0, (m + jitter * rnd()) * l0);
   const std::size_t N = c.pos.size();
-  c.inter.offsets.resize(N + 1, 0);
-  c.inter.count.resize(N);
-  for (std::size_t i = 0; i < N; ++i) {
-    c.inter.offsets[i] = c.inter.index.size();
+  std::vector<std::vector<std::pair<Index, double>>> rows(N);
+  for (std::size_t i = 0; i < N; ++i)
     for (std::size_t j = 0; j < N; ++j) {
       const double r = (c.pos[j] - c.pos[i]).norm();
-      if (j == i || r >= k.re) continue;
-      c.inter.index.push_back(static_cast<Index>(j));
-      c.inter.weight.push_back(k.weight(r));
+      if (j != i && r < k.re) rows[i].emplace_back(static_cast<Index>(j), k.weight(r));
     }
-    c.inter.count[i] = static_cast<Index>(c.inter.index.size() - c.inter.offsets[i]);
+  // The chunked layout of the list (PairRowLayout): room for the fullest chunk.
+  constexpr std::size_t K = systems::PairRowLayout::kRowsPerChunk;
+  auto& in = c.inter;
+  in.offsets.resize(N), in.count.resize(N);
+  in.chunk_capacity = 1;
+  for (std::size_t b = 0; b < N; b += K) {
+    std::size_t held = 0;
+    for (std::size_t i = b; i < std::min(N, b + K); ++i) held += rows[i].size();
+    in.chunk_capacity = std::max(in.chunk_capacity, held);
   }
-  c.inter.offsets[N] = c.inter.index.size();
+  systems::reallocate_uninitialised(in.index, in.reserved());
+  systems::reallocate_uninitialised(in.weight, in.reserved());
+  for (std::size_t i = 0; i < N; ++i) {
+    in.offsets[i] = i % K == 0 ? in.chunk_base(i / K) : in.end(i - 1);
+    in.count[i] = static_cast<Index>(rows[i].size());
+    for (std::size_t m = 0; m < rows[i].size(); ++m)
+      in.index[in.offsets[i] + m] = rows[i][m].first, in.weight[in.offsets[i] + m] = rows[i][m].second;
+    in.entries += rows[i].size();
+  }
   return c;
 }
 }  // namespace
