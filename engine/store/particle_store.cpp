@@ -20,7 +20,8 @@ ParticleKind ParticleStore::kind_of(Index i) const {
 }
 
 void ParticleStore::permute(std::size_t begin, std::span<const Index> perm) {
-  for (auto& [name, col] : columns_) col->permute(begin, perm);
+  std::vector<std::uint8_t> done(perm.size(), 0);  // one byte a moved particle, shared by the columns
+  for (auto& [name, col] : columns_) col->permute(begin, perm, done);
 }
 
 }  // namespace engine

@@ -13,6 +13,7 @@
 #include "engine/store/particle_kind.hpp"
 
 #include <array>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <span>
@@ -38,8 +39,9 @@ class ColumnBase {
  public:
   virtual ~ColumnBase() = default;
   virtual void resize(std::size_t n) = 0;
-  /// new[begin + k] = old[begin + perm[k]] for k in [0, perm.size()).
-  virtual void permute(std::size_t begin, std::span<const Index> perm) = 0;
+  /// new[begin + k] = old[begin + perm[k]] for k in [0, perm.size()), in place; `done` is
+  /// scratch of perm.size() bytes, all zero on entry and on return.
+  virtual void permute(std::size_t begin, std::span<const Index> perm, std::span<std::uint8_t> done) = 0;
   virtual const void* data() const = 0;
   virtual void* mutable_data() = 0;  ///< for a checkpoint's restore: the column's raw bytes
   virtual std::size_t value_size() const = 0;  ///< bytes of one value
@@ -57,10 +59,26 @@ class Column final : public ColumnBase {
     if constexpr (std::is_same_v<T, Vec3>) values.resize(n, Vec3::Zero());  // Eigen leaves T{} uninitialised
     else values.resize(n, T{});
   }
-  void permute(std::size_t begin, std::span<const Index> perm) override {
-    scratch.resize(perm.size());
-    for (std::size_t k = 0; k < perm.size(); ++k) scratch[k] = values[begin + as_size(perm[k])];
-    std::copy(scratch.begin(), scratch.end(), values.begin() + static_cast<std::ptrdiff_t>(begin));
+  void permute(std::size_t begin, std::span<const Index> perm, std::span<std::uint8_t> done) override {
+    // Cycle by cycle, one value held aside: no second copy of the column (a copy per column
+    // was ~50 bytes a particle of peak memory). Each value is copied exactly once.
+    T* v = values.data() + begin;
+    for (std::size_t start = 0; start < perm.size(); ++start) {
+      if (done[start]) continue;
+      const T held = v[start];
+      std::size_t k = start;
+      for (;;) {
+        done[k] = 1;
+        const auto from = as_size(perm[k]);
+        if (from == start) {
+          v[k] = held;
+          break;
+        }
+        v[k] = v[from];
+        k = from;
+      }
+    }
+    for (std::size_t k = 0; k < perm.size(); ++k) done[k] = 0;
   }
   const void* data() const override { return values.data(); }
   void* mutable_data() override { return values.data(); }
@@ -68,9 +86,6 @@ class Column final : public ColumnBase {
   std::size_t length() const override { return values.size(); }
   const std::type_info& value_type() const override { return typeid(T); }
   std::vector<T> values;
-
- private:
-  std::vector<T> scratch;  // kept to make repeated sorts allocation-free
 };
 
 /// Half-open index range [begin, end).

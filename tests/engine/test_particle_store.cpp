@@ -4,6 +4,11 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <numeric>
+#include <random>
+#include <vector>
+
 using namespace engine;
 
 namespace {
@@ -47,4 +52,33 @@ TEST_CASE("ParticleStore.permute_reorders_every_column_inside_the_range_only") {
   s.permute(0, perm);
   CHECK(id == std::vector<std::int32_t>{2, 0, 3, 1, 4, 5});
   CHECK(x == std::vector<double>{20, 0, 30, 10, 40, 50});
+}
+
+TEST_CASE("ParticleStore.permute_in_place_equals_a_gather_for_any_cycle_structure") {
+  // The permutation runs cycle by cycle in place; a gather into a copy is the reference. A
+  // shuffled permutation has cycles of many lengths and fixed points; the identity and one
+  // long cycle are the extremes.
+  std::mt19937 rng(17);
+  for (int trial = 0; trial < 20; ++trial) {
+    const std::size_t n = 1 + rng() % 200, begin = rng() % 7;
+    std::vector<Index> perm(n);
+    std::iota(perm.begin(), perm.end(), 0);
+    if (trial == 1) std::rotate(perm.begin(), perm.begin() + 1, perm.end());  // one cycle of n
+    if (trial > 1) std::shuffle(perm.begin(), perm.end(), rng);
+    ParticleStore s;
+    s.set_layout({static_cast<Index>(begin + n + 3), 0, 0, 0, 0});
+    auto& x = s.column<Scratch>();
+    auto& p = s.column<Position>();
+    for (std::size_t i = 0; i < x.size(); ++i) x[i] = 1.5 * static_cast<double>(i), p[i] = Vec3(1.0 * i, 2.0 * i, -1.0 * i);
+    const auto x0 = x;
+    const auto p0 = p;
+    s.permute(begin, perm);
+    std::size_t wrong = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const std::size_t from = i >= begin && i < begin + n ? begin + as_size(perm[i - begin]) : i;
+      wrong += x[i] != x0[from] || p[i] != p0[from];
+    }
+    CAPTURE(trial);
+    CHECK(wrong == 0);
+  }
 }
