@@ -303,8 +303,9 @@ void CellList::fill(engine::StepContext& ctx, bool current) {
   const RowScan scan{xs, ys, zs, ids, starts, nx, ny, reach_, dy, span_cells, cut2};
   // One distance pass: each fixed chunk of rows fills its own room of list.index. A chunk
   // that runs out of room stops; the room of every chunk is then doubled (address space only,
-  // see PairRowLayout) and the pass repeated, which happens on the first build or two and when
-  // the flow packs much denser than before. Fixed chunks keep the order deterministic.
+  // see PairRowLayout) and the pass repeated: only when rows hold far more pairs than a lattice
+  // row (the initial room is twice that), e.g. a collapsing block; not seen in the paper's cases.
+  // Fixed chunks keep the order deterministic.
   constexpr std::size_t kRows = NeighbourList::kRowsPerChunk;
   list.offsets.resize(n);
   list.count.resize(n);

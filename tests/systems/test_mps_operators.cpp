@@ -90,6 +90,34 @@ TEST_CASE("NumberDensity.equals_n0_inside_a_lattice") {
   }
 }
 
+namespace {
+/// The list against brute force: pairs closer than the cutoff that it misses, entries beyond
+/// the cutoff plus the float test's rounding margin, pairs within the cutoff, pairs at its edge.
+struct ListCheck {
+  std::size_t missing = 0, too_far = 0, pairs = 0, near_cutoff = 0;
+};
+ListCheck check_list(const systems::NeighbourList& list, const std::vector<Vec3>& moved, double extent) {
+  const double cutoff = list.cutoff;
+  const double beyond = cutoff + 8.0 * extent * std::ldexp(1.0, -24);
+  ListCheck c;
+  for (std::size_t i = 0; i < moved.size(); ++i) {
+    std::vector<char> listed(moved.size(), 0);
+    for (std::size_t k = list.begin(i); k < list.end(i); ++k) {
+      const auto j = static_cast<std::size_t>(list.index[k]);
+      listed[j] = 1;
+      c.too_far += (moved[j] - moved[i]).norm() >= beyond;
+    }
+    for (std::size_t j = 0; j < moved.size(); ++j) {
+      if (j == i) continue;
+      const double r = (moved[j] - moved[i]).norm();
+      if (r < cutoff) ++c.pairs, c.missing += !listed[j];
+      c.near_cutoff += std::abs(r - cutoff) < 0.01 * cutoff;
+    }
+  }
+  return c;
+}
+}  // namespace
+
 TEST_CASE("CellList.lists_every_pair_within_the_cutoff_and_none_beyond_its_rounding_margin") {
   // The candidate test runs in single precision on positions relative to the domain's corner;
   // the list must still hold every pair closer than the cutoff in double (the operators rely
@@ -108,28 +136,42 @@ TEST_CASE("CellList.lists_every_pair_within_the_cutoff_and_none_beyond_its_round
     for (auto& r : pos) r += 0.009 * Vec3(rnd(), dim == 3 ? rnd() : 0.0, rnd());
     sim->step();
     const auto& list = sim->resources().get<systems::NeighbourList>();
-    const auto& moved = sim->store().column<Position>();
-    const double cutoff = list.cutoff, extent = 3 * n * 0.01 + 2 * cutoff;
-    const double beyond = cutoff + 8.0 * extent * std::ldexp(1.0, -24);
-    std::size_t missing = 0, too_far = 0, pairs = 0, near_cutoff = 0;
-    for (std::size_t i = 0; i < moved.size(); ++i) {
-      std::vector<char> listed(moved.size(), 0);
-      for (std::size_t k = list.begin(i); k < list.end(i); ++k) {
-        const auto j = static_cast<std::size_t>(list.index[k]);
-        listed[j] = 1;
-        too_far += (moved[j] - moved[i]).norm() >= beyond;
-      }
-      for (std::size_t j = 0; j < moved.size(); ++j) {
-        if (j == i) continue;
-        const double r = (moved[j] - moved[i]).norm();
-        if (r < cutoff) ++pairs, missing += !listed[j];
-        near_cutoff += std::abs(r - cutoff) < 0.01 * cutoff;
-      }
-    }
-    CHECK(missing == 0);
-    CHECK(too_far == 0);
-    CHECK(pairs > 1000);
-    CHECK(near_cutoff > 50);  // the test sees pairs at the edge, where rounding could bite
+    const auto c = check_list(list, sim->store().column<Position>(), 3 * n * 0.01 + 2 * list.cutoff);
+    CHECK(c.missing == 0);
+    CHECK(c.too_far == 0);
+    CHECK(c.pairs > 1000);
+    CHECK(c.near_cutoff > 50);  // the test sees pairs at the edge, where rounding could bite
+  }
+}
+
+TEST_CASE("CellList.a_block_packed_denser_than_the_lattice_grows_the_rooms_and_still_lists_every_pair") {
+  // Each chunk of rows starts with room for twice a lattice row's pairs (PairRowLayout). A
+  // block squeezed to a quarter of its size (64x the density in 3D, 16x in 2D) overflows it: the
+  // rooms must grow and the list must still be complete and exact, and packed per chunk (its
+  // entries no more than the rooms hold).
+  for (int dim : {2, 3}) {
+    CAPTURE(dim);
+    const int n = dim == 2 ? 32 : 9;  // 2D: enough rows that a squeezed row holds more than the block
+    auto lattice = floe_test::load_text(block_scene(dim, n, R"("mps/time_step", "neighbour/cell_list")"));
+    lattice->step();
+    const std::size_t room = lattice->resources().get<systems::NeighbourList>().chunk_capacity;
+    auto sim = floe_test::load_text(block_scene(dim, n, R"("mps/time_step", "neighbour/cell_list")"));
+    auto& pos = sim->store().column<Position>();
+    Vec3 centre = Vec3::Zero();
+    for (const auto& r : pos) centre += r;
+    centre /= static_cast<double>(pos.size());
+    for (auto& r : pos) r = centre + 0.25 * (r - centre);
+    sim->step();
+    const auto& list = sim->resources().get<systems::NeighbourList>();
+    CHECK(list.chunk_capacity > room);
+    const auto c = check_list(list, sim->store().column<Position>(), 3 * n * 0.01 + 2 * list.cutoff);
+    CHECK(c.missing == 0);
+    CHECK(c.too_far == 0);
+    CHECK(c.pairs > 10000);
+    std::size_t held = 0;
+    for (std::size_t i = 0; i < list.rows(); ++i) held += list.end(i) - list.begin(i);
+    CHECK(held == list.entries);
+    CHECK(list.entries <= list.reserved());
   }
 }
 
