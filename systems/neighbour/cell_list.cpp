@@ -88,12 +88,15 @@ CellList::CellList(engine::SystemArgs& a) : dim_(a.scene.dimension) {
                               "a fluid particle leaving [domain]: stop the run (numerical failure) or park it at rest "
                               "below the domain's contents, out of the flow, and count it (fluid_parked)") == "park";
   origin_ = a.scene.domain_min - Vec3::Constant(reach_ * cell_);
+  // Cells counted in double first: a huge [domain] over a tiny spacing would overflow the
+  // conversion to an integer before any product could be checked.
+  double cells[3];
   for (int d = 0; d < 3; ++d)
-    n_[d] = (dim_ == 2 && d == 1) ? 1
-                                   : static_cast<long>(std::ceil((a.scene.domain_max[d] - origin_[d]) / cell_)) + 2 * reach_;
-  if (dim_ == 2) origin_.y() = -0.5 * cell_;
-  if (static_cast<double>(n_[0]) * static_cast<double>(n_[1]) * static_cast<double>(n_[2]) > 2e9)
+    cells[d] = (dim_ == 2 && d == 1) ? 1.0 : std::ceil((a.scene.domain_max[d] - origin_[d]) / cell_) + 2.0 * reach_;
+  if (!(cells[0] * cells[1] * cells[2] <= 2e9))
     a.params.fail("radius", "the domain holds more than 2e9 cells at this spacing; shrink [domain]");
+  for (int d = 0; d < 3; ++d) n_[d] = static_cast<long>(cells[d]);
+  if (dim_ == 2) origin_.y() = -0.5 * cell_;
   // The float candidate test's cutoff (see build): a coordinate below the domain's extent L
   // rounds by at most L 2^-24, and the float difference and sum add a few ulps more, so it is
   // the cutoff plus 8 L 2^-24 (1e-5 of a 5 mm cutoff in a 1 m domain).
