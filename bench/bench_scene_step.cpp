@@ -4,6 +4,7 @@
 // a moving flow, not on the first (trivial) steps. Counters: particles, core-us per
 // particle-step, PPE iterations per step.
 #include "bench/bench_common.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <benchmark/benchmark.h>
 #include <oneapi/tbb/info.h>
@@ -29,7 +30,7 @@ void step_bench(benchmark::State& state, bool graph) {
   }
   const double n = static_cast<double>(sim->store().size());
   state.counters["particles"] = n;
-  state.counters["fluid"] = static_cast<double>(sim->store().range(engine::ParticleKind::Fluid).size());
+  state.counters["fluid"] = static_cast<double>(sim->store().range(systems::ParticleKind::Fluid).size());
   state.counters["ppe_iters"] = iters / static_cast<double>(state.iterations());
   state.counters["particle_steps_per_s"] = benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["core_us_per_particle_step"] = benchmark::Counter(

@@ -34,6 +34,10 @@ add_library(floe_systems STATIC
   observe/front_arrival.cpp
   observe/fluid_energy.cpp
   observe/surface_profile.cpp
+  scene/fluid_block.cpp
+  scene/tank.cpp
+  scene/solid_box.cpp
+  scene/floe.cpp
   shapes/cuboid.cpp
   shapes/cylinder.cpp
 )

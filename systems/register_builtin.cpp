@@ -4,6 +4,7 @@
 
 #include "engine/scene/scene.hpp"
 
+#include "systems/components/particle_kind.hpp"
 #include "systems/couple/pressure_force.hpp"
 #include "systems/dem/contact_force.hpp"
 #include "systems/dem/contact_search.hpp"
@@ -34,6 +35,10 @@
 #include "systems/observe/surge_front.hpp"
 #include "systems/observe/volume_error.hpp"
 #include "systems/observe/water_level.hpp"
+#include "systems/scene/floe.hpp"
+#include "systems/scene/fluid_block.hpp"
+#include "systems/scene/solid_box.hpp"
+#include "systems/scene/tank.hpp"
 #include "systems/shapes/cuboid.hpp"
 #include "systems/shapes/cylinder.hpp"
 
@@ -75,6 +80,17 @@ void register_builtin(engine::SystemRegistry& r) {
   r.add_body_load("hydro", "fh", "pressure force and torque of the fluid, Eqs. 30-31 (couple/pressure_force)");
   r.add_body_load("contact", "fc", "contact forces and torques, Eqs. 19-27 (dem/contact_force)");
 
+  // The particle kinds, in the order the store keeps their ranges.
+  r.set_particle_kinds(particle_kind_names());
+
+  // Scene primitives: the geometry's arrays of tables, read in this order (a floe placed by its
+  // waterline sits on the fluid blocks' lattice) and built solids first, the fluid last. Bodies
+  // are numbered in this order: tanks, solid boxes, floes.
+  r.add_primitive<scene::FluidBlocks>("[[fluid_block]]: a box of fluid particles");
+  r.add_primitive<scene::Tanks>("[[tank]]: wall and dummy layers around an interior");
+  r.add_primitive<scene::SolidBoxes>("[[solid_box]]: a fixed or moving solid box (obstacle, gate)");
+  r.add_primitive<scene::Floes>("[[floe]], [[floe_array]]: free rigid bodies of a registered shape");
+
   // Floe shapes: the `shape` key of [[floe]] and [[floe_array]].
   r.add_floe_shape<shapes::Cuboid>("a box: size = [x, y, z]");
   r.add_floe_shape<shapes::Cylinder>("vertical axis: radius, height; 3D");
@@ -84,7 +100,7 @@ void register_builtin(engine::SystemRegistry& r) {
       "mps",
       [](const engine::SceneDescription& d) {
         std::vector<std::string> s{"mps/time_step", "neighbour/cell_list", "mps/prediction"};
-        if (d.has_moving_solids()) s.push_back("motion/prescribed");
+        if (scene::has_moving_solids(d)) s.push_back("motion/prescribed");
         for (const char* n : {"mps/collision", "mps/number_density", "mps/free_surface", "mps/pressure_poisson",
                               "mps/pressure_gradient"})
           s.emplace_back(n);
@@ -92,9 +108,10 @@ void register_builtin(engine::SystemRegistry& r) {
         // correction moves the fluid (the conservative form's pairs are the gradient's, at the
         // same positions); then the DEM sub-cycle moves them; their particles are the moving
         // boundary of the next step.
-        if (d.has_floes()) s.emplace_back("couple/pressure_force");
+        const bool floes = !scene::floes(d).empty();
+        if (floes) s.emplace_back("couple/pressure_force");
         s.emplace_back("mps/correction");
-        if (d.has_floes())
+        if (floes)
           for (const char* n : {"dem/contact_search", "dem/subcycle"}) s.emplace_back(n);
         return s;
       },

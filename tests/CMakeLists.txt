@@ -26,6 +26,7 @@ floe_add_test_suite(test_systems
   systems/test_collision.cpp
   systems/test_aggregation_amg.cpp
   systems/test_rigid_integrate.cpp
+  systems/test_scene_primitives.cpp
   systems/test_dem_contact.cpp
   systems/test_pressure_force.cpp
   systems/test_observers.cpp

@@ -82,7 +82,7 @@ Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, std::string scene_text,
   desc_ = read_scene(cfg_, *root_, registry);
   if (load.on_estimate) load.on_estimate(desc_);
   auto& bodies = resources_.emplace<BodyStore>();
-  build_particles(desc_, store_, bodies);
+  build_particles(desc_, store_, bodies, registry.particle_kinds());
   bodies.set_channels(registry.body_loads());
   auto& clock = resources_.emplace<Clock>();
   clock.end_time = desc_.end_time;
@@ -200,7 +200,7 @@ StateArchive Simulation::capture() const {
   meta.put("force", static_cast<std::uint8_t>(force_));
   meta.put("threads", static_cast<int>(oneapi::tbb::this_task_arena::max_concurrency()));
   std::vector<Index> counts;
-  for (std::size_t k = 0; k < kParticleKindCount; ++k) counts.push_back(store_.range(static_cast<ParticleKind>(k)).size());
+  for (std::size_t k = 0; k < store_.kind_count(); ++k) counts.push_back(store_.range(k).size());
   StateSection(a, "layout/").put_vector("counts", counts);
   StateSection columns(a, "columns/"), info(a, "column_info/");
   for (const auto& [name, col] : store_.columns()) {
@@ -224,11 +224,11 @@ void Simulation::restore(const StateArchive& archive) {
   setup_once();  // what setup() makes from the scene first; the checkpoint's state then replaces it
   std::vector<Index> counts;
   StateSection(archive, "layout/").get_vector("counts", counts);
-  for (std::size_t k = 0; k < kParticleKindCount; ++k) {
-    const Index built = store_.range(static_cast<ParticleKind>(k)).size();
+  for (std::size_t k = 0; k < store_.kind_count(); ++k) {
+    const Index built = store_.range(k).size();
     if (k >= counts.size() || counts[k] != built)
       throw CheckpointError(fmt::format("it holds {} {} particles; the scene builds {}", k < counts.size() ? counts[k] : -1,
-                                        kParticleKindNames[k], built));
+                                        store_.kind_name(k), built));
   }
   const StateSection columns(archive, "columns/"), info(archive, "column_info/");
   for (const auto& [key, bytes] : archive.entries)
@@ -344,7 +344,6 @@ RunResult Simulation::run(const RunOptions& opt) {
     while (clock.time < clock.end_time - 1e-9 * desc_.output.every && !stop_requested_.load()) {
       step();
       if (resume_) resources_.finish_restore(), resume_.reset();  // every resource has its state now
-      diagnostics_.report("fluid_count", static_cast<double>(store_.range(ParticleKind::Fluid).size()));
       files.after_step(clock, diagnostics_);
       if (files.output_due(clock)) {
         observe();
@@ -443,8 +442,7 @@ void Simulation::write_summary(const std::string& path, const RunResult& r, doub
   if (r.resumed_from_step >= 0) j.field("resumed_from_step", r.resumed_from_step);
   if (!r.error.empty()) j.field("error", r.error);
   j.object("particles", true);
-  for (std::size_t k = 0; k < kParticleKindCount; ++k)
-    j.field(kParticleKindNames[k], store_.range(static_cast<ParticleKind>(k)).size());
+  for (std::size_t k = 0; k < store_.kind_count(); ++k) j.field(store_.kind_name(k), store_.range(k).size());
   j.field("total", store_.size()).close();
   // Rates count the steps this process computed (a resumed run's earlier steps took other time).
   const double psteps = static_cast<double>(store_.size()) * static_cast<double>(clock.step - first_step_);
@@ -496,8 +494,7 @@ std::string Simulation::describe() const {
   std::string s = fmt::format("scene '{}' ({}), {}D, l0 = {} m, end_time = {} s\n", desc_.info.name, desc_.info.file,
                               desc_.info.dimension, desc_.info.spacing, desc_.end_time);
   s += "built:";
-  for (std::size_t k = 0; k < kParticleKindCount; ++k)
-    s += fmt::format(" {} {}", store_.range(static_cast<ParticleKind>(k)).size(), kParticleKindNames[k]);
+  for (std::size_t k = 0; k < store_.kind_count(); ++k) s += fmt::format(" {} {}", store_.range(k).size(), store_.kind_name(k));
   s += fmt::format(" ({} in all)\n", store_.size());
   for (const auto& n : desc_.notes) s += "  " + n + "\n";
   s += fmt::format("step graph ({} systems, {} edges, critical path {}):\n", step_graph_->nodes().size(),

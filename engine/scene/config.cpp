@@ -452,4 +452,14 @@ std::vector<ConfigTable> ConfigTable::tables(std::string_view key, std::string_v
   return out;
 }
 
+const std::string& checked_name(ConfigTable& t, std::string_view key, const std::string& name) {
+  if (name.empty()) t.fail(key, "must not be empty");
+  for (const char c : name)
+    if (c == ',' || c == '"' || static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+      t.fail(key, fmt::format("'{}' has a character a CSV header cannot hold (a comma, a quote or a control character); "
+                              "use letters, digits, '_', '-' or '.'",
+                              name));
+  return name;
+}
+
 }  // namespace engine

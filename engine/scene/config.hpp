@@ -136,4 +136,8 @@ class ConfigTable {
   std::string path_, accept_path_;
 };
 
+/// A name that ends up as a CSV header or cell (observables.csv, bodies.csv): `name` itself, or
+/// a failure at `key` for the empty name or a character that would break a row.
+const std::string& checked_name(ConfigTable& t, std::string_view key, const std::string& name);
+
 }  // namespace engine

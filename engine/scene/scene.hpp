@@ -7,7 +7,7 @@
 /// ([fluid], [time], [system."…"]) are read by the systems that need them.
 #include "engine/ensemble/ensemble_spec.hpp"
 #include "engine/scene/config.hpp"
-#include "engine/scene/floe_shape.hpp"
+#include "engine/scene/primitive.hpp"
 #include "engine/store/body_store.hpp"
 #include "engine/store/particle_store.hpp"
 #include "engine/system/system.hpp"
@@ -17,49 +17,6 @@
 #include <vector>
 
 namespace engine {
-
-/// A box of fluid particles on the lattice (particles at min + (i + 1/2) l0).
-struct FluidBlock {
-  Vec3 min, max, velocity = Vec3::Zero();
-};
-
-/// An open or closed box of boundary layers around an interior; one wall layer touches the
-/// interior, dummy layers lie behind it (paper §4.3).
-struct Tank {
-  std::string label;
-  Vec3 min, max;  ///< interior
-  int wall_layers = 1, dummy_layers = 2;
-  bool open_top = true;
-  std::string material;  ///< name of a [material.<name>] table (needed when floes touch it)
-};
-
-/// A solid box (obstacle, gate): its outer layer is wall, its inside dummy; it may move with a
-/// prescribed velocity.
-struct SolidBox {
-  std::string label;
-  Vec3 min, max;
-  int min_layers = 3;
-  Vec3 velocity = Vec3::Zero();
-  double motion_start = 0.0, motion_end = 0.0;
-  MotionHistory history;  ///< velocity_history / position_history (then velocity is zero)
-  std::string material;  ///< name of a [material.<name>] table (needed when floes touch it)
-};
-
-/// A free rigid body (an ice floe): its shape's particles on the lattice of its own frame, the
-/// shell floe-wall particles and the inside floe-inner particles (paper Fig. 5). Its mass comes
-/// from `density` or `mass`; its inertia tensor from its particles (see build_particles).
-struct FloeBox {
-  std::string label, material;
-  std::string shape_name = "cuboid";       ///< the `shape` key: a registered FloeShape
-  std::shared_ptr<const FloeShape> shape;  ///< its size keys, read from the floe's table
-  Vec3 centre = Vec3::Zero();
-  Vec3 rotation_deg = Vec3::Zero();  ///< about x, then y, then z (fixed axes) [degrees]
-  double density = 0.0, mass = 0.0;  ///< one of them is given
-  Vec3 velocity = Vec3::Zero(), angular_velocity = Vec3::Zero();
-  bool fixed = false;           ///< held in place: it feels the fluid but does not move
-  bool from_array = false;      ///< declared by a [[floe_array]] (else a [[floe]])
-  std::size_t table_index = 0;  ///< which one, for messages
-};
 
 /// One `[[observable]]` entry; its other keys belong to the system `observe/<type>`.
 struct ObservableSpec {
@@ -81,10 +38,15 @@ struct SceneDescription {
   double end_time = 0.0;
   std::string solver;                 ///< a registered pipeline name
   std::vector<std::string> systems;   ///< explicit system list (overrides the pipeline)
-  std::vector<FluidBlock> fluid_blocks;
-  std::vector<Tank> tanks;
-  std::vector<SolidBox> solid_boxes;
-  std::vector<FloeBox> floes;
+  /// The geometry: one object per registered primitive, in registration order (tanks, floes,
+  /// ...: systems/scene/), each holding what its tables gave.
+  std::vector<std::shared_ptr<ScenePrimitive>> primitives;
+  /// One entry per body record, in body order, as the primitives built them: what it is (for
+  /// messages: "floe 'A1'") and the name of its [material.<name>] table ("" when none is given).
+  struct BodyEntry {
+    std::string what, material;
+  };
+  std::vector<BodyEntry> bodies;
   std::vector<ObservableSpec> observables;
   OutputSpec output;
   EnsembleSpec ensemble;  ///< what `floe ensemble` varies (a plain run ignores it)
@@ -99,18 +61,24 @@ struct SceneDescription {
   /// Peak memory per particle the estimate assumes: the 3D paper case measured 1.4 kB (l0 = 5 mm)
   /// and 1.7 kB (2 mm) per particle (bench/README.md); 2D needs less.
   static constexpr double kEstimatedBytesPerParticle = 2048.0;
-  bool has_moving_solids() const;
-  bool has_floes() const { return !floes.empty(); }
+  /// The primitive of type P, or null when the registry has none.
+  template <class P>
+  P* find() const {
+    for (const auto& p : primitives)
+      if (auto* q = dynamic_cast<P*>(p.get())) return q;
+    return nullptr;
+  }
 };
 
 class SystemRegistry;
 
-/// Reads the engine-level keys of a scene (the root ConfigTable must outlive the description);
-/// floe shapes come from the registry.
+/// Reads the engine-level keys of a scene (the root ConfigTable must outlive the description),
+/// and the geometry through the registry's primitives.
 SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root, const SystemRegistry& registry);
 
-/// Builds particles and bodies; checks that everything (including moving solids over their whole
-/// trajectory) stays inside the domain. Declares the core components.
-void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodies);
+/// Builds particles and bodies through the primitives; checks that everything (including moving
+/// solids over their whole trajectory) stays inside the domain. Declares the core components.
+/// `kinds`: the names of the particle kinds the systems declare (SystemRegistry::particle_kinds).
+void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodies, const std::vector<std::string>& kinds);
 
 }  // namespace engine

@@ -19,7 +19,7 @@ struct Velocity : Component<Vec3> {
   static constexpr std::string_view kUnits = "m/s";
   static constexpr bool kOutput = true;
 };
-/// ParticleKind as a number (0 fluid, 1 wall, 2 dummy, 3 floe wall, 4 floe inner).
+/// The particle's kind number (the kinds the systems declare; store.kind_name() names it).
 struct Kind : Component<std::uint8_t> {
   static constexpr std::string_view kName = "kind";
   static constexpr std::string_view kUnits = "1";

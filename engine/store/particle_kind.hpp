@@ -2,28 +2,25 @@
 #pragma once
 #include "engine/core/types.hpp"
 
-#include <array>
+#include <concepts>
 #include <cstdint>
-#include <string_view>
+#include <type_traits>
 
 namespace engine {
 
-/// What a particle is. The store keeps each kind in one contiguous index range, in this order,
-/// so a system that works on fluid only iterates `store.range(ParticleKind::Fluid)` without a
-/// branch per particle. Reordering (sorting by cell) happens inside a kind's range only.
-///   Fluid      - water particles (MPS).
-///   Wall       - the boundary layer in contact with the fluid; its pressure is solved.
-///   Dummy      - layers behind the wall layer; they only complete the number density.
-///   FloeWall   - the shell of a free rigid body (wall particle of the floe).
-///   FloeInner  - the particles inside a free rigid body (complete the number density).
-enum class ParticleKind : std::uint8_t { Fluid = 0, Wall = 1, Dummy = 2, FloeWall = 3, FloeInner = 4 };
+/// Particles of one kind occupy one contiguous index range of the store, the kinds in the order
+/// of their numbers, so a system that works on one kind iterates `range(kind)` without a branch
+/// per particle; reordering (sorting by cell) happens inside a kind's range only. What the kinds
+/// are is not the engine's business: the systems name them (`SystemRegistry::set_particle_kinds`;
+/// the built-in ones are systems/components/particle_kind.hpp) and use an enumeration over
+/// std::uint8_t whose values are the kind numbers.
+template <class K>
+concept ParticleKindEnum = std::is_enum_v<K> && std::same_as<std::underlying_type_t<K>, std::uint8_t>;
 
-inline constexpr std::size_t kParticleKindCount = 5;
-inline constexpr std::array<std::string_view, kParticleKindCount> kParticleKindNames = {
-    "fluid", "wall", "dummy", "floe_wall", "floe_inner"};
-
-constexpr std::string_view to_string(ParticleKind k) {
-  return kParticleKindNames[as_size(k)];
+/// The kind number of an enumerator.
+template <ParticleKindEnum K>
+constexpr std::size_t kind_number(K k) {
+  return static_cast<std::size_t>(k);
 }
 
 }  // namespace engine

@@ -3,9 +3,13 @@
 
 namespace engine {
 
-void ParticleStore::set_layout(const std::array<Index, kParticleKindCount>& count_per_kind) {
+void ParticleStore::set_layout(std::vector<std::string> kind_names, const std::vector<Index>& count_per_kind) {
+  if (kind_names.size() != count_per_kind.size())
+    throw std::logic_error("ParticleStore::set_layout: one count per kind name is needed");
+  kind_names_ = std::move(kind_names);
+  ranges_.assign(count_per_kind.size(), IndexRange{});
   Index begin = 0;
-  for (std::size_t k = 0; k < kParticleKindCount; ++k) {
+  for (std::size_t k = 0; k < count_per_kind.size(); ++k) {
     ranges_[k] = {begin, begin + count_per_kind[k]};
     begin += count_per_kind[k];
   }
@@ -13,9 +17,9 @@ void ParticleStore::set_layout(const std::array<Index, kParticleKindCount>& coun
   for (auto& [name, col] : columns_) col->resize(size_);
 }
 
-ParticleKind ParticleStore::kind_of(Index i) const {
-  for (std::size_t k = 0; k < kParticleKindCount; ++k)
-    if (ranges_[k].contains(i)) return static_cast<ParticleKind>(k);
+std::size_t ParticleStore::kind_of(Index i) const {
+  for (std::size_t k = 0; k < ranges_.size(); ++k)
+    if (ranges_[k].contains(i)) return k;
   throw std::out_of_range("particle index outside the store");
 }
 

@@ -3,7 +3,7 @@
 /// @file Structure-of-arrays particle store.
 ///
 /// One column (std::vector) per declared component; all columns have the same length. Particle
-/// kinds occupy contiguous index ranges in the order of ParticleKind, fixed when the scene is
+/// kinds occupy contiguous index ranges in the order of their numbers, fixed when the scene is
 /// built (see ParticleStore::range). Reordering for memory locality permutes every column inside
 /// one range, so indices change: a persistent `particle_id` column (the LAMMPS "tag") names a
 /// particle across reorderings, and error messages use it.
@@ -126,14 +126,23 @@ class ParticleStore {
   }
 
   std::size_t size() const { return size_; }
-  /// Sets the number of particles and the kind ranges; every column is resized.
-  void set_layout(const std::array<Index, kParticleKindCount>& count_per_kind);
-  IndexRange range(ParticleKind k) const { return ranges_[as_size(k)]; }
+  /// Sets the kinds (their names, in kind order), the number of particles of each and so the
+  /// kind ranges; every column is resized.
+  void set_layout(std::vector<std::string> kind_names, const std::vector<Index>& count_per_kind);
+  std::size_t kind_count() const { return ranges_.size(); }
+  const std::string& kind_name(std::size_t k) const { return kind_names_.at(k); }
+  IndexRange range(std::size_t k) const { return ranges_.at(k); }
+  template <ParticleKindEnum K>
+  IndexRange range(K k) const {
+    return range(kind_number(k));
+  }
   /// The union of the ranges of kinds [first, last] (they are adjacent).
-  IndexRange range(ParticleKind first, ParticleKind last) const {
+  template <ParticleKindEnum K>
+  IndexRange range(K first, K last) const {
     return {range(first).begin, range(last).end};
   }
-  ParticleKind kind_of(Index i) const;
+  /// The kind number of particle i.
+  std::size_t kind_of(Index i) const;
 
   /// Reorders all columns inside [begin, begin + perm.size()); perm must lie inside one kind range.
   void permute(std::size_t begin, std::span<const Index> perm);
@@ -149,7 +158,8 @@ class ParticleStore {
     return static_cast<Column<T>&>(c);
   }
   std::size_t size_ = 0;
-  std::array<IndexRange, kParticleKindCount> ranges_{};
+  std::vector<IndexRange> ranges_;
+  std::vector<std::string> kind_names_;
   std::map<std::string, std::unique_ptr<ColumnBase>> columns_;
 };
 

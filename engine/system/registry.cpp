@@ -55,6 +55,12 @@ std::unique_ptr<FloeShape> SystemRegistry::create_floe_shape(const std::string& 
   args.table.fail("shape", fmt::format("unknown shape \"{}\"; accepted: {}", name, fmt::join(known, ", ")));
 }
 
+void SystemRegistry::add_primitive(std::string name, std::string doc, PrimitiveFactory f) {
+  for (const auto& e : primitives_)
+    if (e.name == name) throw std::logic_error("scene primitive '" + name + "' registered twice");
+  primitives_.push_back({std::move(name), std::move(doc), std::move(f)});
+}
+
 void SystemRegistry::add_body_load(std::string name, std::string column, std::string doc) {
   for (const auto& e : loads_)
     if (e.name == name || e.column == column) throw std::logic_error("body load '" + name + "' registered twice");

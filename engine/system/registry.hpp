@@ -7,6 +7,7 @@
 /// A system class provides `kName`, `kPhase` and a constructor taking `SystemArgs&`.
 #include "engine/scene/config.hpp"
 #include "engine/scene/floe_shape.hpp"
+#include "engine/scene/primitive.hpp"
 #include "engine/store/body_store.hpp"
 #include "engine/system/system.hpp"
 
@@ -61,6 +62,25 @@ class SystemRegistry {
   };
   const std::vector<ShapeEntry>& floe_shapes() const { return shapes_; }
 
+  /// Scene primitives (engine/scene/primitive.hpp): a class with `kName` (its table, e.g.
+  /// "tank" for [[tank]]) and a default constructor. Read and built in registration order.
+  using PrimitiveFactory = std::function<std::shared_ptr<ScenePrimitive>()>;
+  template <class P>
+  void add_primitive(std::string doc) {
+    add_primitive(std::string(P::kName), std::move(doc), [] { return std::make_shared<P>(); });
+  }
+  void add_primitive(std::string name, std::string doc, PrimitiveFactory f);
+  struct PrimitiveEntry {
+    std::string name, doc;
+    PrimitiveFactory factory;
+  };
+  const std::vector<PrimitiveEntry>& primitives() const { return primitives_; }
+
+  /// The particle kinds, by name in the order of their numbers (engine/store/particle_kind.hpp):
+  /// the store keeps one contiguous range per kind, in this order.
+  void set_particle_kinds(std::vector<std::string> names) { kinds_ = std::move(names); }
+  const std::vector<std::string>& particle_kinds() const { return kinds_; }
+
   /// Body loads (engine/store/body_store.hpp): a force and torque per body that one kind of
   /// interaction computes, `column` the prefix of its bodies.csv columns ("fh" -> fhx, fhy, fhz).
   /// Every scene's bodies carry every registered load (zero where no system of the scene writes
@@ -86,6 +106,8 @@ class SystemRegistry {
  private:
   std::vector<Entry> entries_;
   std::vector<ShapeEntry> shapes_;
+  std::vector<PrimitiveEntry> primitives_;
+  std::vector<std::string> kinds_;
   std::vector<LoadChannel> loads_;
   std::vector<std::tuple<std::string, Pipeline, std::string>> pipelines_;
 };

@@ -157,8 +157,14 @@ class StepContext {
   }
 
   const ParticleStore& layout() const { return store_; }  ///< sizes and kind ranges only
-  IndexRange range(ParticleKind k) const { return store_.range(k); }
-  IndexRange range(ParticleKind first, ParticleKind last) const { return store_.range(first, last); }
+  template <ParticleKindEnum K>
+  IndexRange range(K k) const {
+    return store_.range(k);
+  }
+  template <ParticleKindEnum K>
+  IndexRange range(K first, K last) const {
+    return store_.range(first, last);
+  }
   const SceneInfo& scene() const { return scene_; }
   /// The clock is advanced by the engine between steps; every system may read it.
   const Clock& clock() const { return resources_.get<Clock>(); }

@@ -31,9 +31,8 @@ Materials Materials::read(engine::SystemArgs& args) {
                                        what));
     return index_of(material);
   };
-  for (const auto& t : d.tanks) m.body_material_.push_back(need(t.material, fmt::format("tank '{}'", t.label)));
-  for (const auto& s : d.solid_boxes) m.body_material_.push_back(need(s.material, fmt::format("solid_box '{}'", s.label)));
-  for (const auto& f : d.floes) m.body_material_.push_back(need(f.material, fmt::format("floe '{}'", f.label)));
+  // Every body the primitives built, in body order (tanks, solid boxes, floes).
+  for (const auto& b : d.bodies) m.body_material_.push_back(need(b.material, b.what));
   return m;
 }
 

@@ -47,7 +47,7 @@ class Materials {
   /// Reads the [material.<name>] tables the scene's solids name (SceneError for a missing or bad
   /// one, or a solid without a material).
   static Materials read(engine::SystemArgs& args);
-  /// Material of body index b (the order of build_particles: tanks, solid boxes, floes).
+  /// Material of body record b.
   const Material& of_body(std::size_t b) const { return materials_[body_material_[b]]; }
   PairMaterial pair(std::size_t body_k, std::size_t body_l, bool l_is_free) const;
   std::size_t body_count() const { return body_material_.size(); }

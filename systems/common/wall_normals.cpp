@@ -2,6 +2,7 @@
 #include "systems/common/wall_normals.hpp"
 
 #include "engine/store/particle_store.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <cmath>
 #include <unordered_set>
@@ -28,8 +29,8 @@ void compute_wall_normals(const engine::BodyStore& bodies, std::span<const Vec3>
   for (const auto& b : bodies.bodies) {
     if (b.particles.empty()) continue;
     // Floes (free or held) are lattices in their own frame; tanks and boxes in the world's.
-    const auto first_kind = static_cast<engine::ParticleKind>(kind[engine::as_size(b.particles.front())]);
-    const bool floe = first_kind == engine::ParticleKind::FloeWall || first_kind == engine::ParticleKind::FloeInner;
+    const auto first_kind = static_cast<systems::ParticleKind>(kind[engine::as_size(b.particles.front())]);
+    const bool floe = first_kind == systems::ParticleKind::FloeWall || first_kind == systems::ParticleKind::FloeInner;
     auto coord = [&](engine::Index i) { return floe ? body_offset[engine::as_size(i)] : position[engine::as_size(i)]; };
     const Vec3 ref = coord(b.particles.front());
     auto cell = [&](engine::Index i) {
@@ -43,8 +44,8 @@ void compute_wall_normals(const engine::BodyStore& bodies, std::span<const Vec3>
       occupied.insert(pack(c[0], c[1], c[2]));
     }
     for (engine::Index i : b.particles) {
-      const auto k = static_cast<engine::ParticleKind>(kind[engine::as_size(i)]);
-      if (k != engine::ParticleKind::Wall && k != engine::ParticleKind::FloeWall) continue;
+      const auto k = static_cast<systems::ParticleKind>(kind[engine::as_size(i)]);
+      if (k != systems::ParticleKind::Wall && k != systems::ParticleKind::FloeWall) continue;
       const auto c = cell(i);
       int count = 0;
       Vec3 sum = Vec3::Zero();

@@ -7,6 +7,7 @@
 #include "systems/components/mps.hpp"
 #include "systems/common/kernel.hpp"
 #include "systems/mps/pressure_gradient.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <cmath>
 
@@ -49,9 +50,9 @@ void PressureForce::pair_reaction(engine::StepContext& ctx) {
   const auto& inter = ctx.resource<Interactions>();
   const auto pos = ctx.read<engine::Position>();
   const auto p = ctx.read<Pressure>();
-  const auto fluid = ctx.range(engine::ParticleKind::Fluid);
-  const auto floe_wall = ctx.range(engine::ParticleKind::FloeWall);
-  const auto floe_all = ctx.range(engine::ParticleKind::FloeWall, engine::ParticleKind::FloeInner);
+  const auto fluid = ctx.range(systems::ParticleKind::Fluid);
+  const auto floe_wall = ctx.range(systems::ParticleKind::FloeWall);
+  const auto floe_all = ctx.range(systems::ParticleKind::FloeWall, systems::ParticleKind::FloeInner);
   // Which body each floe particle belongs to (bodies keep their rows, but rebuild: it is cheap).
   body_of_.assign(as_size(floe_all.size()), -1);
   for (std::size_t b = 0; b < bodies.size(); ++b) {
@@ -95,8 +96,8 @@ void PressureForce::wall_pressure(engine::StepContext& ctx) {
   const auto area = ctx.read<WallArea>();
   const double face = std::pow(l0_, dim_ - 1);
   for (auto& b : bodies) {
-    if (b.particles.empty() || static_cast<engine::ParticleKind>(kind[as_size(b.particles.front())]) !=
-                                   engine::ParticleKind::FloeWall)
+    if (b.particles.empty() || static_cast<systems::ParticleKind>(kind[as_size(b.particles.front())]) !=
+                                   systems::ParticleKind::FloeWall)
       continue;  // tanks and boxes: their force is not needed
     // Pressure gradient of the fluid moving with the wall, in the body frame.
     const Vec3 g_eff = gravity_ - mean_acceleration(b, as_size(&b - bodies.data()), ctx.clock().time);
@@ -105,7 +106,7 @@ void PressureForce::wall_pressure(engine::StepContext& ctx) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     for (engine::Index i : b.particles) {
       const auto si = as_size(i);
-      if (static_cast<engine::ParticleKind>(kind[si]) != engine::ParticleKind::FloeWall) continue;
+      if (static_cast<systems::ParticleKind>(kind[si]) != systems::ParticleKind::FloeWall) continue;
       const Vec3& a = area[si];
       // sum over the exposed faces n_f of P_face n_f, P_face = P_k + head . n_f (wet only)
       Vec3 pn = p[si] * a;

@@ -3,6 +3,7 @@
 
 #include "engine/store/core_components.hpp"
 #include "systems/common/wall_normals.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <fmt/format.h>
 #include <oneapi/tbb/parallel_for.h>
@@ -14,7 +15,7 @@
 namespace systems::dem {
 
 using engine::BodyMotion;
-using engine::ParticleKind;
+using systems::ParticleKind;
 using engine::Vec3;
 
 std::uint64_t cell_key(long i, long j, long k) {

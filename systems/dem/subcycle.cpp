@@ -7,6 +7,7 @@
 #include "systems/components/dem.hpp"
 #include "systems/dem/contact_search.hpp"
 #include "systems/common/material.hpp"
+#include "systems/scene/floe.hpp"
 
 #include <fmt/format.h>
 
@@ -37,31 +38,30 @@ SubCycle::SubCycle(engine::SystemArgs& args) {
   const double l0 = args.scene.spacing;
   const double height = args.scene.domain_max.z() - args.scene.domain_min.z();
   double fastest = 0.0;
-  for (const auto& f : d.floes) fastest = std::max(fastest, f.velocity.norm());
+  for (const auto& f : scene::floes(d)) fastest = std::max(fastest, f.velocity.norm());
   const double v = args.params.get_real("impact_speed", fastest + std::sqrt(2.0 * args.scene.gravity.norm() * height),
                                         engine::Bounds::positive(),
                                         "impact speed the by-hand substep is checked at [m/s] (default: the fastest "
                                         "initial speed + free fall over the domain height)");
   const Materials materials = Materials::read(args);
-  const std::size_t first_floe = d.tanks.size() + d.solid_boxes.size();
   const int dim = args.scene.dimension;
   double limit = 1e300;
   std::string worst;
   // A floe's mass as build_particles makes it (density x its cells' volume, or `mass`).
-  auto mass_of = [&](const engine::FloeBox& f) {
+  auto mass_of = [&](const scene::Floe& f) {
     return f.mass > 0 ? f.mass : f.density * f.shape->particle_count(l0, dim) * std::pow(l0, dim);
   };
-  for (std::size_t i = 0; i < d.floes.size(); ++i) {
-    const auto& f = d.floes[i];
+  for (const auto& f : scene::floes(d)) {
     if (f.fixed) continue;  // a held floe does not move: it is the solid others land on
     const double face = f.shape->largest_face_particles(l0, dim);  // its stiffest contact: a whole face
     const double mass = mass_of(f);
     for (std::size_t b = 0; b < materials.body_count(); ++b) {
-      if (b == first_floe + i) continue;
-      const bool other_free = b >= first_floe && !d.floes[b - first_floe].fixed;
-      const double other = other_free ? mass_of(d.floes[b - first_floe]) : 0.0;
+      if (b == engine::as_size(f.body)) continue;
+      const scene::Floe* o = scene::floe_of_body(d, static_cast<engine::Index>(b));
+      const bool other_free = o && !o->fixed;
+      const double other = other_free ? mass_of(*o) : 0.0;
       const double reduced = other_free ? mass * other / (mass + other) : mass;
-      const double e = materials.pair(first_floe + i, b, other_free).modulus;
+      const double e = materials.pair(engine::as_size(f.body), b, other_free).modulus;
       const double t_c = hertz_contact_time(reduced * pair_depth(dim, l0) / face, 0.5 * l0, e, v);
       if (t_c / 100.0 < limit) limit = t_c / 100.0, worst = f.label;
     }

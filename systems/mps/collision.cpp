@@ -3,6 +3,7 @@
 
 #include "engine/store/core_components.hpp"
 #include "systems/common/parallel.hpp"
+#include "systems/components/particle_kind.hpp"
 
 namespace systems::mps {
 
@@ -26,7 +27,7 @@ void Collision::run(engine::StepContext& ctx) {
   auto pos = ctx.write<engine::Position>();
   auto vel = ctx.write<engine::Velocity>();
   auto du = ctx.write<CollisionVelocityChange>();
-  const auto fluid = ctx.range(engine::ParticleKind::Fluid);
+  const auto fluid = ctx.range(systems::ParticleKind::Fluid);
   const double d2 = distance_ * distance_;
   parallel_range(fluid.begin, fluid.end, [&](Index i) {
     const auto si = as_size(i);

@@ -3,6 +3,7 @@
 
 #include "engine/store/core_components.hpp"
 #include "systems/common/parallel.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <cmath>
 
@@ -28,7 +29,7 @@ void Correction::run(engine::StepContext& ctx) {
   const auto grad = ctx.read<PressureGradient>();
   auto pos = ctx.write<engine::Position>();
   auto vel = ctx.write<engine::Velocity>();
-  const auto fluid = ctx.range(engine::ParticleKind::Fluid);
+  const auto fluid = ctx.range(systems::ParticleKind::Fluid);
   const double k = dt / fluid_.density;
   const double keep = ctx.clock().time < settle_time_ ? std::exp(-dt / settle_tau_) : 1.0;
   const double v2 = parallel_sum(fluid.begin, fluid.end, [&](Index i) {
@@ -47,6 +48,7 @@ void Correction::run(engine::StepContext& ctx) {
   }
   const double mass = fluid_.density * std::pow(fluid_.kernel.l0, ctx.scene().dimension);
   ctx.report("kinetic_energy", 0.5 * mass * v2);
+  ctx.report("fluid_count", static_cast<double>(fluid.size()));
 }
 
 }  // namespace systems::mps

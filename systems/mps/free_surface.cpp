@@ -3,6 +3,7 @@
 
 #include "engine/store/core_components.hpp"
 #include "systems/common/parallel.hpp"
+#include "systems/components/particle_kind.hpp"
 
 namespace systems::mps {
 
@@ -22,8 +23,8 @@ void FreeSurface::run(engine::StepContext& ctx) {
   const auto nd = ctx.read<systems::NumberDensity>();
   auto surface = ctx.write<systems::FreeSurface>();
   const double n0 = fluid_.kernel.n0, limit = deviation_ * fluid_.kernel.l0;
-  const auto rows = ctx.range(engine::ParticleKind::Fluid, engine::ParticleKind::Wall);
-  const auto floe = ctx.range(engine::ParticleKind::FloeWall);
+  const auto rows = ctx.range(systems::ParticleKind::Fluid, systems::ParticleKind::Wall);
+  const auto floe = ctx.range(systems::ParticleKind::FloeWall);
   auto classify = [&](Index i) {
     const auto si = as_size(i);
     std::uint8_t s = 0;
@@ -39,7 +40,7 @@ void FreeSurface::run(engine::StepContext& ctx) {
   parallel_range(rows.begin, rows.end, classify);
   parallel_range(floe.begin, floe.end, classify);
 
-  const auto fluid = ctx.range(engine::ParticleKind::Fluid);
+  const auto fluid = ctx.range(systems::ParticleKind::Fluid);
   const double interior = parallel_sum(fluid.begin, fluid.end, [&](Index i) {
     return surface[as_size(i)] ? 0.0 : 1.0;
   });

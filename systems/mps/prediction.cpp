@@ -3,6 +3,7 @@
 
 #include "engine/store/core_components.hpp"
 #include "systems/common/parallel.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <cmath>
 
@@ -24,7 +25,7 @@ void Prediction::run(engine::StepContext& ctx) {
   auto pos = ctx.write<engine::Position>();
   auto vel = ctx.write<engine::Velocity>();
   auto acc = ctx.write<ExplicitAcceleration>();
-  const auto fluid = ctx.range(engine::ParticleKind::Fluid);
+  const auto fluid = ctx.range(systems::ParticleKind::Fluid);
   const double visc = fluid_.viscosity * fluid_.kernel.laplacian_factor();
   const auto& kernel = fluid_.kernel;
   const double re2 = kernel.re * kernel.re;

@@ -3,6 +3,7 @@
 
 #include "engine/store/core_components.hpp"
 #include "systems/common/parallel.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <Eigen/LU>
 
@@ -63,9 +64,9 @@ void PressureGradient::run(engine::StepContext& ctx) {
   const auto pos = ctx.read<engine::Position>();
   const auto p = ctx.read<Pressure>();
   auto grad = ctx.write<systems::PressureGradient>();
-  const auto fluid = ctx.range(engine::ParticleKind::Fluid);
-  const auto rows = ctx.range(engine::ParticleKind::Fluid, engine::ParticleKind::Wall);
-  const auto floe = ctx.range(engine::ParticleKind::FloeWall);
+  const auto fluid = ctx.range(systems::ParticleKind::Fluid);
+  const auto rows = ctx.range(systems::ParticleKind::Fluid, systems::ParticleKind::Wall);
+  const auto floe = ctx.range(systems::ParticleKind::FloeWall);
   const int dim = ctx.scene().dimension;
   const double n0 = fluid_.kernel.n0, l0 = fluid_.kernel.l0;
   if (!conservative_) {
@@ -74,7 +75,7 @@ void PressureGradient::run(engine::StepContext& ctx) {
     });
     return;
   }
-  const auto floe_all = ctx.range(engine::ParticleKind::FloeWall, engine::ParticleKind::FloeInner);
+  const auto floe_all = ctx.range(systems::ParticleKind::FloeWall, systems::ParticleKind::FloeInner);
   floe_share_.resize(as_size(fluid.size()));
   const double to_force = -volume_ * dim / n0;  // force on i = -V <grad P>_i
   parallel_range(fluid.begin, fluid.end, [&](Index i) {

@@ -3,13 +3,14 @@
 
 #include "engine/store/core_components.hpp"
 #include "systems/common/parallel.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <cmath>
 #include <chrono>
 
 namespace systems::mps {
 
-using engine::ParticleKind;
+using systems::ParticleKind;
 
 PressurePoisson::PressurePoisson(engine::SystemArgs& a) : fluid_(FluidParameters::read(a)) {
   auto& p = a.params;

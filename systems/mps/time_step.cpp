@@ -5,6 +5,7 @@
 #include "engine/store/core_components.hpp"
 #include "systems/common/kernel.hpp"
 #include "systems/common/parallel.hpp"
+#include "systems/components/particle_kind.hpp"
 
 namespace systems::mps {
 
@@ -54,7 +55,7 @@ std::string TimeStep::describe() const {
 void TimeStep::declare(engine::AccessList& a) const { a.read<engine::Velocity>().write<engine::Clock>(); }
 
 void TimeStep::run(engine::StepContext& ctx) {
-  const auto fluid = ctx.range(engine::ParticleKind::Fluid);
+  const auto fluid = ctx.range(systems::ParticleKind::Fluid);
   const auto vel = ctx.read<engine::Velocity>();
   const double vmax = std::sqrt(std::max(0.0, parallel_max(fluid.begin, fluid.end, [&](Index i) {
     return vel[as_size(i)].squaredNorm();

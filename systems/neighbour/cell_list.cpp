@@ -3,6 +3,7 @@
 
 #include "engine/core/error.hpp"
 #include "engine/store/core_components.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <fmt/format.h>
 
@@ -16,7 +17,7 @@
 
 namespace systems::neighbour {
 
-using engine::ParticleKind;
+using systems::ParticleKind;
 
 namespace {
 
@@ -215,7 +216,7 @@ void CellList::bin(engine::StepContext& ctx, bool current) {
     const auto id = ctx.read<engine::ParticleId>()[as_size(bad)];
     const Vec3& p = pos[as_size(bad)];
     ctx.fail("particle {} ({}) left the domain or is not finite: position ({:.5g}, {:.5g}, {:.5g}) m", id,
-             engine::to_string(ctx.layout().kind_of(static_cast<Index>(bad))), p.x(), p.y(), p.z());
+             ctx.layout().kind_name(ctx.layout().kind_of(static_cast<Index>(bad))), p.x(), p.y(), p.z());
   }
   // Counting sort of particles by cell (serial and stable: deterministic for any thread count).
   const std::size_t ncell = as_size(n_[0] * n_[1] * n_[2]);

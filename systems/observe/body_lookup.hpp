@@ -3,6 +3,7 @@
 /// @file Finding a free body (a floe) of the scene by its label, for the body observables.
 #include "engine/scene/scene.hpp"
 #include "engine/system/registry.hpp"
+#include "systems/scene/floe.hpp"
 
 #include <fmt/format.h>
 
@@ -11,16 +12,16 @@
 namespace systems::observe {
 
 /// Body index of the floe named by `key` in the observable's table (default: the first floe).
-/// Bodies are numbered as build_particles lays them out: tanks, solid boxes, then floes.
+/// (Each floe records its body when the particles are built.)
 inline engine::Index floe_body_index(engine::SystemArgs& a, std::string_view key, bool required = false) {
-  const auto& d = a.description;
-  if (d.floes.empty()) a.params.fail("type", "this observable needs a floe in the scene");
+  const auto& floes = scene::floes(a.description);
+  if (floes.empty()) a.params.fail("type", "this observable needs a floe in the scene");
   const std::string label = required ? a.params.require_string(key, "label of the floe")
-                                     : a.params.get_string(key, d.floes.front().label, "label of the floe (default: the first)");
+                                     : a.params.get_string(key, floes.front().label, "label of the floe (default: the first)");
   std::string known;
-  for (std::size_t i = 0; i < d.floes.size(); ++i) {
-    if (d.floes[i].label == label) return static_cast<engine::Index>(d.tanks.size() + d.solid_boxes.size() + i);
-    known += (i ? ", " : "") + d.floes[i].label;
+  for (std::size_t i = 0; i < floes.size(); ++i) {
+    if (floes[i].label == label) return floes[i].body;
+    known += (i ? ", " : "") + floes[i].label;
   }
   a.params.fail(key, fmt::format("no floe is labelled '{}' (floes: {})", label, known));
 }

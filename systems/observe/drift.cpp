@@ -3,13 +3,14 @@
 
 #include "engine/store/body_store.hpp"
 #include "systems/observe/body_lookup.hpp"
+#include "systems/scene/floe.hpp"
 
 namespace systems::observe {
 
 Drift::Drift(engine::SystemArgs& a) : name_(a.params.require_string("name", "")) {
   if (a.params.has("body")) body_ = floe_body_index(a, "body", true);
   // The start positions of the floes, as the scene places them.
-  for (const auto& f : a.description.floes) start_.push_back(f.centre);
+  for (const auto& f : scene::floes(a.description)) start_.push_back(f.centre);
 }
 
 void Drift::declare(engine::AccessList& a) const { a.read<engine::BodyStore>().write<engine::Observables>(); }

@@ -5,6 +5,7 @@
 #include "engine/store/core_components.hpp"
 #include "systems/common/kernel.hpp"
 #include "systems/common/parallel.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <cmath>
 
@@ -23,7 +24,7 @@ void FluidEnergy::declare(engine::AccessList& a) const {
 double FluidEnergy::energy(engine::StepContext& ctx) const {
   const auto pos = ctx.read<engine::Position>();
   const auto vel = ctx.read<engine::Velocity>();
-  const auto fluid = ctx.range(engine::ParticleKind::Fluid);
+  const auto fluid = ctx.range(systems::ParticleKind::Fluid);
   return particle_mass_ * mps::parallel_sum(fluid.begin, fluid.end, [&](engine::Index i) {
     const auto si = engine::as_size(i);
     return 0.5 * vel[si].squaredNorm() - gravity_.dot(pos[si]);

@@ -5,6 +5,8 @@
 #include "engine/store/core_components.hpp"
 #include "systems/components/mps.hpp"
 #include "systems/observe/surge_front.hpp"
+#include "systems/scene/fluid_block.hpp"
+#include "systems/scene/tank.hpp"
 
 #include <cmath>
 #include <limits>
@@ -13,7 +15,7 @@ namespace systems::observe {
 
 FrontArrival::FrontArrival(engine::SystemArgs& a)
     : name_(a.params.require_string("name", "")), l0_(a.scene.spacing), arrival_(std::numeric_limits<double>::quiet_NaN()) {
-  const auto& tanks = a.description.tanks;
+  const auto& tanks = scene::tanks(a.description);
   if (!a.params.has("wall_x") && tanks.empty()) a.params.fail("wall_x", "give the wall's x: the scene has no tank");
   wall_x_ = a.params.get_real("wall_x", tanks.empty() ? 0.0 : tanks.front().max.x(), {},
                               "x of the wall the front runs to [m] (default: the first tank's downstream end)");
@@ -29,7 +31,7 @@ FrontArrival::FrontArrival(engine::SystemArgs& a)
                                      "fewest fluid neighbours within r_e for a particle to count (not spray)");
   // The front starts at the edge of the water that is higher than the still layer (the
   // reservoir): the first crossing is interpolated from there.
-  for (const auto& b : a.description.fluid_blocks)
+  for (const auto& b : scene::fluid_blocks(a.description))
     if (b.max.z() > bed_z + still + l0_) last_x_ = std::max(last_x_, b.max.x());
 }
 

@@ -26,6 +26,7 @@ class MaxDisplacement final : public engine::SystemBase<MaxDisplacement> {
  private:
   std::vector<std::string> names_;
   std::vector<double> start_, max_;
+  std::vector<std::size_t> body_;  // each floe's body record
   int axis_ = 0;
   double t_end_ = 0.0;
 };

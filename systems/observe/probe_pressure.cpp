@@ -2,6 +2,7 @@
 #include "systems/observe/probe_pressure.hpp"
 
 #include "engine/store/core_components.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <Eigen/Dense>
 
@@ -9,7 +10,7 @@
 
 namespace systems::observe {
 
-using engine::ParticleKind;
+using systems::ParticleKind;
 
 ProbePressure::ProbePressure(engine::SystemArgs& a) : kernel_(mps::FluidParameters::read(a).kernel) {
   name_ = a.params.require_string("name", "");

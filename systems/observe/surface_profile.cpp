@@ -5,6 +5,8 @@
 #include "engine/store/core_components.hpp"
 #include "systems/components/mps.hpp"
 #include "systems/observe/fluid_neighbours.hpp"
+#include "systems/scene/tank.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -27,7 +29,7 @@ SurfaceProfile::SurfaceProfile(engine::SystemArgs& a) : l0_(a.scene.spacing) {
   if (!late.empty())
     fmt::print(stderr, "floe: note: {}: [{}] times: {} s after end_time = {} s: {} profile(s) will not be written\n",
                a.params.scene().file(), a.params.path(), fmt::join(late, ", "), a.description.end_time, late.size());
-  const auto& tanks = a.description.tanks;
+  const auto& tanks = scene::tanks(a.description);
   const double x0 = tanks.empty() ? 0.0 : tanks.front().min.x(), x1 = tanks.empty() ? 0.0 : tanks.front().max.x();
   if (tanks.empty() && !(a.params.has("x_min") && a.params.has("x_max")))
     a.params.fail("x_min", "give x_min and x_max: the scene has no tank");
@@ -50,7 +52,7 @@ void SurfaceProfile::run(engine::StepContext& ctx) {
   if (next_ >= times_.size() || t < times_[next_] - 1e-9) return;
   const auto pos = ctx.read<engine::Position>();
   const auto& inter = ctx.resource<Interactions>();
-  const auto fluid = ctx.range(engine::ParticleKind::Fluid);
+  const auto fluid = ctx.range(systems::ParticleKind::Fluid);
   const auto columns = static_cast<std::size_t>(std::ceil((x_max_ - x_min_) / l0_ - 1e-9));
   // Per column: heights of connected fluid (+1 as the flag) and of floe particles (0), which fill
   // the column like water so a floe riding on the water does not cut it.
@@ -65,7 +67,7 @@ void SurfaceProfile::run(engine::StepContext& ctx) {
     if (c == columns || fluid_neighbours(inter, si, fluid) < min_neighbours_) continue;
     heights[c].emplace_back(pos[si].z(), 1);
   }
-  for (auto kind : {engine::ParticleKind::FloeWall, engine::ParticleKind::FloeInner}) {
+  for (auto kind : {systems::ParticleKind::FloeWall, systems::ParticleKind::FloeInner}) {
     const auto r = ctx.range(kind);
     for (Index i = r.begin; i < r.end; ++i) {
       const auto si = as_size(i);

@@ -4,13 +4,14 @@
 #include "engine/store/core_components.hpp"
 #include "systems/common/parallel.hpp"
 #include "systems/observe/fluid_neighbours.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <cmath>
 #include <limits>
 
 namespace systems::observe {
 
-using engine::ParticleKind;
+using systems::ParticleKind;
 using mps::parallel_max;
 
 SurgeFront::SurgeFront(engine::SystemArgs& a) : l0_(a.scene.spacing) {

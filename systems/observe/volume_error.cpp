@@ -2,6 +2,7 @@
 #include "systems/observe/volume_error.hpp"
 
 #include "systems/common/parallel.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <cmath>
 
@@ -18,7 +19,7 @@ void VolumeError::declare(engine::AccessList& a) const {
 void VolumeError::run(engine::StepContext& ctx) {
   const auto nd = ctx.read<NumberDensity>();
   const auto surface = ctx.read<FreeSurface>();
-  const auto fluid = ctx.range(engine::ParticleKind::Fluid);
+  const auto fluid = ctx.range(systems::ParticleKind::Fluid);
   const double n0 = kernel_.n0;
   auto bulk = [&](std::size_t i) { return !surface[i] && nd[i] >= 0.5 * n0; };
   const double count = mps::parallel_sum(fluid.begin, fluid.end, [&](Index i) {

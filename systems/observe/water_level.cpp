@@ -4,6 +4,7 @@
 #include "engine/store/core_components.hpp"
 #include "systems/common/parallel.hpp"
 #include "systems/observe/fluid_neighbours.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <fmt/format.h>
 
@@ -32,7 +33,7 @@ void WaterLevel::declare(engine::AccessList& a) const {
 void WaterLevel::run(engine::StepContext& ctx) {
   const auto pos = ctx.read<engine::Position>();
   const auto& inter = ctx.resource<Interactions>();
-  const auto fluid = ctx.range(engine::ParticleKind::Fluid);
+  const auto fluid = ctx.range(systems::ParticleKind::Fluid);
   const double z = mps::parallel_max(fluid.begin, fluid.end, [&](Index i) {
     const auto si = as_size(i);
     if (std::abs(pos[si].x() - x_) > l0_ || (dim_ == 3 && std::abs(pos[si].y() - y_) > l0_)) return -1e300;

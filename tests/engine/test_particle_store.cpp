@@ -12,6 +12,14 @@
 using namespace engine;
 
 namespace {
+// The engine's store knows kinds only by number and name; a test enumeration stands for the
+// systems' ParticleKind.
+enum class TestKind : std::uint8_t { A, B, C, D, E };
+void set_counts(ParticleStore& s, const std::vector<Index>& counts) {
+  std::vector<std::string> names;
+  for (std::size_t k = 0; k < counts.size(); ++k) names.push_back("kind" + std::to_string(k));
+  s.set_layout(names, counts);
+}
 struct Scratch : Component<double> {
   static constexpr std::string_view kName = "scratch";
   static constexpr std::string_view kUnits = "1";
@@ -20,23 +28,25 @@ struct Scratch : Component<double> {
 
 TEST_CASE("ParticleStore.kinds_are_contiguous_ranges_in_kind_order") {
   ParticleStore s;
-  s.set_layout({3, 2, 4, 1, 1});
+  set_counts(s, {3, 2, 4, 1, 1});
   CHECK(s.size() == 11);
-  CHECK(s.range(ParticleKind::Fluid).begin == 0);
-  CHECK(s.range(ParticleKind::Fluid).end == 3);
-  CHECK(s.range(ParticleKind::Wall).begin == 3);
-  CHECK(s.range(ParticleKind::Dummy).end == 9);
-  CHECK(s.range(ParticleKind::FloeWall).begin == 9);
-  CHECK(s.range(ParticleKind::FloeInner).end == 11);
-  CHECK(s.range(ParticleKind::Fluid, ParticleKind::Wall).size() == 5);
-  CHECK(s.kind_of(4) == ParticleKind::Wall);
-  CHECK(s.kind_of(10) == ParticleKind::FloeInner);
+  CHECK(s.range(TestKind::A).begin == 0);
+  CHECK(s.range(TestKind::A).end == 3);
+  CHECK(s.range(TestKind::B).begin == 3);
+  CHECK(s.range(TestKind::C).end == 9);
+  CHECK(s.range(TestKind::D).begin == 9);
+  CHECK(s.range(TestKind::E).end == 11);
+  CHECK(s.range(TestKind::A, TestKind::B).size() == 5);
+  CHECK(s.kind_of(4) == 1);
+  CHECK(s.kind_of(10) == 4);
+  CHECK(s.kind_count() == 5);
+  CHECK(s.kind_name(3) == "kind3");
 }
 
 TEST_CASE("ParticleStore.columns_are_declared_once_and_sized_with_the_store") {
   ParticleStore s;
   auto& a = s.declare<Scratch>();
-  s.set_layout({5, 0, 0, 0, 0});
+  set_counts(s, {5, 0, 0, 0, 0});
   CHECK(&a == &s.column<Scratch>());
   CHECK(s.column<Scratch>().size() == 5);
   CHECK(s.column<Position>().size() == 5);  // declared on first use, at the store's size
@@ -44,7 +54,7 @@ TEST_CASE("ParticleStore.columns_are_declared_once_and_sized_with_the_store") {
 
 TEST_CASE("ParticleStore.permute_reorders_every_column_inside_the_range_only") {
   ParticleStore s;
-  s.set_layout({4, 2, 0, 0, 0});
+  set_counts(s, {4, 2, 0, 0, 0});
   auto& id = s.column<ParticleId>();
   auto& x = s.column<Scratch>();
   for (int i = 0; i < 6; ++i) id[static_cast<std::size_t>(i)] = i, x[static_cast<std::size_t>(i)] = 10.0 * i;
@@ -66,7 +76,7 @@ TEST_CASE("ParticleStore.permute_in_place_equals_a_gather_for_any_cycle_structur
     if (trial == 1) std::rotate(perm.begin(), perm.begin() + 1, perm.end());  // one cycle of n
     if (trial > 1) std::shuffle(perm.begin(), perm.end(), rng);
     ParticleStore s;
-    s.set_layout({static_cast<Index>(begin + n + 3), 0, 0, 0, 0});
+    set_counts(s, {static_cast<Index>(begin + n + 3), 0, 0, 0, 0});
     auto& x = s.column<Scratch>();
     auto& p = s.column<Position>();
     for (std::size_t i = 0; i < x.size(); ++i) x[i] = 1.5 * static_cast<double>(i), p[i] = Vec3(1.0 * i, 2.0 * i, -1.0 * i);

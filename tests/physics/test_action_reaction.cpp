@@ -14,6 +14,7 @@
 #include "engine/store/body_store.hpp"
 #include "engine/store/core_components.hpp"
 #include "tests/support/scene_runner.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <doctest/doctest.h>
 #include <fmt/format.h>
@@ -102,7 +103,7 @@ friction = 0.412
                                     over);
     const auto& body = sim->resources().get<engine::BodyStore>().bodies.back();
     const auto& vel = sim->store().column<engine::Velocity>();
-    const auto fluid = sim->store().range(engine::ParticleKind::Fluid);
+    const auto fluid = sim->store().range(systems::ParticleKind::Fluid);
     const double m_fluid = 1000.0 * 0.005 * 0.005;  // per metre of depth
     auto momentum = [&] {
       engine::Vec3 p = body.mass * body.velocity;

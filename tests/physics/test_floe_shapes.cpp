@@ -9,6 +9,7 @@
 #include "systems/common/wall_normals.hpp"
 #include "tests/support/damped_hertz.hpp"
 #include "tests/support/scene_runner.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <doctest/doctest.h>
 #include <fmt/format.h>
@@ -95,7 +96,7 @@ TEST_CASE("FloeShapes.cylinder_caps_are_flat_faces_and_the_rim_normals_point_out
   double abs_ax = 0, ymin = 1e300, ymax = -1e300;
   for (auto i : disc.particles) {
     const auto k = static_cast<std::size_t>(i);
-    if (static_cast<engine::ParticleKind>(kind[k]) != engine::ParticleKind::FloeWall) continue;
+    if (static_cast<systems::ParticleKind>(kind[k]) != systems::ParticleKind::FloeWall) continue;
     ++walls;
     closed += area[k];
     abs_ax += std::abs(area[k].x());

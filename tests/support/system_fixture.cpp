@@ -2,8 +2,10 @@
 #include "tests/support/system_fixture.hpp"
 
 #include "engine/store/core_components.hpp"
+#include "systems/scene/floe.hpp"
 #include "systems/shapes/cuboid.hpp"
 #include "tests/support/scene_runner.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <fmt/format.h>
 
@@ -37,7 +39,7 @@ SystemFixture::SystemFixture(int dimension, double spacing, const std::string& s
 SystemFixture::~SystemFixture() = default;
 
 engine::Body& SystemFixture::add_floe(const std::string& label, const engine::Vec3& centre, double mass, const engine::Vec3& size) {
-  engine::FloeBox f;
+  systems::scene::Floe f;
   f.label = label, f.centre = centre, f.mass = mass;
   // The shape reads its `size` as from a scene table (so systems that ask for it get a cuboid).
   const std::string edges = desc_.info.dimension == 2 ? fmt::format("[{}, {}]", size.x(), size.z())
@@ -46,28 +48,33 @@ engine::Body& SystemFixture::add_floe(const std::string& label, const engine::Ve
   engine::ConfigTable table(cfg, &cfg->root(), "", "");
   engine::FloeShapeArgs args{table, desc_.info};
   f.shape = std::make_shared<systems::shapes::Cuboid>(args);
-  f.table_index = desc_.floes.size();
-  desc_.floes.push_back(f);
+  auto* floes = desc_.find<systems::scene::Floes>();
+  if (!floes) floes = static_cast<systems::scene::Floes*>(
+                  desc_.primitives.emplace_back(std::make_shared<systems::scene::Floes>()).get());
+  f.table_index = floes->floes.size();
+  f.body = static_cast<engine::Index>(bodies().bodies.size());
+  floes->floes.push_back(f);
   engine::Body b;
   b.label = label, b.motion = engine::BodyMotion::Free, b.mass = mass, b.com = centre;
   b.loads.assign(bodies().channels.size(), engine::BodyLoad{});
+  desc_.bodies.push_back({fmt::format("floe '{}'", label), ""});
   bodies().bodies.push_back(std::move(b));
   return bodies().bodies.back();
 }
 
 void SystemFixture::set_particles(const std::vector<FixtureParticle>& particles) {
   if (!systems_.empty()) throw std::logic_error("SystemFixture: lay the particles out before adding a system");
-  std::array<engine::Index, engine::kParticleKindCount> count{};
+  std::vector<engine::Index> count(systems::kParticleKindCount, 0);
   for (const auto& p : particles) ++count[static_cast<std::size_t>(p.kind)];
-  store_.set_layout(count);
+  store_.set_layout(systems::particle_kind_names(), count);
   auto& pos = store_.declare<engine::Position>();
   auto& vel = store_.declare<engine::Velocity>();
   auto& kind = store_.declare<engine::Kind>();
   auto& bid = store_.declare<engine::BodyId>();
   auto& pid = store_.declare<engine::ParticleId>();
   auto& off = store_.declare<engine::BodyOffset>();
-  std::array<engine::Index, engine::kParticleKindCount> next{};
-  for (std::size_t k = 0; k < engine::kParticleKindCount; ++k) next[k] = store_.range(static_cast<engine::ParticleKind>(k)).begin;
+  std::vector<engine::Index> next(systems::kParticleKindCount, 0);
+  for (std::size_t k = 0; k < systems::kParticleKindCount; ++k) next[k] = store_.range(static_cast<systems::ParticleKind>(k)).begin;
   for (auto& b : bodies().bodies) b.particles.clear();
   for (const auto& p : particles) {
     const auto i = static_cast<std::size_t>(next[static_cast<std::size_t>(p.kind)]++);

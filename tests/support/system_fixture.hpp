@@ -14,6 +14,7 @@
 /// resources the engine would give them (every declared one created before setup()).
 #include "engine/run/simulation.hpp"
 #include "engine/scene/scene.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <memory>
 #include <string>
@@ -23,7 +24,7 @@ namespace floe_test {
 
 struct FixtureParticle {
   engine::Vec3 r = engine::Vec3::Zero(), u = engine::Vec3::Zero();
-  engine::ParticleKind kind = engine::ParticleKind::Fluid;
+  systems::ParticleKind kind = systems::ParticleKind::Fluid;
   engine::Index body = -1;
   engine::Vec3 offset = engine::Vec3::Zero();  ///< in the body frame (floes)
 };
@@ -35,7 +36,7 @@ class SystemFixture {
                 engine::Vec3 gravity = engine::Vec3(0, 0, -9.81));
   ~SystemFixture();
 
-  /// A free floe: a body record after the others and its FloeBox (label, centre; a cuboid
+  /// A free floe: a body record after the others and its scene::Floe (label, centre; a cuboid
   /// `size` for systems that ask for the shape) in the description.
   engine::Body& add_floe(const std::string& label, const engine::Vec3& centre, double mass,
                          const engine::Vec3& size = engine::Vec3::Constant(0.03));

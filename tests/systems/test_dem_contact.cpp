@@ -15,6 +15,7 @@
 #include "systems/components/dem.hpp"
 #include "systems/dem/contact_force.hpp"
 #include "tests/support/scene_runner.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <doctest/doctest.h>
 #include <fmt/format.h>
@@ -23,6 +24,7 @@
 #include <map>
 
 using namespace engine;
+using systems::ParticleKind;
 
 namespace {
 

@@ -84,6 +84,7 @@ TEST_CASE("Observers.water_level_and_surge_front_read_a_still_column_anywhere_in
 #include "systems/common/kernel.hpp"
 #include "systems/components/mps.hpp"
 #include "tests/support/system_fixture.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <cmath>
 
@@ -250,7 +251,7 @@ TEST_CASE("Observers.draft_is_the_water_level_at_the_gauge_minus_the_floes_botto
     for (int k = 0; k < 3; ++k) {
       const Vec3 o((i - 2.5) * l0, 0.0, (k - 1.0) * l0);
       particles.push_back({Vec3(0.15, 0.0, 0.06) + o, Vec3::Zero(),
-                           k == 1 && i > 0 && i < 5 ? engine::ParticleKind::FloeInner : engine::ParticleKind::FloeWall, 0, o});
+                           k == 1 && i > 0 && i < 5 ? systems::ParticleKind::FloeInner : systems::ParticleKind::FloeWall, 0, o});
     }
   f.set_particles(particles);
   f.add("neighbour/cell_list");

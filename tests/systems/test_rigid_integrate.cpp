@@ -6,6 +6,7 @@
 #include "engine/store/core_components.hpp"
 #include "systems/register_builtin.hpp"
 #include "tests/support/scene_runner.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <doctest/doctest.h>
 #include <fmt/format.h>
@@ -13,6 +14,7 @@
 #include <Eigen/LU>
 
 using namespace engine;
+using systems::ParticleKind;
 
 namespace {
 std::string floe_scene(const std::string& floes, const std::string& gravity = "[0.0, 0.0, 0.0]") {

@@ -144,7 +144,7 @@ int main(int argc, char** argv) {
   keys->add_option("scene", scene, "scene file (.toml)")->required();
   keys->add_option("--set", overrides, "override a scene key, KEY=VALUE");
 
-  auto* list = app.add_subcommand("systems", "list the registered systems and floe shapes");
+  auto* list = app.add_subcommand("systems", "list the registered systems, floe shapes and scene primitives");
 
   std::string system_name;
   auto* describe = app.add_subcommand("describe", "one system: phase, doc, parameters (type, bounds, default), reads, writes");
@@ -180,6 +180,8 @@ int main(int argc, char** argv) {
     for (const auto& e : registry.entries()) fmt::print("{:<26} [{}] {}\n", e.name, engine::to_string(e.phase), e.doc);
     fmt::print("\nfloe shapes ([[floe]] shape = \"...\"):\n");
     for (const auto& e : registry.floe_shapes()) fmt::print("{:<26} {}\n", e.name, e.doc);
+    fmt::print("\nscene primitives ([[<name>]] tables, read and built in this order):\n");
+    for (const auto& e : registry.primitives()) fmt::print("{:<26} {}\n", e.name, e.doc);
     return 0;
   }
 

@@ -1,0 +1,275 @@
+// SPDX-License-Identifier: MIT
+#include "systems/scene/floe.hpp"
+
+#include "engine/system/registry.hpp"
+#include "systems/scene/fluid_block.hpp"
+#include "systems/scene/lattice.hpp"
+#include "systems/components/particle_kind.hpp"
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+
+namespace systems::scene {
+
+using engine::Bounds;
+using engine::ConfigTable;
+using engine::Mat3;
+
+void Floes::read(ConfigTable& root, engine::SceneDescription& d, const engine::SystemRegistry& registry) {
+  const int dim = d.info.dimension;
+  const auto& blocks = fluid_blocks(d);
+  // What a floe and an array of floes share: shape, mass, material, initial motion.
+  auto read_floe_body = [&](ConfigTable& t, Floe& f) {
+    f.shape_name = t.get_string("shape", "cuboid", "shape of the floe: a registered floe shape, which reads its own size keys "
+                                                   "(\"cuboid\": size; \"cylinder\": radius, height)");
+    engine::FloeShapeArgs shape_args{t, d.info};
+    f.shape = registry.create_floe_shape(f.shape_name, shape_args);
+    const auto density = t.optional_real("density", Bounds::positive(), "density of the floe [kg/m^3]");
+    const auto mass = t.optional_real("mass", Bounds::positive(), "mass of one floe [kg] (3D; per metre of depth in 2D)");
+    if (density.has_value() == mass.has_value()) t.fail("density", "give exactly one of density and mass");
+    f.density = density.value_or(0.0), f.mass = mass.value_or(0.0);
+    f.material = t.require_string("material", "name of its [material.<name>] table");
+    f.velocity = t.get_vector("velocity", dim, Vec3::Zero(), "initial velocity of the centre of mass [m/s]");
+    f.angular_velocity = t.get_vector("angular_velocity", 3, Vec3::Zero(), "initial angular velocity [rad/s]");
+    if (dim == 2 && (f.angular_velocity.x() != 0.0 || f.angular_velocity.z() != 0.0))
+      t.fail("angular_velocity", "a 2D floe can only turn about y: give [0, w, 0]");
+  };
+  // Where a floe starts: `centre` (dim components), or, with `waterline` and `draft_ratio`, the
+  // horizontal position only, the height following from floating at that draft. The bottom is
+  // put on the nearest plane of the fluid lattice (k l0 above the lowest fluid block), so the
+  // water under the floe is packed like the water around it and the floe starts without a gap.
+  const double l0 = d.info.spacing;
+  auto read_centre = [&](ConfigTable& t, const Floe& f) -> Vec3 {
+    const auto waterline = t.optional_real("waterline", {}, "z of the still-water surface the floe floats in at t = 0 [m]; "
+                                                            "with it, `centre` gives the horizontal position only");
+    if (!waterline) return t.require_vector("centre", dim, "centre of the cuboid [m]");
+    const double ratio = t.require_real("draft_ratio", Bounds::open_closed(0.0, 1.0),
+                                        "fraction of the floe's height below the waterline at t = 0 (its density over the "
+                                        "water's, Archimedes: 0.868 for polypropylene in fresh water)");
+    const auto c = t.get_real_list("centre", {}, {}, "horizontal position of the centre [m] (x, y; x in 2D)");
+    if (c.size() != engine::as_size(dim - 1))
+      t.fail("centre", fmt::format("with `waterline` give the horizontal position only: {} number{}", dim - 1, dim == 2 ? "" : "s"));
+    const double height = f.shape->extent(l0, dim).z();
+    double bottom = *waterline - ratio * height;
+    if (!blocks.empty()) {
+      double z0 = blocks.front().min.z();
+      for (const auto& b : blocks) z0 = std::min(z0, b.min.z());
+      bottom = z0 + std::round((bottom - z0) / l0) * l0;
+    }
+    const Vec3 centre(c[0], dim == 2 ? 0.0 : c[1], bottom + 0.5 * height);
+    d.notes.push_back(fmt::format("{}: bottom at z = {:.5g} m, draft {:.4g} m (Archimedes {:.4g} m; the bottom sits on the "
+                                  "fluid lattice)",
+                                  t.path(), bottom, *waterline - bottom, ratio * height));
+    return centre;
+  };
+  for (auto& t : root.tables("floe", "free rigid cuboids made of particles (ice floes)")) {
+    Floe f;
+    f.label = engine::checked_name(t, "label", t.get_string("label", fmt::format("floe{}", floes.size()), "name of the floe (output column `label`)"));
+    for (const auto& o : floes)
+      if (o.label == f.label)
+        t.fail("label", fmt::format("'{}' is the label of another floe already: every floe needs its own (its output columns "
+                                    "and observables are named by it)",
+                                    f.label));
+    read_floe_body(t, f);
+    f.centre = read_centre(t, f);
+    f.rotation_deg = t.get_vector("rotation_deg", 3, Vec3::Zero(), "rotation about x, then y, then z (fixed axes) [deg]");
+    if (dim == 2 && (f.rotation_deg.x() != 0.0 || f.rotation_deg.z() != 0.0))
+      t.fail("rotation_deg", "a 2D floe can only turn about y: give [0, angle, 0]");
+    if (t.has("waterline") && f.rotation_deg != Vec3::Zero())
+      t.fail("rotation_deg", "a floe placed by `waterline` floats level: leave rotation_deg out or give `centre` in full");
+    f.fixed = t.get_bool("fixed", false, "hold the floe in place: the fluid's force on it is computed, it does not move");
+    f.from_array = false, f.table_index = floes.size();
+    floes.push_back(f);
+  }
+  // Rows (across, y) x columns (along, x) of equal floes with equal gaps, as in the experiment.
+  // The spacing of the centres is the floe's size *on the lattice* plus the gap, so the gap
+  // survives the rounding of the size to whole particles at any l0. Labels: a letter per row
+  // (A at the smallest y), a number per column (1 at the smallest x, the most upstream).
+  std::size_t array_index = 0;
+  for (auto& t : root.tables("floe_array", "rows x columns of equal floes separated by gaps (the experiment's arrays)")) {
+    Floe f;
+    read_floe_body(t, f);
+    const long rows = t.get_int("rows", 1, Bounds::closed(1, 26), "floes across the tank (y), labelled A, B, ...");
+    const long cols = t.get_int("columns", 1, Bounds::closed(1, 1000), "floes along the tank (x), numbered 1, 2, ...");
+    if (dim == 2 && rows != 1) t.fail("rows", "a 2D array has one row");
+    const std::string first_row = t.get_string("first_row", "A", "letter of the first row (a 2D section through the "
+                                                                  "middle row of a 3D array: \"B\")");
+    if (first_row.size() != 1 || first_row[0] < 'A' || first_row[0] + rows - 1 > 'Z')
+      t.fail("first_row", "one capital letter, leaving a letter for every row");
+    const double gap = t.require_real("gap", Bounds::positive(), "clear gap between neighbouring floes [m]");
+    const double gap_y = t.get_real("gap_across", gap, Bounds::positive(), "gap between rows if it differs [m]");
+    const std::string prefix = t.get_string("label_prefix", "", "text put before every label (e.g. \"ice_\")");
+    if (!prefix.empty()) engine::checked_name(t, "label_prefix", prefix);
+    // The floes' edges are whole particles; where rounding would make the array longer than the
+    // region it must fit in (the reservoir), each floe loses particles along that axis.
+    auto fit_axis = [&](const char* key, int axis, long count, double gap_here) {
+      long n = f.shape->particles_along(axis, l0);
+      const auto range = t.get_real_list(key, {}, {}, "the array must fit between these two coordinates [m] (the "
+                                                      "reservoir); floes lose particles along this axis until it does");
+      if (range.empty()) return n;
+      if (range.size() != 2 || !(range[1] > range[0])) t.fail(key, "two coordinates, the lower first");
+      if (!f.shape->with_particles_along(axis, n, l0))
+        t.fail(key, fmt::format("shape \"{}\" cannot be shortened to fit; accepted with shape = \"cuboid\" only", f.shape_name));
+      const double room = range[1] - range[0] - static_cast<double>(count - 1) * gap_here;
+      const long n0 = n;
+      while (n > 3 && static_cast<double>(count * n) * l0 > room) --n;
+      if (n != n0)
+        d.notes.push_back(fmt::format("{}: floes {} particles ({:.4g} m) along {} instead of {}, to fit `{}`", t.path(), n,
+                                      static_cast<double>(n) * l0, "xyz"[axis], n0, key));
+      return n;
+    };
+    for (int axis = 0; axis < dim - 1; ++axis) {
+      const long n = fit_axis(axis == 0 ? "fit_x" : "fit_y", axis, axis == 0 ? cols : rows, axis == 0 ? gap : gap_y);
+      if (n != f.shape->particles_along(axis, l0)) f.shape = f.shape->with_particles_along(axis, n, l0);
+    }
+    const Vec3 centre = read_centre(t, f);
+    const Vec3 footprint = f.shape->extent(l0, dim);
+    const double pitch_x = footprint.x() + gap, pitch_y = dim == 2 ? 0.0 : footprint.y() + gap_y;
+    // Per-floe shifts from the even spacing (the experiment's hand-placed blocks; ensembles vary
+    // them): one row per floe in label order A1, A2, ..., B1, ...
+    const auto offsets = t.get_rows("offsets", dim == 2 ? 1 : 2, dim == 2 ? "dx" : "dx, dy",
+                                    "shift of each floe from the even spacing [m], one row per floe in label order "
+                                    "(A1, A2, ..., B1, ...); floes must still not touch");
+    if (!offsets.empty() && offsets.size() != engine::as_size(rows * cols))
+      t.fail("offsets", fmt::format("has {} rows; the array has {} x {} = {} floes, one row each", offsets.size(), rows, cols,
+                                    rows * cols));
+    for (long r = 0; r < rows; ++r)
+      for (long c = 0; c < cols; ++c) {
+        Floe g = f;
+        g.label = prefix + std::string(1, static_cast<char>(first_row[0] + r)) + std::to_string(c + 1);
+        g.centre = centre + Vec3((static_cast<double>(c) - 0.5 * static_cast<double>(cols - 1)) * pitch_x,
+                                 (static_cast<double>(r) - 0.5 * static_cast<double>(rows - 1)) * pitch_y, 0.0);
+        if (!offsets.empty()) {
+          const auto& o = offsets[engine::as_size(r * cols + c)];
+          g.centre += Vec3(o[0], dim == 2 ? 0.0 : o[1], 0.0);
+        }
+        for (const auto& o : floes)
+          if (o.label == g.label) t.fail("label_prefix", fmt::format("floe label '{}' is used twice; give a label_prefix", g.label));
+        g.from_array = true, g.table_index = array_index;
+        floes.push_back(g);
+      }
+    ++array_index;
+  }
+}
+
+double Floes::particle_count(const engine::SceneInfo& scene) const {
+  double count = 0.0;
+  for (const auto& f : floes) count += f.shape->particle_count(scene.spacing, scene.dimension);
+  return count;
+}
+
+void Floes::build(engine::SceneLayout& layout) {
+  auto& d = layout.description;
+  auto& bodies = layout.bodies;
+  const int dim = d.info.dimension;
+  const double l0 = d.info.spacing;
+  // Free rigid bodies: their shape's lattice in the body frame, shell = floe wall, inside = floe inner.
+  struct FloeFrame {
+    Vec3 centre;
+    Mat3 rotation;
+    const engine::FloeShape* shape;
+    std::string label;
+  };
+  std::vector<FloeFrame> frames;
+  auto single_floe_tables = layout.root.tables("floe", "");
+  auto floe_array_tables = layout.root.tables("floe_array", "");
+  auto floe_table = [&](const Floe& f) -> ConfigTable& {
+    return f.from_array ? floe_array_tables[f.table_index] : single_floe_tables[f.table_index];
+  };
+  const std::size_t first_point = layout.solid.size();
+  const std::size_t solids_before = layout.obstacles.size();  // what the floes must clear
+  const engine::Index first_floe_body = static_cast<engine::Index>(bodies.bodies.size());
+  for (auto& f : floes) {
+    f.body = static_cast<engine::Index>(bodies.bodies.size());  // added below, once its particles are known
+    engine::Body b;
+    b.label = f.label;
+    b.motion = f.fixed ? engine::BodyMotion::Fixed : engine::BodyMotion::Free;
+    b.material = f.material;
+    const Eigen::Quaterniond q = Eigen::AngleAxisd(f.rotation_deg.z() * M_PI / 180.0, Vec3::UnitZ()) *
+                                 Eigen::AngleAxisd(f.rotation_deg.y() * M_PI / 180.0, Vec3::UnitY()) *
+                                 Eigen::AngleAxisd(f.rotation_deg.x() * M_PI / 180.0, Vec3::UnitX());
+    b.orientation = q.normalized();
+    const Mat3 rot = b.orientation.toRotationMatrix();
+    const Vec3 extent = f.shape->extent(l0, dim);
+    for (int a = 0; a < 3; ++a) {
+      const long across = std::lround(extent[a] / l0);
+      if (!(dim == 2 && a == 1) && across < 3)
+        floe_table(f).fail(f.shape_name == "cuboid" ? "size" : "shape",
+                           fmt::format("floe '{}' is only {} particle(s) across along {} at l0 = {} m; a floe needs at least 3 "
+                                       "(a wall shell around inner particles): use a smaller spacing",
+                                       f.label, across, "xyz"[a], l0));
+    }
+    const engine::ShapeLattice lattice = f.shape->lattice(l0, dim);
+    const double cells = static_cast<double>(lattice.offset.size());
+    const double volume = cells * std::pow(l0, dim);
+    b.mass = f.mass > 0.0 ? f.mass : f.density * volume;
+    const double mp = b.mass / cells;
+    for (std::size_t k = 0; k < lattice.offset.size(); ++k) {
+      const Vec3& o = lattice.offset[k];  // centred on the CM
+      // Each particle stands for its cubic cell: point inertia + the cell's own (l0^2 / 6),
+      // which makes the sum the exact inertia of the union of the cells.
+      b.inertia_body += mp * ((o.squaredNorm() + l0 * l0 / 6.0) * Mat3::Identity() - o * o.transpose());
+      layout.solid.push_back({f.centre + rot * o, f.velocity + f.angular_velocity.cross(rot * o),
+                              lattice.shell[k] ? ParticleKind::FloeWall : ParticleKind::FloeInner, f.body});
+      layout.solid.back().offset = o;
+    }
+    b.com = f.centre;
+    b.velocity = f.velocity;
+    b.angular_velocity = f.angular_velocity;
+    b.angular_momentum = b.inertia_world() * f.angular_velocity;
+    d.notes.push_back(fmt::format("floe '{}': {} on the lattice, {} particles, mass {:.4g} kg{}", f.label,
+                                  f.shape->describe(l0, dim), lattice.offset.size(), b.mass, dim == 2 ? " per m" : ""));
+    frames.push_back({f.centre, rot, f.shape.get(), f.label});
+    layout.add_body(std::move(b), fmt::format("floe '{}'", f.label));
+  }
+  auto inside_floe = [l0, dim](const Vec3& r, const FloeFrame& fr) {
+    return fr.shape->near(fr.rotation.transpose() * (r - fr.centre), kOverlapFraction * l0, l0, dim);
+  };
+  // Floes must not overlap each other or leave a tank's interior at the start.
+  for (std::size_t pi = first_point; pi < layout.solid.size(); ++pi) {
+    const auto& p = layout.solid[pi];
+    if (p.kind != engine::kind_number(ParticleKind::FloeWall)) continue;
+    const engine::Body& b = bodies.bodies[engine::as_size(p.body)];
+    auto& table = floe_table(floes[engine::as_size(p.body - first_floe_body)]);
+    for (std::size_t k = 0; k < frames.size(); ++k)
+      if (frames[k].label != b.label && inside_floe(p.r, frames[k]))
+        table.fail("centre", fmt::format("floes '{}' and '{}' overlap at the start (particles closer than {:.2g} l0); "
+                                         "move them apart",
+                                         b.label, frames[k].label, kOverlapFraction));
+    for (const auto& k : layout.interiors) {
+      bool in = true;
+      for (int a = 0; a < 3; ++a) {
+        if (dim == 2 && a == 1) continue;
+        const double lo = k.min[a] + 0.5 * l0 - 1e-9, hi = k.max[a] - 0.5 * l0 + 1e-9;
+        if (p.r[a] < lo || (p.r[a] > hi && !(a == 2 && k.open_top))) in = false;
+      }
+      if (!in)
+        table.fail("centre", fmt::format("floe '{}' reaches outside the interior of tank '{}' at ({:.4g}, {:.4g}, {:.4g}) m",
+                                         b.label, k.label, p.r.x(), p.r.y(), p.r.z()));
+    }
+    // Nor start inside a solid box (a gate): its particles and the floe's would overlap.
+    for (std::size_t si = 0; si < solids_before; ++si)
+      if (layout.obstacles[si].covers(p.r))
+        table.fail("centre", fmt::format("floe '{}' overlaps {} at the start (particles closer than {:.2g} l0) "
+                                         "at ({:.4g}, {:.4g}, {:.4g}) m; move it clear",
+                                         b.label, layout.obstacles[si].what, kOverlapFraction, p.r.x(), p.r.y(), p.r.z()));
+  }
+  // The fluid lattice leaves a hole for every floe.
+  for (const auto& fr : frames)
+    layout.obstacles.push_back({fmt::format("floe '{}'", fr.label), [fr, inside_floe](const Vec3& r) { return inside_floe(r, fr); }});
+}
+
+const std::vector<Floe>& floes(const engine::SceneDescription& d) {
+  static const std::vector<Floe> none;
+  const auto* p = d.find<Floes>();
+  return p ? p->floes : none;
+}
+
+const Floe* floe_of_body(const engine::SceneDescription& d, engine::Index body) {
+  for (const auto& f : floes(d))
+    if (f.body == body) return &f;
+  return nullptr;
+}
+
+}  // namespace systems::scene

@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// @file `[[floe]]` and `[[floe_array]]`: free rigid bodies (ice floes) made of particles. A
+/// floe's shape (a registered FloeShape: cuboid, cylinder) lays its particles on the lattice of
+/// the body frame; the shell are floe-wall particles, the inside floe-inner ones (paper Fig. 5).
+/// Its mass comes from `density` or `mass`; its inertia tensor from its particles: each stands
+/// for its cubic cell, so the sum is the exact inertia of the union of the cells. An array is
+/// rows x columns of equal floes separated by gaps, as the experiment arranged them.
+#include "engine/scene/floe_shape.hpp"
+#include "engine/scene/primitive.hpp"
+#include "engine/scene/scene.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace systems::scene {
+
+struct Floe {
+  std::string label, material;
+  std::string shape_name = "cuboid";               ///< the `shape` key: a registered FloeShape
+  std::shared_ptr<const engine::FloeShape> shape;  ///< its size keys, read from the floe's table
+  engine::Vec3 centre = engine::Vec3::Zero();
+  engine::Vec3 rotation_deg = engine::Vec3::Zero();  ///< about x, then y, then z (fixed axes) [degrees]
+  double density = 0.0, mass = 0.0;                  ///< one of them is given
+  engine::Vec3 velocity = engine::Vec3::Zero(), angular_velocity = engine::Vec3::Zero();
+  bool fixed = false;           ///< held in place: it feels the fluid but does not move
+  bool from_array = false;      ///< declared by a [[floe_array]] (else a [[floe]])
+  std::size_t table_index = 0;  ///< which one, for messages
+  engine::Index body = -1;      ///< its body record (set when the particles are built)
+};
+
+class Floes final : public engine::ScenePrimitive {
+ public:
+  static constexpr const char* kName = "floe";
+  void read(engine::ConfigTable& root, engine::SceneDescription& d, const engine::SystemRegistry& registry) override;
+  double particle_count(const engine::SceneInfo& scene) const override;
+  void build(engine::SceneLayout& layout) override;
+
+  std::vector<Floe> floes;  ///< the [[floe]] tables, then every floe of each [[floe_array]]
+};
+
+/// The scene's floes (none when the registry has no such primitive).
+const std::vector<Floe>& floes(const engine::SceneDescription& d);
+/// The floe whose body record is `body`, or null.
+const Floe* floe_of_body(const engine::SceneDescription& d, engine::Index body);
+
+}  // namespace systems::scene

@@ -1,0 +1,139 @@
+// SPDX-License-Identifier: MIT
+#include "systems/scene/solid_box.hpp"
+
+#include "systems/scene/lattice.hpp"
+#include "systems/components/particle_kind.hpp"
+
+namespace systems::scene {
+
+using engine::Bounds;
+
+namespace {
+/// `velocity_history` or `position_history` of a [[solid_box]]: rows [t, components of dim],
+/// inline or from a CSV file, times strictly increasing from t >= 0; a position history starts
+/// at zero displacement (the box starts where min and max put it).
+void read_motion_history(engine::ConfigTable& t, SolidBox& s, int dim) {
+  const std::string comps = dim == 2 ? "x, z" : "x, y, z";
+  const auto header = [&](const char* prefix) {
+    std::string h = "t";
+    for (char c : comps)
+      if (c != ',' && c != ' ') h += fmt::format(", {}{}", prefix, c);
+    return h;
+  };
+  const std::size_t columns = 1 + engine::as_size(dim);
+  const auto v_rows = t.get_rows("velocity_history", columns, header("v"),
+                                 "prescribed velocity at points of time [s, m/s], linear between them, at rest "
+                                 "outside them; inline rows or a CSV file (instead of velocity)");
+  const auto x_rows = t.get_rows("position_history", columns, header("d"),
+                                 "displacement from where min/max put the box at points of time [s, m], a "
+                                 "monotone cubic between them, at rest outside them; inline rows or a CSV file");
+  if (v_rows.empty() && x_rows.empty()) return;
+  const char* key = v_rows.empty() ? "position_history" : "velocity_history";
+  if (!v_rows.empty() && !x_rows.empty()) t.fail("position_history", "give one of velocity_history and position_history");
+  for (const char* legacy : {"velocity", "motion_start", "motion_end"})
+    if (t.has(legacy))
+      t.fail(key, fmt::format("comes with {}: give either velocity (with motion_start, motion_end) or a history", legacy));
+  const auto& rows = v_rows.empty() ? x_rows : v_rows;
+  if (rows.size() < 2) t.fail(key, "needs at least two rows (points of time)");
+  std::vector<double> times;
+  std::vector<Vec3> values;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const auto& row = rows[r];
+    if (r == 0 && row[0] < 0.0) t.fail(key, fmt::format("row 0: t = {} is before the start (t >= 0 accepted)", row[0]));
+    if (r > 0 && !(row[0] > times.back()))
+      t.fail(key, fmt::format("row {}: t = {} does not come after the row before (t = {}); times must increase", r, row[0],
+                              times.back()));
+    times.push_back(row[0]);
+    values.push_back(dim == 2 ? Vec3(row[1], 0.0, row[2]) : Vec3(row[1], row[2], row[3]));
+  }
+  if (!x_rows.empty() && values.front().squaredNorm() > 0.0)
+    t.fail(key, "row 0: the displacement must be zero (the box starts where min and max put it; move them instead)");
+  s.history = v_rows.empty() ? engine::MotionHistory::position_table(std::move(times), std::move(values))
+                             : engine::MotionHistory::velocity_table(std::move(times), std::move(values));
+}
+}  // namespace
+
+void SolidBoxes::read(engine::ConfigTable& root, engine::SceneDescription& d, const engine::SystemRegistry&) {
+  const int dim = d.info.dimension;
+  for (auto& t : root.tables("solid_box", "solid boxes (obstacles, gates)")) {
+    SolidBox s;
+    s.label = engine::checked_name(t, "label", t.get_string("label", fmt::format("solid{}", boxes.size()), "name of the solid"));
+    s.min = t.require_vector("min", dim, "lower corner [m]");
+    s.max = t.require_vector("max", dim, "upper corner [m]");
+    check_box(t, s.min, s.max, dim);
+    s.min_layers = static_cast<int>(t.get_int("min_layers", 3, Bounds::closed(1, 10),
+                                              "fewest particle layers across (3: wall, dummy, wall)"));
+    s.velocity = t.get_vector("velocity", dim, Vec3::Zero(), "prescribed velocity [m/s] (default: fixed)");
+    s.motion_start = t.get_real("motion_start", 0.0, Bounds::non_negative(), "time the motion starts [s]");
+    s.motion_end = t.get_real("motion_end", d.end_time, Bounds::non_negative(), "time the motion stops [s]");
+    if (s.motion_end < s.motion_start) t.fail("motion_end", "must not be before motion_start");
+    read_motion_history(t, s, dim);
+    s.material = t.get_string("material", "", "name of its [material.<name>] table (rigid-body contact)");
+    boxes.push_back(s);
+  }
+}
+
+double SolidBoxes::particle_count(const engine::SceneInfo& scene) const {
+  double count = 0.0;
+  for (const auto& b : boxes) count += box_cells(b.min, b.max, scene.spacing, scene.dimension);
+  return count;
+}
+
+void SolidBoxes::build(engine::SceneLayout& layout) {
+  const int dim = layout.description.info.dimension;
+  const double l0 = layout.description.info.spacing;
+  auto tables = layout.root.tables("solid_box", "");
+  for (std::size_t si = 0; si < boxes.size(); ++si) {
+    SolidBox& s = boxes[si];
+    s.body = static_cast<engine::Index>(layout.bodies.bodies.size());  // added below, once its particles are known
+    engine::Body b;
+    b.label = s.label;
+    b.material = s.material;
+    if (s.velocity.squaredNorm() > 0.0) {
+      b.motion = engine::BodyMotion::Prescribed;
+      b.prescribed.push_back({s.motion_start, s.motion_end, s.velocity});
+    } else if (!s.history.empty()) {
+      b.motion = engine::BodyMotion::Prescribed;
+      b.history = s.history;
+    }
+    const auto n = lattice_counts(tables[si], "max", s.max - s.min, l0, dim, s.min_layers);
+    std::string motion;
+    if (!b.history.empty())
+      motion = fmt::format(", moving with a {} history from {} s to {} s",
+                           b.history.kind() == engine::MotionHistory::Kind::Velocity ? "velocity" : "position",
+                           b.history.t_first(), b.history.t_last());
+    else if (b.motion == engine::BodyMotion::Prescribed)
+      motion = fmt::format(", moving at ({:.3g}, {:.3g}, {:.3g}) m/s from {} s to {} s", s.velocity.x(), s.velocity.y(),
+                           s.velocity.z(), s.motion_start, s.motion_end);
+    layout.description.notes.push_back(fmt::format("solid '{}': {:.4g} x {:.4g} x {:.4g} m on the lattice{}", s.label,
+                                                   static_cast<double>(n[0]) * l0,
+                                                   dim == 2 ? 0.0 : static_cast<double>(n[1]) * l0,
+                                                   static_cast<double>(n[2]) * l0, motion));
+    Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+    for (long i = 0; i < n[0]; ++i)
+      for (long j = 0; j < n[1]; ++j)
+        for (long m = 0; m < n[2]; ++m) {
+          const Vec3 r = lattice_point(s.min, i, j, m, l0, dim);
+          const bool surface = on_lattice_surface(i, j, m, n, dim);
+          const Vec3 u = b.motion == engine::BodyMotion::Prescribed ? b.prescribed_velocity(0.0) : Vec3::Zero();
+          layout.solid.push_back({r, u, surface ? ParticleKind::Wall : ParticleKind::Dummy, s.body});
+          lo = lo.cwiseMin(r), hi = hi.cwiseMax(r);
+        }
+    layout.obstacles.push_back(box_obstacle(fmt::format("solid box '{}'", s.label), lo, hi, l0, dim));
+    layout.add_body(std::move(b), fmt::format("solid_box '{}'", s.label));
+  }
+}
+
+const std::vector<SolidBox>& solid_boxes(const engine::SceneDescription& d) {
+  static const std::vector<SolidBox> none;
+  const auto* p = d.find<SolidBoxes>();
+  return p ? p->boxes : none;
+}
+
+bool has_moving_solids(const engine::SceneDescription& d) {
+  for (const auto& s : solid_boxes(d))
+    if (s.moves()) return true;
+  return false;
+}
+
+}  // namespace systems::scene
