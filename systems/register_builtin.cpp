@@ -92,8 +92,9 @@ void register_builtin(engine::SystemRegistry& r) {
   r.add_primitive<scene::Floes>("[[floe]], [[floe_array]]: free rigid bodies of a registered shape");
 
   // Floe shapes: the `shape` key of [[floe]] and [[floe_array]].
-  r.add_floe_shape<shapes::Cuboid>("a box: size = [x, y, z]");
-  r.add_floe_shape<shapes::Cylinder>("vertical axis: radius, height; 3D");
+  auto& floe_shapes = r.extension<scene::FloeShapes>();
+  floe_shapes.add<shapes::Cuboid>("a box: size = [x, y, z]");
+  floe_shapes.add<shapes::Cylinder>("vertical axis: radius, height; 3D");
 
   // The MPS fluid step (paper §4.1, Fig. 6), with only what the scene needs.
   r.set_pipeline(

@@ -41,20 +41,6 @@ std::vector<std::string> SystemRegistry::pipeline(const std::string& name, const
   scene_error("{}: unknown solver '{}'; accepted: {}", where, name, fmt::join(pipeline_names(), ", "));
 }
 
-void SystemRegistry::add_floe_shape(std::string name, std::string doc, ShapeFactory f) {
-  for (const auto& e : shapes_)
-    if (e.name == name) throw std::logic_error("floe shape '" + name + "' registered twice");
-  shapes_.push_back({std::move(name), std::move(doc), std::move(f)});
-}
-
-std::unique_ptr<FloeShape> SystemRegistry::create_floe_shape(const std::string& name, FloeShapeArgs& args) const {
-  for (const auto& e : shapes_)
-    if (e.name == name) return e.factory(args);
-  std::vector<std::string> known;
-  for (const auto& e : shapes_) known.push_back(fmt::format("\"{}\" ({})", e.name, e.doc));
-  args.table.fail("shape", fmt::format("unknown shape \"{}\"; accepted: {}", name, fmt::join(known, ", ")));
-}
-
 void SystemRegistry::add_primitive(std::string name, std::string doc, PrimitiveFactory f) {
   for (const auto& e : primitives_)
     if (e.name == name) throw std::logic_error("scene primitive '" + name + "' registered twice");

@@ -6,14 +6,15 @@
 /// @code registry.add<systems::mps::PressureGradient>("corrected first-order gradient, Eq. 18"); @endcode
 /// A system class provides `kName`, `kPhase` and a constructor taking `SystemArgs&`.
 #include "engine/scene/config.hpp"
-#include "engine/scene/floe_shape.hpp"
 #include "engine/scene/primitive.hpp"
 #include "engine/store/body_store.hpp"
 #include "engine/system/system.hpp"
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
+#include <typeindex>
 #include <vector>
 
 namespace engine {
@@ -44,23 +45,20 @@ class SystemRegistry {
   }
   void add(std::string name, Phase phase, std::string doc, Factory f);
 
-  /// Floe shapes (engine/scene/floe_shape.hpp): a class with `kName` (the `shape` key's value)
-  /// and a constructor taking `FloeShapeArgs&` that reads the shape's own keys.
-  using ShapeFactory = std::function<std::unique_ptr<FloeShape>(FloeShapeArgs&)>;
-  template <class S>
-  void add_floe_shape(std::string doc) {
-    add_floe_shape(std::string(S::kName), std::move(doc),
-                   [](FloeShapeArgs& a) -> std::unique_ptr<FloeShape> { return std::make_unique<S>(a); });
+  /// A plugin's own registry (the floe primitive's shapes: systems/scene/floe_shape.hpp): one
+  /// object of type T per system registry, made on first use; the engine does not look inside.
+  template <class T>
+  T& extension() {
+    auto& slot = extensions_[std::type_index(typeid(T))];
+    if (!slot) slot = std::make_shared<T>();
+    return *std::static_pointer_cast<T>(slot);
   }
-  void add_floe_shape(std::string name, std::string doc, ShapeFactory f);
-  /// Reads the shape `name` from `args.table`; an unknown name fails at the table's `shape` key,
-  /// listing the registered shapes.
-  std::unique_ptr<FloeShape> create_floe_shape(const std::string& name, FloeShapeArgs& args) const;
-  struct ShapeEntry {
-    std::string name, doc;
-    ShapeFactory factory;
-  };
-  const std::vector<ShapeEntry>& floe_shapes() const { return shapes_; }
+  /// The extension of type T, or null when nothing was registered in it.
+  template <class T>
+  const T* find_extension() const {
+    const auto it = extensions_.find(std::type_index(typeid(T)));
+    return it == extensions_.end() ? nullptr : std::static_pointer_cast<const T>(it->second).get();
+  }
 
   /// Scene primitives (engine/scene/primitive.hpp): a class with `kName` (its table, e.g.
   /// "tank" for [[tank]]) and a default constructor. Read and built in registration order.
@@ -105,7 +103,7 @@ class SystemRegistry {
 
  private:
   std::vector<Entry> entries_;
-  std::vector<ShapeEntry> shapes_;
+  std::map<std::type_index, std::shared_ptr<void>> extensions_;
   std::vector<PrimitiveEntry> primitives_;
   std::vector<std::string> kinds_;
   std::vector<LoadChannel> loads_;

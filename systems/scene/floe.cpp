@@ -19,12 +19,15 @@ using engine::Mat3;
 void Floes::read(ConfigTable& root, engine::SceneDescription& d, const engine::SystemRegistry& registry) {
   const int dim = d.info.dimension;
   const auto& blocks = fluid_blocks(d);
+  static const FloeShapes no_shapes;
+  const FloeShapes* registered = registry.find_extension<FloeShapes>();
+  const FloeShapes& shapes = registered ? *registered : no_shapes;
   // What a floe and an array of floes share: shape, mass, material, initial motion.
   auto read_floe_body = [&](ConfigTable& t, Floe& f) {
     f.shape_name = t.get_string("shape", "cuboid", "shape of the floe: a registered floe shape, which reads its own size keys "
                                                    "(\"cuboid\": size; \"cylinder\": radius, height)");
-    engine::FloeShapeArgs shape_args{t, d.info};
-    f.shape = registry.create_floe_shape(f.shape_name, shape_args);
+    FloeShapeArgs shape_args{t, d.info};
+    f.shape = shapes.create(f.shape_name, shape_args);
     const auto density = t.optional_real("density", Bounds::positive(), "density of the floe [kg/m^3]");
     const auto mass = t.optional_real("mass", Bounds::positive(), "mass of one floe [kg] (3D; per metre of depth in 2D)");
     if (density.has_value() == mass.has_value()) t.fail("density", "give exactly one of density and mass");
@@ -168,7 +171,7 @@ void Floes::build(engine::SceneLayout& layout) {
   struct FloeFrame {
     Vec3 centre;
     Mat3 rotation;
-    const engine::FloeShape* shape;
+    const scene::FloeShape* shape;
     std::string label;
   };
   std::vector<FloeFrame> frames;
@@ -200,7 +203,7 @@ void Floes::build(engine::SceneLayout& layout) {
                                        "(a wall shell around inner particles): use a smaller spacing",
                                        f.label, across, "xyz"[a], l0));
     }
-    const engine::ShapeLattice lattice = f.shape->lattice(l0, dim);
+    const scene::ShapeLattice lattice = f.shape->lattice(l0, dim);
     const double cells = static_cast<double>(lattice.offset.size());
     const double volume = cells * std::pow(l0, dim);
     b.mass = f.mass > 0.0 ? f.mass : f.density * volume;

@@ -6,7 +6,7 @@
 /// Its mass comes from `density` or `mass`; its inertia tensor from its particles: each stands
 /// for its cubic cell, so the sum is the exact inertia of the union of the cells. An array is
 /// rows x columns of equal floes separated by gaps, as the experiment arranged them.
-#include "engine/scene/floe_shape.hpp"
+#include "systems/scene/floe_shape.hpp"
 #include "engine/scene/primitive.hpp"
 #include "engine/scene/scene.hpp"
 
@@ -19,7 +19,7 @@ namespace systems::scene {
 struct Floe {
   std::string label, material;
   std::string shape_name = "cuboid";               ///< the `shape` key: a registered FloeShape
-  std::shared_ptr<const engine::FloeShape> shape;  ///< its size keys, read from the floe's table
+  std::shared_ptr<const scene::FloeShape> shape;  ///< its size keys, read from the floe's table
   engine::Vec3 centre = engine::Vec3::Zero();
   engine::Vec3 rotation_deg = engine::Vec3::Zero();  ///< about x, then y, then z (fixed axes) [degrees]
   double density = 0.0, mass = 0.0;                  ///< one of them is given

@@ -10,7 +10,7 @@ namespace systems::shapes {
 
 using engine::Vec3;
 
-Cuboid::Cuboid(engine::FloeShapeArgs& a) {
+Cuboid::Cuboid(scene::FloeShapeArgs& a) {
   const int dim = a.scene.dimension;
   const double l0 = a.scene.spacing;
   size_ = a.table.require_vector("size", dim, "edge lengths in the floe's frame [m] (shape = \"cuboid\")");
@@ -29,10 +29,10 @@ std::array<long, 3> Cuboid::counts(double l0, int dim) const {
   return n;
 }
 
-engine::ShapeLattice Cuboid::lattice(double l0, int dim) const {
+scene::ShapeLattice Cuboid::lattice(double l0, int dim) const {
   const auto n = counts(l0, dim);
   const Vec3 corner = -0.5 * l0 * Vec3(static_cast<double>(n[0]), static_cast<double>(n[1]), static_cast<double>(n[2]));
-  engine::ShapeLattice out;
+  scene::ShapeLattice out;
   out.offset.reserve(engine::as_size(n[0] * n[1] * n[2]));
   out.shell.reserve(out.offset.capacity());
   for (long i = 0; i < n[0]; ++i)
@@ -74,7 +74,7 @@ bool Cuboid::near(const Vec3& local, double margin, double l0, int dim) const {
   return true;
 }
 
-std::unique_ptr<engine::FloeShape> Cuboid::with_particles_along(int axis, long n, double l0) const {
+std::unique_ptr<scene::FloeShape> Cuboid::with_particles_along(int axis, long n, double l0) const {
   auto c = std::unique_ptr<Cuboid>(new Cuboid());
   c->size_ = size_;
   c->size_[axis] = static_cast<double>(n) * l0;

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-#include "engine/scene/floe_shape.hpp"
+#include "systems/scene/floe_shape.hpp"
 
 namespace systems::shapes {
 
@@ -9,17 +9,17 @@ namespace systems::shapes {
 /// needs 3). The particles sit at the cell centres (i + 1/2) l0 of an n_x x n_y x n_z box
 /// centred on the centre of mass; the outer layer is the shell (paper Fig. 5). In 2D the box is
 /// one particle deep (y = 0). Scene: `[[floe]] shape = "cuboid"` (the default), `size = [...]`.
-class Cuboid final : public engine::FloeShape {
+class Cuboid final : public scene::FloeShape {
  public:
   static constexpr std::string_view kName = "cuboid";
-  explicit Cuboid(engine::FloeShapeArgs& args);
+  explicit Cuboid(scene::FloeShapeArgs& args);
 
-  engine::ShapeLattice lattice(double l0, int dim) const override;
+  scene::ShapeLattice lattice(double l0, int dim) const override;
   double particle_count(double l0, int dim) const override;
   double largest_face_particles(double l0, int dim) const override;
   engine::Vec3 extent(double l0, int dim) const override;
   bool near(const engine::Vec3& local, double margin, double l0, int dim) const override;
-  std::unique_ptr<engine::FloeShape> with_particles_along(int axis, long n, double l0) const override;
+  std::unique_ptr<scene::FloeShape> with_particles_along(int axis, long n, double l0) const override;
   long particles_along(int axis, double l0) const override;
   std::string describe(double l0, int dim) const override;
 

@@ -11,7 +11,7 @@ namespace systems::shapes {
 
 using engine::Vec3;
 
-Cylinder::Cylinder(engine::FloeShapeArgs& a) : l0_(a.scene.spacing) {
+Cylinder::Cylinder(scene::FloeShapeArgs& a) : l0_(a.scene.spacing) {
   if (a.scene.dimension != 3)
     a.table.fail("shape", "\"cylinder\" needs dimension = 3 (a 2D section of a vertical cylinder is a rectangle: use "
                           "shape = \"cuboid\")");
@@ -54,8 +54,8 @@ bool Cylinder::in_disc(long i, long j) const {
   return x * x + y * y <= radius_ * radius_ * (1.0 + 1e-12);
 }
 
-engine::ShapeLattice Cylinder::lattice(double l0, int) const {
-  engine::ShapeLattice out;
+scene::ShapeLattice Cylinder::lattice(double l0, int) const {
+  scene::ShapeLattice out;
   out.offset.reserve(engine::as_size(columns_ * layers_));
   out.shell.reserve(out.offset.capacity());
   const double z0 = -0.5 * static_cast<double>(layers_) * l0;

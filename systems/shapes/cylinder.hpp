@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-#include "engine/scene/floe_shape.hpp"
+#include "systems/scene/floe_shape.hpp"
 
 #include <vector>
 
@@ -17,17 +17,17 @@ namespace systems::shapes {
 /// I_zz = m R^2 / 2, I_xx = I_yy = m (3 R^2 + H^2) / 12 hold with R the radius of equal area
 /// (sqrt(cells l0^2 / pi)) to the lattice's resolution. 3D only: a 2D section of a vertical
 /// cylinder is a rectangle (shape = "cuboid"). Scene: `[[floe]] shape = "cylinder"`.
-class Cylinder final : public engine::FloeShape {
+class Cylinder final : public scene::FloeShape {
  public:
   static constexpr std::string_view kName = "cylinder";
-  explicit Cylinder(engine::FloeShapeArgs& args);
+  explicit Cylinder(scene::FloeShapeArgs& args);
 
-  engine::ShapeLattice lattice(double l0, int dim) const override;
+  scene::ShapeLattice lattice(double l0, int dim) const override;
   double particle_count(double l0, int dim) const override;
   double largest_face_particles(double l0, int dim) const override;
   engine::Vec3 extent(double l0, int dim) const override;
   bool near(const engine::Vec3& local, double margin, double l0, int dim) const override;
-  std::unique_ptr<engine::FloeShape> with_particles_along(int, long, double) const override { return nullptr; }
+  std::unique_ptr<scene::FloeShape> with_particles_along(int, long, double) const override { return nullptr; }
   long particles_along(int axis, double l0) const override;
   std::string describe(double l0, int dim) const override;
 

@@ -46,7 +46,7 @@ engine::Body& SystemFixture::add_floe(const std::string& label, const engine::Ve
                                                         : fmt::format("[{}, {}, {}]", size.x(), size.y(), size.z());
   auto cfg = engine::SceneConfig::from_string("size = " + edges, "(fixture floe)");
   engine::ConfigTable table(cfg, &cfg->root(), "", "");
-  engine::FloeShapeArgs args{table, desc_.info};
+  systems::scene::FloeShapeArgs args{table, desc_.info};
   f.shape = std::make_shared<systems::shapes::Cuboid>(args);
   auto* floes = desc_.find<systems::scene::Floes>();
   if (!floes) floes = static_cast<systems::scene::Floes*>(

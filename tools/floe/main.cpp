@@ -5,6 +5,7 @@
 /// interrupted.
 #include "engine/run/simulation.hpp"
 #include "systems/register_builtin.hpp"
+#include "systems/scene/floe_shape.hpp"
 #include "tools/floe/ensemble.hpp"
 
 #include <CLI/CLI.hpp>
@@ -179,7 +180,8 @@ int main(int argc, char** argv) {
   if (list->parsed()) {
     for (const auto& e : registry.entries()) fmt::print("{:<26} [{}] {}\n", e.name, engine::to_string(e.phase), e.doc);
     fmt::print("\nfloe shapes ([[floe]] shape = \"...\"):\n");
-    for (const auto& e : registry.floe_shapes()) fmt::print("{:<26} {}\n", e.name, e.doc);
+    if (const auto* shapes = registry.find_extension<systems::scene::FloeShapes>())
+      for (const auto& e : shapes->entries()) fmt::print("{:<26} {}\n", e.name, e.doc);
     fmt::print("\nscene primitives ([[<name>]] tables, read and built in this order):\n");
     for (const auto& e : registry.primitives()) fmt::print("{:<26} {}\n", e.name, e.doc);
     return 0;

@@ -6,11 +6,16 @@
 /// "cuboid"); the shape reads its own size keys from the same table and lays its particles on
 /// the lattice of the body frame (z up at rotation 0). Everything else a floe is (label, mass,
 /// material, placement, initial motion, the overlap checks, the inertia from its particles) is
-/// the same for every shape. A new shape is one file under systems/shapes/ and one line in
-/// systems/register_builtin.cpp (`r.add_floe_shape<shapes::Cylinder>("...")`).
+/// the same for every shape (systems/scene/floe.*). A new shape is one file under
+/// systems/shapes/ and one line in systems/register_builtin.cpp
+/// (`shapes.add<shapes::Cylinder>("...")`, `shapes` being the registry's FloeShapes).
 #include "engine/core/types.hpp"
 #include "engine/scene/config.hpp"
 #include "engine/system/system.hpp"
+
+#include <fmt/format.h>
+
+#include <functional>
 
 #include <array>
 #include <cstdint>
@@ -18,7 +23,9 @@
 #include <string>
 #include <vector>
 
-namespace engine {
+namespace systems::scene {
+
+using engine::Vec3;
 
 /// Particle centres of a shape in the body frame, centred on their centroid, and which of them
 /// form the shell (floe-wall particles: the ones the fluid and the other solids touch).
@@ -54,8 +61,43 @@ class FloeShape {
 
 /// What a shape's reader gets: the floe's table (its size keys are read from it) and the scene.
 struct FloeShapeArgs {
-  ConfigTable& table;
-  const SceneInfo& scene;
+  engine::ConfigTable& table;
+  const engine::SceneInfo& scene;
 };
 
-}  // namespace engine
+/// The registered floe shapes: an extension of the system registry
+/// (`registry.extension<FloeShapes>()`), filled in systems/register_builtin.cpp. A shape class
+/// has `kName` (the `shape` key's value) and a constructor taking `FloeShapeArgs&` that reads
+/// the shape's own keys.
+class FloeShapes {
+ public:
+  using Factory = std::function<std::unique_ptr<FloeShape>(FloeShapeArgs&)>;
+  struct Entry {
+    std::string name, doc;
+    Factory factory;
+  };
+  template <class S>
+  void add(std::string doc) {
+    add(std::string(S::kName), std::move(doc), [](FloeShapeArgs& a) -> std::unique_ptr<FloeShape> { return std::make_unique<S>(a); });
+  }
+  void add(std::string name, std::string doc, Factory f) {
+    for (const auto& e : entries_)
+      if (e.name == name) throw std::logic_error("floe shape '" + name + "' registered twice");
+    entries_.push_back({std::move(name), std::move(doc), std::move(f)});
+  }
+  /// Reads the shape `name` from `args.table`; an unknown name fails at the table's `shape` key,
+  /// listing the registered shapes.
+  std::unique_ptr<FloeShape> create(const std::string& name, FloeShapeArgs& args) const {
+    for (const auto& e : entries_)
+      if (e.name == name) return e.factory(args);
+    std::string known;
+    for (const auto& e : entries_) known += fmt::format("{}\"{}\" ({})", known.empty() ? "" : ", ", e.name, e.doc);
+    args.table.fail("shape", fmt::format("unknown shape \"{}\"; accepted: {}", name, known));
+  }
+  const std::vector<Entry>& entries() const { return entries_; }
+
+ private:
+  std::vector<Entry> entries_;
+};
+
+}  // namespace systems::scene
