@@ -7,6 +7,7 @@ option(FLOE_BUILD_BENCH "Build the Google Benchmark executables" ON)
 option(FLOE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FLOE_WARNINGS_AS_ERRORS "Treat warnings as errors" OFF)
 option(FLOE_FUZZ "Build the libFuzzer target of tests/fuzz (clang; instruments everything)" OFF)
+option(FLOE_MPI "Build the MPI parts (OpenMPI, hypre): the distributed PPE solver and its test" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -18,6 +19,13 @@ endif()
 
 find_package(TBB CONFIG REQUIRED)
 find_package(Eigen3 CONFIG REQUIRED)
+if(FLOE_MPI)
+  # OpenMPI and hypre from Debian (libopenmpi-dev, libhypre-dev: tools/install_deps.sh --mpi);
+  # hypre ships no CMake package there, so its header and library are found by name.
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  find_path(HYPRE_INCLUDE_DIR HYPRE.h PATH_SUFFIXES hypre REQUIRED)
+  find_library(HYPRE_LIBRARY NAMES HYPRE REQUIRED)
+endif()
 find_package(fmt CONFIG REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(tomlplusplus CONFIG REQUIRED)

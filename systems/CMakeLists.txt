@@ -43,3 +43,10 @@ add_library(floe_systems STATIC
 )
 add_library(floe::systems ALIAS floe_systems)
 target_link_libraries(floe_systems PUBLIC floe_engine)
+
+if(FLOE_MPI)
+  # The distributed pressure solve (hypre PCG + BoomerAMG over MPI ranks).
+  add_library(floe_systems_mpi STATIC common/hypre_pcg.cpp)
+  target_include_directories(floe_systems_mpi PUBLIC ${HYPRE_INCLUDE_DIR})
+  target_link_libraries(floe_systems_mpi PUBLIC floe_systems MPI::MPI_CXX ${HYPRE_LIBRARY})
+endif()

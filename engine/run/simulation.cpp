@@ -162,6 +162,12 @@ std::vector<std::string> Simulation::system_names() const {
   return out;
 }
 
+const System* Simulation::find_system(const std::string& name) const {
+  for (const auto& s : systems_)
+    if (s->name() == name) return s.get();
+  return nullptr;
+}
+
 void Simulation::setup_once() {
   if (setup_done_) return;
   for (std::size_t i = 0; i < systems_.size(); ++i) systems_[i]->setup(*contexts_[i]);

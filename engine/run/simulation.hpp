@@ -110,6 +110,8 @@ class Simulation {
   const StepGraph& observe_graph() const { return *observe_graph_; }
   Profiler& profiler() { return profiler_; }
   std::vector<std::string> system_names() const;
+  /// The running instance of system `name` (null when the scene does not run it).
+  const System* find_system(const std::string& name) const;
   Diagnostics& diagnostics() { return diagnostics_; }
 
   /// Asks a running loop to stop after the current step (safe from a signal handler).

@@ -5,6 +5,8 @@
 #include "systems/common/aggregation_amg.hpp"
 #include "systems/common/kernel.hpp"
 
+#include <span>
+
 namespace systems::mps {
 
 /// Pressure Poisson equation (paper Eqs. 14-15; Koshizuka et al. 1999, Ikeda et al. 2001):
@@ -36,6 +38,15 @@ class PressurePoisson final : public engine::SystemBase<PressurePoisson> {
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
   std::string describe() const override;
+
+  /// The system the last run() assembled and solved, row u for unknown u (CSR of the
+  /// off-diagonal entries, the diagonal apart): for comparing solvers on the same matrix.
+  struct AssembledSystem {
+    std::span<const std::size_t> row_start;
+    std::span<const Index> cols;
+    std::span<const double> vals, diag, rhs, solution;
+  };
+  AssembledSystem assembled_system() const { return {row_start_, cols_, vals_, diag_, b_, x_}; }
 
 
  private:
