@@ -26,3 +26,9 @@ target_link_libraries(floe_engine
   PUBLIC TBB::tbb Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus HDF5::HDF5 floe_settings)
 # Checkpoints resume only in the version that wrote them.
 set_source_files_properties(io/checkpoint.cpp PROPERTIES COMPILE_DEFINITIONS FLOE_VERSION="${PROJECT_VERSION}")
+
+if(FLOE_MPI)
+  # Domain decomposition of the store over MPI ranks (slabs, halos, migration).
+  add_library(floe_engine_mpi STATIC parallel/particle_exchange.cpp)
+  target_link_libraries(floe_engine_mpi PUBLIC floe_engine MPI::MPI_CXX)
+endif()

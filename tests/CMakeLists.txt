@@ -53,15 +53,15 @@ floe_add_test_suite(test_stability
 if(FLOE_MPI)
   # Run under mpiexec on 1, 2 and 4 ranks (oversubscribed on a 2-core machine; as root OpenMPI
   # needs its allow-run-as-root switches).
-  add_executable(test_mpi mpi/test_hypre_ppe.cpp)
-  target_link_libraries(test_mpi PRIVATE floe_systems_mpi doctest::doctest)
+  add_executable(test_mpi mpi/main.cpp mpi/test_hypre_ppe.cpp mpi/test_particle_exchange.cpp)
+  target_link_libraries(test_mpi PRIVATE floe_systems_mpi floe_engine_mpi doctest::doctest)
   target_include_directories(test_mpi PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(test_mpi PRIVATE FLOE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   foreach(np 1 2 4)
-    add_test(NAME Mpi.hypre_ppe_np${np}
+    add_test(NAME Mpi.np${np}
              COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe --allow-run-as-root
                      $<TARGET_FILE:test_mpi>)
-    set_tests_properties(Mpi.hypre_ppe_np${np} PROPERTIES LABELS mpi TIMEOUT 600
+    set_tests_properties(Mpi.np${np} PROPERTIES LABELS mpi TIMEOUT 600
                          ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
   endforeach()
 endif()

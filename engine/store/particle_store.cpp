@@ -14,7 +14,30 @@ void ParticleStore::set_layout(std::vector<std::string> kind_names, const std::v
     begin += count_per_kind[k];
   }
   size_ = as_size(begin);
+  ghosts_.assign(ranges_.size(), 0);
   for (auto& [name, col] : columns_) col->resize(size_);
+}
+
+Index ParticleStore::ghost_count() const {
+  Index n = 0;
+  for (const auto g : ghosts_) n += g;
+  return n;
+}
+
+void ParticleStore::reassemble(const std::vector<Index>& owned, const std::vector<Index>& ghosts,
+                               std::span<const Index> from) {
+  if (owned.size() != ranges_.size() || ghosts.size() != ranges_.size())
+    throw std::logic_error("ParticleStore::reassemble: one owned and one ghost count per kind are needed");
+  Index begin = 0;
+  for (std::size_t k = 0; k < ranges_.size(); ++k) {
+    ranges_[k] = {begin, begin + owned[k] + ghosts[k]};
+    begin = ranges_[k].end;
+  }
+  if (as_size(begin) != from.size())
+    throw std::logic_error("ParticleStore::reassemble: the counts do not add up to the new particles");
+  ghosts_ = ghosts;
+  size_ = from.size();
+  for (auto& [name, col] : columns_) col->gather(from);
 }
 
 std::size_t ParticleStore::kind_of(Index i) const {

@@ -13,6 +13,8 @@
 #include "engine/store/particle_kind.hpp"
 
 #include <array>
+#include <cstddef>
+#include <cstring>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -42,6 +44,14 @@ class ColumnBase {
   /// new[begin + k] = old[begin + perm[k]] for k in [0, perm.size()), in place; `done` is
   /// scratch of perm.size() bytes, all zero on entry and on return.
   virtual void permute(std::size_t begin, std::span<const Index> perm, std::span<std::uint8_t> done) = 0;
+  /// new[j] = old[from[j]], or a default value where from[j] < 0; the column gets from.size()
+  /// values (a domain decomposition's migration keeps some particles and makes room for others).
+  virtual void gather(std::span<const Index> from) = 0;
+  /// Copies the values of particles idx[j] to out + j * stride + offset (raw bytes: a message).
+  virtual void pack(std::span<const Index> idx, std::byte* out, std::size_t stride, std::size_t offset) const = 0;
+  /// values[first + j] = the value at in + j * stride + offset, for j < count.
+  virtual void unpack(std::size_t first, std::size_t count, const std::byte* in, std::size_t stride,
+                      std::size_t offset) = 0;
   virtual const void* data() const = 0;
   virtual void* mutable_data() = 0;  ///< for a checkpoint's restore: the column's raw bytes
   virtual std::size_t value_size() const = 0;  ///< bytes of one value
@@ -55,10 +65,7 @@ class ColumnBase {
 template <class T>
 class Column final : public ColumnBase {
  public:
-  void resize(std::size_t n) override {
-    if constexpr (std::is_same_v<T, Vec3>) values.resize(n, Vec3::Zero());  // Eigen leaves T{} uninitialised
-    else values.resize(n, T{});
-  }
+  void resize(std::size_t n) override { values.resize(n, default_value()); }
   void permute(std::size_t begin, std::span<const Index> perm, std::span<std::uint8_t> done) override {
     // Cycle by cycle, one value held aside: no second copy of the column (a copy per column
     // was ~50 bytes a particle of peak memory). Each value is copied exactly once.
@@ -80,12 +87,43 @@ class Column final : public ColumnBase {
     }
     for (std::size_t k = 0; k < perm.size(); ++k) done[k] = 0;
   }
+  void gather(std::span<const Index> from) override {
+    std::vector<T> out(from.size(), default_value());
+    for (std::size_t j = 0; j < from.size(); ++j)
+      if (from[j] >= 0) out[j] = values[static_cast<std::size_t>(from[j])];
+    values.swap(out);
+  }
+  void pack(std::span<const Index> idx, std::byte* out, std::size_t stride, std::size_t offset) const override {
+    for (std::size_t j = 0; j < idx.size(); ++j)
+      std::memcpy(out + j * stride + offset, bytes_of(values[static_cast<std::size_t>(idx[j])]), sizeof(T));
+  }
+  void unpack(std::size_t first, std::size_t count, const std::byte* in, std::size_t stride,
+              std::size_t offset) override {
+    for (std::size_t j = 0; j < count; ++j) std::memcpy(bytes_of(values[first + j]), in + j * stride + offset, sizeof(T));
+  }
   const void* data() const override { return values.data(); }
   void* mutable_data() override { return values.data(); }
   std::size_t value_size() const override { return sizeof(T); }
   std::size_t length() const override { return values.size(); }
   const std::type_info& value_type() const override { return typeid(T); }
   std::vector<T> values;
+
+ private:
+  static T default_value() {
+    if constexpr (std::is_same_v<T, Vec3>) return Vec3::Zero();  // Eigen leaves T{} uninitialised
+    else return T{};
+  }
+  // Values travel as raw bytes between processes of the same build: plain numbers and Eigen's
+  // fixed-size vectors, whose bytes are their array of doubles.
+  static_assert(std::is_trivially_copyable_v<T> || std::is_same_v<T, Vec3>);
+  static void* bytes_of(T& v) {
+    if constexpr (std::is_same_v<T, Vec3>) return v.data();
+    else return &v;
+  }
+  static const void* bytes_of(const T& v) {
+    if constexpr (std::is_same_v<T, Vec3>) return v.data();
+    else return &v;
+  }
 };
 
 /// Half-open index range [begin, end).
@@ -144,6 +182,33 @@ class ParticleStore {
   /// The kind number of particle i.
   std::size_t kind_of(Index i) const;
 
+  /// Owned particles and ghosts. On one process every particle is owned. In a domain-decomposed
+  /// run each kind range holds this process's own particles first and then its ghosts: copies of
+  /// other processes' particles within reach, there so that neighbour lists and operators see
+  /// the whole neighbourhood; they are overwritten from their owners, never integrated or counted.
+  IndexRange owned_range(std::size_t k) const {
+    const auto r = ranges_.at(k);
+    return {r.begin, r.end - ghosts_.at(k)};
+  }
+  IndexRange ghost_range(std::size_t k) const {
+    const auto r = ranges_.at(k);
+    return {r.end - ghosts_.at(k), r.end};
+  }
+  template <ParticleKindEnum K>
+  IndexRange owned_range(K k) const {
+    return owned_range(kind_number(k));
+  }
+  template <ParticleKindEnum K>
+  IndexRange ghost_range(K k) const {
+    return ghost_range(kind_number(k));
+  }
+  /// Ghost particles of all kinds.
+  Index ghost_count() const;
+  /// Rebuilds every column at a new layout: kind k gets owned[k] owned particles followed by
+  /// ghosts[k] ghosts; new particle j takes the values of old particle from[j], or default values
+  /// where from[j] < 0 (to be filled by ColumnBase::unpack). from.size() is the new total.
+  void reassemble(const std::vector<Index>& owned, const std::vector<Index>& ghosts, std::span<const Index> from);
+
   /// Reorders all columns inside [begin, begin + perm.size()); perm must lie inside one kind range.
   void permute(std::size_t begin, std::span<const Index> perm);
 
@@ -159,6 +224,7 @@ class ParticleStore {
   }
   std::size_t size_ = 0;
   std::vector<IndexRange> ranges_;
+  std::vector<Index> ghosts_;  // ghosts at the end of each kind range
   std::vector<std::string> kind_names_;
   std::map<std::string, std::unique_ptr<ColumnBase>> columns_;
 };

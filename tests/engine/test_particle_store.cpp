@@ -92,3 +92,30 @@ TEST_CASE("ParticleStore.permute_in_place_equals_a_gather_for_any_cycle_structur
     CHECK(wrong == 0);
   }
 }
+
+TEST_CASE("ParticleStore.reassemble_keeps_chosen_particles_and_makes_room_for_ghosts") {
+  // What a domain decomposition does at a migration: keep some particles of each kind, make
+  // room for others (default values until unpacked), and mark the last of each kind as ghosts.
+  ParticleStore s;
+  set_counts(s, {3, 2, 0, 0, 0});
+  auto& id = s.column<ParticleId>();
+  auto& x = s.column<Position>();
+  for (int i = 0; i < 5; ++i) id[static_cast<std::size_t>(i)] = 10 + i, x[static_cast<std::size_t>(i)] = Vec3(i, 0, 0);
+  CHECK(s.owned_range(TestKind::A).size() == 3);
+  CHECK(s.ghost_count() == 0);
+  // Kind A keeps particles 2 and 0 and gains one ghost; kind B keeps 4 and has two ghosts.
+  const std::vector<Index> from{2, 0, -1, 4, -1, -1};
+  s.reassemble({2, 1, 0, 0, 0}, {1, 2, 0, 0, 0}, from);
+  CHECK(s.size() == 6);
+  CHECK(s.range(TestKind::A).size() == 3);
+  CHECK(s.owned_range(TestKind::A).size() == 2);
+  CHECK(s.ghost_range(TestKind::A).begin == 2);
+  CHECK(s.range(TestKind::B).begin == 3);
+  CHECK(s.ghost_count() == 3);
+  CHECK(s.ghost_range(TestKind::B).size() == 2);
+  CHECK(s.column<ParticleId>() == std::vector<std::int32_t>{12, 10, 0, 14, 0, 0});
+  CHECK(s.column<Position>()[0] == Vec3(2, 0, 0));
+  CHECK(s.column<Position>()[2] == Vec3::Zero());
+  // Two ghosts in kind B, but reassemble was told one owned and no ghost: refused.
+  CHECK_THROWS_AS(s.reassemble({2, 1, 0, 0, 0}, {1, 0, 0, 0, 0}, from), std::logic_error);
+}

@@ -4,36 +4,20 @@
 // after a few steps. Run by ctest as `mpiexec -n 1 | 2 | 4 test_mpi`: every rank builds the same
 // scene (so the same matrix), holds one contiguous block of its rows, and the two solutions must
 // agree to the accuracy both solves were asked for.
-#define DOCTEST_CONFIG_IMPLEMENT
 #include "engine/run/simulation.hpp"
 #include "systems/common/hypre_pcg.hpp"
 #include "systems/mps/pressure_poisson.hpp"
 #include "systems/register_builtin.hpp"
+#include "tests/mpi/ranks.hpp"
 
 #include <doctest/doctest.h>
 #include <mpi.h>
-#include <oneapi/tbb/global_control.h>
 
 #include <cmath>
 #include <memory>
 #include <numeric>
 #include <string>
 #include <vector>
-
-namespace {
-
-int rank_count() {
-  int n = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &n);
-  return n;
-}
-int this_rank() {
-  int r = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r;
-}
-
-}  // namespace
 
 TEST_CASE("HyprePpe.distributed_solve_of_the_hydrostatic_tank_matches_the_single_process_amg_pcg") {
   engine::SystemRegistry registry;
@@ -51,7 +35,7 @@ TEST_CASE("HyprePpe.distributed_solve_of_the_hydrostatic_tank_matches_the_single
   REQUIRE(m > 500);
 
   // This rank's block of rows, in CSR with global columns.
-  const int ranks = rank_count(), rank = this_rank();
+  const int ranks = floe_test::rank_count(), rank = floe_test::this_rank();
   const std::int64_t first = m * rank / ranks, last = m * (rank + 1) / ranks;
   std::vector<std::size_t> row_start{0};
   std::vector<std::int64_t> cols;
@@ -95,16 +79,4 @@ TEST_CASE("HyprePpe.distributed_solve_of_the_hydrostatic_tank_matches_the_single
   if (rank == 0)
     MESSAGE("ranks ", ranks, ": ", m, " unknowns, hypre ", result.iterations, " iterations, residual ",
           result.relative_residual, ", |x_hypre - x_serial| / |x_serial| = ", std::sqrt(d2 / x2));
-}
-
-int main(int argc, char** argv) {
-  MPI_Init(&argc, &argv);
-  // One thread a rank: the ranks share the machine's cores.
-  oneapi::tbb::global_control threads(oneapi::tbb::global_control::max_allowed_parallelism, 1);
-  doctest::Context context(argc, argv);
-  const int failed = context.run();
-  int any = failed != 0, total = 0;
-  MPI_Allreduce(&any, &total, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
-  MPI_Finalize();
-  return total;
 }
