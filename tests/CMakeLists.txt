@@ -64,4 +64,17 @@ if(FLOE_MPI)
     set_tests_properties(Mpi.np${np} PROPERTIES LABELS mpi TIMEOUT 600
                          ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
   endforeach()
+  # The command line of the MPI build: `floe decompose` on 2 ranks, and `floe run` on 2 ranks
+  # refused (its step is not distributed yet: two ranks would be two runs in one folder).
+  set(mpi_env "OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  add_test(NAME Mpi.decompose_np2
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe --allow-run-as-root
+                   $<TARGET_FILE:floe> decompose ${PROJECT_SOURCE_DIR}/scenes/hydrostatic_3d.toml --threads 1)
+  set_tests_properties(Mpi.decompose_np2 PROPERTIES LABELS mpi TIMEOUT 120 ENVIRONMENT "${mpi_env}"
+                       PASS_REGULAR_EXPRESSION "total [0-9]+ particles, [0-9]+ ghosts")
+  add_test(NAME Mpi.run_np2_refused
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe --allow-run-as-root
+                   $<TARGET_FILE:floe> run ${PROJECT_SOURCE_DIR}/scenes/hydrostatic_3d.toml --out mpi_refused)
+  set_tests_properties(Mpi.run_np2_refused PROPERTIES LABELS mpi TIMEOUT 120 ENVIRONMENT "${mpi_env}"
+                       PASS_REGULAR_EXPRESSION "distributes only `floe decompose` so far")
 endif()

@@ -38,6 +38,8 @@ class CellList final : public engine::SystemBase<CellList> {
 
   /// Rebuilds now (also used by tests and benchmarks).
   void build(engine::StepContext& ctx);
+  /// The list's reach, r_e + skin [m]: also the width of a domain decomposition's halo.
+  double cutoff() const { return cutoff_; }
 
   // Running state across output times, for checkpoints.
   void save(engine::StateSection& out) const override { out.put_vector("parked", parked_); }

@@ -7,13 +7,17 @@
 // compute). Positions come from a formula of the particle's id, so the expected values are
 // bitwise the ones the ranks computed.
 #include "engine/parallel/particle_exchange.hpp"
+#include "engine/run/simulation.hpp"
 #include "engine/store/core_components.hpp"
+#include "systems/register_builtin.hpp"
 #include "tests/mpi/ranks.hpp"
 
 #include <doctest/doctest.h>
 #include <mpi.h>
 
 #include <algorithm>
+#include <cstring>
+#include <map>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -188,4 +192,59 @@ TEST_CASE("ParticleExchange.slabs_hold_their_particles_and_halos_through_balance
   heaviest_bin = *std::max_element(wbin.begin(), wbin.end());
   CHECK(std::abs(mine - total / ranks) <= 2.0 * heaviest_bin);
   check_layout(s, slabs, 0.0, 2, 1);
+}
+
+TEST_CASE("ParticleExchange.a_real_scene_keeps_every_column_of_every_particle_through_the_decomposition") {
+  // The paper's case 1 in 3D at 5 mm (112k particles; its 5-mm gate needs l0 <= 5 mm): five kinds, every column the pipeline declares (doubles,
+  // vectors, ints, bytes). After balance, migration and halo, every particle a rank holds,
+  // owned or ghost, has bytewise the values of the undecomposed store, and the ghosts are the
+  // particles within the neighbour cut-off of the slab.
+  engine::SystemRegistry registry;
+  systems::register_builtin(registry);
+  engine::Simulation sim(std::string(FLOE_SOURCE_DIR) + "/scenes/paper_case1_3d.toml",
+                         std::vector<std::string>{"spacing=0.005"}, registry);
+  auto& store = sim.store();
+  const std::size_t n = store.size();
+  REQUIRE(n > 3000);
+  // The whole store's bytes, column by column, and where each particle id sits in it.
+  std::vector<std::vector<std::byte>> whole;
+  for (const auto& [name, col] : store.columns()) {
+    const auto* b = static_cast<const std::byte*>(col->data());
+    whole.emplace_back(b, b + n * col->value_size());
+  }
+  const auto whole_x = store.column<engine::Position>();
+  std::map<int, std::size_t> where;
+  for (std::size_t i = 0; i < n; ++i) where[store.column<engine::ParticleId>()[i]] = i;
+  REQUIRE(where.size() == n);
+
+  const auto& info = sim.scene().info;
+  engine::parallel::SlabDecomposition slabs(floe_test::rank_count(), 0, info.domain_min.x(), info.domain_max.x());
+  engine::parallel::ParticleExchange exchange(MPI_COMM_WORLD);
+  exchange.keep_own_slab(store, slabs);
+  const std::vector<double> weight{1.0, 0.3, 0.0, 0.3, 0.0};  // fluid rows cost most; dummies have no row
+  slabs.balance(MPI_COMM_WORLD, store, weight);
+  exchange.migrate(store, slabs);
+  const double width = 3.5 * 0.005;  // r_e = 3.1 l0 plus the 0.4 l0 skin
+  exchange.build_halo(store, slabs, width);
+
+  const auto& id = store.column<engine::ParticleId>();
+  int mismatched = 0;
+  std::size_t c = 0;
+  for (const auto& [name, col] : store.columns()) {
+    const auto size = col->value_size();
+    const auto* b = static_cast<const std::byte*>(col->data());
+    for (std::size_t i = 0; i < store.size(); ++i)
+      if (std::memcmp(b + i * size, whole[c].data() + where.at(id[i]) * size, size) != 0) ++mismatched;
+    ++c;
+  }
+  CHECK(mismatched == 0);
+  std::size_t expected_ghosts = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (slabs.rank_of(whole_x[i]) != floe_test::this_rank() &&
+        slabs.distance_to(whole_x[i], floe_test::this_rank()) < width)
+      ++expected_ghosts;
+  CHECK(static_cast<std::size_t>(store.ghost_count()) == expected_ghosts);
+  long owned = static_cast<long>(store.size()) - store.ghost_count(), total = 0;
+  MPI_Allreduce(&owned, &total, 1, MPI_LONG, MPI_SUM, MPI_COMM_WORLD);
+  CHECK(total == static_cast<long>(n));
 }

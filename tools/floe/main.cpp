@@ -7,6 +7,11 @@
 #include "systems/register_builtin.hpp"
 #include "systems/scene/floe_shape.hpp"
 #include "tools/floe/ensemble.hpp"
+#ifdef FLOE_MPI
+#include "tools/floe/decompose.hpp"
+
+#include <mpi.h>
+#endif
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -78,10 +83,23 @@ int exit_code_of(Body&& body) {
   }
 }
 
+#ifdef FLOE_MPI
+/// MPI for the whole process (the MPI build): initialised first, finalised at every return.
+struct MpiSession {
+  MpiSession(int& argc, char**& argv) { MPI_Init(&argc, &argv); }
+  ~MpiSession() { MPI_Finalize(); }
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+};
+#endif
+
 }  // namespace
 
 int main(int argc, char** argv) {
   rerun_with_huge_pages(argv);
+#ifdef FLOE_MPI
+  MpiSession mpi(argc, argv);
+#endif
   CLI::App app{"floe: fully Lagrangian MPS fluid and DEM floes on a task graph"};
   app.require_subcommand(1);
   std::string scene, out_dir = "out", trace;
@@ -147,6 +165,19 @@ int main(int argc, char** argv) {
 
   auto* list = app.add_subcommand("systems", "list the registered systems, floe shapes and scene primitives");
 
+#ifdef FLOE_MPI
+  floe_cli::DecomposeOptions dec;
+  auto* decompose = app.add_subcommand("decompose", "(MPI) split a scene over the ranks of mpirun: slabs, halos, balance");
+  decompose->add_option("scene", scene, "scene file (.toml)")->required();
+  decompose->add_option("--set", overrides, "override a scene key, KEY=VALUE");
+  decompose->add_option("--axis", dec.axis, "cut slabs along x (0), y (1) or z (2)")->check(CLI::Range(0, 2));
+  decompose->add_option("--weights", dec.weights, "balance weight of one particle of each kind, in kind order (default: 1 each)")
+      ->delimiter(',');
+  decompose->add_option("--width", dec.width, "halo width [m] (default: the neighbour list's cut-off)")
+      ->check(CLI::NonNegativeNumber);
+  decompose->add_option("--threads", threads, "worker threads per rank (default: all cores)")->check(CLI::Range(1, 1024));
+#endif
+
   std::string system_name;
   auto* describe = app.add_subcommand("describe", "one system: phase, doc, parameters (type, bounds, default), reads, writes");
   describe->add_option("system", system_name, "a registered system (floe systems lists them)")->required();
@@ -175,6 +206,20 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
 
+#ifdef FLOE_MPI
+  // Until the step itself is distributed, N ranks running `floe run` would be N copies of one
+  // run writing into one folder: only `decompose` accepts more than one rank.
+  int ranks = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  if (ranks > 1 && !decompose->parsed()) {
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    if (rank == 0)
+      fmt::print(stderr, "floe: {} on {} ranks: this build distributes only `floe decompose` so far; run it on one rank\n",
+                 app.get_subcommands().front()->get_name(), ranks);
+    return 2;
+  }
+#endif
   engine::SystemRegistry registry;
   systems::register_builtin(registry);
   if (list->parsed()) {
@@ -249,6 +294,9 @@ int main(int argc, char** argv) {
       fmt::print("{}", sim.dot());
       return 0;
     }
+#ifdef FLOE_MPI
+    if (decompose->parsed()) return floe_cli::run_decompose(sim, dec);
+#endif
     install_stop_handlers();
     engine::RunOptions opt;
     opt.out_dir = out_dir;
