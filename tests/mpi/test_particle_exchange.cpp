@@ -224,7 +224,7 @@ TEST_CASE("ParticleExchange.a_real_scene_keeps_every_column_of_every_particle_th
   const std::vector<double> weight{1.0, 0.3, 0.0, 0.3, 0.0};  // fluid rows cost most; dummies have no row
   slabs.balance(MPI_COMM_WORLD, store, weight);
   exchange.migrate(store, slabs);
-  const double width = 3.5 * 0.005;  // r_e = 3.1 l0 plus the 0.4 l0 skin
+  const double width = 3.5 * 0.005;  // wider than the list's 2.5 l0 cut-off (r_e 2.1 l0 + skin 0.4 l0)
   exchange.build_halo(store, slabs, width);
 
   const auto& id = store.column<engine::ParticleId>();
