@@ -50,6 +50,24 @@ std::size_t record_layout(const std::vector<ColumnBase*>& cols, std::vector<std:
   return bytes;
 }
 
+// Sends send[d] to every rank d and receives recv[s] from every rank s, posting only the
+// non-empty ones (both sides know the sizes); returns when all are done.
+void exchange_buffers(MPI_Comm comm, std::vector<std::vector<std::byte>>& send, std::vector<std::vector<std::byte>>& recv,
+                      int tag, const char* what) {
+  std::vector<MPI_Request> req;
+  for (std::size_t s = 0; s < recv.size(); ++s)
+    if (!recv[s].empty())
+      check_mpi(MPI_Irecv(recv[s].data(), as_message_count(recv[s].size()), MPI_BYTE, static_cast<int>(s), tag, comm,
+                          &req.emplace_back()),
+                what);
+  for (std::size_t d = 0; d < send.size(); ++d)
+    if (!send[d].empty())
+      check_mpi(MPI_Isend(send[d].data(), as_message_count(send[d].size()), MPI_BYTE, static_cast<int>(d), tag, comm,
+                          &req.emplace_back()),
+                what);
+  check_mpi(MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE), what);
+}
+
 }  // namespace
 
 // --- SlabDecomposition --------------------------------------------------------------------------
@@ -198,18 +216,7 @@ void ParticleExchange::migrate(ParticleStore& store, const SlabDecomposition& sl
     for (std::size_t k = 0; k < kinds; ++k) n += as_size(recv_count[d * kinds + k]);
     recv[d].resize(n * record);
   }
-  std::vector<MPI_Request> req;
-  for (std::size_t s = 0; s < P; ++s)
-    if (!recv[s].empty())
-      check_mpi(MPI_Irecv(recv[s].data(), as_message_count(recv[s].size()), MPI_BYTE, static_cast<int>(s), kMigrateTag,
-                          comm_, &req.emplace_back()),
-                "migrate");
-  for (std::size_t d = 0; d < P; ++d)
-    if (!send[d].empty())
-      check_mpi(MPI_Isend(send[d].data(), as_message_count(send[d].size()), MPI_BYTE, static_cast<int>(d), kMigrateTag,
-                          comm_, &req.emplace_back()),
-                "migrate");
-  check_mpi(MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE), "migrate");
+  exchange_buffers(comm_, send, recv, kMigrateTag, "migrate");
 
   // New layout, kind by kind: the particles kept in their order, then those received by source.
   std::vector<Index> owned(kinds, 0), ghosts(kinds, 0), from;
@@ -284,18 +291,7 @@ void ParticleExchange::build_halo(ParticleStore& store, const SlabDecomposition&
     for (std::size_t k = 0; k < kinds; ++k) halo_recv_count_[d] += as_size(recv_count[d * kinds + k]);
     recv[d].resize(halo_recv_count_[d] * record);
   }
-  std::vector<MPI_Request> req;
-  for (std::size_t s = 0; s < P; ++s)
-    if (!recv[s].empty())
-      check_mpi(MPI_Irecv(recv[s].data(), as_message_count(recv[s].size()), MPI_BYTE, static_cast<int>(s), kHaloTag,
-                          comm_, &req.emplace_back()),
-                "halo");
-  for (std::size_t d = 0; d < P; ++d)
-    if (!send[d].empty())
-      check_mpi(MPI_Isend(send[d].data(), as_message_count(send[d].size()), MPI_BYTE, static_cast<int>(d), kHaloTag,
-                          comm_, &req.emplace_back()),
-                "halo");
-  check_mpi(MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE), "halo");
+  exchange_buffers(comm_, send, recv, kHaloTag, "halo");
 
   std::vector<Index> owned(kinds, 0), ghosts(kinds, 0), from;
   std::vector<std::size_t> ghost_begin(kinds, 0);
@@ -353,23 +349,12 @@ void ParticleExchange::refresh(ParticleStore& store, std::span<const std::string
   const auto P = as_size(ranks_);
   if (halo_send_.size() != P) return;  // no halo built yet: nothing to refresh
   std::vector<std::vector<std::byte>> send(P), recv(P);
-  std::vector<MPI_Request> req;
-  for (std::size_t s = 0; s < P; ++s) {
-    recv[s].resize(halo_recv_count_[s] * record);
-    if (!recv[s].empty())
-      check_mpi(MPI_Irecv(recv[s].data(), as_message_count(recv[s].size()), MPI_BYTE, static_cast<int>(s), kRefreshTag,
-                          comm_, &req.emplace_back()),
-                "refresh");
+  for (std::size_t r = 0; r < P; ++r) {
+    recv[r].resize(halo_recv_count_[r] * record);
+    send[r].resize(halo_send_[r].size() * record);
+    for (std::size_t c = 0; c < cols.size(); ++c) cols[c]->pack(halo_send_[r], send[r].data(), record, offset[c]);
   }
-  for (std::size_t d = 0; d < P; ++d) {
-    if (halo_send_[d].empty()) continue;
-    send[d].resize(halo_send_[d].size() * record);
-    for (std::size_t c = 0; c < cols.size(); ++c) cols[c]->pack(halo_send_[d], send[d].data(), record, offset[c]);
-    check_mpi(MPI_Isend(send[d].data(), as_message_count(send[d].size()), MPI_BYTE, static_cast<int>(d), kRefreshTag,
-                        comm_, &req.emplace_back()),
-              "refresh");
-  }
-  check_mpi(MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE), "refresh");
+  exchange_buffers(comm_, send, recv, kRefreshTag, "refresh");
   std::vector<std::size_t> consumed(P, 0);
   for (const auto& run : halo_recv_) {
     const auto s = as_size(run.from);
