@@ -179,6 +179,10 @@ void ParticleExchange::keep_own_slab(ParticleStore& store, const SlabDecompositi
       }
   }
   store.reassemble(owned, ghosts, from);
+  forget_halo();
+}
+
+void ParticleExchange::forget_halo() {
   halo_send_.assign(as_size(ranks_), {});
   halo_recv_.clear();
   halo_recv_count_.assign(as_size(ranks_), 0);
@@ -248,9 +252,7 @@ void ParticleExchange::migrate(ParticleStore& store, const SlabDecomposition& sl
   stats_.migrated_out = 0;
   for (const auto& l : leave) stats_.migrated_out += static_cast<Index>(l.size());
   stats_.record_bytes = record;
-  halo_send_.assign(P, {});
-  halo_recv_.clear();
-  halo_recv_count_.assign(P, 0);
+  forget_halo();
 }
 
 void ParticleExchange::build_halo(ParticleStore& store, const SlabDecomposition& slabs, double width) {

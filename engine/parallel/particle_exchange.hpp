@@ -4,7 +4,7 @@
 ///
 /// Each process (rank) owns the particles of one slab of the domain along one axis and holds,
 /// after its own particles, ghost copies of the other ranks' particles within a halo width of
-/// its slab (the neighbour cut-off plus skin), so that the neighbour list and every operator see
+/// its slab (the neighbour list's reach, r_e + skin), so that the neighbour list and every operator see
 /// whole neighbourhoods. Three operations keep that true as the flow moves:
 ///  - migrate(): ghosts are dropped and every owned particle that left the slab is sent, with
 ///    all its columns, to the rank whose slab now holds it (at a neighbour rebuild);
@@ -95,6 +95,8 @@ class ParticleExchange {
   /// The store's columns, checked once to be the same on every rank (names and value sizes).
   std::vector<ColumnBase*> all_columns(ParticleStore& store);
   std::vector<ColumnBase*> named_columns(ParticleStore& store, std::span<const std::string> names);
+  /// No halo: nothing to refresh until the next build_halo() (the store holds no ghosts).
+  void forget_halo();
 
   MPI_Comm comm_;
   int rank_ = 0, ranks_ = 1;

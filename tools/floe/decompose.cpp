@@ -10,7 +10,6 @@
 #include <mpi.h>
 
 #include <algorithm>
-#include <numeric>
 
 namespace floe_cli {
 
