@@ -29,6 +29,6 @@ set_source_files_properties(io/checkpoint.cpp PROPERTIES COMPILE_DEFINITIONS FLO
 
 if(FLOE_MPI)
   # Domain decomposition of the store over MPI ranks (slabs, halos, migration).
-  add_library(floe_engine_mpi STATIC parallel/particle_exchange.cpp)
+  add_library(floe_engine_mpi STATIC parallel/particle_exchange.cpp parallel/decomposition.cpp)
   target_link_libraries(floe_engine_mpi PUBLIC floe_engine MPI::MPI_CXX)
 endif()

@@ -45,8 +45,10 @@ add_library(floe::systems ALIAS floe_systems)
 target_link_libraries(floe_systems PUBLIC floe_engine)
 
 if(FLOE_MPI)
-  # The distributed pressure solve (hypre PCG + BoomerAMG over MPI ranks).
-  add_library(floe_systems_mpi STATIC common/hypre_pcg.cpp)
+  # The distributed pressure solve (hypre PCG + BoomerAMG over MPI ranks) and the systems of a
+  # run on several ranks (migration, halo refreshes), registered by parallel/register_parallel.cpp.
+  add_library(floe_systems_mpi STATIC common/hypre_pcg.cpp mps/pressure_poisson_distributed.cpp
+              parallel/migrate.cpp parallel/register_parallel.cpp)
   target_include_directories(floe_systems_mpi PUBLIC ${HYPRE_INCLUDE_DIR})
-  target_link_libraries(floe_systems_mpi PUBLIC floe_systems MPI::MPI_CXX ${HYPRE_LIBRARY})
+  target_link_libraries(floe_systems_mpi PUBLIC floe_systems floe_engine_mpi MPI::MPI_CXX ${HYPRE_LIBRARY})
 endif()

@@ -100,11 +100,26 @@ void register_builtin(engine::SystemRegistry& r) {
   r.set_pipeline(
       "mps",
       [](const engine::SceneDescription& d) {
-        std::vector<std::string> s{"mps/time_step", "neighbour/cell_list", "mps/prediction"};
+        // On several ranks (MPI build, systems/parallel/): the halo is rebuilt with the neighbour
+        // list, each column a later operator reads at neighbours is refreshed after its writer,
+        // and the PPE is solved over the ranks.
+        const bool ranks = d.info.ranks > 1;
+        std::vector<std::string> s{"mps/time_step"};
+        if (ranks) s.emplace_back("parallel/migrate");
+        for (const char* n : {"neighbour/cell_list", "mps/prediction"}) s.emplace_back(n);
         if (scene::has_moving_solids(d)) s.push_back("motion/prescribed");
-        for (const char* n : {"mps/collision", "mps/number_density", "mps/free_surface", "mps/pressure_poisson",
-                              "mps/pressure_gradient"})
-          s.emplace_back(n);
+        if (ranks) s.emplace_back("parallel/refresh_predicted");
+        s.emplace_back("mps/collision");
+        if (ranks) s.emplace_back("parallel/refresh_collided");
+        s.emplace_back("mps/number_density");
+        if (ranks) s.emplace_back("parallel/refresh_density");
+        s.emplace_back("mps/free_surface");
+        if (ranks)
+          for (const char* n : {"parallel/refresh_surface", "mps/pressure_poisson_distributed", "parallel/refresh_pressure"})
+            s.emplace_back(n);
+        else
+          s.emplace_back("mps/pressure_poisson");
+        s.emplace_back("mps/pressure_gradient");
         // Floes (paper §4.4, Fig. 6): pressure force from this step's pressure, taken before the
         // correction moves the fluid (the conservative form's pairs are the gradient's, at the
         // same positions); then the DEM sub-cycle moves them; their particles are the moving
@@ -112,6 +127,7 @@ void register_builtin(engine::SystemRegistry& r) {
         const bool floes = !scene::floes(d).empty();
         if (floes) s.emplace_back("couple/pressure_force");
         s.emplace_back("mps/correction");
+        if (ranks) s.emplace_back("parallel/refresh_corrected");
         if (floes)
           for (const char* n : {"dem/contact_search", "dem/subcycle"}) s.emplace_back(n);
         return s;

@@ -53,7 +53,7 @@ floe_add_test_suite(test_stability
 if(FLOE_MPI)
   # Run under mpiexec on 1, 2 and 4 ranks (oversubscribed on a 2-core machine; as root OpenMPI
   # needs its allow-run-as-root switches).
-  add_executable(test_mpi mpi/main.cpp mpi/test_hypre_ppe.cpp mpi/test_particle_exchange.cpp)
+  add_executable(test_mpi mpi/main.cpp mpi/test_hypre_ppe.cpp mpi/test_particle_exchange.cpp mpi/test_distributed_run.cpp)
   target_link_libraries(test_mpi PRIVATE floe_systems_mpi floe_engine_mpi doctest::doctest)
   target_include_directories(test_mpi PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(test_mpi PRIVATE FLOE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -64,17 +64,28 @@ if(FLOE_MPI)
     set_tests_properties(Mpi.np${np} PROPERTIES LABELS mpi TIMEOUT 600
                          ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
   endforeach()
-  # The command line of the MPI build: `floe decompose` on 2 ranks, and `floe run` on 2 ranks
-  # refused (its step is not distributed yet: two ranks would be two runs in one folder).
+  # The command line of the MPI build: `floe decompose` and `floe run` on 2 ranks; the commands
+  # that do not run on several ranks are refused.
   set(mpi_env "OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
   add_test(NAME Mpi.decompose_np2
            COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe --allow-run-as-root
                    $<TARGET_FILE:floe> decompose ${PROJECT_SOURCE_DIR}/scenes/hydrostatic_3d.toml --threads 1)
   set_tests_properties(Mpi.decompose_np2 PROPERTIES LABELS mpi TIMEOUT 120 ENVIRONMENT "${mpi_env}"
                        PASS_REGULAR_EXPRESSION "total [0-9]+ particles, [0-9]+ ghosts")
-  add_test(NAME Mpi.run_np2_refused
+  add_test(NAME Mpi.run_np2
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe --allow-run-as-root
+                   $<TARGET_FILE:floe> run ${PROJECT_SOURCE_DIR}/scenes/hydrostatic_3d.toml --set spacing=0.01
+                   --set end_time=0.02 --set output.snapshots=false --out mpi_run_np2 --overwrite --threads 1)
+  set_tests_properties(Mpi.run_np2 PROPERTIES LABELS mpi TIMEOUT 300 ENVIRONMENT "${mpi_env}"
+                       PASS_REGULAR_EXPRESSION "done: [0-9]+ steps")
+  add_test(NAME Mpi.resume_np2_refused
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe --allow-run-as-root
+                   $<TARGET_FILE:floe> resume mpi_run_np2)
+  set_tests_properties(Mpi.resume_np2_refused PROPERTIES LABELS mpi TIMEOUT 120 ENVIRONMENT "${mpi_env}"
+                       PASS_REGULAR_EXPRESSION "only `floe run` and `floe decompose` run on several ranks")
+  add_test(NAME Mpi.run_np2_snapshots_refused
            COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe --allow-run-as-root
                    $<TARGET_FILE:floe> run ${PROJECT_SOURCE_DIR}/scenes/hydrostatic_3d.toml --out mpi_refused)
-  set_tests_properties(Mpi.run_np2_refused PROPERTIES LABELS mpi TIMEOUT 120 ENVIRONMENT "${mpi_env}"
-                       PASS_REGULAR_EXPRESSION "distributes only `floe decompose` so far")
+  set_tests_properties(Mpi.run_np2_snapshots_refused PROPERTIES LABELS mpi TIMEOUT 120 ENVIRONMENT "${mpi_env}"
+                       PASS_REGULAR_EXPRESSION "writes no snapshots yet")
 endif()

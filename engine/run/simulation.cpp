@@ -58,7 +58,11 @@ std::string file_text(const std::string& file) {
 
 Simulation::Simulation(const std::string& scene_file, const std::vector<std::string>& overrides,
                        const SystemRegistry& registry, bool trace)
-    : Simulation(scene_file, overrides, registry, LoadOptions{trace, false, 0.0, {}}) {}
+    : Simulation(scene_file, overrides, registry, [&] {
+        LoadOptions load;
+        load.trace = trace;
+        return load;
+      }()) {}
 
 Simulation::Simulation(const std::string& scene_file, const std::vector<std::string>& overrides,
                        const SystemRegistry& registry, const LoadOptions& load)
@@ -80,6 +84,10 @@ Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, std::string scene_text,
   cfg_->set_memory_limit(load.memory_limit_bytes);
   root_ = std::make_unique<ConfigTable>(cfg_, &cfg_->root(), "", "");
   desc_ = read_scene(cfg_, *root_, registry);
+  distribution_ = load.distribution;
+  if (distribution_) comm_ = &distribution_->communicator();
+  desc_.info.ranks = comm_->ranks();
+  if (comm_->ranks() > 1) refuse_what_ranks_cannot_do_yet();
   if (load.on_estimate) load.on_estimate(desc_);
   auto& bodies = resources_.emplace<BodyStore>();
   build_particles(desc_, store_, bodies, registry.particle_kinds());
@@ -111,6 +119,14 @@ Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, std::string scene_text,
     labels[systems_.back().get()] = fmt::format("observe/{}[{}]", o.type, o.name);
   }
   cfg_->check_unknown_keys();
+  if (comm_->ranks() > 1)
+    for (const auto& sys : systems_)
+      if (!sys->runs_on_ranks())
+        throw SceneError(fmt::format("{}: system '{}' does not run on more than one rank yet ({} ranks); accepted on ranks: "
+                                     "the MPS fluid with fixed and prescribed walls and the observers marked so in "
+                                     "`floe describe`; run this scene on one rank",
+                                     cfg_->file(), sys->name(), comm_->ranks()));
+  if (distribution_) distribution_->prepare(resources_);
 
   std::stable_sort(systems_.begin(), systems_.end(),
                    [](const auto& a, const auto& b) { return a->phase() < b->phase(); });
@@ -130,6 +146,7 @@ Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, std::string scene_text,
     auto& s = systems_[i];
     contexts_.push_back(std::make_unique<StepContext>(store_, resources_, desc_.info, diagnostics_, *s, accesses[i]));
     contexts_.back()->set_profiler(&profiler_);
+    contexts_.back()->set_communicator(comm_);
     const auto label = labels.count(s.get()) ? labels.at(s.get()) : std::string(s->name());
     labels_.push_back(label);
     StepGraph::Node node{s.get(), contexts_.back().get(), profiler_.add_system(label)};
@@ -156,6 +173,19 @@ void Simulation::check_every_read_resource_has_a_writer(const std::vector<Access
                                      cfg_->file(), systems_[i]->name(), a.name));
 }
 
+// What a run on several ranks cannot do yet; refused before any particle is built.
+void Simulation::refuse_what_ranks_cannot_do_yet() {
+  if (desc_.output.snapshots)
+    throw SceneError(fmt::format("{}: [output] snapshots = true: a run on {} ranks writes no snapshots yet; set "
+                                 "output.snapshots = false (--set output.snapshots=false)",
+                                 cfg_->file(), comm_->ranks()));
+  // The default (end_time / 10) becomes none; a value the scene or --set gives is refused.
+  if (!root_->table("output", "").has("checkpoint_every")) desc_.output.checkpoint_every = 0.0;
+  if (desc_.output.checkpoint_every > 0.0)
+    throw SceneError(fmt::format("{}: [output] checkpoint_every = {}: a run on {} ranks writes no checkpoints yet; set it to 0",
+                                 cfg_->file(), desc_.output.checkpoint_every, comm_->ranks()));
+}
+
 std::vector<std::string> Simulation::system_names() const {
   std::vector<std::string> out;
   for (const auto& s : systems_) out.emplace_back(s->name());
@@ -171,6 +201,8 @@ const System* Simulation::find_system(const std::string& name) const {
 void Simulation::setup_once() {
   if (setup_done_) return;
   for (std::size_t i = 0; i < systems_.size(); ++i) systems_[i]->setup(*contexts_[i]);
+  // Every rank built and set up the whole scene alike; now each keeps its own share.
+  if (distribution_ && comm_->ranks() > 1) distribution_->start(store_, resources_, desc_.info);
   setup_done_ = true;
 }
 
@@ -323,15 +355,21 @@ RunResult Simulation::run(const RunOptions& opt) {
   first_step_ = clock.step;
   const double time0 = clock.time;
 
+  // On several ranks rank 0 writes the run's files (every rank holds the same clock, observables
+  // and bodies: they are reduced over the ranks); snapshots and checkpoints are refused there.
+  const bool writes = opt.write_files && comm_->rank() == 0;
+  if (comm_->ranks() > 1 && opt.checkpoint_every.value_or(0.0) > 0.0)
+    scene_error("--checkpoint-every {}: a run on {} ranks writes no checkpoints yet; leave it out (or 0)", *opt.checkpoint_every,
+                comm_->ranks());
   set_hdf5_error_printing(opt.verbose);
   std::unique_ptr<OutputFolder> folder;  // locked until the run has written its summary
-  if (opt.write_files) {
+  if (writes) {
     folder = std::make_unique<OutputFolder>(opt.out_dir, opt.overwrite, resumed);
     check_trace_file(opt.trace_file);
   }
   setup_once();
   const auto& bodies = resources_.get<BodyStore>();
-  RunFiles files(opt.out_dir, desc_.output, opt.checkpoint_every.value_or(desc_.output.checkpoint_every), opt.write_files);
+  RunFiles files(opt.out_dir, desc_.output, opt.checkpoint_every.value_or(desc_.output.checkpoint_every), writes);
   std::optional<WriteError> write_error;
 
   // A checkpoint: the run's whole state and where its files stand.
@@ -347,7 +385,15 @@ RunResult Simulation::run(const RunOptions& opt) {
   try {
     if (resumed) files.resume(StateSection(*resume_, "output/"), clock);
     else files.start(store_, bodies, clock);
-    while (clock.time < clock.end_time - 1e-9 * desc_.output.every && !stop_requested_.load()) {
+    // A stop (SIGINT, SIGTERM) reaches the ranks at different steps: on several ranks they
+    // agree on it once a step, so all of them end the same step.
+    auto stop_now = [&] {
+      double stop = stop_requested_.load() ? 1.0 : 0.0;
+      if (comm_->ranks() > 1) comm_->max(std::span<double>(&stop, 1));
+      if (stop > 0.0) stop_requested_.store(true);
+      return stop > 0.0;
+    };
+    while (clock.time < clock.end_time - 1e-9 * desc_.output.every && !stop_now()) {
       step();
       if (resume_) resources_.finish_restore(), resume_.reset();  // every resource has its state now
       files.after_step(clock, diagnostics_);
@@ -368,8 +414,8 @@ RunResult Simulation::run(const RunOptions& opt) {
     if (stop_requested_.load()) {
       result.status = RunStatus::Interrupted;
       // Stopped by a signal: the state at the end of the last whole step, for `floe resume`.
-      if (opt.write_files) take_checkpoint("checkpoint.h5", false);
-    } else if (opt.write_files && files.checkpoint_every() > 0) {
+      if (writes && comm_->ranks() == 1) take_checkpoint("checkpoint.h5", false);
+    } else if (writes && files.checkpoint_every() > 0) {
       take_checkpoint("checkpoint.h5", false);  // the end: `floe resume DIR --end-time T` runs it further
     }
   } catch (const NumericalError& e) {
@@ -377,7 +423,7 @@ RunResult Simulation::run(const RunOptions& opt) {
     result.error = e.what();
     // The state the failure left, for a post-mortem (never resumed: checkpoint.h5 stays the
     // last good point). Best effort: the failure is the message, whatever happens here.
-    if (opt.write_files && files.checkpoint_every() > 0) try {
+    if (writes && files.checkpoint_every() > 0) try {
         take_checkpoint("checkpoint.failed.h5", true);
       } catch (const std::exception&) {
       }
@@ -397,7 +443,12 @@ RunResult Simulation::run(const RunOptions& opt) {
       result.status = RunStatus::WriteFailed, result.error = e.what(), write_error = e;
     }
   };
-  if (opt.write_files) {
+  // Particles by kind over all ranks (each counts its own; ghosts are copies): every rank takes
+  // part in the sum, rank 0 writes it.
+  std::vector<double> particles(store_.kind_count());
+  for (std::size_t k = 0; k < particles.size(); ++k) particles[k] = static_cast<double>(store_.owned_range(k).size());
+  comm_->sum(particles);
+  if (writes) {
     // The files are closed (and the closes checked: a full disk can fail one) before the
     // summary, so "done" in summary.json means every file was written whole.
     try {
@@ -407,7 +458,7 @@ RunResult Simulation::run(const RunOptions& opt) {
       note_write_failure(e);
     }
     try {
-      write_summary(opt.out_dir + "/summary.json", result, result.wall_s, process_cpu_seconds() - cpu0);
+      write_summary(opt.out_dir + "/summary.json", result, result.wall_s, process_cpu_seconds() - cpu0, particles);
     } catch (const WriteError& e) {
       note_write_failure(e);
     }
@@ -438,7 +489,8 @@ void Simulation::print_progress(const Clock& clock, double wall_s, double time0)
              static_cast<int>(eta / 3600), static_cast<int>(std::fmod(eta / 60, 60)), static_cast<int>(std::fmod(eta, 60)));
 }
 
-void Simulation::write_summary(const std::string& path, const RunResult& r, double wall_s, double cpu_s) const {
+void Simulation::write_summary(const std::string& path, const RunResult& r, double wall_s, double cpu_s,
+                               const std::vector<double>& particles) const {
   const auto& clock = resources_.get<Clock>();
   const auto& obs = resources_.get<Observables>();
   const int threads = oneapi::tbb::this_task_arena::max_concurrency();
@@ -447,14 +499,22 @@ void Simulation::write_summary(const std::string& path, const RunResult& r, doub
   j.field("spacing_m", desc_.info.spacing).field("status", to_string(r.status));
   if (r.resumed_from_step >= 0) j.field("resumed_from_step", r.resumed_from_step);
   if (!r.error.empty()) j.field("error", r.error);
+  const int ranks = comm_->ranks();
+  double total = 0.0;
   j.object("particles", true);
-  for (std::size_t k = 0; k < store_.kind_count(); ++k) j.field(store_.kind_name(k), store_.range(k).size());
-  j.field("total", store_.size()).close();
+  for (std::size_t k = 0; k < store_.kind_count(); ++k) {
+    j.field(store_.kind_name(k), static_cast<long>(particles[k]));
+    total += particles[k];
+  }
+  j.field("total", static_cast<long>(total)).close();
   // Rates count the steps this process computed (a resumed run's earlier steps took other time).
-  const double psteps = static_cast<double>(store_.size()) * static_cast<double>(clock.step - first_step_);
+  const double psteps = total * static_cast<double>(clock.step - first_step_);
   j.field("steps", clock.step).field("simulated_time_s", clock.time).field("wall_time_s", wall_s).field("threads", threads);
+  // Processes of the run, each with `threads` threads; the rates below count all their cores.
+  // CPU utilisation and peak memory are rank 0's.
+  j.field("ranks", ranks);
   j.field("particle_steps_per_s", psteps / std::max(wall_s, 1e-12));
-  j.field("core_us_per_particle_step", psteps > 0 ? 1e6 * wall_s * threads / psteps : 0.0);
+  j.field("core_us_per_particle_step", psteps > 0 ? 1e6 * wall_s * threads * ranks / psteps : 0.0);
   j.field("cpu_utilisation", cpu_s / std::max(wall_s * threads, 1e-12));
   {
     // Peak resident memory of the process so far (Linux reports ru_maxrss in KiB).
@@ -470,6 +530,10 @@ void Simulation::write_summary(const std::string& path, const RunResult& r, doub
       .field("edges", step_graph_->edges().size())
       .field("critical_path", step_graph_->critical_path_length())
       .close();
+  // Per system, the time its reductions and messages took (rank 0's: waiting for the slowest
+  // rank shows up here, not in the other systems' times).
+  std::map<std::string, double> comm_wait;
+  for (std::size_t i = 0; i < contexts_.size(); ++i) comm_wait[labels_[i]] += contexts_[i]->communication_wait_s();
   j.array("systems");
   for (const auto& st : profiler_.stats())
     j.element_object()
@@ -478,6 +542,7 @@ void Simulation::write_summary(const std::string& path, const RunResult& r, doub
         .field("total_s", st.total_s)
         .field("mean_s", st.calls ? st.total_s / static_cast<double>(st.calls) : 0.0)
         .field("share", profiler_.step_seconds() > 0 ? st.total_s / profiler_.step_seconds() : 0.0)
+        .field("comm_wait_s", comm_wait.count(st.name) ? comm_wait.at(st.name) : 0.0)
         .close();
   j.close();
   j.object("observables");

@@ -7,6 +7,7 @@
 /// observable), reject any key nobody read, and build two graphs: the step graph (every
 /// non-observe system) and the observe graph (run at output times only).
 #include "engine/graph/step_graph.hpp"
+#include "engine/parallel/communicator.hpp"
 #include "engine/profile/profiler.hpp"
 #include "engine/scene/scene.hpp"
 #include "engine/store/state.hpp"
@@ -42,6 +43,8 @@ struct LoadOptions {
   /// built, so a long build is announced with its size (floe check / run print it).
   std::function<void(const SceneDescription&)> on_estimate;
   bool ensemble = false;  ///< floe ensemble: resolve the [[ensemble.vary]] keys (SceneConfig::set_resolve_ensemble)
+  /// A run over several processes (the MPI build's slabs); null: one process holds every particle.
+  std::shared_ptr<Distribution> distribution;
 };
 
 /// How a run ended; summary.json's `status` holds its name (to_string).
@@ -120,7 +123,9 @@ class Simulation {
  private:
   Simulation(std::shared_ptr<SceneConfig> cfg, std::string scene_text, const std::vector<std::string>& overrides,
              const SystemRegistry& registry, const LoadOptions& load);
-  void write_summary(const std::string& path, const RunResult& r, double wall_s, double cpu_s) const;
+  void write_summary(const std::string& path, const RunResult& r, double wall_s, double cpu_s,
+                     const std::vector<double>& particles) const;
+  void refuse_what_ranks_cannot_do_yet();
   void setup_once();
   static void check_trace_file(const std::string& path);
   void print_progress(const Clock& clock, double wall_s, double time0) const;
@@ -142,6 +147,8 @@ class Simulation {
   std::vector<std::unique_ptr<StepContext>> contexts_;
   std::unique_ptr<StepGraph> step_graph_, observe_graph_;
   bool setup_done_ = false;
+  std::shared_ptr<Distribution> distribution_;          ///< null on one process
+  const Communicator* comm_ = &serial_communicator();   ///< the distribution's, or the serial one
   long first_step_ = 0;  ///< the step this process's run() started from (0, or a checkpoint's)
   static std::atomic<bool> stop_requested_;
 };

@@ -62,7 +62,31 @@ std::unique_ptr<StepContext> StepContext::nested(const System& inner, AccessList
   }
   auto c = std::make_unique<StepContext>(store_, resources_, scene_, diag_, inner, std::move(access));
   c->profiler_ = profiler_;
+  c->comm_ = comm_;
   return c;
+}
+
+const Communicator& serial_communicator() {
+  static const Communicator serial;
+  return serial;
+}
+
+void StepContext::check_communication() const {
+  if (comm_->ranks() > 1) check(Communication::kName, true);
+}
+
+void StepContext::all_sum(std::span<double> values) {
+  communicate([&] { comm_->sum(values); });
+}
+
+void StepContext::all_max(std::span<double> values) {
+  communicate([&] { comm_->max(values); });
+}
+
+ParticleStore& StepContext::exchange_store(std::span<const std::string> written_columns) {
+  if (written_columns.empty()) check(Structural::kName, true);
+  for (const auto& c : written_columns) check(c, true);
+  return store_;
 }
 
 void StepContext::permute(std::size_t begin, std::span<const Index> perm) {

@@ -7,11 +7,13 @@
 /// the declaration, so the graph's edges cannot silently go stale.
 #include "engine/core/error.hpp"
 #include "engine/core/types.hpp"
+#include "engine/parallel/communicator.hpp"
 #include "engine/store/component.hpp"
 #include "engine/store/particle_store.hpp"
 #include "engine/store/resources.hpp"
 #include "engine/store/state.hpp"
 
+#include <chrono>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -100,7 +102,16 @@ struct SceneInfo {
   double spacing = 0.0;  ///< l0 [m]
   Vec3 domain_min = Vec3::Zero(), domain_max = Vec3::Zero();
   Vec3 gravity = Vec3::Zero();  ///< [m/s^2]
+  /// Processes the run's particles are decomposed over (1: one process holds them all).
+  int ranks = 1;
 };
+
+/// A system that communicates declares the ordering token only where there is anyone to talk
+/// to: a run on one process keeps the step graph it always had.
+inline void declare_communication(AccessList& a, int ranks) {
+  if (ranks > 1) a.write<Communication>();
+}
+inline void declare_communication(AccessList& a, const SceneInfo& scene) { declare_communication(a, scene.ranks); }
 
 /// Per-step scalar diagnostics (PPE iterations, residual, ...): a thread-safe sink, like a log,
 /// so it is not part of the access declarations. Columns keep their first-report order.
@@ -169,6 +180,38 @@ class StepContext {
   /// The clock is advanced by the engine between steps; every system may read it.
   const Clock& clock() const { return resources_.get<Clock>(); }
   void report(const std::string& name, double value) { diag_.report(name, value); }
+
+  /// Reductions over the ranks of a decomposed run (identities on one process); each call's
+  /// time is this system's communication wait. On more than one rank the system must have
+  /// declared Communication (declare_communication).
+  int ranks() const { return comm_->ranks(); }
+  int rank() const { return comm_->rank(); }
+  void all_sum(std::span<double> values);
+  double all_sum(double v) {
+    all_sum(std::span<double>(&v, 1));
+    return v;
+  }
+  void all_max(std::span<double> values);
+  double all_max(double v) {
+    all_max(std::span<double>(&v, 1));
+    return v;
+  }
+  double all_min(double v) { return -all_max(-v); }
+  /// Times `f` (a system's own messages: a halo refresh, a distributed solve) as communication.
+  template <class F>
+  void communicate(F&& f) {
+    check_communication();
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    comm_wait_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  /// Seconds this system spent in communication so far (summary.json, per system).
+  double communication_wait_s() const { return comm_wait_s_; }
+  const Communicator& communicator() const { return *comm_; }
+  void set_communicator(const Communicator* c) { comm_ = c; }
+  /// The store itself, for the systems that move particles between processes (migration: a
+  /// Structural write) or refresh ghost copies of declared columns; checks those declarations.
+  ParticleStore& exchange_store(std::span<const std::string> written_columns);
   const AccessList& access() const { return access_; }
   std::string_view system_name() const;
 
@@ -199,6 +242,9 @@ class StepContext {
   const System& system_;
   AccessList access_;
   Profiler* profiler_ = nullptr;
+  const Communicator* comm_ = &serial_communicator();
+  double comm_wait_s_ = 0.0;
+  void check_communication() const;
 };
 
 /// Ordering token for a structural change (reordering particles): a write of it is a barrier.
@@ -224,6 +270,10 @@ class System {
   /// calls load() after setup() and must then continue with the very same numbers. Columns and
   /// resources are saved by the engine; a member that setup() or each run() recomputes is not
   /// state. See engine/store/state.hpp.
+  /// True for a system that gives the single-process result on a decomposed store: it touches
+  /// only owned particles or writes columns the halo refreshes after it, and reduces over the
+  /// ranks whatever it sums. A scene on several ranks with any other system is refused.
+  virtual bool runs_on_ranks() const { return false; }
   virtual void save(StateSection& /*out*/) const {}
   virtual void load(const StateSection& /*in*/) {}
 };

@@ -87,6 +87,9 @@ struct NeighbourList : PairRowLayout {
   /// Set by load(): the list is to be rebuilt from the positions of its last build
   /// (PositionAtNeighbourBuild, a checkpointed column) before it is used.
   bool restored = false;
+  /// Set by parallel/migrate in a run on several ranks: it has rebuilt the halo, so the list is
+  /// rebuilt now (there the ranks decide together; the list never rebuilds on its own).
+  bool rebuild_requested = false;
   // The next build and the next sort come at the same step as in an uninterrupted run only if
   // the list and its counters are the ones it had. The counters are saved; the list is not:
   // building it again from the positions it was built from gives the same rows, entry for

@@ -14,6 +14,8 @@ class Prescribed final : public engine::SystemBase<Prescribed> {
   static constexpr engine::Phase kPhase = engine::Phase::Predict;
   explicit Prescribed(engine::SystemArgs&) {}
   void declare(engine::AccessList& a) const override;
+  /// Every particle (ghosts too) computed alike; the halo refresh after it makes the ghosts exact.
+  bool runs_on_ranks() const override { return true; }
   void run(engine::StepContext& ctx) override;
 };
 

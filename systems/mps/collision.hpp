@@ -19,6 +19,8 @@ class Collision final : public engine::SystemBase<Collision> {
   static constexpr engine::Phase kPhase = engine::Phase::Collide;
   explicit Collision(engine::SystemArgs& args);
   void declare(engine::AccessList& a) const override;
+  /// Every particle (ghosts too) computed alike; the halo refresh after it makes the ghosts exact.
+  bool runs_on_ranks() const override { return true; }
   void run(engine::StepContext& ctx) override;
 
  private:

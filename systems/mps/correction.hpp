@@ -26,6 +26,8 @@ class Correction final : public engine::SystemBase<Correction> {
   static constexpr engine::Phase kPhase = engine::Phase::Correct;
   explicit Correction(engine::SystemArgs& args);
   void declare(engine::AccessList& a) const override;
+  /// Every particle (ghosts too) computed alike; the halo refresh after it makes the ghosts exact.
+  bool runs_on_ranks() const override { return true; }
   void run(engine::StepContext& ctx) override;
 
  private:

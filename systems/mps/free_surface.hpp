@@ -18,6 +18,8 @@ class FreeSurface final : public engine::SystemBase<FreeSurface> {
   static constexpr engine::Phase kPhase = engine::Phase::Pressure;
   explicit FreeSurface(engine::SystemArgs& args);
   void declare(engine::AccessList& a) const override;
+  /// Every particle (ghosts too) computed alike; the halo refresh after it makes the ghosts exact.
+  bool runs_on_ranks() const override { return true; }
   void run(engine::StepContext& ctx) override;
 
  private:

@@ -18,6 +18,8 @@ class NumberDensity final : public engine::SystemBase<NumberDensity> {
   static constexpr engine::Phase kPhase = engine::Phase::Pressure;
   explicit NumberDensity(engine::SystemArgs& args) : fluid_(FluidParameters::read(args)) {}
   void declare(engine::AccessList& a) const override;
+  /// Every particle (ghosts too) computed alike; the halo refresh after it makes the ghosts exact.
+  bool runs_on_ranks() const override { return true; }
   void run(engine::StepContext& ctx) override;
   std::string describe() const override;
 

@@ -17,6 +17,8 @@ class Prediction final : public engine::SystemBase<Prediction> {
   static constexpr engine::Phase kPhase = engine::Phase::Predict;
   explicit Prediction(engine::SystemArgs& args);
   void declare(engine::AccessList& a) const override;
+  /// Every particle (ghosts too) computed alike; the halo refresh after it makes the ghosts exact.
+  bool runs_on_ranks() const override { return true; }
   void run(engine::StepContext& ctx) override;
 
  private:

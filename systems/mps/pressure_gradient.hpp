@@ -35,6 +35,8 @@ class PressureGradient final : public engine::SystemBase<PressureGradient> {
   static constexpr engine::Phase kPhase = engine::Phase::Correct;
   explicit PressureGradient(engine::SystemArgs& args);
   void declare(engine::AccessList& a) const override;
+  /// Every particle (ghosts too) computed alike; the halo refresh after it makes the ghosts exact.
+  bool runs_on_ranks() const override { return true; }
   void run(engine::StepContext& ctx) override;
 
   /// The gradient at particle i; `stabilise` = false uses P^_i = P_i (exact on linear fields).

@@ -50,6 +50,7 @@ class PressurePoisson final : public engine::SystemBase<PressurePoisson> {
 
 
  private:
+  friend class PressurePoissonDistributed;  // the same equation and keys, assembled per rank
   void assemble(engine::StepContext& ctx);
   int solve(engine::StepContext& ctx);
   double apply(const std::vector<double>& x, std::vector<double>& y) const;

@@ -9,7 +9,7 @@
 
 namespace systems::mps {
 
-TimeStep::TimeStep(engine::SystemArgs& a) : l0_(a.scene.spacing) {
+TimeStep::TimeStep(engine::SystemArgs& a) : l0_(a.scene.spacing), scene_(a.scene) {
   auto time = a.root.table("time", "time stepping of the fluid (paper Eq. 32)");
   courant_ = time.get_real("courant", 0.2, engine::Bounds::open_closed(0.0, 1.0), "Courant number C_r of Eq. 32");
   u_ref_ = time.require_real("max_velocity", engine::Bounds::positive(),
@@ -52,14 +52,17 @@ std::string TimeStep::describe() const {
                                      courant_ * l0_ / u_ref_);
 }
 
-void TimeStep::declare(engine::AccessList& a) const { a.read<engine::Velocity>().write<engine::Clock>(); }
+void TimeStep::declare(engine::AccessList& a) const {
+  a.read<engine::Velocity>().write<engine::Clock>();
+  engine::declare_communication(a, scene_);  // the fastest particle of all ranks sets the step
+}
 
 void TimeStep::run(engine::StepContext& ctx) {
   const auto fluid = ctx.range(systems::ParticleKind::Fluid);
   const auto vel = ctx.read<engine::Velocity>();
-  const double vmax = std::sqrt(std::max(0.0, parallel_max(fluid.begin, fluid.end, [&](Index i) {
+  const double vmax = std::sqrt(std::max(0.0, ctx.all_max(parallel_max(fluid.begin, fluid.end, [&](Index i) {
     return vel[as_size(i)].squaredNorm();
-  })));  // no fluid left: 0
+  }))));  // no fluid left: 0
   double dt;
   if (fixed_dt_ > 0) {
     dt = fixed_dt_;

@@ -21,8 +21,11 @@ class TimeStep final : public engine::SystemBase<TimeStep> {
   void run(engine::StepContext& ctx) override;
   std::string describe() const override;
 
+  bool runs_on_ranks() const override { return true; }
+
  private:
   double courant_ = 0.2, u_ref_ = 0.0, fixed_dt_ = 0.0, l0_ = 0.0, viscous_limit_ = 0.0;
+  engine::SceneInfo scene_;
 };
 
 }  // namespace systems::mps

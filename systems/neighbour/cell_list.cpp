@@ -4,6 +4,7 @@
 #include "engine/core/error.hpp"
 #include "engine/store/core_components.hpp"
 #include "systems/components/particle_kind.hpp"
+#include "systems/neighbour/skin_check.hpp"
 
 #include <fmt/format.h>
 
@@ -68,7 +69,7 @@ constexpr std::size_t kFull = ~std::size_t{0};
 
 }  // namespace
 
-CellList::CellList(engine::SystemArgs& a) : dim_(a.scene.dimension) {
+CellList::CellList(engine::SystemArgs& a) : dim_(a.scene.dimension), ranks_(a.scene.ranks) {
   auto mps = a.root.table("mps", "parameters shared by the MPS systems (paper Table 4)");
   const double re = mps.get_real("effective_radius", 2.1, engine::Bounds::closed(1.5, 4.0), "r_e / l0");
   // The list must hold every pair the operators sum over (r < r_e): a smaller radius would drop
@@ -116,6 +117,10 @@ std::string CellList::describe() const {
 }
 
 void CellList::setup(engine::StepContext& ctx) {
+  // The list's reach before its first build: parallel/migrate builds the halo that wide.
+  auto& list = ctx.resource_mut<NeighbourList>();
+  list.cutoff = cutoff_;
+  list.skin = skin_;
   if (!park_) return;
   // Spots one cutoff apart (rows in 2D, layers in 3D) from half a spacing above the domain's
   // floor, all more than a cutoff below every particle, so parked ones stay out of every list.
@@ -234,7 +239,9 @@ void CellList::build(engine::StepContext& ctx) {
   auto& list = ctx.resource_mut<NeighbourList>();
   const auto fluid = ctx.range(ParticleKind::Fluid);
   // Reorder the fluid by cell now and then, before binning the final order.
-  if (sort_every_ > 0 && list.builds % sort_every_ == 0 && fluid.size() > 1) {
+  // Not while the store holds ghosts (a run on several ranks): the halo's send lists index the
+  // owned particles, and a reorder would send the wrong ones until the next halo build.
+  if (sort_every_ > 0 && list.builds % sort_every_ == 0 && fluid.size() > 1 && ctx.layout().ghost_count() == 0) {
     bin(ctx, true);
     std::vector<Index> order;
     order.reserve(as_size(fluid.size()));
@@ -357,28 +364,14 @@ void CellList::run(engine::StepContext& ctx) {
   const auto& list = ctx.resource<NeighbourList>();
   if (list.restored) restore(ctx);
   bool rebuild = list.builds == 0 || list.rows() != ctx.layout().size();
-  if (!rebuild) {
-    const auto pos = ctx.read<engine::Position>();
-    const auto ref = ctx.read<PositionAtNeighbourBuild>();
-    const auto vel = ctx.read<engine::Velocity>();
-    struct Max {
-      double disp2 = 0.0, speed2 = 0.0;
-    };
-    const Max m = oneapi::tbb::parallel_reduce(
-        oneapi::tbb::blocked_range<std::size_t>(0, pos.size(), 4096), Max{},
-        [&](const auto& r, Max acc) {
-          for (std::size_t i = r.begin(); i != r.end(); ++i) {
-            acc.disp2 = std::max(acc.disp2, (pos[i] - ref[i]).squaredNorm());
-            acc.speed2 = std::max(acc.speed2, vel[i].squaredNorm());
-          }
-          return acc;
-        },
-        [](Max a, Max b) { return Max{std::max(a.disp2, b.disp2), std::max(a.speed2, b.speed2)}; });
-    const double dt = ctx.clock().dt;
-    const double margin = 1.5 * dt * (std::sqrt(m.speed2) + gravity_ * dt);
-    rebuild = std::sqrt(m.disp2) + margin > 0.5 * skin_;
+  if (ranks_ > 1) {
+    rebuild = rebuild || list.rebuild_requested;  // parallel/migrate decided for all ranks
+  } else if (!rebuild) {
+    rebuild = skin_exceeded(ctx.read<engine::Position>(), ctx.read<PositionAtNeighbourBuild>(), ctx.read<engine::Velocity>(),
+                            ctx.clock().dt, gravity_, skin_);
   }
   if (rebuild) build(ctx);
+  ctx.resource_mut<NeighbourList>().rebuild_requested = false;
   ctx.report("neighbour_builds", static_cast<double>(ctx.resource<NeighbourList>().builds));
   // Entries held (pairs within r_e + skin, both directions): the list's and the interactions'
   // memory and the neighbour loops' work scale with it.

@@ -33,6 +33,9 @@ class CellList final : public engine::SystemBase<CellList> {
   static constexpr engine::Phase kPhase = engine::Phase::Neighbour;
   explicit CellList(engine::SystemArgs& args);
   void declare(engine::AccessList& a) const override;
+  /// Rows for every particle, ghosts too, rebuilt when parallel/migrate rebuilt the halo.
+  /// Parking escaped fluid is not shared between ranks yet (each would fill the same spots).
+  bool runs_on_ranks() const override { return !park_; }
   void run(engine::StepContext& ctx) override;
   std::string describe() const override;
 
@@ -66,6 +69,7 @@ class CellList final : public engine::SystemBase<CellList> {
   long sort_every_ = 8;
   long reach_ = 2;  // cells per cutoff
   int dim_ = 3;
+  int ranks_ = 1;
   Vec3 origin_ = Vec3::Zero();
   long n_[3] = {1, 1, 1};
   double gravity_ = 0.0;

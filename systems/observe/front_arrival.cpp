@@ -14,7 +14,8 @@
 namespace systems::observe {
 
 FrontArrival::FrontArrival(engine::SystemArgs& a)
-    : name_(a.params.require_string("name", "")), l0_(a.scene.spacing), arrival_(std::numeric_limits<double>::quiet_NaN()) {
+    : name_(a.params.require_string("name", "")), l0_(a.scene.spacing), arrival_(std::numeric_limits<double>::quiet_NaN()),
+      ranks_(a.scene.ranks) {
   const auto& tanks = scene::tanks(a.description);
   if (!a.params.has("wall_x") && tanks.empty()) a.params.fail("wall_x", "give the wall's x: the scene has no tank");
   wall_x_ = a.params.get_real("wall_x", tanks.empty() ? 0.0 : tanks.front().max.x(), {},
@@ -37,6 +38,7 @@ FrontArrival::FrontArrival(engine::SystemArgs& a)
 
 void FrontArrival::declare(engine::AccessList& a) const {
   a.read<engine::Position>().read<Interactions>().read<engine::Clock>().write<engine::Observables>();
+  engine::declare_communication(a, ranks_);
 }
 
 void FrontArrival::run(engine::StepContext& ctx) {

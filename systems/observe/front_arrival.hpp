@@ -18,6 +18,8 @@ class FrontArrival final : public engine::SystemBase<FrontArrival> {
   explicit FrontArrival(engine::SystemArgs& a);
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
+  /// The front's largest x over owned particles, reduced over the ranks.
+  bool runs_on_ranks() const override { return true; }
 
   // Running state across output times, for checkpoints.
   void save(engine::StateSection& out) const override { out.put("last_t", last_t_), out.put("last_x", last_x_), out.put("arrival", arrival_); }
@@ -29,6 +31,7 @@ class FrontArrival final : public engine::SystemBase<FrontArrival> {
   double wall_x_ = 0.0, threshold_ = 0.0, z_lo_ = 0.0, z_hi_ = 0.0, l0_ = 0.0;
   long min_neighbours_ = 3;
   double last_t_ = 0.0, last_x_ = 0.0, arrival_;
+  int ranks_ = 1;
 };
 
 }  // namespace systems::observe

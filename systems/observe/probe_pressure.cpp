@@ -6,13 +6,16 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
+#include <array>
+
 #include <fmt/format.h>
 
 namespace systems::observe {
 
 using systems::ParticleKind;
 
-ProbePressure::ProbePressure(engine::SystemArgs& a) : kernel_(mps::FluidParameters::read(a).kernel) {
+ProbePressure::ProbePressure(engine::SystemArgs& a) : kernel_(mps::FluidParameters::read(a).kernel), ranks_(a.scene.ranks) {
   name_ = a.params.require_string("name", "");
   at_ = a.params.require_vector("at", a.scene.dimension, "probe position [m]");
   for (int ax = 0; ax < 3; ++ax)
@@ -23,12 +26,13 @@ ProbePressure::ProbePressure(engine::SystemArgs& a) : kernel_(mps::FluidParamete
 
 void ProbePressure::declare(engine::AccessList& a) const {
   a.read<engine::Position>().read<Pressure>().write<engine::Observables>();
+  engine::declare_communication(a, ranks_);
 }
 
 void ProbePressure::run(engine::StepContext& ctx) {
   const auto pos = ctx.read<engine::Position>();
   const auto p = ctx.read<Pressure>();
-  const auto fluid = ctx.range(ParticleKind::Fluid);
+  const auto fluid = ctx.layout().owned_range(ParticleKind::Fluid);  // ghosts are other ranks' terms
   const int dim = ctx.scene().dimension;
   // Weighted least squares for P(x) = a + b . (r - x): normal equations of size 4 (y unused in 2D).
   Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
@@ -45,6 +49,17 @@ void ProbePressure::run(engine::StepContext& ctx) {
     sw += w;
     swp += w * p[as_size(i)];
     ++count;
+  }
+  // The sums over all ranks: the normal equations, the weights and the count, in one reduction.
+  if (ctx.ranks() > 1) {
+    std::array<double, 23> sums{};
+    std::copy(m.data(), m.data() + 16, sums.begin());
+    std::copy(rhs.data(), rhs.data() + 4, sums.begin() + 16);
+    sums[20] = sw, sums[21] = swp, sums[22] = count;
+    ctx.all_sum(sums);
+    std::copy(sums.begin(), sums.begin() + 16, m.data());
+    std::copy(sums.begin() + 16, sums.begin() + 20, rhs.data());
+    sw = sums[20], swp = sums[21], count = static_cast<int>(sums[22]);
   }
   double value = 0.0;
   if (count > 0) {

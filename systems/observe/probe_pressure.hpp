@@ -17,11 +17,14 @@ class ProbePressure final : public engine::SystemBase<ProbePressure> {
   explicit ProbePressure(engine::SystemArgs& a);
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
+  /// Sums (or the largest value) over owned particles, reduced over the ranks.
+  bool runs_on_ranks() const override { return true; }
 
  private:
   std::string name_;
   Vec3 at_;
   mps::Kernel kernel_;
+  int ranks_ = 1;
 };
 
 }  // namespace systems::observe

@@ -14,7 +14,7 @@ namespace systems::observe {
 using systems::ParticleKind;
 using mps::parallel_max;
 
-SurgeFront::SurgeFront(engine::SystemArgs& a) : l0_(a.scene.spacing) {
+SurgeFront::SurgeFront(engine::SystemArgs& a) : l0_(a.scene.spacing), ranks_(a.scene.ranks) {
   name_ = a.params.require_string("name", "");
   origin_x_ = a.params.get_real("origin_x", 0.0, {}, "x of the back wall the front is measured from [m]");
   bed_z_ = a.params.get_real("bed_z", 0.0, {}, "height of the bed [m]");
@@ -30,18 +30,20 @@ SurgeFront::SurgeFront(engine::SystemArgs& a) : l0_(a.scene.spacing) {
 
 void SurgeFront::declare(engine::AccessList& a) const {
   a.read<engine::Position>().read<Interactions>().write<engine::Observables>();
+  engine::declare_communication(a, ranks_);
 }
 
 double front_x(engine::StepContext& ctx, double z_lo, double z_hi, long min_neighbours, double l0) {
   const auto pos = ctx.read<engine::Position>();
   const auto& inter = ctx.resource<Interactions>();
-  const auto fluid = ctx.range(ParticleKind::Fluid);
-  const double x = parallel_max(fluid.begin, fluid.end, [&](Index i) {
+  const auto fluid = ctx.range(ParticleKind::Fluid);  // neighbours: ghosts count
+  const auto own = ctx.layout().owned_range(ParticleKind::Fluid);
+  const double x = ctx.all_max(parallel_max(own.begin, own.end, [&](Index i) {
     const auto si = as_size(i);
     if (pos[si].z() < z_lo || pos[si].z() > z_hi) return -1e300;
     if (fluid_neighbours(inter, si, fluid) < min_neighbours) return -1e300;
     return pos[si].x();
-  });
+  }));
   return x > -1e299 ? x + 0.5 * l0 : std::numeric_limits<double>::quiet_NaN();
 }
 

@@ -23,11 +23,14 @@ class SurgeFront final : public engine::SystemBase<SurgeFront> {
   explicit SurgeFront(engine::SystemArgs& a);
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
+  /// The front's largest x over owned particles, reduced over the ranks.
+  bool runs_on_ranks() const override { return true; }
 
  private:
   std::string name_;
   double origin_x_ = 0.0, bed_z_ = 0.0, z_lo_ = 0.0, z_hi_ = 0.0, l0_ = 0.0;
   long min_neighbours_ = 3;
+  int ranks_ = 1;
 };
 
 }  // namespace systems::observe

@@ -22,10 +22,13 @@ class VolumeError final : public engine::SystemBase<VolumeError> {
   explicit VolumeError(engine::SystemArgs& a);
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
+  /// Sums (or the largest value) over owned particles, reduced over the ranks.
+  bool runs_on_ranks() const override { return true; }
 
  private:
   std::string name_;
   mps::Kernel kernel_;
+  int ranks_ = 1;
 };
 
 }  // namespace systems::observe

@@ -10,7 +10,7 @@
 
 namespace systems::observe {
 
-WaterLevel::WaterLevel(engine::SystemArgs& a) : l0_(a.scene.spacing), dim_(a.scene.dimension) {
+WaterLevel::WaterLevel(engine::SystemArgs& a) : l0_(a.scene.spacing), dim_(a.scene.dimension), ranks_(a.scene.ranks) {
   name_ = a.params.require_string("name", "");
   x_ = a.params.require_real("x", {}, "x of the gauge [m]");
   if (dim_ == 3) y_ = a.params.require_real("y", {}, "y of the gauge [m]");
@@ -28,18 +28,20 @@ WaterLevel::WaterLevel(engine::SystemArgs& a) : l0_(a.scene.spacing), dim_(a.sce
 
 void WaterLevel::declare(engine::AccessList& a) const {
   a.read<engine::Position>().read<Interactions>().write<engine::Observables>();
+  engine::declare_communication(a, ranks_);
 }
 
 void WaterLevel::run(engine::StepContext& ctx) {
   const auto pos = ctx.read<engine::Position>();
   const auto& inter = ctx.resource<Interactions>();
-  const auto fluid = ctx.range(systems::ParticleKind::Fluid);
-  const double z = mps::parallel_max(fluid.begin, fluid.end, [&](Index i) {
+  const auto fluid = ctx.range(systems::ParticleKind::Fluid);  // neighbours: ghosts count
+  const auto own = ctx.layout().owned_range(systems::ParticleKind::Fluid);
+  const double z = ctx.all_max(mps::parallel_max(own.begin, own.end, [&](Index i) {
     const auto si = as_size(i);
     if (std::abs(pos[si].x() - x_) > l0_ || (dim_ == 3 && std::abs(pos[si].y() - y_) > l0_)) return -1e300;
     if (fluid_neighbours(inter, si, fluid) < min_neighbours_) return -1e300;
     return pos[si].z();
-  });
+  }));
   ctx.resource_mut<engine::Observables>().set(name_, z > -1e299 ? z + 0.5 * l0_ : bed_z_);
 }
 

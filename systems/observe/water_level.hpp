@@ -15,12 +15,15 @@ class WaterLevel final : public engine::SystemBase<WaterLevel> {
   explicit WaterLevel(engine::SystemArgs& a);
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
+  /// Sums (or the largest value) over owned particles, reduced over the ranks.
+  bool runs_on_ranks() const override { return true; }
 
  private:
   std::string name_;
   double x_ = 0.0, y_ = 0.0, bed_z_ = 0.0, l0_ = 0.0;
   int dim_ = 3;
   long min_neighbours_ = 3;
+  int ranks_ = 1;
 };
 
 }  // namespace systems::observe

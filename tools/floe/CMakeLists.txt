@@ -6,6 +6,6 @@ set_target_properties(floe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_
 if(FLOE_MPI)
   # `mpirun -np N build-mpi/floe decompose SCENE`: the domain decomposition of a scene.
   target_sources(floe PRIVATE decompose.cpp)
-  target_link_libraries(floe PRIVATE floe_engine_mpi)
+  target_link_libraries(floe PRIVATE floe_systems_mpi floe_engine_mpi)
   target_compile_definitions(floe PRIVATE FLOE_MPI=1)
 endif()

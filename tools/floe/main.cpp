@@ -9,6 +9,8 @@
 #include "tools/floe/ensemble.hpp"
 #ifdef FLOE_MPI
 #include "tools/floe/decompose.hpp"
+#include "engine/parallel/decomposition.hpp"
+#include "systems/parallel/register_parallel.hpp"
 
 #include <mpi.h>
 #endif
@@ -61,15 +63,19 @@ void rerun_with_huge_pages(char** argv) {
 
 /// Runs a subcommand and turns what it throws into floe's exit codes (see the file's comment),
 /// with one message on stderr.
+/// This process's rank in a run on several (MPI build); input errors, which every rank finds
+/// alike, are printed by rank 0 only.
+int g_rank = 0;
+
 template <class Body>
 int exit_code_of(Body&& body) {
   try {
     return body();
   } catch (const engine::SceneError& e) {
-    fmt::print(stderr, "floe: input error: {}\n", e.what());
+    if (g_rank == 0) fmt::print(stderr, "floe: input error: {}\n", e.what());
     return 2;
   } catch (const engine::CheckpointError& e) {
-    fmt::print(stderr, "floe: cannot resume: {}\n", e.what());
+    if (g_rank == 0) fmt::print(stderr, "floe: cannot resume: {}\n", e.what());
     return 2;
   } catch (const engine::NumericalError& e) {
     fmt::print(stderr, "floe: numerical failure: {}\n", e.what());
@@ -86,7 +92,14 @@ int exit_code_of(Body&& body) {
 #ifdef FLOE_MPI
 /// MPI for the whole process (the MPI build): initialised first, finalised at every return.
 struct MpiSession {
-  MpiSession(int& argc, char**& argv) { MPI_Init(&argc, &argv); }
+  // Serialized: the step graph's systems call MPI from whichever worker thread runs them, one
+  // at a time (they all write the Communication token, engine/parallel/communicator.hpp).
+  MpiSession(int& argc, char**& argv) {
+    int provided = 0;
+    MPI_Init_thread(&argc, &argv, MPI_THREAD_SERIALIZED, &provided);
+    if (provided < MPI_THREAD_SERIALIZED)
+      fmt::print(stderr, "floe: warning: this MPI library gives thread level {} (< MPI_THREAD_SERIALIZED)\n", provided);
+  }
   ~MpiSession() { MPI_Finalize(); }
   MpiSession(const MpiSession&) = delete;
   MpiSession& operator=(const MpiSession&) = delete;
@@ -206,22 +219,28 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
 
+  engine::SystemRegistry registry;
+  systems::register_builtin(registry);
+  std::shared_ptr<engine::Distribution> distribution;
 #ifdef FLOE_MPI
-  // Until the step itself is distributed, N ranks running `floe run` would be N copies of one
-  // run writing into one folder: only `decompose` accepts more than one rank.
+  // `run` and `decompose` take several ranks; the other commands (resume, ensemble, check, ...)
+  // would be N copies of one command.
   int ranks = 1;
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-  if (ranks > 1 && !decompose->parsed()) {
-    int rank = 0;
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    if (rank == 0)
-      fmt::print(stderr, "floe: {} on {} ranks: this build distributes only `floe decompose` so far; run it on one rank\n",
+  MPI_Comm_rank(MPI_COMM_WORLD, &g_rank);
+  if (ranks > 1 && !decompose->parsed() && !run->parsed()) {
+    if (g_rank == 0)
+      fmt::print(stderr, "floe: {} on {} ranks: only `floe run` and `floe decompose` run on several ranks; run it on one\n",
                  app.get_subcommands().front()->get_name(), ranks);
     return 2;
   }
+  systems::register_parallel(registry);
+  if (ranks > 1 && run->parsed()) {
+    // Slabs along x, the direction a dam break carries its water (docs/scaling.md).
+    distribution = std::make_shared<engine::parallel::SlabDistribution>(MPI_COMM_WORLD, 0, std::vector<double>{});
+    if (g_rank != 0) quiet = true;
+  }
 #endif
-  engine::SystemRegistry registry;
-  systems::register_builtin(registry);
   if (list->parsed()) {
     for (const auto& e : registry.entries()) fmt::print("{:<26} [{}] {}\n", e.name, engine::to_string(e.phase), e.doc);
     fmt::print("\nfloe shapes ([[floe]] shape = \"...\"):\n");
@@ -242,8 +261,9 @@ int main(int argc, char** argv) {
   if (threads > 0)
     limit = std::make_unique<oneapi::tbb::global_control>(oneapi::tbb::global_control::max_allowed_parallelism,
                                                           engine::as_size(threads));
-  return exit_code_of([&]() -> int {
+  const int code = exit_code_of([&]() -> int {
     engine::LoadOptions load;
+    load.distribution = distribution;
     load.trace = !trace.empty();
     load.force = force;
     if (check->parsed() || (run->parsed() && !quiet))
@@ -321,4 +341,10 @@ int main(int argc, char** argv) {
     }
     return r.status == engine::RunStatus::Interrupted ? 130 : 0;
   });
+#ifdef FLOE_MPI
+  // A failure on one rank of a run leaves the others waiting in their next message: end them
+  // all (input errors are found by every rank alike, before any message, and return normally).
+  if (ranks > 1 && code != 0 && code != 2) MPI_Abort(MPI_COMM_WORLD, code);
+#endif
+  return code;
 }

@@ -1,0 +1,55 @@
+// SPDX-License-Identifier: MIT
+#include "engine/parallel/decomposition.hpp"
+
+#include "engine/core/error.hpp"
+#include "engine/store/resources.hpp"
+#include "engine/system/system.hpp"
+
+#include <climits>
+#include <stdexcept>
+
+namespace engine::parallel {
+
+namespace {
+void check(int rc, const char* what) {
+  if (rc != MPI_SUCCESS) throw std::runtime_error(std::string("MPI call failed: ") + what);
+}
+int as_count(std::size_t n) {
+  if (n > static_cast<std::size_t>(INT_MAX)) throw std::runtime_error("MPI reduction of more than INT_MAX values");
+  return static_cast<int>(n);
+}
+}  // namespace
+
+MpiCommunicator::MpiCommunicator(MPI_Comm comm) : comm_(comm) {
+  check(MPI_Comm_rank(comm_, &rank_), "MPI_Comm_rank");
+  check(MPI_Comm_size(comm_, &ranks_), "MPI_Comm_size");
+}
+
+void MpiCommunicator::sum(std::span<double> values) const {
+  if (values.empty()) return;
+  check(MPI_Allreduce(MPI_IN_PLACE, values.data(), as_count(values.size()), MPI_DOUBLE, MPI_SUM, comm_), "MPI_Allreduce");
+}
+
+void MpiCommunicator::max(std::span<double> values) const {
+  if (values.empty()) return;
+  check(MPI_Allreduce(MPI_IN_PLACE, values.data(), as_count(values.size()), MPI_DOUBLE, MPI_MAX, comm_), "MPI_Allreduce");
+}
+
+SlabDistribution::SlabDistribution(MPI_Comm comm, int axis, std::vector<double> weights)
+    : comm_(comm), axis_(axis), weights_(std::move(weights)) {}
+
+void SlabDistribution::prepare(ResourceStore& resources) {
+  auto& d = resources.emplace<Decomposition>();
+  d.comm = comm_.comm();
+  d.weights = weights_;
+}
+
+void SlabDistribution::start(ParticleStore& store, ResourceStore& resources, const SceneInfo& scene) {
+  auto& d = resources.get<Decomposition>();
+  d.slabs.emplace(comm_.ranks(), axis_, scene.domain_min[axis_], scene.domain_max[axis_]);
+  d.exchange.emplace(d.comm);
+  d.slabs->balance(d.comm, store, d.weights);
+  d.exchange->keep_own_slab(store, *d.slabs);
+}
+
+}  // namespace engine::parallel
