@@ -110,7 +110,15 @@ DistributedSolve hypre_pcg_solve(MPI_Comm comm, std::int64_t first_row, std::int
   check(HYPRE_BoomerAMGSetCoarsenType(amg, 10), "BoomerAMGSetCoarsenType");  // HMIS
   check(HYPRE_BoomerAMGSetInterpType(amg, 6), "BoomerAMGSetInterpType");     // extended+i
   check(HYPRE_BoomerAMGSetRelaxType(amg, 6), "BoomerAMGSetRelaxType");       // symmetric hybrid GS
-  check(HYPRE_BoomerAMGSetStrongThreshold(amg, 0.25), "BoomerAMGSetStrongThreshold");
+  // 0.5, not hypre's 0.25 (a 2D default): the PPE's rows are 3D stencils of ~60 neighbours,
+  // where 0.25 keeps too many strong connections and the coarse levels grow dense; the first
+  // level coarsened aggressively and interpolation kept to 4 entries a row, as hypre's manual
+  // recommends for 3D problems. Measured on no_blocks_dry_3d at 5 mm, 2 ranks (docs/scaling.md):
+  // the whole step 41.3 -> 23.9 s for 243 steps, 5.0 -> 7.5 iterations; two aggressive levels
+  // gain 5 % more at 9.5 iterations (left out).
+  check(HYPRE_BoomerAMGSetStrongThreshold(amg, 0.5), "BoomerAMGSetStrongThreshold");
+  check(HYPRE_BoomerAMGSetAggNumLevels(amg, 1), "BoomerAMGSetAggNumLevels");
+  check(HYPRE_BoomerAMGSetPMaxElmts(amg, 4), "BoomerAMGSetPMaxElmts");
   check(HYPRE_PCGSetPrecond(pcg, reinterpret_cast<HYPRE_PtrToSolverFcn>(HYPRE_BoomerAMGSolve),
                             reinterpret_cast<HYPRE_PtrToSolverFcn>(HYPRE_BoomerAMGSetup), amg),
         "PCGSetPrecond");

@@ -9,7 +9,8 @@
 /// single-process solver's: ||b - A x||_2 <= tolerance ||b||_2 (mps/pressure_poisson). hypre's
 /// PCG (Hestenes-Stiefel, Falgout & Yang, "hypre: a library of high performance
 /// preconditioners", ICCS 2002), BoomerAMG with HMIS coarsening and extended+i interpolation,
-/// one symmetric hybrid Gauss-Seidel sweep down and up (hypre's defaults for a symmetric solve).
+/// one symmetric hybrid Gauss-Seidel sweep down and up, strength threshold 0.5, one level of
+/// aggressive coarsening and at most 4 interpolation entries a row (hypre's advice for 3D).
 #include <mpi.h>
 
 #include <cstdint>

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <string>
 
@@ -106,10 +107,12 @@ void PressurePoissonDistributed::run(engine::StepContext& ctx) {
   bb = ctx.all_sum(bb);
   systems::mps::DistributedSolve result;
   if (bb > 0.0) {
-    ctx.communicate([&] {
-      result = hypre_pcg_solve(d.comm, first, total, row_start_, cols_, vals_, diag_, b_, x_, eq.tolerance_,
-                               static_cast<int>(eq.max_iterations_));
-    });
+    // hypre's own messages are inside its solve, with its arithmetic: timed as ppe_solve_s, not
+    // as communication wait (which would then be the whole solve).
+    const auto t0 = std::chrono::steady_clock::now();
+    result = hypre_pcg_solve(d.comm, first, total, row_start_, cols_, vals_, diag_, b_, x_, eq.tolerance_,
+                             static_cast<int>(eq.max_iterations_));
+    ctx.report("ppe_solve_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     if (!std::isfinite(result.relative_residual))
       ctx.fail("PPE solution is not finite ({} unknowns over {} ranks)", total, ctx.ranks());
     if (result.relative_residual > eq.tolerance_)

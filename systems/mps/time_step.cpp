@@ -58,7 +58,9 @@ void TimeStep::declare(engine::AccessList& a) const {
 }
 
 void TimeStep::run(engine::StepContext& ctx) {
-  const auto fluid = ctx.range(systems::ParticleKind::Fluid);
+  // Owned particles: a ghost's velocity between its own computation and its refresh is not its
+  // owner's, and must not set the step.
+  const auto fluid = ctx.layout().owned_range(systems::ParticleKind::Fluid);
   const auto vel = ctx.read<engine::Velocity>();
   const double vmax = std::sqrt(std::max(0.0, ctx.all_max(parallel_max(fluid.begin, fluid.end, [&](Index i) {
     return vel[as_size(i)].squaredNorm();
