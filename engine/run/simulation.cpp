@@ -180,7 +180,7 @@ void Simulation::refuse_what_ranks_cannot_do_yet() {
                                  "output.snapshots = false (--set output.snapshots=false)",
                                  cfg_->file(), comm_->ranks()));
   // The default (end_time / 10) becomes none; a value the scene or --set gives is refused.
-  if (!root_->table("output", "").has("checkpoint_every")) desc_.output.checkpoint_every = 0.0;
+  if (!root_->table("output", "what is written and how often").has("checkpoint_every")) desc_.output.checkpoint_every = 0.0;
   if (desc_.output.checkpoint_every > 0.0)
     throw SceneError(fmt::format("{}: [output] checkpoint_every = {}: a run on {} ranks writes no checkpoints yet; set it to 0",
                                  cfg_->file(), desc_.output.checkpoint_every, comm_->ranks()));

@@ -38,6 +38,12 @@ PressurePoisson::PressurePoisson(engine::SystemArgs& a) : fluid_(FluidParameters
   origin_ = a.scene.domain_min;
 }
 
+PressurePoisson::RowConstants PressurePoisson::row_constants(double dt) const {
+  const double rho = fluid_.density;
+  return {fluid_.kernel.laplacian_factor(), rho * compressibility_ / (dt * dt), relaxation_ * rho / (dt * dt),
+          fluid_.kernel.n0};
+}
+
 std::string PressurePoisson::describe() const {
   const char* pc = preconditioner_ == Preconditioner::Amg ? "amg" : preconditioner_ == Preconditioner::Jacobi ? "jacobi" : "none";
   return fmt::format("PCG ({}), tolerance {:.1e}, alpha_c = {:.1e}, gamma = {}", pc, tolerance_,
@@ -88,32 +94,23 @@ void PressurePoisson::assemble(engine::StepContext& ctx) {
   inv_diag_.resize(as_size(m));
   b_.resize(as_size(m));
 
-  const double dt = ctx.clock().dt;
-  const double a = fluid_.kernel.laplacian_factor();
-  const double rho = fluid_.density, n0 = fluid_.kernel.n0;
-  const double c = rho * compressibility_ / (dt * dt);
-  const double source = relaxation_ * rho / (dt * dt);
+  const RowConstants k = row_constants(ctx.clock().dt);
   // -(Eq. 14):  sum_j a w_ij (P_i - P_j) + c P_i = gamma rho / dt^2 (n_i - n0) / n0.
   parallel_range(0, m, [&](Index u) {
     const auto su = as_size(u);
     const auto si = as_size(particle_of_[su]);
-    double d = c;
     std::size_t out = row_start_[su];
-    for (std::size_t k = inter.begin(si); k < inter.end(si); ++k) {
-      const Index j = inter.index[k];
-      if (!has_pressure(j)) continue;  // dummy / inner: no pressure, no term
-      const double coef = a * inter.weight[k];
-      d += coef;
+    const double d = row(inter, si, k, has_pressure, [&](Index j, double value) {
       const Index col = row_of_[as_size(j)];
       if (col >= 0) {
         cols_[out] = col;
-        vals_[out] = -coef;
+        vals_[out] = value;
         ++out;
       }  // else j is on the free surface: P_j = 0
-    }
+    });
     diag_[su] = d;
     inv_diag_[su] = 1.0 / d;
-    b_[su] = source * (nd[si] - n0) / n0;
+    b_[su] = rhs(k, nd[si]);
   });
   if (preconditioner_ == Preconditioner::Amg) {
     const auto pos = ctx.read<engine::Position>();

@@ -51,6 +51,29 @@ class PressurePoisson final : public engine::SystemBase<PressurePoisson> {
 
  private:
   friend class PressurePoissonDistributed;  // the same equation and keys, assembled per rank
+  /// The constants of -(Eq. 14) at a step dt: the Laplacian's factor, the compressibility term
+  /// rho alpha_c / dt^2 and the source's scale gamma rho / dt^2.
+  struct RowConstants {
+    double laplacian = 0.0, compressibility = 0.0, source = 0.0, n0 = 0.0;
+  };
+  RowConstants row_constants(double dt) const;
+  /// Row i of -(Eq. 14): off_diagonal(j, -a w_ij) for every pressure neighbour j (the caller
+  /// keeps those with an unknown; a free-surface neighbour has P_j = 0); returns the diagonal.
+  template <class HasPressure, class OffDiagonal>
+  static double row(const Interactions& inter, std::size_t i, const RowConstants& k, HasPressure&& has_pressure,
+                    OffDiagonal&& off_diagonal) {
+    double d = k.compressibility;
+    for (std::size_t q = inter.begin(i); q < inter.end(i); ++q) {
+      const Index j = inter.index[q];
+      if (!has_pressure(j)) continue;  // dummy / inner: no pressure, no term
+      const double coef = k.laplacian * inter.weight[q];
+      d += coef;
+      off_diagonal(j, -coef);
+    }
+    return d;
+  }
+  /// The right-hand side of row i: gamma rho / dt^2 (n_i - n0) / n0.
+  static double rhs(const RowConstants& k, double n) { return k.source * (n - k.n0) / k.n0; }
   void assemble(engine::StepContext& ctx);
   int solve(engine::StepContext& ctx);
   double apply(const std::vector<double>& x, std::vector<double>& y) const;

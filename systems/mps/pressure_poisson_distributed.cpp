@@ -54,14 +54,14 @@ void PressurePoissonDistributed::run(engine::StepContext& ctx) {
   auto has_pressure = [&](Index j) { return rows.contains(j) || floe.contains(j); };
   auto& d = ctx.resource_mut<engine::parallel::Decomposition>();
 
-  // This rank's unknowns: its owned pressure particles off the free surface, in store order.
+  // This rank's unknowns: its owned pressure particles off the free surface, in store order
+  // (the kinds' ranges follow each other in kind order).
   particle_of_.clear();
   for (auto kind : {ParticleKind::Fluid, ParticleKind::Wall, ParticleKind::FloeWall}) {
     const auto own = layout.owned_range(kind);
     for (Index i = own.begin; i < own.end; ++i)
       if (!surface[as_size(i)]) particle_of_.push_back(i);
   }
-  std::sort(particle_of_.begin(), particle_of_.end());
   const auto m = static_cast<std::int64_t>(particle_of_.size());
   std::int64_t first = 0, total = 0;
   ctx.communicate([&] {
@@ -78,28 +78,18 @@ void PressurePoissonDistributed::run(engine::StepContext& ctx) {
   auto& store = ctx.exchange_store(row_column);
   ctx.communicate([&] { d.exchange->refresh(store, row_column); });
 
-  // The rows of -(Eq. 14), as mps/pressure_poisson assembles them, with global columns.
-  const double dt = ctx.clock().dt;
-  const double a = eq.fluid_.kernel.laplacian_factor();
-  const double rho = eq.fluid_.density, n0 = eq.fluid_.kernel.n0;
-  const double c = rho * eq.compressibility_ / (dt * dt);
-  const double source = eq.relaxation_ * rho / (dt * dt);
+  // The rows of -(Eq. 14), mps/pressure_poisson's, with global columns.
+  const auto k = eq.row_constants(ctx.clock().dt);
   row_start_.assign(1, 0);
   cols_.clear(), vals_.clear(), diag_.clear(), b_.clear(), x_.clear();
   const auto pressure = ctx.read<Pressure>();
   for (const Index i : particle_of_) {
     const auto si = as_size(i);
-    double dg = c;
-    for (std::size_t k = inter.begin(si); k < inter.end(si); ++k) {
-      const Index j = inter.index[k];
-      if (!has_pressure(j)) continue;
-      const double coef = a * inter.weight[k];
-      dg += coef;
-      if (row[as_size(j)] >= 0) cols_.push_back(row[as_size(j)]), vals_.push_back(-coef);
-    }
+    diag_.push_back(PressurePoisson::row(inter, si, k, has_pressure, [&](Index j, double value) {
+      if (row[as_size(j)] >= 0) cols_.push_back(row[as_size(j)]), vals_.push_back(value);
+    }));
     row_start_.push_back(cols_.size());
-    diag_.push_back(dg);
-    b_.push_back(source * (nd[si] - n0) / n0);
+    b_.push_back(PressurePoisson::rhs(k, nd[si]));
     x_.push_back(pressure[si]);
   }
   double bb = 0.0;
