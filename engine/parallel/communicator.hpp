@@ -14,6 +14,7 @@
 /// chains all such systems in one order, the same on every rank (see declare_communication).
 #include <span>
 #include <string_view>
+#include <vector>
 
 namespace engine {
 
@@ -26,6 +27,10 @@ class Communicator {
   virtual void sum(std::span<double> /*values*/) const {}
   /// In place: each value becomes its largest value over the ranks.
   virtual void max(std::span<double> /*values*/) const {}
+  /// Every rank's `mine`, concatenated in rank order (the same vector on every rank), for
+  /// reductions that must give the same bits everywhere whatever MPI's own summation order:
+  /// each rank then combines the pieces in rank order itself.
+  virtual std::vector<double> gather(std::span<const double> mine) const { return {mine.begin(), mine.end()}; }
 };
 
 class ParticleStore;

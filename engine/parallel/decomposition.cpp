@@ -35,6 +35,21 @@ void MpiCommunicator::max(std::span<double> values) const {
   check(MPI_Allreduce(MPI_IN_PLACE, values.data(), as_count(values.size()), MPI_DOUBLE, MPI_MAX, comm_), "MPI_Allreduce");
 }
 
+std::vector<double> MpiCommunicator::gather(std::span<const double> mine) const {
+  const int n = as_count(mine.size());
+  std::vector<int> counts(static_cast<std::size_t>(ranks_)), offsets(static_cast<std::size_t>(ranks_));
+  check(MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_), "MPI_Allgather");
+  std::size_t total = 0;
+  for (int r = 0; r < ranks_; ++r) {
+    offsets[static_cast<std::size_t>(r)] = as_count(total);
+    total += static_cast<std::size_t>(counts[static_cast<std::size_t>(r)]);
+  }
+  std::vector<double> all(total);
+  check(MPI_Allgatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, comm_),
+        "MPI_Allgatherv");
+  return all;
+}
+
 SlabDistribution::SlabDistribution(MPI_Comm comm, int axis, std::vector<double> weights)
     : comm_(comm), axis_(axis), weights_(std::move(weights)) {}
 

@@ -27,6 +27,7 @@ class MpiCommunicator final : public Communicator {
   int rank() const override { return rank_; }
   void sum(std::span<double> values) const override;
   void max(std::span<double> values) const override;
+  std::vector<double> gather(std::span<const double> mine) const override;
   MPI_Comm comm() const { return comm_; }
 
  private:

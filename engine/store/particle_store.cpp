@@ -6,6 +6,7 @@ namespace engine {
 void ParticleStore::set_layout(std::vector<std::string> kind_names, const std::vector<Index>& count_per_kind) {
   if (kind_names.size() != count_per_kind.size())
     throw std::logic_error("ParticleStore::set_layout: one count per kind name is needed");
+  ++layout_version_;
   kind_names_ = std::move(kind_names);
   ranges_.assign(count_per_kind.size(), IndexRange{});
   Index begin = 0;
@@ -28,6 +29,7 @@ void ParticleStore::reassemble(const std::vector<Index>& owned, const std::vecto
                                std::span<const Index> from) {
   if (owned.size() != ranges_.size() || ghosts.size() != ranges_.size())
     throw std::logic_error("ParticleStore::reassemble: one owned and one ghost count per kind are needed");
+  ++layout_version_;
   Index begin = 0;
   for (std::size_t k = 0; k < ranges_.size(); ++k) {
     ranges_[k] = {begin, begin + owned[k] + ghosts[k]};

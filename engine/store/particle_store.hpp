@@ -208,6 +208,9 @@ class ParticleStore {
   /// ghosts[k] ghosts; new particle j takes the values of old particle from[j], or default values
   /// where from[j] < 0 (to be filled by ColumnBase::unpack). from.size() is the new total.
   void reassemble(const std::vector<Index>& owned, const std::vector<Index>& ghosts, std::span<const Index> from);
+  /// Counts set_layout() and reassemble() calls: a system that keeps particle indices across
+  /// steps (not only those of the sorted fluid range) knows they are stale when it changed.
+  std::uint64_t layout_version() const { return layout_version_; }
 
   /// Reorders all columns inside [begin, begin + perm.size()); perm must lie inside one kind range.
   void permute(std::size_t begin, std::span<const Index> perm);
@@ -223,6 +226,7 @@ class ParticleStore {
     return static_cast<Column<T>&>(c);
   }
   std::size_t size_ = 0;
+  std::uint64_t layout_version_ = 0;
   std::vector<IndexRange> ranges_;
   std::vector<Index> ghosts_;  // ghosts at the end of each kind range
   std::vector<std::string> kind_names_;

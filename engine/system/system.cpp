@@ -83,6 +83,12 @@ void StepContext::all_max(std::span<double> values) {
   communicate([&] { comm_->max(values); });
 }
 
+std::vector<double> StepContext::all_gather(std::span<const double> mine) {
+  std::vector<double> all;
+  communicate([&] { all = comm_->gather(mine); });
+  return all;
+}
+
 ParticleStore& StepContext::exchange_store(std::span<const std::string> written_columns) {
   if (written_columns.empty()) check(Structural::kName, true);
   for (const auto& c : written_columns) check(c, true);

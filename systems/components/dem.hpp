@@ -72,7 +72,8 @@ struct ContactCandidates {
   std::vector<Slot> slots;
   std::vector<Index> partners;
   std::vector<Vec3> tangential;                   ///< per slot: tangential spring displacement delta_t [m]
-  std::vector<std::uint64_t> keys;                ///< per slot: k << 32 | body_q (to carry delta_t over rebuilds)
+  std::vector<std::uint64_t> keys;                ///< per slot: id of k << 32 | body_q (to carry delta_t over rebuilds)
+  std::vector<std::int32_t> partner_ids;          ///< on several ranks: the partners' particle ids (a migration renumbers them)
   std::vector<std::pair<Index, Index>> groups;    ///< body pairs with candidates
   std::vector<Vec3> com_at_build;                 ///< per body, when built
   std::vector<Eigen::Quaterniond> q_at_build;     ///< per body, when built

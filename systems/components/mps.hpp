@@ -83,6 +83,10 @@ struct NeighbourList : PairRowLayout {
   static constexpr std::string_view kName = "neighbour_list";
   UninitialisedVector<Index> index;
   double cutoff = 0.0, skin = 0.0;
+  /// How far beyond its slab a rank must hold the other ranks' particles (the halo) for its rows
+  /// to be those of one process: the cut-off for the pairs, but the test of which wall particles
+  /// get a row looks at whole cells, (k + 1) cells of cutoff / k around the particle [m].
+  double halo_width = 0.0;
   long builds = 0, sorts = 0;
   /// Set by load(): the list is to be rebuilt from the positions of its last build
   /// (PositionAtNeighbourBuild, a checkpointed column) before it is used.

@@ -8,6 +8,7 @@
 #include "systems/common/kernel.hpp"
 #include "systems/mps/pressure_gradient.hpp"
 #include "systems/components/particle_kind.hpp"
+#include "systems/common/rank_records.hpp"
 
 #include <cmath>
 
@@ -16,7 +17,7 @@ namespace systems::couple {
 using engine::Mat3;
 
 PressureForce::PressureForce(engine::SystemArgs& a)
-    : l0_(a.scene.spacing), dim_(a.scene.dimension), gravity_(a.scene.gravity) {
+    : l0_(a.scene.spacing), dim_(a.scene.dimension), ranks_(a.scene.ranks), gravity_(a.scene.gravity) {
   const auto fluid = mps::FluidParameters::read(a);
   density_ = fluid.density, n0_ = fluid.kernel.n0;
   auto gradient_params = a.root.table("system", "").table("mps/pressure_gradient", "");
@@ -26,6 +27,37 @@ PressureForce::PressureForce(engine::SystemArgs& a)
 void PressureForce::declare(engine::AccessList& a) const {
   a.read<engine::Position>().read<engine::Kind>().read<Pressure>().read<WallArea>().write<engine::BodyStore>();
   if (pair_reaction_) a.read<Interactions>();
+  engine::declare_communication(a, ranks_);
+}
+
+void PressureForce::setup(engine::StepContext& ctx) {
+  // Which bodies are floes, from the whole scene (on several ranks a rank may hold none of a
+  // floe's particles and must still take part in its sum).
+  const auto& bodies = ctx.resource<engine::BodyStore>().bodies;
+  const auto kind = ctx.read<engine::Kind>();
+  floe_.assign(bodies.size(), 0);
+  for (std::size_t b = 0; b < bodies.size(); ++b)
+    floe_[b] = !bodies[b].particles.empty() &&
+               static_cast<systems::ParticleKind>(kind[as_size(bodies[b].particles.front())]) == systems::ParticleKind::FloeWall;
+}
+
+void PressureForce::sum_over_ranks(engine::StepContext& ctx) {
+  auto& store = ctx.resource_mut<engine::BodyStore>();
+  const std::size_t hydro = store.channel(kHydroLoad);
+  constexpr std::size_t kWidth = 7;  // body, force, torque
+  std::vector<double> mine;
+  for (std::size_t b = 0; b < store.bodies.size(); ++b) {
+    const auto& l = store.bodies[b].loads[hydro];
+    if (l.force != Vec3::Zero() || l.torque != Vec3::Zero())
+      mine.insert(mine.end(), {static_cast<double>(b), l.force.x(), l.force.y(), l.force.z(), l.torque.x(), l.torque.y(), l.torque.z()});
+  }
+  const auto merged = merge_over_ranks(ctx, mine, kWidth, [](std::span<double> a, std::span<const double> b) {
+    for (std::size_t k = 1; k < a.size(); ++k) a[k] += b[k];
+  });
+  for (auto& b : store.bodies) b.loads[hydro] = {};
+  for (std::size_t r = 0; r < merged.size(); r += kWidth)
+    store.bodies[static_cast<std::size_t>(merged[r])].loads[hydro] = {Vec3(merged[r + 1], merged[r + 2], merged[r + 3]),
+                                                                       Vec3(merged[r + 4], merged[r + 5], merged[r + 6])};
 }
 
 void PressureForce::run(engine::StepContext& ctx) {
@@ -34,6 +66,7 @@ void PressureForce::run(engine::StepContext& ctx) {
   } else {
     wall_pressure(ctx);
   }
+  if (ctx.ranks() > 1) sum_over_ranks(ctx);
   Vec3 total = Vec3::Zero();
   const auto& store = ctx.resource<engine::BodyStore>();
   const std::size_t hydro = store.channel(kHydroLoad);
@@ -50,7 +83,7 @@ void PressureForce::pair_reaction(engine::StepContext& ctx) {
   const auto& inter = ctx.resource<Interactions>();
   const auto pos = ctx.read<engine::Position>();
   const auto p = ctx.read<Pressure>();
-  const auto fluid = ctx.range(systems::ParticleKind::Fluid);
+  const auto fluid = ctx.layout().owned_range(systems::ParticleKind::Fluid);  // each pair once over the ranks
   const auto floe_wall = ctx.range(systems::ParticleKind::FloeWall);
   const auto floe_all = ctx.range(systems::ParticleKind::FloeWall, systems::ParticleKind::FloeInner);
   // Which body each floe particle belongs to (bodies keep their rows, but rebuild: it is cheap).
@@ -91,14 +124,12 @@ void PressureForce::wall_pressure(engine::StepContext& ctx) {
   auto& bodies = store.bodies;
   const std::size_t hydro = store.channel(kHydroLoad);
   const auto pos = ctx.read<engine::Position>();
-  const auto kind = ctx.read<engine::Kind>();
   const auto p = ctx.read<Pressure>();
   const auto area = ctx.read<WallArea>();
   const double face = std::pow(l0_, dim_ - 1);
+  const auto owned = ctx.layout().owned_range(systems::ParticleKind::FloeWall);  // all of them on one process
   for (auto& b : bodies) {
-    if (b.particles.empty() || static_cast<systems::ParticleKind>(kind[as_size(b.particles.front())]) !=
-                                   systems::ParticleKind::FloeWall)
-      continue;  // tanks and boxes: their force is not needed
+    if (!floe_[as_size(&b - bodies.data())]) continue;  // tanks and boxes: their force is not needed
     // Pressure gradient of the fluid moving with the wall, in the body frame.
     const Vec3 g_eff = gravity_ - mean_acceleration(b, as_size(&b - bodies.data()), ctx.clock().time);
     const Mat3 r = b.orientation.toRotationMatrix();
@@ -106,7 +137,7 @@ void PressureForce::wall_pressure(engine::StepContext& ctx) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     for (engine::Index i : b.particles) {
       const auto si = as_size(i);
-      if (static_cast<systems::ParticleKind>(kind[si]) != systems::ParticleKind::FloeWall) continue;
+      if (!owned.contains(i)) continue;  // inner particles, and another rank's wall particles
       const Vec3& a = area[si];
       // sum over the exposed faces n_f of P_face n_f, P_face = P_k + head . n_f (wet only)
       Vec3 pn = p[si] * a;

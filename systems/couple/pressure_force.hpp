@@ -49,6 +49,10 @@ class PressureForce final : public engine::SystemBase<PressureForce> {
   explicit PressureForce(engine::SystemArgs& a);
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
+  void setup(engine::StepContext& ctx) override;
+  /// Each rank sums over the floe-wall particles (or, with the pair reaction, the fluid rows) it
+  /// owns; the per-body sums are combined over the ranks in rank order (the same bits on all).
+  bool runs_on_ranks() const override { return true; }
 
   // Running state across output times, for checkpoints.
   void save(engine::StateSection& out) const override { out.put_vector("last_velocity", last_velocity_), out.put("last_time", last_time_); }
@@ -63,7 +67,9 @@ class PressureForce final : public engine::SystemBase<PressureForce> {
   std::vector<engine::Vec3> last_velocity_;  ///< per body: its velocity at the last run
   double last_time_ = 0.0;                   ///< clock time of the last run [s]
   double l0_, density_, n0_;
-  int dim_;
+  int dim_, ranks_;
+  std::vector<char> floe_;  ///< per body: 1 for a floe (its particles are floe-wall and inner)
+  void sum_over_ranks(engine::StepContext& ctx);
   bool pair_reaction_ = false;
   std::vector<int> body_of_;  ///< per floe particle (from the first floe row): its body, or -1
   engine::Vec3 gravity_;

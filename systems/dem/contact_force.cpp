@@ -3,6 +3,7 @@
 
 #include "engine/store/body_store.hpp"
 #include "engine/store/core_components.hpp"
+#include "systems/common/rank_records.hpp"
 #include "systems/dem/contact_search.hpp"
 
 #include <oneapi/tbb/parallel_for.h>
@@ -14,7 +15,7 @@ namespace systems::dem {
 using engine::BodyMotion;
 using engine::Vec3;
 
-ContactForce::ContactForce(engine::SystemArgs& args) {
+ContactForce::ContactForce(engine::SystemArgs& args) : ranks_(args.scene.ranks) {
   literal_eq24_ = args.params.get_choice("tangential", "coulomb_limit", {"coulomb_limit", "paper_min"},
                                         "coulomb_limit: stick on the spring while |F_L| <= mu |F_n|, else slide at mu |F_n|; "
                                         "paper_min: Eq. 24 as written (no static friction: bodies creep)") == "paper_min";
@@ -36,6 +37,7 @@ void ContactForce::declare(engine::AccessList& a) const {
       .write<ContactCandidates>()
       .write<ContactLog>()
       .write<engine::BodyStore>();
+  engine::declare_communication(a, ranks_);
 }
 
 void ContactForce::run(engine::StepContext& ctx) {
@@ -59,13 +61,14 @@ void ContactForce::run(engine::StepContext& ctx) {
     return;
   }
   // A body that moved more than half its skin since the search: search again.
-  if (candidates_stale(bodies, state, cand)) ContactSearch::build(ctx, state, cand, dt * static_cast<double>(std::max(1L, sub.count - sub.index)));
+  if (candidates_stale(bodies, state, cand) || ContactSearch::layout_changed(ctx, state)) ContactSearch::build(ctx, state, cand, dt * static_cast<double>(std::max(1L, sub.count - sub.index)));
   const double l0 = state.l0;
   find_partners(ctx, bodies, cand, l0);
   const auto [active, deepest] = count_contacts(ctx, bodies, cand, l0);
   pair_constants(bodies, cand, state);
   pair_forces(ctx, cand, dt, pair_depth(state.dimension, l0));
   sum_per_body(bodies, cand);
+  if (ctx.ranks() > 1) sum_over_ranks(ctx, bodies);
   log.active_pairs = active;
   record_log(log, bodies, now);
   report_step_extremes(ctx, sub, active, deepest / l0);
@@ -89,6 +92,7 @@ void ContactForce::find_partners(const engine::StepContext& ctx, const std::vect
   const auto pos = ctx.read<engine::Position>();
   const auto normal = ctx.read<WallNormal>();
   const auto face = ctx.read<FaceFlag>();
+  const auto id = ctx.read<engine::ParticleId>();
   const std::size_t ns = cand.slots.size();
   if (scratch_.size() < ns) scratch_.resize(ns);
   axes_.resize(bodies.size());
@@ -111,7 +115,10 @@ void ContactForce::find_partners(const engine::StepContext& ctx, const std::vect
       const auto sc_ = as_size(c);
       if ((pos[sc_] - rk).squaredNorm() > 2.25 * l0 * l0) continue;  // beyond reach: cannot touch
       const auto g = pair_geometry(rk, pos[sc_], k_face, face[sc_] != 0, nk, world_normal(bq, normal[sc_]), ak, aq, l0);
-      if (g.gap < best.gap) best = g, l = c;
+      // Equal distances (a particle above the edge between two tiles of a lattice offset by half
+      // a spacing) go to the lower particle id: the same partner, so the same torque arm, on
+      // any number of ranks (store indices differ there; on one process ids follow them).
+      if (g.gap < best.gap || (g.gap == best.gap && l >= 0 && id[sc_] < id[as_size(l)])) best = g, l = c;
     }
     sc.partner = l;
     sc.overlap = 0.0;
@@ -121,7 +128,7 @@ void ContactForce::find_partners(const engine::StepContext& ctx, const std::vect
 
 // Pairs in contact per body pair (the mass share of one pair), the deepest overlap, and the
 // penetration check.
-ContactForce::Contacts ContactForce::count_contacts(const engine::StepContext& ctx, const std::vector<engine::Body>& bodies,
+ContactForce::Contacts ContactForce::count_contacts(engine::StepContext& ctx, const std::vector<engine::Body>& bodies,
                                                     const ContactCandidates& cand, double l0) {
   const std::size_t ns = cand.slots.size();
   active_per_group_.assign(cand.groups.size(), 0);
@@ -134,6 +141,7 @@ ContactForce::Contacts ContactForce::count_contacts(const engine::StepContext& c
       ++active;
       if (scratch_[i].overlap > deepest) deepest = scratch_[i].overlap, deepest_slot = i;
     }
+  if (ctx.ranks() > 1) active = count_over_ranks(ctx, cand);
   if (deepest > max_overlap_fraction_ * l0) {
     const auto& sl = cand.slots[deepest_slot];
     ctx.fail("body '{}' penetrates body '{}': overlap {:.3g} l0 at particle {} (more than {} l0); the sub-step or the "
@@ -142,6 +150,50 @@ ContactForce::Contacts ContactForce::count_contacts(const engine::StepContext& c
              deepest / l0, ctx.read<engine::ParticleId>()[as_size(sl.k)], max_overlap_fraction_);
   }
   return {active, deepest};
+}
+
+// On several ranks: the pairs in contact per body pair over all ranks (a patch straddling a
+// rank boundary is one contact: m_kl = m*/N_pq takes its whole N_pq); returns all ranks' pairs.
+long ContactForce::count_over_ranks(engine::StepContext& ctx, const ContactCandidates& cand) {
+  constexpr std::size_t kWidth = 2;  // body-pair key, pairs in contact
+  rank_records_.clear();
+  for (std::size_t g = 0; g < cand.groups.size(); ++g)
+    if (active_per_group_[g] > 0)
+      rank_records_.insert(rank_records_.end(), {body_pair_key(cand.groups[g].first, cand.groups[g].second),
+                                                 static_cast<double>(active_per_group_[g])});
+  const auto merged = merge_over_ranks(ctx, rank_records_, kWidth, [](std::span<double> a, std::span<const double> b) { a[1] += b[1]; });
+  for (std::size_t g = 0; g < cand.groups.size(); ++g)
+    if (active_per_group_[g] > 0)
+      active_per_group_[g] = static_cast<Index>(find_record(merged, kWidth, body_pair_key(cand.groups[g].first, cand.groups[g].second))[1]);
+  long all = 0;
+  for (std::size_t r = 0; r < merged.size(); r += kWidth) all += static_cast<long>(merged[r + 1]);
+  return all;
+}
+
+// On several ranks: each free body's contact force and torque summed over the ranks in rank
+// order (the same bits on every rank, so every rank integrates the body alike), and whether
+// it touches anything anywhere.
+void ContactForce::sum_over_ranks(engine::StepContext& ctx, std::vector<engine::Body>& bodies) {
+  constexpr std::size_t kWidth = 8;  // body, force, torque, touching
+  rank_records_.clear();
+  for (std::size_t b = 0; b < bodies.size(); ++b)
+    if (touching_[b]) {
+      const auto& l = bodies[b].loads[contact_];
+      rank_records_.insert(rank_records_.end(), {static_cast<double>(b), l.force.x(), l.force.y(), l.force.z(), l.torque.x(),
+                                                 l.torque.y(), l.torque.z(), 1.0});
+    }
+  const auto merged = merge_over_ranks(ctx, rank_records_, kWidth, [](std::span<double> a, std::span<const double> b) {
+    for (std::size_t k = 1; k < a.size(); ++k) a[k] += b[k];
+  });
+  for (auto& b : bodies)
+    if (b.motion == BodyMotion::Free) b.loads[contact_] = {};
+  std::fill(touching_.begin(), touching_.end(), 0);
+  for (std::size_t r = 0; r < merged.size(); r += kWidth) {
+    const auto b = static_cast<std::size_t>(merged[r]);
+    if (bodies[b].motion == BodyMotion::Free)
+      bodies[b].loads[contact_] = {Vec3(merged[r + 1], merged[r + 2], merged[r + 3]), Vec3(merged[r + 4], merged[r + 5], merged[r + 6])};
+    touching_[b] = 1;
+  }
 }
 
 // Constants per body pair in contact (Eqs. 19-23).

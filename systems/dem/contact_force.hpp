@@ -93,6 +93,11 @@ class ContactForce final : public engine::SystemBase<ContactForce> {
   explicit ContactForce(engine::SystemArgs& args);
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
+  /// On several ranks each rank computes the slots of the floe-wall particles it owns; the
+  /// pairs in contact per body pair (for m_kl) and each body's force and torque are combined
+  /// over the ranks at every sub-step (two gathers), in rank order, so that every rank holds
+  /// the same body loads and the sub-cycle stays in lockstep.
+  bool runs_on_ranks() const override { return true; }
 
  private:
   struct Scratch {
@@ -118,11 +123,15 @@ class ContactForce final : public engine::SystemBase<ContactForce> {
   void record_log(ContactLog& log, const std::vector<engine::Body>& bodies, double now) const;
   void find_partners(const engine::StepContext& ctx, const std::vector<engine::Body>& bodies, const ContactCandidates& cand,
                      double l0);
-  Contacts count_contacts(const engine::StepContext& ctx, const std::vector<engine::Body>& bodies,
+  Contacts count_contacts(engine::StepContext& ctx, const std::vector<engine::Body>& bodies,
                           const ContactCandidates& cand, double l0);
   void pair_constants(const std::vector<engine::Body>& bodies, const ContactCandidates& cand, const ContactSearchState& state);
   void pair_forces(const engine::StepContext& ctx, ContactCandidates& cand, double dt, double depth);
   void sum_per_body(std::vector<engine::Body>& bodies, const ContactCandidates& cand);
+  long count_over_ranks(engine::StepContext& ctx, const ContactCandidates& cand);
+  void sum_over_ranks(engine::StepContext& ctx, std::vector<engine::Body>& bodies);
+  std::vector<double> rank_records_;  ///< this rank's records of a reduction (kept: no allocation per sub-step)
+  int ranks_ = 1;
   std::vector<GroupConstants> groups_;
   std::vector<Index> active_per_group_;
   double max_overlap_fraction_;

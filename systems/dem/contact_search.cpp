@@ -2,6 +2,7 @@
 #include "systems/dem/contact_search.hpp"
 
 #include "engine/store/core_components.hpp"
+#include "systems/common/rank_records.hpp"
 #include "systems/common/wall_normals.hpp"
 #include "systems/components/particle_kind.hpp"
 
@@ -11,6 +12,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <span>
+#include <unordered_map>
 
 namespace systems::dem {
 
@@ -31,7 +34,7 @@ std::array<long, 3> cell_of(const Vec3& r, double h) {
 }
 }  // namespace
 
-ContactSearch::ContactSearch(engine::SystemArgs& args) : materials_(Materials::read(args)) {
+ContactSearch::ContactSearch(engine::SystemArgs& args) : materials_(Materials::read(args)), ranks_(args.scene.ranks) {
   min_impact_speed_ = args.params.get_real("min_impact_speed", 1e-3, engine::Bounds::positive(),
                                            "floor of the relative speed in Eq. 33 [m/s]");
 }
@@ -47,13 +50,52 @@ void ContactSearch::declare(engine::AccessList& a) const {
       .read<engine::Kind>()
       .read<engine::BodyId>()
       .read<engine::BodyOffset>()
+      .read<engine::ParticleId>()
       .read<engine::BodyStore>()
       .write<WallNormal>()
       .write<FaceFlag>()
       .write<WallArea>()
       .write<ContactSearchState>()
       .write<ContactCandidates>();
+  engine::declare_communication(a, ranks_);
 }
+
+namespace {
+/// The fixed walls' wall particles this process holds: a fine grid of them and a dilated coarse
+/// occupancy set (they never move: indexed once, and again after each migration on ranks).
+void index_fixed_walls(const engine::StepContext& ctx, ContactSearchState& s) {
+  const auto& bodies = ctx.resource<engine::BodyStore>();
+  const auto pos = ctx.read<engine::Position>();
+  const auto kind = ctx.read<engine::Kind>();
+  s.static_cells.clear(), s.static_coarse.clear();
+  std::vector<std::pair<std::uint64_t, Index>> keyed;
+  for (const auto& body : bodies.bodies) {
+    // Fixed solids: tank and box walls, and the wall shell of a held floe (`fixed = true`),
+    // which a free floe must hit like any fixed solid.
+    if (body.motion != BodyMotion::Fixed) continue;
+    for (Index i : body.particles) {
+      const auto si = as_size(i);
+      const auto k = static_cast<ParticleKind>(kind[si]);
+      if (k != ParticleKind::Wall && k != ParticleKind::FloeWall) continue;
+      const auto c = cell_of(pos[si], s.cell);
+      keyed.emplace_back(cell_key(c[0], c[1], c[2]), i);
+      const auto cc = cell_of(pos[si], s.coarse);
+      for (long dx = -1; dx <= 1; ++dx)
+        for (long dy = -1; dy <= 1; ++dy)
+          for (long dz = -1; dz <= 1; ++dz) s.static_coarse.insert(cell_key(cc[0] + dx, cc[1] + dy, cc[2] + dz));
+    }
+  }
+  std::sort(keyed.begin(), keyed.end());
+  s.static_particles.resize(keyed.size());
+  for (std::size_t i = 0; i < keyed.size(); ++i) {
+    s.static_particles[i] = keyed[i].second;
+    auto [it, fresh] = s.static_cells.try_emplace(keyed[i].first, static_cast<Index>(i), static_cast<Index>(i + 1));
+    if (!fresh) it->second.second = static_cast<Index>(i + 1);
+  }
+  s.layout_version = ctx.layout().layout_version();
+}
+}  // namespace
+
 
 void ContactSearch::setup(engine::StepContext& ctx) {
   const auto& bodies = ctx.resource<engine::BodyStore>();
@@ -72,32 +114,11 @@ void ContactSearch::setup(engine::StepContext& ctx) {
   s.radius.assign(bodies.bodies.size(), 0.0);
   s.skin.assign(bodies.bodies.size(), 0.0);
   const auto offset = ctx.read<engine::BodyOffset>();
-  // Fixed walls: a fine grid of their wall particles and a dilated coarse occupancy set.
-  std::vector<std::pair<std::uint64_t, Index>> keyed;
-  for (std::size_t b = 0; b < bodies.bodies.size(); ++b) {
-    const auto& body = bodies.bodies[b];
-    for (Index i : body.particles) {
-      const auto si = as_size(i);
-      if (body.motion == BodyMotion::Free) s.radius[b] = std::max(s.radius[b], offset[si].norm());
-      // Fixed solids: tank and box walls, and the wall shell of a held floe (`fixed = true`),
-      // which a free floe must hit like any fixed solid.
-      const auto k = static_cast<ParticleKind>(kind[si]);
-      if (body.motion != BodyMotion::Fixed || (k != ParticleKind::Wall && k != ParticleKind::FloeWall)) continue;
-      const auto c = cell_of(pos[si], s.cell);
-      keyed.emplace_back(cell_key(c[0], c[1], c[2]), i);
-      const auto cc = cell_of(pos[si], s.coarse);
-      for (long dx = -1; dx <= 1; ++dx)
-        for (long dy = -1; dy <= 1; ++dy)
-          for (long dz = -1; dz <= 1; ++dz) s.static_coarse.insert(cell_key(cc[0] + dx, cc[1] + dy, cc[2] + dz));
-    }
-  }
-  std::sort(keyed.begin(), keyed.end());
-  s.static_particles.resize(keyed.size());
-  for (std::size_t i = 0; i < keyed.size(); ++i) {
-    s.static_particles[i] = keyed[i].second;
-    auto [it, fresh] = s.static_cells.try_emplace(keyed[i].first, static_cast<Index>(i), static_cast<Index>(i + 1));
-    if (!fresh) it->second.second = static_cast<Index>(i + 1);
-  }
+  // Each free body's radius, from the whole scene (every rank sets up on all of it).
+  for (std::size_t b = 0; b < bodies.bodies.size(); ++b)
+    if (bodies.bodies[b].motion == BodyMotion::Free)
+      for (Index i : bodies.bodies[b].particles) s.radius[b] = std::max(s.radius[b], offset[as_size(i)].norm());
+  index_fixed_walls(ctx, s);
 }
 
 bool candidates_stale(const std::vector<engine::Body>& bodies, const ContactSearchState& s, const ContactCandidates& c) {
@@ -116,6 +137,9 @@ void ContactSearch::run(engine::StepContext& ctx) {
   // Like a Verlet list: the candidates stay valid while no body has moved more than half its
   // skin; a resting pile is searched once. The Eq. 33 bound is refreshed every step.
   const auto& bodies = ctx.resource<engine::BodyStore>().bodies;
+  // On several ranks a migration renumbers the store: the candidates are carried over by id
+  // (the same lists, the same skins), so the searches, and so the sub-steps, come as on one process.
+  if (!candidates_stale(bodies, s, c) && layout_changed(ctx, s)) reindex(ctx, s, c);
   if (candidates_stale(bodies, s, c)) build(ctx, s, c, ctx.clock().dt);
   else plan(ctx, s, c, ctx.clock().dt);
   ctx.report("dem_candidates", static_cast<double>(c.slots.size()));
@@ -211,11 +235,14 @@ std::vector<BlockOut> narrow_phase(const engine::StepContext& ctx, const std::ve
     while (last != dyn.end() && last->first == key) ++last;
     return std::pair{first, last};
   };
+  // The floe-wall particles this process owns (all of them on one process; ghosts are another
+  // rank's slots, found there).
+  const auto owned = ctx.layout().owned_range(ParticleKind::FloeWall);
   std::vector<Index> work;
   for (std::size_t b = 0; b < nb; ++b) {
     if (bodies[b].motion != BodyMotion::Free || !(near.moving[b] || near.fixed[b])) continue;
     for (Index i : bodies[b].particles)
-      if (static_cast<ParticleKind>(kind[as_size(i)]) == ParticleKind::FloeWall) work.push_back(i);
+      if (owned.contains(i)) work.push_back(i);
   }
   constexpr std::size_t kBlock = 512;
   const std::size_t nblocks = (work.size() + kBlock - 1) / kBlock;
@@ -274,29 +301,11 @@ std::vector<BlockOut> narrow_phase(const engine::StepContext& ctx, const std::ve
   return blocks;
 }
 
-/// The blocks concatenated into `out`, keeping the tangential springs of pairs that were
-/// candidates before, and each slot's body-pair group.
-void merge_blocks(std::vector<BlockOut>& blocks, ContactCandidates& out) {
-  std::vector<std::pair<std::uint64_t, Vec3>> previous;
-  previous.reserve(out.slots.size());
-  for (std::size_t i = 0; i < out.slots.size(); ++i)
-    if (out.tangential[i].squaredNorm() > 0.0) previous.emplace_back(out.keys[i], out.tangential[i]);
-  std::sort(previous.begin(), previous.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  out.slots.clear(), out.partners.clear(), out.keys.clear(), out.tangential.clear(), out.groups.clear();
-  for (auto& b : blocks) {
-    const auto shift = static_cast<Index>(out.partners.size());
-    for (auto sl : b.slots) {
-      sl.first += shift, sl.last += shift;
-      out.slots.push_back(sl);
-    }
-    out.partners.insert(out.partners.end(), b.partners.begin(), b.partners.end());
-  }
+/// Each slot's body-pair group, in order of first appearance.
+void assign_groups(ContactCandidates& out) {
+  out.groups.clear();
   std::vector<std::pair<std::pair<Index, Index>, Index>> group_of;  // sorted (body pair) -> group
   for (auto& sl : out.slots) {
-    const std::uint64_t key = (static_cast<std::uint64_t>(sl.k) << 32) | static_cast<std::uint32_t>(sl.body_q);
-    out.keys.push_back(key);
-    auto it = std::lower_bound(previous.begin(), previous.end(), key, [](const auto& a, std::uint64_t k) { return a.first < k; });
-    out.tangential.push_back(it != previous.end() && it->first == key ? it->second : Vec3::Zero());
     const std::pair<Index, Index> bp{sl.body_k, sl.body_q};
     auto g = std::lower_bound(group_of.begin(), group_of.end(), bp, [](const auto& a, const auto& b) { return a.first < b; });
     if (g == group_of.end() || g->first != bp) {
@@ -307,13 +316,122 @@ void merge_blocks(std::vector<BlockOut>& blocks, ContactCandidates& out) {
   }
 }
 
+std::uint64_t slot_key(std::int64_t particle_id, Index body_q) {
+  return (static_cast<std::uint64_t>(particle_id) << 32) | static_cast<std::uint32_t>(body_q);
+}
+
+/// The blocks concatenated into `out`, keeping the tangential springs of pairs that were
+/// candidates before (by particle id and other body: on several ranks the springs of every
+/// rank, since a particle may have moved to another), and each slot's body-pair group.
+void merge_blocks(engine::StepContext& ctx, std::vector<BlockOut>& blocks, ContactCandidates& out) {
+  const auto id = ctx.read<engine::ParticleId>();
+  std::vector<std::pair<std::uint64_t, Vec3>> previous;
+  previous.reserve(out.slots.size());
+  for (std::size_t i = 0; i < out.slots.size(); ++i)
+    if (out.tangential[i].squaredNorm() > 0.0) previous.emplace_back(out.keys[i], out.tangential[i]);
+  if (ctx.ranks() > 1) {
+    constexpr std::size_t kWidth = 5;  // the key's particle id and body (exact as doubles), the spring
+    std::vector<double> mine;
+    mine.reserve(previous.size() * kWidth);
+    for (const auto& [key, t] : previous)
+      mine.insert(mine.end(), {static_cast<double>(key >> 32), static_cast<double>(key & 0xffffffffu), t.x(), t.y(), t.z()});
+    const auto all = ctx.all_gather(mine);
+    previous.clear();
+    for (std::size_t r = 0; r + kWidth <= all.size(); r += kWidth)
+      previous.emplace_back(slot_key(static_cast<std::int64_t>(all[r]), static_cast<Index>(all[r + 1])),
+                            Vec3(all[r + 2], all[r + 3], all[r + 4]));
+  }
+  std::sort(previous.begin(), previous.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  out.slots.clear(), out.partners.clear(), out.keys.clear(), out.tangential.clear(), out.groups.clear();
+  for (auto& b : blocks) {
+    const auto shift = static_cast<Index>(out.partners.size());
+    for (auto sl : b.slots) {
+      sl.first += shift, sl.last += shift;
+      out.slots.push_back(sl);
+    }
+    out.partners.insert(out.partners.end(), b.partners.begin(), b.partners.end());
+  }
+  for (auto& sl : out.slots) {
+    const std::uint64_t key = slot_key(id[as_size(sl.k)], sl.body_q);
+    out.keys.push_back(key);
+    auto it = std::lower_bound(previous.begin(), previous.end(), key, [](const auto& a, std::uint64_t k) { return a.first < k; });
+    out.tangential.push_back(it != previous.end() && it->first == key ? it->second : Vec3::Zero());
+  }
+  // On several ranks the partners' ids too: a migration renumbers the store (reindex()).
+  out.partner_ids.clear();
+  if (ctx.ranks() > 1)
+    for (Index l : out.partners) out.partner_ids.push_back(id[as_size(l)]);
+  assign_groups(out);
+}
+
 }  // namespace
+
+void ContactSearch::reindex(engine::StepContext& ctx, ContactSearchState& s, ContactCandidates& c) {
+  index_fixed_walls(ctx, s);
+  const auto id = ctx.read<engine::ParticleId>();
+  const auto kind = ctx.read<engine::Kind>();
+  const auto owned = ctx.layout().owned_range(ParticleKind::FloeWall);
+  std::unordered_map<std::int32_t, Index> where;  // id -> index of the wall particles held here
+  for (Index i = 0; i < static_cast<Index>(id.size()); ++i)
+    if (is_wall(kind[as_size(i)])) where.emplace(id[as_size(i)], i);
+  // Slots whose particle k is still owned here keep their place; the others go to k's new owner:
+  // (k id, body k, body q, partners, spring, partner ids...).
+  ContactCandidates kept;
+  std::vector<double> leaving;
+  bool lost = false;
+  auto add = [&](std::int32_t k_id, Index body_k, Index body_q, std::span<const std::int32_t> partner_ids, const Vec3& spring) {
+    ContactCandidates::Slot sl;
+    sl.k = where.at(k_id), sl.body_k = body_k, sl.body_q = body_q;
+    sl.first = static_cast<Index>(kept.partners.size());
+    for (std::int32_t pid : partner_ids) {
+      const auto it = where.find(pid);
+      if (it == where.end()) {
+        lost = true;  // cannot happen while the halo covers the contact reach; then search again
+        continue;
+      }
+      kept.partners.push_back(it->second), kept.partner_ids.push_back(pid);
+    }
+    sl.last = static_cast<Index>(kept.partners.size());
+    kept.slots.push_back(sl), kept.keys.push_back(slot_key(k_id, body_q)), kept.tangential.push_back(spring);
+  };
+  for (std::size_t i = 0; i < c.slots.size(); ++i) {
+    const auto& sl = c.slots[i];
+    const auto k_id = static_cast<std::int32_t>(c.keys[i] >> 32);
+    const std::span<const std::int32_t> pids(c.partner_ids.data() + sl.first, as_size(sl.last - sl.first));
+    const auto it = where.find(k_id);
+    if (it != where.end() && owned.contains(it->second)) {
+      add(k_id, sl.body_k, sl.body_q, pids, c.tangential[i]);
+      continue;
+    }
+    leaving.insert(leaving.end(), {static_cast<double>(k_id), static_cast<double>(sl.body_k), static_cast<double>(sl.body_q),
+                                   static_cast<double>(pids.size()), c.tangential[i].x(), c.tangential[i].y(), c.tangential[i].z()});
+    for (std::int32_t pid : pids) leaving.push_back(static_cast<double>(pid));
+  }
+  const auto arriving = ctx.all_gather(leaving);
+  std::vector<std::int32_t> pids;
+  for (std::size_t r = 0; r < arriving.size();) {
+    const auto k_id = static_cast<std::int32_t>(arriving[r]);
+    const auto n = static_cast<std::size_t>(arriving[r + 3]);
+    pids.clear();
+    for (std::size_t x = 0; x < n; ++x) pids.push_back(static_cast<std::int32_t>(arriving[r + 7 + x]));
+    const auto it = where.find(k_id);
+    if (it != where.end() && owned.contains(it->second))
+      add(k_id, static_cast<Index>(arriving[r + 1]), static_cast<Index>(arriving[r + 2]), pids,
+          Vec3(arriving[r + 4], arriving[r + 5], arriving[r + 6]));
+    r += 7 + n;
+  }
+  c.slots = std::move(kept.slots), c.partners = std::move(kept.partners), c.partner_ids = std::move(kept.partner_ids);
+  c.keys = std::move(kept.keys), c.tangential = std::move(kept.tangential);
+  assign_groups(c);
+  if (ctx.all_max(lost ? 1.0 : 0.0) > 0.0) c.com_at_build.clear();  // stale everywhere: the next test searches again
+}
 
 void ContactSearch::build(engine::StepContext& ctx, ContactSearchState& s, ContactCandidates& out, double horizon) {
   const auto& bodies = ctx.resource<engine::BodyStore>().bodies;
+  if (layout_changed(ctx, s)) index_fixed_walls(ctx, s);  // renumbered by a migration
   const NearBodies near = broad_phase(ctx, bodies, s, horizon);
   auto blocks = narrow_phase(ctx, bodies, s, near);
-  merge_blocks(blocks, out);
+  merge_blocks(ctx, blocks, out);
   out.com_at_build.resize(bodies.size()), out.q_at_build.resize(bodies.size());
   for (std::size_t b = 0; b < bodies.size(); ++b) out.com_at_build[b] = bodies[b].com, out.q_at_build[b] = bodies[b].orientation;
   ++out.builds;
@@ -332,7 +450,6 @@ void ContactSearch::plan(engine::StepContext& ctx, const ContactSearchState& s, 
   const auto face = ctx.read<FaceFlag>();
   std::vector<Index> per_group(out.groups.size(), 0);
   std::vector<double> speed(out.groups.size(), 0.0);
-  out.can_touch = 0;
   for (const auto& sl : out.slots) {
     const auto sk = as_size(sl.k);
     const auto& bk = bodies[as_size(sl.body_k)];
@@ -350,23 +467,34 @@ void ContactSearch::plan(engine::StepContext& ctx, const ContactSearchState& s, 
       fastest = std::max(fastest, u);
     }
     if (!can) continue;
-    ++out.can_touch;
     ++per_group[as_size(sl.group)];
     speed[as_size(sl.group)] = std::max(speed[as_size(sl.group)], fastest);
   }
+  // Per body pair: slots that can touch and the fastest of them, over all ranks (a contact
+  // patch can straddle a rank boundary: its pairs are counted where their k is owned).
+  constexpr std::size_t kWidth = 3;  // body-pair key, slots, fastest
+  std::vector<double> mine;
+  mine.reserve(out.groups.size() * kWidth);
+  for (std::size_t g = 0; g < out.groups.size(); ++g)
+    if (per_group[g] > 0)
+      mine.insert(mine.end(), {body_pair_key(out.groups[g].first, out.groups[g].second), static_cast<double>(per_group[g]), speed[g]});
+  const auto merged = merge_over_ranks(ctx, mine, kWidth, [](std::span<double> a, std::span<const double> b) {
+    a[1] += b[1], a[2] = std::max(a[2], b[2]);
+  });
   out.substep_limit = 1e300;
-  for (std::size_t g = 0; g < out.groups.size(); ++g) {
-    if (per_group[g] == 0) continue;
-    const auto [p, q] = out.groups[g];
+  out.can_touch = 0;
+  for (std::size_t r = 0; r < merged.size(); r += kWidth) {
+    const auto [p, q] = body_pair_of(merged[r]);
     const auto& bp = bodies[as_size(p)];
     const auto& bq = bodies[as_size(q)];
     const bool q_free = bq.motion == BodyMotion::Free;
     const double reduced = q_free ? bp.mass * bq.mass / (bp.mass + bq.mass) : bp.mass;
-    const double m_kl = reduced * pair_depth(s.dimension, l0) / static_cast<double>(per_group[g]);
+    const double m_kl = reduced * pair_depth(s.dimension, l0) / merged[r + 1];
     const double e_kl = s.materials.pair(as_size(p), as_size(q), q_free).modulus;
-    const double v = std::max(speed[g], s.min_impact_speed);
+    const double v = std::max(merged[r + 2], s.min_impact_speed);
     const double t_c = hertz_contact_time(m_kl, 0.5 * l0, e_kl, v);
     out.substep_limit = std::min(out.substep_limit, t_c / 100.0);
+    out.can_touch += static_cast<long>(merged[r + 1]);
   }
 }
 

@@ -26,6 +26,7 @@ struct ContactSearchState {
   std::unordered_set<std::uint64_t> static_coarse;  ///< coarse cells within reach of a fixed wall particle
   std::vector<double> radius;                       ///< per body: largest |offset| of a wall particle [m]
   std::vector<double> skin;                         ///< per body, of the last build [m]
+  std::uint64_t layout_version = 0;                 ///< of the store when static_particles were indexed
   // The rest is made by setup() from the scene; the skins change with each search.
   void save(engine::StateSection& out) const { out.put_vector("skin", skin); }
   void load(const engine::StateSection& in) { in.get_vector("skin", skin); }
@@ -61,9 +62,26 @@ class ContactSearch final : public engine::SystemBase<ContactSearch> {
   static void build(engine::StepContext& ctx, ContactSearchState& state, ContactCandidates& out, double horizon);
   /// Marks the slots that can touch within `horizon` and evaluates Eq. 33 for them.
   static void plan(engine::StepContext& ctx, const ContactSearchState& state, ContactCandidates& out, double horizon);
+  /// On several ranks, after a migration renumbered the store: the same candidate lists at the
+  /// new indices (by particle id), each slot on the rank that now owns its particle k
+  /// (collective). The build's reference state and skins are kept, so the next search comes
+  /// when it would on one process.
+  static void reindex(engine::StepContext& ctx, ContactSearchState& state, ContactCandidates& c);
+  /// On several ranks: true when the store was renumbered (a migration) since the fixed walls
+  /// were indexed, so every particle index the candidates hold is stale.
+  static bool layout_changed(const engine::StepContext& ctx, const ContactSearchState& state) {
+    return ctx.ranks() > 1 && ctx.layout().layout_version() != state.layout_version;
+  }
+  /// The contact systems on several ranks: each rank takes the slots of the floe-wall particles
+  /// it owns, their partners among its owned particles and ghosts (the halo, 1.5 (r_e + skin) = 3.75 l0,
+  /// covers the contact reach of 1.5 l0 + skins); the Eq. 33 bound and the pairs per body pair
+  /// are combined over the ranks, and a slot's tangential spring follows its particle (keyed by
+  /// particle id) when the particle moves to another rank.
+  bool runs_on_ranks() const override { return true; }
 
  private:
   Materials materials_;
+  int ranks_ = 1;
   double min_impact_speed_;
 };
 
@@ -123,6 +141,12 @@ bool candidates_stale(const std::vector<engine::Body>& bodies, const ContactSear
 template <class F>
 void for_each_slot(std::size_t n, F&& f);
 
+/// A body pair (p, q) as one exact double (the key of the records combined over ranks).
+inline double body_pair_key(Index p, Index q) { return static_cast<double>(p) * 67108864.0 + static_cast<double>(q); }
+inline std::pair<Index, Index> body_pair_of(double key) {
+  const auto k = static_cast<std::int64_t>(key);
+  return {static_cast<Index>(k / 67108864), static_cast<Index>(k % 67108864)};
+}
 /// Packs integer cell coordinates into one key.
 std::uint64_t cell_key(long i, long j, long k);
 

@@ -24,6 +24,9 @@ class RigidIntegrate final : public engine::SystemBase<RigidIntegrate> {
   explicit RigidIntegrate(engine::SystemArgs& args) : gravity_(args.scene.gravity) {}
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
+  /// Every rank advances every body alike (their loads are combined over the ranks first) and
+  /// places the body's particles it holds, owned and ghosts.
+  bool runs_on_ranks() const override { return true; }
 
   /// Advances one body by dt (exposed for tests and for the sub-cycle).
   static void advance(engine::Body& b, const engine::Vec3& gravity, double dt);

@@ -15,7 +15,7 @@
 
 namespace systems::dem {
 
-SubCycle::SubCycle(engine::SystemArgs& args) {
+SubCycle::SubCycle(engine::SystemArgs& args) : ranks_(args.scene.ranks) {
   const auto names = args.params.get_string_list("systems", {"dem/contact_force", "dem/rigid_integrate"},
                                                  "systems of the inner graph, run every sub-step");
   auto tables = args.root.table("system", "");
@@ -89,12 +89,14 @@ void SubCycle::declare(engine::AccessList& a) const {
       .read<engine::Velocity>()
       .read<engine::Kind>()
       .read<engine::BodyId>()
+      .read<engine::ParticleId>()
       .read<WallNormal>()
       .read<FaceFlag>()
       .write<engine::BodyStore>()
       .write<ContactSearchState>()
       .write<ContactCandidates>()
       .write<DemSubStep>();
+  engine::declare_communication(a, ranks_);  // it searches again (ContactSearch::build reduces over ranks)
 }
 
 void SubCycle::setup(engine::StepContext& ctx) {

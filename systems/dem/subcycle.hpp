@@ -32,6 +32,13 @@ class SubCycle final : public engine::SystemBase<SubCycle> {
   void setup(engine::StepContext& ctx) override;
   void run(engine::StepContext& ctx) override;
   std::string describe() const override;
+  /// When its inner systems do (the default ones do): N_dt comes from the Eq. 33 bound and the
+  /// stale test, both the same on every rank.
+  bool runs_on_ranks() const override {
+    for (const auto& s : inner_)
+      if (!s->runs_on_ranks()) return false;
+    return true;
+  }
   /// The inner systems' own state, each under its name.
   void save(engine::StateSection& out) const override {
     for (const auto& s : inner_) {
@@ -53,6 +60,7 @@ class SubCycle final : public engine::SystemBase<SubCycle> {
   double substep_ = 0.0;
   long max_substeps_ = 100000;
   bool chain_ = false;
+  int ranks_ = 1;
 };
 
 }  // namespace systems::dem

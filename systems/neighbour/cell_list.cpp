@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <unordered_map>
 
 namespace systems::neighbour {
 
@@ -121,6 +122,7 @@ void CellList::setup(engine::StepContext& ctx) {
   auto& list = ctx.resource_mut<NeighbourList>();
   list.cutoff = cutoff_;
   list.skin = skin_;
+  list.halo_width = halo_width();
   if (!park_) return;
   // Spots one cutoff apart (rows in 2D, layers in 3D) from half a spacing above the domain's
   // floor, all more than a cutoff below every particle, so parked ones stay out of every list.
@@ -176,6 +178,57 @@ bool CellList::park_escaped(engine::StepContext& ctx) {
   return moved;
 }
 
+void CellList::park_escaped_on_ranks(engine::StepContext& ctx) {
+  auto pos = ctx.write<engine::Position>();
+  auto vel = ctx.write<engine::Velocity>();
+  const auto id = ctx.read<engine::ParticleId>();
+  const auto fluid = ctx.range(ParticleKind::Fluid);  // owned and ghosts
+  const auto owned = ctx.layout().owned_range(ParticleKind::Fluid);
+  const Vec3 lo = ctx.scene().domain_min, hi = ctx.scene().domain_max;
+  auto escaped = [&](const Vec3& p) {
+    if (!p.allFinite()) return false;  // stays a numerical failure
+    for (int d = 0; d < 3; ++d)
+      if (!(dim_ == 2 && d == 1) && !(p[d] >= lo[d] && p[d] <= hi[d])) return true;
+    return false;
+  };
+  std::unordered_map<std::int32_t, std::size_t> spot_of;
+  auto index_table = [&] {
+    spot_of.clear();
+    for (const auto& [pid, s] : parked_) spot_of.emplace(pid, s);
+  };
+  // New escapes among the owned particles; every rank learns all of them, in id order.
+  std::vector<double> fresh;
+  bool any_out = false;
+  for (Index i = fluid.begin; i < fluid.end; ++i) {
+    if (!escaped(pos[as_size(i)])) continue;
+    if (!any_out) index_table(), any_out = true;
+    if (owned.contains(i) && !spot_of.count(id[as_size(i)])) fresh.push_back(static_cast<double>(id[as_size(i)]));
+  }
+  auto all = ctx.all_gather(fresh);
+  std::sort(all.begin(), all.end());
+  for (double x : all) {
+    const auto pid = static_cast<std::int32_t>(x);
+    if (parked_.size() >= spots_.size())
+      ctx.fail("fluid particle {} left the domain and all {} parking spots are taken", pid, spots_.size());
+    parked_.emplace_back(pid, parked_.size());
+    if (parked_.size() <= 5 && ctx.rank() == 0)
+      fmt::print(stderr, "floe: t = {:.4f} s: fluid particle {} left the domain; parked{}\n", ctx.clock().time, pid,
+                 parked_.size() == 5 ? " (further ones: fluid_parked)" : "");
+  }
+  if (!any_out) return;
+  // Every copy this rank holds (owned or ghost) of a parked particle outside the domain goes to
+  // its spot, at rest: the owner and the ranks holding its ghosts do the same.
+  index_table();
+  for (Index i = fluid.begin; i < fluid.end; ++i) {
+    const auto si = as_size(i);
+    if (!escaped(pos[si])) continue;
+    const auto it = spot_of.find(id[si]);
+    if (it == spot_of.end()) continue;  // cannot happen: its owner saw it outside too
+    pos[si] = spots_[it->second];
+    vel[si].setZero();
+  }
+}
+
 void CellList::declare(engine::AccessList& a) const {
   a.read<engine::Clock>()
       .write<engine::Velocity>()  // only to park escaped fluid at rest
@@ -184,6 +237,7 @@ void CellList::declare(engine::AccessList& a) const {
       .write<engine::Structural>()
       .write<PositionAtNeighbourBuild>()
       .write<NeighbourList>();
+  if (park_) engine::declare_communication(a, ranks_);  // the shared parking table
 }
 
 void CellList::bin(engine::StepContext& ctx, bool current) {
@@ -213,7 +267,7 @@ void CellList::bin(engine::StepContext& ctx, bool current) {
         return found;
       },
       [](long a, long b) { return a < 0 ? b : (b < 0 ? a : std::min(a, b)); });
-  if (bad >= 0 && current && park_ && park_escaped(ctx)) {
+  if (bad >= 0 && current && park_ && ranks_ == 1 && park_escaped(ctx)) {
     bin(ctx, current);  // again, with the parked particles on their spots
     return;
   }
@@ -236,6 +290,7 @@ void CellList::bin(engine::StepContext& ctx, bool current) {
 }
 
 void CellList::build(engine::StepContext& ctx) {
+  if (park_ && ranks_ > 1) park_escaped_on_ranks(ctx);  // every rank builds at the same step
   auto& list = ctx.resource_mut<NeighbourList>();
   const auto fluid = ctx.range(ParticleKind::Fluid);
   // Reorder the fluid by cell now and then, before binning the final order.

@@ -34,8 +34,10 @@ class CellList final : public engine::SystemBase<CellList> {
   explicit CellList(engine::SystemArgs& args);
   void declare(engine::AccessList& a) const override;
   /// Rows for every particle, ghosts too, rebuilt when parallel/migrate rebuilt the halo.
-  /// Parking escaped fluid is not shared between ranks yet (each would fill the same spots).
-  bool runs_on_ranks() const override { return !park_; }
+  /// On several ranks the list is rebuilt when parallel/migrate asks (after the halo), and the
+  /// parking table is shared: the ranks gather the ids of their newly escaped fluid, give out
+  /// spots in id order (the same table on every rank) and each moves the copies it holds.
+  bool runs_on_ranks() const override { return true; }
   void run(engine::StepContext& ctx) override;
   std::string describe() const override;
 
@@ -43,6 +45,8 @@ class CellList final : public engine::SystemBase<CellList> {
   void build(engine::StepContext& ctx);
   /// The list's reach, r_e + skin [m]: also the width of a domain decomposition's halo.
   double cutoff() const { return cutoff_; }
+  /// NeighbourList::halo_width: the reach of the cell stencil, (cells_per_cutoff + 1) cells.
+  double halo_width() const { return cell_ * static_cast<double>(reach_ + 1); }
 
   // Running state across output times, for checkpoints.
   void save(engine::StateSection& out) const override { out.put_vector("parked", parked_); }
@@ -60,6 +64,8 @@ class CellList final : public engine::SystemBase<CellList> {
   void setup(engine::StepContext& ctx) override;
   /// Moves escaped fluid particles to their parking spots; true if it moved any.
   bool park_escaped(engine::StepContext& ctx);
+  /// The same on several ranks (collective, at every build): see runs_on_ranks().
+  void park_escaped_on_ranks(engine::StepContext& ctx);
   bool park_ = false;
   std::vector<Vec3> spots_;                           // parking spots, in use order
   std::vector<std::pair<std::int32_t, std::size_t>> parked_;  // particle id -> spot

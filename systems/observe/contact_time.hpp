@@ -13,6 +13,8 @@ class ContactTime final : public engine::SystemBase<ContactTime> {
   explicit ContactTime(engine::SystemArgs& a);
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
+  /// The contact log only (the same on every rank: dem/contact_force combines it over them).
+  bool runs_on_ranks() const override { return true; }
 
  private:
   std::string name_;

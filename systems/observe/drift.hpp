@@ -16,6 +16,8 @@ class Drift final : public engine::SystemBase<Drift> {
   explicit Drift(engine::SystemArgs& a);
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
+  /// Body records only (the same on every rank).
+  bool runs_on_ranks() const override { return true; }
 
   // Running state across output times, for checkpoints.
   void save(engine::StateSection& out) const override { out.put_vector("start", start_), out.put("max", max_); }

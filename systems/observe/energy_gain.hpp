@@ -17,6 +17,8 @@ class EnergyGain final : public engine::SystemBase<EnergyGain> {
   void declare(engine::AccessList& a) const override;
   void setup(engine::StepContext& ctx) override;
   void run(engine::StepContext& ctx) override;
+  /// Body records only (the same on every rank).
+  bool runs_on_ranks() const override { return true; }
 
   static double mechanical_energy(const engine::BodyStore& bodies, const engine::Vec3& gravity);
 

@@ -17,6 +17,8 @@ class MaxDisplacement final : public engine::SystemBase<MaxDisplacement> {
   explicit MaxDisplacement(engine::SystemArgs& a);
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
+  /// Body records only (the same on every rank).
+  bool runs_on_ranks() const override { return true; }
 
   // Running state across output times, for checkpoints.
   void save(engine::StateSection& out) const override { out.put_vector("start", start_), out.put_vector("max", max_); }

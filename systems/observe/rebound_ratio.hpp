@@ -15,6 +15,8 @@ class ReboundRatio final : public engine::SystemBase<ReboundRatio> {
   explicit ReboundRatio(engine::SystemArgs& a);
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
+  /// The contact log only (the same on every rank: dem/contact_force combines it over them).
+  bool runs_on_ranks() const override { return true; }
 
  private:
   std::string name_;

@@ -14,6 +14,8 @@ class SlideAccel final : public engine::SystemBase<SlideAccel> {
   explicit SlideAccel(engine::SystemArgs& a);
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
+  /// Body records only (the same on every rank).
+  bool runs_on_ranks() const override { return true; }
 
   // Running state across output times, for checkpoints.
   void save(engine::StateSection& out) const override { out.put_vector("sums", std::vector<double>{n_, st_, sv_, stt_, stv_}); }

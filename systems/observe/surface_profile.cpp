@@ -16,7 +16,7 @@
 
 namespace systems::observe {
 
-SurfaceProfile::SurfaceProfile(engine::SystemArgs& a) : l0_(a.scene.spacing) {
+SurfaceProfile::SurfaceProfile(engine::SystemArgs& a) : l0_(a.scene.spacing), ranks_(a.scene.ranks) {
   times_ = a.params.get_real_list("times", {0.41, 0.83, 1.50}, engine::Bounds::non_negative(),
                                   "times of the profiles [s] (paper Fig. 7: 0.41, 0.83, 1.50)");
   if (times_.empty()) a.params.fail("times", "give at least one time");
@@ -45,6 +45,7 @@ SurfaceProfile::SurfaceProfile(engine::SystemArgs& a) : l0_(a.scene.spacing) {
 
 void SurfaceProfile::declare(engine::AccessList& a) const {
   a.read<engine::Position>().read<Interactions>().read<engine::Clock>().write<engine::ObservedTables>();
+  engine::declare_communication(a, ranks_);
 }
 
 void SurfaceProfile::run(engine::StepContext& ctx) {
@@ -61,19 +62,25 @@ void SurfaceProfile::run(engine::StepContext& ctx) {
     const double c = std::floor((x - x_min_) / l0_);
     return c < 0.0 || c >= static_cast<double>(columns) ? columns : static_cast<std::size_t>(c);
   };
-  for (Index i = fluid.begin; i < fluid.end; ++i) {
+  // The particles this process owns (all on one process; on several ranks every rank's, gathered).
+  std::vector<double> points;  // column, height, fluid flag
+  const auto owned_fluid = ctx.layout().owned_range(systems::ParticleKind::Fluid);
+  for (Index i = owned_fluid.begin; i < owned_fluid.end; ++i) {
     const auto si = as_size(i);
     const std::size_t c = column(pos[si].x());
     if (c == columns || fluid_neighbours(inter, si, fluid) < min_neighbours_) continue;
-    heights[c].emplace_back(pos[si].z(), 1);
+    points.insert(points.end(), {static_cast<double>(c), pos[si].z(), 1.0});
   }
   for (auto kind : {systems::ParticleKind::FloeWall, systems::ParticleKind::FloeInner}) {
-    const auto r = ctx.range(kind);
+    const auto r = ctx.layout().owned_range(kind);
     for (Index i = r.begin; i < r.end; ++i) {
       const auto si = as_size(i);
-      if (const std::size_t c = column(pos[si].x()); c != columns) heights[c].emplace_back(pos[si].z(), 0);
+      if (const std::size_t c = column(pos[si].x()); c != columns) points.insert(points.end(), {static_cast<double>(c), pos[si].z(), 0.0});
     }
   }
+  if (ctx.ranks() > 1) points = ctx.all_gather(points);
+  for (std::size_t k = 0; k + 3 <= points.size(); k += 3)
+    heights[static_cast<std::size_t>(points[k])].emplace_back(points[k + 1], static_cast<int>(points[k + 2]));
   engine::ObservedTables::Table table{fmt::format("profile_{:.2f}.csv", times_[next_]), {"x", "z"}, {}};
   for (std::size_t c = 0; c < columns; ++c) {
     auto& h = heights[c];

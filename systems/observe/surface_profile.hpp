@@ -23,6 +23,8 @@ class SurfaceProfile final : public engine::SystemBase<SurfaceProfile> {
   explicit SurfaceProfile(engine::SystemArgs& a);
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
+  /// Each rank lists the particles it owns; the lists are gathered, every rank builds the table.
+  bool runs_on_ranks() const override { return true; }
 
   // Running state across output times, for checkpoints.
   void save(engine::StateSection& out) const override { out.put("next", next_); }
@@ -33,6 +35,7 @@ class SurfaceProfile final : public engine::SystemBase<SurfaceProfile> {
   std::vector<double> times_;
   std::size_t next_ = 0;  ///< first time not yet written
   double x_min_ = 0.0, x_max_ = 0.0, bed_z_ = 0.0, max_gap_ = 0.0, l0_ = 0.0;
+  int ranks_ = 1;
   long min_neighbours_ = 3;
 };
 

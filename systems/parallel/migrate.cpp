@@ -57,7 +57,7 @@ void Migrate::run(engine::StepContext& ctx) {
   ctx.communicate([&] {
     if (d.rebuilds % balance_every_ == 0) d.slabs->balance(d.comm, store, d.weights);
     d.exchange->migrate(store, *d.slabs);
-    d.exchange->build_halo(store, *d.slabs, list.cutoff);
+    d.exchange->build_halo(store, *d.slabs, list.halo_width);
   });
   ++d.rebuilds;
   // Each body's particles at their new places (owned and ghosts: a prescribed motion moves both).

@@ -12,8 +12,10 @@ namespace systems::parallel {
 /// all of them rebuild. A rebuild moves the slab cuts so that each rank holds the same weight of
 /// particles (every `balance_every` rebuilds; the weights per kind say what a particle costs),
 /// sends every owned particle that left its slab to its new owner with all its columns, appends
-/// as ghosts the other ranks' particles within the neighbour list's reach (r_e + skin) of the
-/// slab, renumbers each body's particle list, and asks the cell list to rebuild. Between
+/// as ghosts the other ranks' particles within the neighbour list's halo width of the slab
+/// (NeighbourList::halo_width: 1.5 (r_e + skin), since which wall particles get a row is
+/// decided from whole cells of the stencil; the pairs alone need r_e + skin), renumbers each
+/// body's particle list, and asks the cell list to rebuild. Between
 /// rebuilds no particle moves more than skin/2, so every pair within r_e of an owned particle
 /// is between particles this rank holds: the halo stays complete until the next vote says
 /// otherwise. Units: m, s. Reference: LAMMPS's reneighbouring ("exchange" and "borders",

@@ -5,7 +5,9 @@
 // ctest as `mpiexec -n 1 | 2 | 4 test_mpi`; on one rank the "distributed" run is the serial one.
 #include "engine/parallel/decomposition.hpp"
 #include "engine/run/simulation.hpp"
+#include "engine/store/body_store.hpp"
 #include "engine/store/core_components.hpp"
+#include "systems/components/dem.hpp"
 #include "systems/parallel/register_parallel.hpp"
 #include "systems/register_builtin.hpp"
 #include "tests/mpi/ranks.hpp"
@@ -43,6 +45,51 @@ Agreement compare_particles(const engine::ParticleStore& s, const engine::Partic
   MPI_Allreduce(MPI_IN_PLACE, &a.owned, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
   MPI_Allreduce(MPI_IN_PLACE, &a.worst, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
   return a;
+}
+
+/// The largest difference between a body's centre of mass (and its velocity) in the split run
+/// and in the one-process run; and whether every rank holds the same bits of every body's state.
+struct BodyAgreement {
+  double position = 0.0, velocity = 0.0;
+  bool same_on_every_rank = true;
+};
+BodyAgreement compare_bodies(engine::Simulation& serial, engine::Simulation& split) {
+  const auto& s = serial.resources().get<engine::BodyStore>().bodies;
+  const auto& d = split.resources().get<engine::BodyStore>().bodies;
+  BodyAgreement a;
+  std::vector<double> state;
+  for (std::size_t b = 0; b < s.size(); ++b) {
+    a.position = std::max(a.position, (d[b].com - s[b].com).norm());
+    a.velocity = std::max(a.velocity, (d[b].velocity - s[b].velocity).norm());
+    for (const auto* v : {&d[b].com, &d[b].velocity, &d[b].angular_momentum}) state.insert(state.end(), v->data(), v->data() + 3);
+  }
+  std::vector<double> low(state.size()), high(state.size());
+  MPI_Allreduce(state.data(), low.data(), static_cast<int>(state.size()), MPI_DOUBLE, MPI_MIN, MPI_COMM_WORLD);
+  MPI_Allreduce(state.data(), high.data(), static_cast<int>(state.size()), MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+  a.same_on_every_rank = low == high;
+  return a;
+}
+
+/// Ranks that own particles of body `body`.
+int ranks_holding(engine::Simulation& split, std::size_t body) {
+  const auto& store = split.store();
+  const auto* bid = static_cast<const std::int32_t*>(store.columns().at("body")->data());
+  double mine = 0.0;
+  for (std::size_t k = 0; k < store.kind_count(); ++k) {
+    const auto r = store.owned_range(k);
+    for (auto i = r.begin; i < r.end; ++i)
+      if (bid[engine::as_size(i)] == static_cast<std::int32_t>(body)) mine = 1.0;
+  }
+  MPI_Allreduce(MPI_IN_PLACE, &mine, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+  return static_cast<int>(mine);
+}
+
+std::size_t body_index(engine::Simulation& sim, const std::string& label) {
+  const auto& bodies = sim.resources().get<engine::BodyStore>().bodies;
+  for (std::size_t b = 0; b < bodies.size(); ++b)
+    if (bodies[b].label == label) return b;
+  FAIL("no body ", label);
+  return 0;
 }
 
 double observable(engine::Simulation& sim, const std::string& name) {
@@ -133,4 +180,108 @@ TEST_CASE("DistributedRun.dam_break_with_a_lifting_gate_on_several_ranks_moves_e
   if (floe_test::this_rank() == 0)
     MESSAGE("ranks ", floe_test::rank_count(), ": dam break after ", clock.step, " steps, front ", front_split, " m against ",
             front_serial, ", largest position difference ", worst, " m");
+}
+
+TEST_CASE("DistributedRun.a_floe_straddling_the_cuts_falls_lands_and_rebounds_as_on_one_process") {
+  engine::SystemRegistry registry;
+  systems::register_builtin(registry);
+  systems::register_parallel(registry);
+  // A 10 x 10 x 4-particle floe dropped 3 cm onto the dry bed (l0 = 5 mm), beside water at rest;
+  // the slabs cut the solids evenly, so the floe lies across the cuts on 2 and 4 ranks: its bed
+  // contacts (a few hundred pairs, ~100 sub-steps an impact) are found, counted for m_kl and
+  // summed over the ranks at every sub-step. The floe's lattice is half a spacing off the bed's, so
+  // its particles sit at equal distances from two bed tiles (a tie the partner search breaks by
+  // particle id). Two landings by 0.23 s; the test ends at 0.25 s: later (0.298 s, measured) the
+  // sub-step count N_dt = ceil(dt_f / Eq. 33 bound) falls within round-off of an integer and
+  // differs by one from the one-process run's, which is the integrator's difference (~1e-6 m
+  // after), not the decomposition's.
+  const std::string file = std::string(FLOE_SOURCE_DIR) + "/tests/mpi/scenes/floe_lands_3d.toml";
+  std::vector<std::string> overrides{"system.mps/pressure_poisson.tolerance=1e-10"};
+  engine::Simulation serial(file, overrides, registry);
+  if (floe_test::rank_count() > 1) overrides.push_back("system.parallel/migrate.balance_weights=[0, 1, 1, 1, 1]");
+  engine::LoadOptions load;
+  load.distribution = std::make_shared<engine::parallel::SlabDistribution>(MPI_COMM_WORLD, 0, std::vector<double>{});
+  engine::Simulation split(file, overrides, registry, load);
+  const std::size_t floe = body_index(serial, "F");
+  const auto& clock = serial.resources().get<engine::Clock>();
+  serial.step(), split.step();
+  const int holders = ranks_holding(split, floe);
+  if (floe_test::rank_count() > 1) CHECK(holders >= 2);
+  double worst_position = 0.0, worst_velocity = 0.0;
+  bool lockstep = true;
+  while (clock.time < 0.25) {
+    serial.step(), split.step();
+    const auto b = compare_bodies(serial, split);
+    worst_position = std::max(worst_position, b.position), worst_velocity = std::max(worst_velocity, b.velocity);
+    lockstep = lockstep && b.same_on_every_rank;
+  }
+  // It landed twice (first contact at 0.078 s, rebound ratio 0.86 for xi_n = 0.05) on every run.
+  const auto& log = split.resources().get<systems::ContactLog>().bodies.at(floe);
+  CHECK(log.contacts_begun >= 2);
+  const auto& serial_log = serial.resources().get<systems::ContactLog>().bodies.at(floe);
+  CHECK(log.contacts_begun == serial_log.contacts_begun);
+  // The same sub-step schedule (N_dt from the Eq. 33 bound over all ranks' pairs): the contact
+  // begins and ends at the same sub-step, so its times agree to round-off of the clock.
+  CHECK(std::abs(log.first_begin - serial_log.first_begin) < 1e-12);
+  CHECK(std::abs(log.first_end - serial_log.first_end) < 1e-12);
+  const double rebound = observable(split, "rebound_ratio"), rebound_serial = observable(serial, "rebound_ratio");
+  CHECK(rebound_serial > 0.5);
+  CHECK(std::abs(rebound - rebound_serial) < 1e-6 * rebound_serial);
+  // Sums in another order (per rank, then over the ranks) differ by round-off; the stiff contact
+  // amplifies it, but not to 1e-9 m (2e-7 l0) over two impacts: a pair counted twice or missed
+  // changes m_kl by a pair's share (1/100 of a face) and the rebound by far more, and a partner
+  // chosen differently in a tie changes the torque arm by half a spacing.
+  CHECK(worst_position < 1e-9);
+  CHECK(worst_velocity < 1e-6);
+  CHECK(lockstep);  // every rank integrates the body from the same bits
+  const auto [worst, owned] = compare_particles(serial.store(), split.store());
+  CHECK(owned == static_cast<double>(serial.store().size()));
+  CHECK(worst < 1e-9);
+  if (floe_test::this_rank() == 0)
+    MESSAGE("ranks ", floe_test::rank_count(), ": floe on ", holders, " ranks, ", log.contacts_begun, " contacts begun, rebound ",
+            rebound, " against ", rebound_serial, ", floe position difference ", worst_position, " m, velocity ",
+            worst_velocity, " m/s, particles ", worst, " m");
+}
+
+TEST_CASE("DistributedRun.paper_case_1_with_floes_across_the_cuts_moves_as_on_one_process") {
+  engine::SystemRegistry registry;
+  systems::register_builtin(registry);
+  systems::register_parallel(registry);
+  // paper_case1_3d at l0 = 6.5 mm (the coarsest spacing that gives its 19.5 mm blocks three
+  // layers) to 0.2 s: the gate lifts, the reservoir starts to drain under the four floating
+  // blocks, which rock and touch one another from 0.16 s; on 2 ranks the cut runs through the
+  // downstream blocks. Each block's pressure force is summed over the ranks holding its wall
+  // particles; their contacts as in the test above. Both PPEs at 1e-10.
+  const std::string file = std::string(FLOE_SOURCE_DIR) + "/scenes/paper_case1_3d.toml";
+  const std::vector<std::string> overrides{"spacing=0.0065", "end_time=0.2", "output.snapshots=false",
+                                           "system.mps/pressure_poisson.tolerance=1e-10"};
+  engine::Simulation serial(file, overrides, registry);
+  engine::LoadOptions load;
+  load.distribution = std::make_shared<engine::parallel::SlabDistribution>(MPI_COMM_WORLD, 0, std::vector<double>{});
+  engine::Simulation split(file, overrides, registry, load);
+  const auto& clock = serial.resources().get<engine::Clock>();
+  double worst_position = 0.0;
+  bool lockstep = true;
+  while (clock.time < 0.2) {
+    serial.step(), split.step();
+    const auto b = compare_bodies(serial, split);
+    worst_position = std::max(worst_position, b.position);
+    lockstep = lockstep && b.same_on_every_rank;
+  }
+  int touched = 0;
+  for (const auto& e : split.resources().get<systems::ContactLog>().bodies) touched += e.contacts_begun > 0;
+  CHECK(touched >= 2);
+  // The dam-break test's bound (1e-6 m = 1.5e-4 l0): round-off grown by the flow, measured at
+  // ~1e-10 m for the blocks; a floe's pressure force taken twice or not at all near a cut moves it
+  // by ~1e-4 m in a step.
+  CHECK(worst_position < 1e-6);
+  CHECK(lockstep);
+  for (const char* b : {"max_dx_A1", "max_dx_A2", "max_dx_B1", "max_dx_B2"})
+    CHECK(std::abs(observable(split, b) - observable(serial, b)) < 1e-6);
+  const auto [worst, owned] = compare_particles(serial.store(), split.store());
+  CHECK(owned == static_cast<double>(serial.store().size()));
+  CHECK(worst < 1e-6);
+  if (floe_test::this_rank() == 0)
+    MESSAGE("ranks ", floe_test::rank_count(), ": case 1 after ", clock.step, " steps, ", touched,
+            " blocks touched, block position difference ", worst_position, " m, particles ", worst, " m");
 }

@@ -23,7 +23,7 @@ int run_decompose(engine::Simulation& sim, const DecomposeOptions& o) {
   if (!(width > 0.0)) {
     const auto* list = dynamic_cast<const systems::neighbour::CellList*>(sim.find_system("neighbour/cell_list"));
     if (!list) throw engine::SceneError("decompose: the scene has no neighbour/cell_list; give --width");
-    width = list->cutoff();
+    width = list->halo_width();
   }
   const auto& bounds = sim.scene().info;
   const double lo = bounds.domain_min[o.axis], hi = bounds.domain_max[o.axis];

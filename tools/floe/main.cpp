@@ -186,7 +186,7 @@ int main(int argc, char** argv) {
   decompose->add_option("--axis", dec.axis, "cut slabs along x (0), y (1) or z (2)")->check(CLI::Range(0, 2));
   decompose->add_option("--weights", dec.weights, "balance weight of one particle of each kind, in kind order (default: 1 each)")
       ->delimiter(',');
-  decompose->add_option("--width", dec.width, "halo width [m] (default: the neighbour list's cut-off)")
+  decompose->add_option("--width", dec.width, "halo width [m] (default: the neighbour list's halo width, 1.5 cut-offs)")
       ->check(CLI::NonNegativeNumber);
   decompose->add_option("--threads", threads, "worker threads per rank (default: all cores)")->check(CLI::Range(1, 1024));
 #endif
