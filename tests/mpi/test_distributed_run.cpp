@@ -285,3 +285,50 @@ TEST_CASE("DistributedRun.paper_case_1_with_floes_across_the_cuts_moves_as_on_on
     MESSAGE("ranks ", floe_test::rank_count(), ": case 1 after ", clock.step, " steps, ", touched,
             " blocks touched, block position difference ", worst_position, " m, particles ", worst, " m");
 }
+
+TEST_CASE("DistributedRun.escaped_fluid_is_parked_once_on_spots_shared_by_the_ranks") {
+  engine::SystemRegistry registry;
+  systems::register_builtin(registry);
+  systems::register_parallel(registry);
+  // 18 particles (a 3 x 3 x 2 block beside the tank) fall out of the domain at 0.18 s, on the
+  // last slab; their spots lie along the whole floor, on every slab.
+  const std::string file = std::string(FLOE_SOURCE_DIR) + "/tests/mpi/scenes/spill_3d.toml";
+  const std::vector<std::string> overrides{"system.mps/pressure_poisson.tolerance=1e-10"};
+  engine::Simulation serial(file, overrides, registry);
+  engine::LoadOptions load;
+  load.distribution = std::make_shared<engine::parallel::SlabDistribution>(MPI_COMM_WORLD, 0, std::vector<double>{});
+  engine::Simulation split(file, overrides, registry, load);
+  const auto& clock = serial.resources().get<engine::Clock>();
+  while (clock.time < 0.25) serial.step(), split.step();
+  CHECK(split.diagnostics().get("fluid_parked") == 18.0);
+  CHECK(serial.diagnostics().get("fluid_parked") == 18.0);
+  // Parked particles are on the floor, at rest, each more than a cut-off from any other
+  // particle; the tank's water moves as on one process.
+  const auto& d = split.store();
+  const auto* pos = static_cast<const engine::Vec3*>(d.columns().at("position")->data());
+  const auto* vel = static_cast<const engine::Vec3*>(d.columns().at("velocity")->data());
+  const auto fluid = d.owned_range(std::size_t{0});
+  std::vector<double> parked;
+  for (auto i = fluid.begin; i < fluid.end; ++i)
+    if (pos[engine::as_size(i)].z() < -0.1) {
+      CHECK(vel[engine::as_size(i)].norm() < 0.2);  // at rest when parked, one step of gravity since
+      parked.insert(parked.end(), pos[engine::as_size(i)].data(), pos[engine::as_size(i)].data() + 3);
+    }
+  std::vector<int> counts(static_cast<std::size_t>(floe_test::rank_count()));
+  const int mine = static_cast<int>(parked.size());
+  MPI_Allgather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
+  std::vector<int> offsets(counts.size(), 0);
+  for (std::size_t r = 1; r < counts.size(); ++r) offsets[r] = offsets[r - 1] + counts[r - 1];
+  std::vector<double> all(static_cast<std::size_t>(offsets.back() + counts.back()));
+  MPI_Allgatherv(parked.data(), mine, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, MPI_COMM_WORLD);
+  REQUIRE(all.size() == 18 * 3);
+  double closest = 1e300;
+  for (std::size_t a = 0; a < 18; ++a)
+    for (std::size_t b = a + 1; b < 18; ++b)
+      closest = std::min(closest, (engine::Vec3(all[3 * a], all[3 * a + 1], all[3 * a + 2]) -
+                                   engine::Vec3(all[3 * b], all[3 * b + 1], all[3 * b + 2])).norm());
+  CHECK(closest > 0.025);  // the neighbour list's cut-off at l0 = 1 cm: (2.1 + 0.4) l0
+  const auto [worst, owned] = compare_particles(serial.store(), split.store());
+  CHECK(owned == static_cast<double>(serial.store().size()));
+  if (floe_test::this_rank() == 0) MESSAGE("ranks ", floe_test::rank_count(), ": 18 parked, closest pair of spots ", closest, " m");
+}
