@@ -83,9 +83,10 @@ if(FLOE_MPI)
                    $<TARGET_FILE:floe> resume mpi_run_np2)
   set_tests_properties(Mpi.resume_np2_refused PROPERTIES LABELS mpi TIMEOUT 120 ENVIRONMENT "${mpi_env}"
                        PASS_REGULAR_EXPRESSION "only `floe run` and `floe decompose` run on several ranks")
-  add_test(NAME Mpi.run_np2_snapshots_refused
+  add_test(NAME Mpi.run_np2_checkpoint_refused
            COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe --allow-run-as-root
-                   $<TARGET_FILE:floe> run ${PROJECT_SOURCE_DIR}/scenes/hydrostatic_3d.toml --out mpi_refused)
-  set_tests_properties(Mpi.run_np2_snapshots_refused PROPERTIES LABELS mpi TIMEOUT 120 ENVIRONMENT "${mpi_env}"
-                       PASS_REGULAR_EXPRESSION "writes no snapshots yet")
+                   $<TARGET_FILE:floe> run ${PROJECT_SOURCE_DIR}/scenes/hydrostatic_3d.toml --set spacing=0.01
+                   --set output.checkpoint_every=0.01 --out mpi_refused --overwrite)
+  set_tests_properties(Mpi.run_np2_checkpoint_refused PROPERTIES LABELS mpi TIMEOUT 120 ENVIRONMENT "${mpi_env}"
+                       PASS_REGULAR_EXPRESSION "writes no checkpoints yet")
 endif()

@@ -19,7 +19,7 @@ PPE_ITERATIONS = 17.7              # AMG-PCG iterations a step at 2 mm (mean ove
 UNKNOWN_FRACTION = 0.43            # PPE unknowns per particle (402k of 934k at 2 mm)
 AMG_LEVELS_AT_4E5 = 7              # levels of the hierarchy at 402k unknowns
 RECORD_BYTES = 243                 # one particle with all its columns (`floe decompose`)
-HALO_LAYERS = 2.5                  # halo width / l0: the neighbour cut-off r_e + skin = 2.1 + 0.4
+HALO_LAYERS = 3.75                 # halo width / l0: 1.5 cut-offs (r_e + skin = 2.5 l0; the wet-wall test reads whole cells: docs/scaling.md section 4)
 IMBALANCE = 1.05                   # heaviest rank / mean: 1.013-1.06 on 2-8 slabs (`floe decompose`, t = 0)
 REBUILDS_PER_STEP = 0.99           # neighbour rebuilds a step at 2 mm (diagnostics.csv)
 # Columns refreshed on the ghosts between operators, bytes a ghost a step (the design of the
@@ -40,7 +40,7 @@ SETUP_COST_IN_SOLVES = 3.0         # hypre's setup communication, in units of on
 def ghost_fraction(particles_per_rank):
     """Ghosts per owned particle of a cube-like brick of n particles: a shell HALO_LAYERS thick.
 
-    Checked on slabs (one cut, two sides): ghosts = 2 x 2.5 layers x the particles of one layer;
+    Checked on slabs (one cut, two sides) when the halo was 2.5 l0: ghosts = 2 x 2.5 layers x the particles of one layer;
     `floe decompose` at 5 mm on 8 ranks measured 6950 ghosts for a slab of 6950 particles and
     4.98 layers (1396 a layer): the formula gives 6980.
     """

@@ -12,7 +12,12 @@
 
 namespace engine {
 
-SnapshotWriter::SnapshotWriter(const std::string& dir) : dir_(dir), h5_name_("snapshots.h5") {
+std::string SnapshotWriter::h5_name(int rank) const {
+  return comm_->ranks() > 1 ? fmt::format("snapshots.rank{:03d}.h5", rank) : std::string("snapshots.h5");
+}
+
+SnapshotWriter::SnapshotWriter(const std::string& dir, const Communicator& comm) : comm_(&comm), dir_(dir) {
+  h5_name_ = h5_name(comm.rank());
   path_ = dir_ + "/" + h5_name_;
   probe_writable(path_);
   errno = 0;
@@ -114,19 +119,36 @@ void SnapshotWriter::write(const ParticleStore& store, double time, long step) {
   errno = 0;
   hid_t group = H5Gcreate2(file_, group_name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   check_hdf5(group, path_, "creating a snapshot group");
-  const hsize_t n = store.size();
+  // The owned particles: all of them on one process; on several ranks the ghosts (copies of
+  // other ranks' particles) are left out, each particle is in its owner's file.
+  std::vector<Index> owned;
+  const bool ghosts = store.ghost_count() > 0;
+  if (ghosts)
+    for (std::size_t k = 0; k < store.kind_count(); ++k)
+      for (Index i = store.owned_range(k).begin; i < store.owned_range(k).end; ++i) owned.push_back(i);
+  const hsize_t n = ghosts ? owned.size() : store.size();
   Frame frame{group_name, time, as_size(n), {}};
   for (const auto& [name, col] : store.columns()) {
     if (!col->output || col->type == ColumnType::Other) continue;
     frame.fields.push_back({name, col->type});
     const hsize_t dims[2] = {n, 3};
+    const void* data = col->data();
+    if (ghosts) {
+      buffer_.resize(owned.size() * col->value_size());
+      col->pack(owned, buffer_.data(), col->value_size(), 0);
+      data = buffer_.data();
+    }
     switch (col->type) {
-      case ColumnType::Float64: write_dataset(path_, group, name, H5T_NATIVE_DOUBLE, 1, dims, col->data(), col->units); break;
-      case ColumnType::Vector3: write_dataset(path_, group, name, H5T_NATIVE_DOUBLE, 2, dims, col->data(), col->units); break;
-      case ColumnType::Int32: write_dataset(path_, group, name, H5T_NATIVE_INT32, 1, dims, col->data(), col->units); break;
-      case ColumnType::UInt8: write_dataset(path_, group, name, H5T_NATIVE_UINT8, 1, dims, col->data(), col->units); break;
+      case ColumnType::Float64: write_dataset(path_, group, name, H5T_NATIVE_DOUBLE, 1, dims, data, col->units); break;
+      case ColumnType::Vector3: write_dataset(path_, group, name, H5T_NATIVE_DOUBLE, 2, dims, data, col->units); break;
+      case ColumnType::Int32: write_dataset(path_, group, name, H5T_NATIVE_INT32, 1, dims, data, col->units); break;
+      case ColumnType::UInt8: write_dataset(path_, group, name, H5T_NATIVE_UINT8, 1, dims, data, col->units); break;
       case ColumnType::Other: break;
     }
+  }
+  if (comm_->ranks() > 1) {
+    const double mine = static_cast<double>(n);
+    for (double c : comm_->gather(std::span<const double>(&mine, 1))) frame.per_rank.push_back(static_cast<std::size_t>(c));
   }
   for (const auto& [aname, value] : {std::pair<const char*, double>{"time", time}, {"step", static_cast<double>(step)}}) {
     hid_t space = H5Screate(H5S_SCALAR);
@@ -144,33 +166,48 @@ void SnapshotWriter::write(const ParticleStore& store, double time, long step) {
 }
 
 void SnapshotWriter::write_xdmf() const {
+  if (comm_->rank() != 0) return;  // one index for all ranks' files
   const std::string path = dir_ + "/snapshots.xmf", tmp = path + ".tmp";
   {
     std::ofstream x(tmp);
     x << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
          "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
     for (const auto& f : frames_) {
-      auto item = [&](const std::string& name, const std::string& dims, const char* type, int precision) {
-        return fmt::format("<DataItem Dimensions=\"{}\" NumberType=\"{}\" Precision=\"{}\" Format=\"HDF\">{}:/{}/{}</DataItem>",
-                           dims, type, precision, h5_name_, f.group, name);
-      };
-      x << fmt::format("   <Grid Name=\"{}\" GridType=\"Uniform\">\n    <Time Value=\"{:.9g}\"/>\n", f.group, f.time);
-      x << fmt::format("    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\"/>\n", f.n);
-      x << fmt::format("    <Geometry GeometryType=\"XYZ\">{}</Geometry>\n", item("position", fmt::format("{} 3", f.n), "Float", 8));
-      for (const auto& [name, type] : f.fields) {
-        if (name == "position") continue;
-        const std::string n1 = fmt::format("{}", f.n), n3 = fmt::format("{} 3", f.n);
-        std::string data;
-        switch (type) {
-          case ColumnType::Float64: data = item(name, n1, "Float", 8); break;
-          case ColumnType::Vector3: data = item(name, n3, "Float", 8); break;
-          case ColumnType::Int32: data = item(name, n1, "Int", 4); break;
-          case ColumnType::UInt8: data = item(name, n1, "UChar", 1); break;
-          case ColumnType::Other: continue;
+      // One piece: the particles of one file (the run's, or one rank's), at this frame.
+      auto piece = [&](const std::string& grid, const std::string& file, std::size_t count, const std::string& in, bool timed) {
+        auto item = [&](const std::string& name, const std::string& dims, const char* type, int precision) {
+          return fmt::format("<DataItem Dimensions=\"{}\" NumberType=\"{}\" Precision=\"{}\" Format=\"HDF\">{}:/{}/{}</DataItem>",
+                             dims, type, precision, file, f.group, name);
+        };
+        const std::string n1 = fmt::format("{}", count), n3 = fmt::format("{} 3", count);
+        x << fmt::format("{}<Grid Name=\"{}\" GridType=\"Uniform\">\n", in, grid);
+        if (timed) x << fmt::format("{} <Time Value=\"{:.9g}\"/>\n", in, f.time);
+        x << fmt::format("{} <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\"/>\n", in, count);
+        x << fmt::format("{} <Geometry GeometryType=\"XYZ\">{}</Geometry>\n", in, item("position", n3, "Float", 8));
+        for (const auto& [name, type] : f.fields) {
+          if (name == "position") continue;
+          std::string data;
+          switch (type) {
+            case ColumnType::Float64: data = item(name, n1, "Float", 8); break;
+            case ColumnType::Vector3: data = item(name, n3, "Float", 8); break;
+            case ColumnType::Int32: data = item(name, n1, "Int", 4); break;
+            case ColumnType::UInt8: data = item(name, n1, "UChar", 1); break;
+            case ColumnType::Other: continue;
+          }
+          x << fmt::format("{} <Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\">{}</Attribute>\n", in, name,
+                           type == ColumnType::Vector3 ? "Vector" : "Scalar", data);
         }
-        x << fmt::format("    <Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\">{}</Attribute>\n", name,
-                         type == ColumnType::Vector3 ? "Vector" : "Scalar", data);
+        x << in << "</Grid>\n";
+      };
+      if (f.per_rank.empty()) {
+        piece(f.group, h5_name_, f.n, "   ", true);
+        continue;
       }
+      // Several ranks: the frame is the spatial collection of the ranks' pieces.
+      x << fmt::format("   <Grid Name=\"{}\" GridType=\"Collection\" CollectionType=\"Spatial\">\n    <Time Value=\"{:.9g}\"/>\n",
+                       f.group, f.time);
+      for (std::size_t r = 0; r < f.per_rank.size(); ++r)
+        piece(fmt::format("{}_rank{:03d}", f.group, r), h5_name(static_cast<int>(r)), f.per_rank[r], "    ", false);
       x << "   </Grid>\n";
     }
     x << "  </Grid>\n </Domain>\n</Xdmf>\n";

@@ -6,6 +6,11 @@
 /// dataset per output column (position, velocity, pressure, kind, body, free-surface flag, ...).
 /// The file is flushed after every snapshot and the XDMF file is rewritten whole, so a killed run
 /// leaves readable data. Open `snapshots.xmf` in ParaView ("Xdmf3 Reader S" or "XDMF Reader").
+///
+/// On several ranks each rank writes its owned particles to its own file,
+/// `snapshots.rank<r>.h5` (same groups and datasets), and rank 0 writes the one index: each
+/// time a spatial collection of the ranks' pieces, so ParaView opens the run as one series.
+#include "engine/parallel/communicator.hpp"
 #include "engine/store/particle_store.hpp"
 #include "engine/store/state.hpp"
 
@@ -18,8 +23,9 @@ namespace engine {
 
 class SnapshotWriter {
  public:
-  /// Creates DIR/snapshots.h5 and DIR/snapshots.xmf.
-  explicit SnapshotWriter(const std::string& dir);
+  /// Creates DIR/snapshots.h5 and DIR/snapshots.xmf (on several ranks DIR/snapshots.rank<r>.h5
+  /// on every rank, the index on rank 0; write() is then collective).
+  explicit SnapshotWriter(const std::string& dir, const Communicator& comm = serial_communicator());
   /// Continues DIR/snapshots.h5 from the point a checkpoint recorded (save()): snapshots
   /// written after it are removed (they will be written again). Throws CheckpointError if the
   /// file is missing, damaged or holds fewer snapshots.
@@ -43,8 +49,12 @@ class SnapshotWriter {
     double time;
     std::size_t n;
     std::vector<Field> fields;  ///< what this snapshot holds (columns may appear later in a run)
+    std::vector<std::size_t> per_rank = {};  ///< on several ranks: each rank's particles in it
   };
   void write_xdmf() const;
+  std::string h5_name(int rank) const;
+  const Communicator* comm_ = &serial_communicator();
+  std::vector<std::byte> buffer_;  ///< owned rows of one column (several ranks)
   std::string dir_, h5_name_, path_;
   hid_t file_ = -1;
   std::vector<Frame> frames_;

@@ -9,18 +9,19 @@
 
 namespace engine {
 
-RunFiles::RunFiles(std::string dir, const OutputSpec& spec, double checkpoint_every, bool write)
-    : dir_(std::move(dir)), spec_(spec), checkpoint_every_(checkpoint_every), write_(write), eps_(1e-9 * spec.every),
+RunFiles::RunFiles(std::string dir, const OutputSpec& spec, double checkpoint_every, bool write, const Communicator& comm)
+    : dir_(std::move(dir)), spec_(spec), checkpoint_every_(checkpoint_every), write_(write && comm.rank() == 0),
+      snapshots_on_(write && spec.snapshots), comm_(&comm), eps_(1e-9 * spec.every),
       next_output_(spec.every), next_snapshot_(spec.snapshot_every) {
   if (checkpoint_every_ > 0) next_checkpoint_ = checkpoint_every_;
 }
 
 void RunFiles::start(const ParticleStore& store, const BodyStore& bodies, const Clock& clock) {
-  if (!write_) return;
-  if (spec_.snapshots) {
-    snapshots_ = std::make_unique<SnapshotWriter>(dir_);
+  if (snapshots_on_) {
+    snapshots_ = std::make_unique<SnapshotWriter>(dir_, *comm_);
     snapshots_->write(store, clock.time, clock.step);
   }
+  if (!write_) return;
   if (bodies.any(BodyMotion::Free)) {
     bodies_ = std::make_unique<BodyWriter>(dir_, bodies);
     bodies_->write(bodies, clock.time);
@@ -120,7 +121,8 @@ void RunFiles::checkpoint_written(const Clock& clock) {
 }
 
 void RunFiles::post_mortem_snapshot(const ParticleStore& store, const Clock& clock) {
-  if (snapshots_) snapshots_->write(store, clock.time, clock.step);
+  // Not on several ranks: a snapshot there is collective, and a failed rank ends the run alone.
+  if (snapshots_ && comm_->ranks() == 1) snapshots_->write(store, clock.time, clock.step);
 }
 
 void RunFiles::close() {

@@ -29,8 +29,10 @@ namespace engine {
 
 class RunFiles {
  public:
-  /// `write` false: the schedule runs, no file is written (tests, benchmarks).
-  RunFiles(std::string dir, const OutputSpec& spec, double checkpoint_every, bool write);
+  /// `write` false: the schedule runs, no file is written (tests, benchmarks). On several ranks
+  /// (`comm`) rank 0 writes the tables and each rank its own snapshot file (SnapshotWriter).
+  RunFiles(std::string dir, const OutputSpec& spec, double checkpoint_every, bool write,
+           const Communicator& comm = serial_communicator());
 
   /// A fresh run: opens the series and writes their first frame (t = 0).
   void start(const ParticleStore& store, const BodyStore& bodies, const Clock& clock);
@@ -64,7 +66,9 @@ class RunFiles {
   std::string dir_;
   OutputSpec spec_;
   double checkpoint_every_ = 0.0;
-  bool write_ = true;
+  bool write_ = true;      ///< the tables (rank 0)
+  bool snapshots_on_ = true;  ///< the snapshot series (every rank)
+  const Communicator* comm_;
   double eps_ = 0.0;
   double next_output_ = 0.0, next_snapshot_ = 0.0, next_checkpoint_ = std::numeric_limits<double>::infinity();
   CsvWriter diagnostics_csv_, observables_csv_;

@@ -175,10 +175,6 @@ void Simulation::check_every_read_resource_has_a_writer(const std::vector<Access
 
 // What a run on several ranks cannot do yet; refused before any particle is built.
 void Simulation::refuse_what_ranks_cannot_do_yet() {
-  if (desc_.output.snapshots)
-    throw SceneError(fmt::format("{}: [output] snapshots = true: a run on {} ranks writes no snapshots yet; set "
-                                 "output.snapshots = false (--set output.snapshots=false)",
-                                 cfg_->file(), comm_->ranks()));
   // The default (end_time / 10) becomes none; a value the scene or --set gives is refused.
   if (!root_->table("output", "what is written and how often").has("checkpoint_every")) desc_.output.checkpoint_every = 0.0;
   if (desc_.output.checkpoint_every > 0.0)
@@ -356,7 +352,7 @@ RunResult Simulation::run(const RunOptions& opt) {
   const double time0 = clock.time;
 
   // On several ranks rank 0 writes the run's files (every rank holds the same clock, observables
-  // and bodies: they are reduced over the ranks); snapshots and checkpoints are refused there.
+  // and bodies: they are reduced over the ranks), every rank its own snapshot file; checkpoints are refused there.
   const bool writes = opt.write_files && comm_->rank() == 0;
   if (comm_->ranks() > 1 && opt.checkpoint_every.value_or(0.0) > 0.0)
     scene_error("--checkpoint-every {}: a run on {} ranks writes no checkpoints yet; leave it out (or 0)", *opt.checkpoint_every,
@@ -369,7 +365,13 @@ RunResult Simulation::run(const RunOptions& opt) {
   }
   setup_once();
   const auto& bodies = resources_.get<BodyStore>();
-  RunFiles files(opt.out_dir, desc_.output, opt.checkpoint_every.value_or(desc_.output.checkpoint_every), writes);
+  // Every rank writes its snapshot file into the folder rank 0 has made (and emptied): wait for it.
+  if (comm_->ranks() > 1 && opt.write_files) {
+    double made = 1.0;
+    comm_->max(std::span<double>(&made, 1));
+  }
+  RunFiles files(opt.out_dir, desc_.output, opt.checkpoint_every.value_or(desc_.output.checkpoint_every), opt.write_files,
+                 *comm_);
   std::optional<WriteError> write_error;
 
   // A checkpoint: the run's whole state and where its files stand.
@@ -448,7 +450,7 @@ RunResult Simulation::run(const RunOptions& opt) {
   std::vector<double> particles(store_.kind_count());
   for (std::size_t k = 0; k < particles.size(); ++k) particles[k] = static_cast<double>(store_.owned_range(k).size());
   comm_->sum(particles);
-  if (writes) {
+  if (opt.write_files) {
     // The files are closed (and the closes checked: a full disk can fail one) before the
     // summary, so "done" in summary.json means every file was written whole.
     try {
@@ -457,6 +459,8 @@ RunResult Simulation::run(const RunOptions& opt) {
     } catch (const WriteError& e) {
       note_write_failure(e);
     }
+  }
+  if (writes) {
     try {
       write_summary(opt.out_dir + "/summary.json", result, result.wall_s, process_cpu_seconds() - cpu0, particles);
     } catch (const WriteError& e) {

@@ -69,6 +69,7 @@ void index_fixed_walls(const engine::StepContext& ctx, ContactSearchState& s) {
   const auto kind = ctx.read<engine::Kind>();
   s.static_cells.clear(), s.static_coarse.clear();
   std::vector<std::pair<std::uint64_t, Index>> keyed;
+  std::vector<std::array<long, 3>> coarse;  // coarse cells holding a fixed wall particle
   for (const auto& body : bodies.bodies) {
     // Fixed solids: tank and box walls, and the wall shell of a held floe (`fixed = true`),
     // which a free floe must hit like any fixed solid.
@@ -79,12 +80,16 @@ void index_fixed_walls(const engine::StepContext& ctx, ContactSearchState& s) {
       if (k != ParticleKind::Wall && k != ParticleKind::FloeWall) continue;
       const auto c = cell_of(pos[si], s.cell);
       keyed.emplace_back(cell_key(c[0], c[1], c[2]), i);
-      const auto cc = cell_of(pos[si], s.coarse);
-      for (long dx = -1; dx <= 1; ++dx)
-        for (long dy = -1; dy <= 1; ++dy)
-          for (long dz = -1; dz <= 1; ++dz) s.static_coarse.insert(cell_key(cc[0] + dx, cc[1] + dy, cc[2] + dz));
+      coarse.push_back(cell_of(pos[si], s.coarse));
     }
   }
+  // Each occupied coarse cell dilated once (a wall fills a cell with dozens of particles).
+  std::sort(coarse.begin(), coarse.end());
+  coarse.erase(std::unique(coarse.begin(), coarse.end()), coarse.end());
+  for (const auto& cc : coarse)
+    for (long dx = -1; dx <= 1; ++dx)
+      for (long dy = -1; dy <= 1; ++dy)
+        for (long dz = -1; dz <= 1; ++dz) s.static_coarse.insert(cell_key(cc[0] + dx, cc[1] + dy, cc[2] + dz));
   std::sort(keyed.begin(), keyed.end());
   s.static_particles.resize(keyed.size());
   for (std::size_t i = 0; i < keyed.size(); ++i) {
@@ -371,9 +376,20 @@ void ContactSearch::reindex(engine::StepContext& ctx, ContactSearchState& s, Con
   const auto id = ctx.read<engine::ParticleId>();
   const auto kind = ctx.read<engine::Kind>();
   const auto owned = ctx.layout().owned_range(ParticleKind::FloeWall);
-  std::unordered_map<std::int32_t, Index> where;  // id -> index of the wall particles held here
-  for (Index i = 0; i < static_cast<Index>(id.size()); ++i)
-    if (is_wall(kind[as_size(i)])) where.emplace(id[as_size(i)], i);
+  // id -> index, for the ids the candidates name (k and partners: a few per contact slot), found
+  // by a scan of the wall particles held here.
+  std::unordered_map<std::int32_t, Index> where;
+  auto resolve = [&](std::vector<std::int32_t> needed) {
+    std::sort(needed.begin(), needed.end());
+    needed.erase(std::unique(needed.begin(), needed.end()), needed.end());
+    if (needed.empty()) return;
+    for (Index i = 0; i < static_cast<Index>(id.size()); ++i)
+      if (is_wall(kind[as_size(i)]) && std::binary_search(needed.begin(), needed.end(), id[as_size(i)]))
+        where.emplace(id[as_size(i)], i);
+  };
+  std::vector<std::int32_t> named(c.partner_ids.begin(), c.partner_ids.end());
+  for (auto key : c.keys) named.push_back(static_cast<std::int32_t>(key >> 32));
+  resolve(std::move(named));
   // Slots whose particle k is still owned here keep their place; the others go to k's new owner:
   // (k id, body k, body q, partners, spring, partner ids...).
   ContactCandidates kept;
@@ -408,6 +424,12 @@ void ContactSearch::reindex(engine::StepContext& ctx, ContactSearchState& s, Con
     for (std::int32_t pid : pids) leaving.push_back(static_cast<double>(pid));
   }
   const auto arriving = ctx.all_gather(leaving);
+  named.clear();
+  for (std::size_t r = 0; r < arriving.size(); r += 7 + static_cast<std::size_t>(arriving[r + 3])) {
+    named.push_back(static_cast<std::int32_t>(arriving[r]));
+    for (std::size_t x = 0; x < static_cast<std::size_t>(arriving[r + 3]); ++x) named.push_back(static_cast<std::int32_t>(arriving[r + 7 + x]));
+  }
+  resolve(std::move(named));
   std::vector<std::int32_t> pids;
   for (std::size_t r = 0; r < arriving.size();) {
     const auto k_id = static_cast<std::int32_t>(arriving[r]);

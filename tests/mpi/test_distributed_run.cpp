@@ -13,9 +13,13 @@
 #include "tests/mpi/ranks.hpp"
 
 #include <doctest/doctest.h>
+#include <fmt/format.h>
+#include <hdf5.h>
 #include <mpi.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <unordered_map>
@@ -331,4 +335,55 @@ TEST_CASE("DistributedRun.escaped_fluid_is_parked_once_on_spots_shared_by_the_ra
   const auto [worst, owned] = compare_particles(serial.store(), split.store());
   CHECK(owned == static_cast<double>(serial.store().size()));
   if (floe_test::this_rank() == 0) MESSAGE("ranks ", floe_test::rank_count(), ": 18 parked, closest pair of spots ", closest, " m");
+}
+
+TEST_CASE("DistributedRun.one_snapshot_series_holds_every_particle_once_from_the_ranks_files") {
+  engine::SystemRegistry registry;
+  systems::register_builtin(registry);
+  systems::register_parallel(registry);
+  // The hydrostatic tank at 1 cm to 0.02 s, a snapshot every 0.01 s: each rank writes its owned
+  // particles to snapshots.rank<r>.h5, rank 0 the index; together each frame holds every
+  // particle exactly once (ids 0 .. N-1), as the one-process file does.
+  const std::string file = std::string(FLOE_SOURCE_DIR) + "/scenes/hydrostatic_3d.toml";
+  const std::vector<std::string> overrides{"spacing=0.01", "end_time=0.02", "output.snapshot_every=0.01", "output.checkpoint_every=0"};
+  engine::LoadOptions load;
+  load.distribution = std::make_shared<engine::parallel::SlabDistribution>(MPI_COMM_WORLD, 0, std::vector<double>{});
+  engine::Simulation split(file, overrides, registry, load);
+  engine::RunOptions opt;
+  opt.out_dir = "mpi_snapshots_np" + std::to_string(floe_test::rank_count());
+  opt.overwrite = true;
+  split.run(opt);
+  const auto total = static_cast<std::size_t>(compare_particles(split.store(), split.store()).owned);  // summed over the ranks
+  MPI_Barrier(MPI_COMM_WORLD);
+  if (floe_test::this_rank() != 0) return;
+  const int ranks = floe_test::rank_count();
+  std::ifstream index(opt.out_dir + "/snapshots.xmf");
+  const std::string xmf((std::istreambuf_iterator<char>(index)), std::istreambuf_iterator<char>());
+  for (const char* frame : {"snapshot_000000", "snapshot_000001", "snapshot_000002"}) {
+    std::vector<char> seen(total, 0);
+    std::size_t count = 0;
+    for (int r = 0; r < ranks; ++r) {
+      const std::string name = ranks > 1 ? fmt::format("snapshots.rank{:03d}.h5", r) : std::string("snapshots.h5");
+      CHECK(xmf.find(name + ":/" + frame + "/position") != std::string::npos);
+      const hid_t f = H5Fopen((opt.out_dir + "/" + name).c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+      REQUIRE(f >= 0);
+      const hid_t set = H5Dopen2(f, (std::string("/") + frame + "/particle_id").c_str(), H5P_DEFAULT);
+      REQUIRE(set >= 0);
+      const hid_t space = H5Dget_space(set);
+      hsize_t n = 0;
+      H5Sget_simple_extent_dims(space, &n, nullptr);
+      std::vector<std::int32_t> ids(n);
+      if (n > 0) H5Dread(set, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, ids.data());
+      H5Sclose(space), H5Dclose(set), H5Fclose(f);
+      for (auto id : ids) {
+        REQUIRE(id >= 0);
+        REQUIRE(static_cast<std::size_t>(id) < total);
+        CHECK(seen[static_cast<std::size_t>(id)] == 0);
+        seen[static_cast<std::size_t>(id)] = 1;
+      }
+      count += n;
+    }
+    CHECK(count == total);
+  }
+  MESSAGE("ranks ", ranks, ": 3 frames of ", total, " particles in ", ranks, " file(s) and one index");
 }
