@@ -96,6 +96,21 @@ std::size_t body_index(engine::Simulation& sim, const std::string& label) {
   return 0;
 }
 
+/// The built-in and the parallel systems (one registry for every test).
+engine::SystemRegistry& registry() {
+  static engine::SystemRegistry r;
+  static const bool registered = (systems::register_builtin(r), systems::register_parallel(r), true);
+  (void)registered;
+  return r;
+}
+
+/// How a scene is loaded to run over the ranks of MPI_COMM_WORLD (slabs along x).
+engine::LoadOptions on_ranks() {
+  engine::LoadOptions load;
+  load.distribution = std::make_shared<engine::parallel::SlabDistribution>(MPI_COMM_WORLD, 0, std::vector<double>{});
+  return load;
+}
+
 double observable(engine::Simulation& sim, const std::string& name) {
   sim.observe();
   for (const auto& [n, v] : sim.resources().get<engine::Observables>().values)
@@ -107,18 +122,13 @@ double observable(engine::Simulation& sim, const std::string& name) {
 }  // namespace
 
 TEST_CASE("DistributedRun.hydrostatic_tank_on_several_ranks_gives_the_single_process_bed_pressure_and_motion") {
-  engine::SystemRegistry registry;
-  systems::register_builtin(registry);
-  systems::register_parallel(registry);
   // l0 = 1 cm (~1,500 fluid particles), 0.05 s (61 steps: several halo rebuilds as the column
   // settles). Both PPEs are solved to 1e-10, far below the 1e-6 the bed pressure must match.
   const std::string file = std::string(FLOE_SOURCE_DIR) + "/scenes/hydrostatic_3d.toml";
   const std::vector<std::string> overrides{"spacing=0.01", "end_time=0.05", "output.snapshots=false",
                                            "system.mps/pressure_poisson.tolerance=1e-10"};
-  engine::Simulation serial(file, overrides, registry);
-  engine::LoadOptions load;
-  load.distribution = std::make_shared<engine::parallel::SlabDistribution>(MPI_COMM_WORLD, 0, std::vector<double>{});
-  engine::Simulation split(file, overrides, registry, load);
+  engine::Simulation serial(file, overrides, registry());
+  engine::Simulation split(file, overrides, registry(), on_ranks());
   const int ranks = floe_test::rank_count();
   CHECK(split.scene().info.ranks == ranks);
 
@@ -153,9 +163,6 @@ TEST_CASE("DistributedRun.hydrostatic_tank_on_several_ranks_gives_the_single_pro
 }
 
 TEST_CASE("DistributedRun.dam_break_with_a_lifting_gate_on_several_ranks_moves_every_particle_as_one_process") {
-  engine::SystemRegistry registry;
-  systems::register_builtin(registry);
-  systems::register_parallel(registry);
   // no_blocks_dry_3d at l0 = 1 cm to 0.12 s: the gate lifts (prescribed motion, its walls cross
   // no cut but move in every halo), the column collapses and the surge runs 0.1 m over the bed,
   // across the slab cuts; the halo is rebuilt and particles migrate most steps. The collision,
@@ -164,10 +171,8 @@ TEST_CASE("DistributedRun.dam_break_with_a_lifting_gate_on_several_ranks_moves_e
   const std::vector<std::string> overrides{"spacing=0.01", "end_time=0.12", "output.snapshots=false",
                                            "system.neighbour/cell_list.escaped_fluid=stop",
                                            "system.mps/pressure_poisson.tolerance=1e-10"};
-  engine::Simulation serial(file, overrides, registry);
-  engine::LoadOptions load;
-  load.distribution = std::make_shared<engine::parallel::SlabDistribution>(MPI_COMM_WORLD, 0, std::vector<double>{});
-  engine::Simulation split(file, overrides, registry, load);
+  engine::Simulation serial(file, overrides, registry());
+  engine::Simulation split(file, overrides, registry(), on_ranks());
   const auto& clock = serial.resources().get<engine::Clock>();
   while (clock.time < 0.12) {
     serial.step();
@@ -187,9 +192,6 @@ TEST_CASE("DistributedRun.dam_break_with_a_lifting_gate_on_several_ranks_moves_e
 }
 
 TEST_CASE("DistributedRun.a_floe_straddling_the_cuts_falls_lands_and_rebounds_as_on_one_process") {
-  engine::SystemRegistry registry;
-  systems::register_builtin(registry);
-  systems::register_parallel(registry);
   // A 10 x 10 x 4-particle floe dropped 3 cm onto the dry bed (l0 = 5 mm), beside water at rest;
   // the slabs cut the solids evenly, so the floe lies across the cuts on 2 and 4 ranks: its bed
   // contacts (a few hundred pairs, ~100 sub-steps an impact) are found, counted for m_kl and
@@ -201,11 +203,9 @@ TEST_CASE("DistributedRun.a_floe_straddling_the_cuts_falls_lands_and_rebounds_as
   // after), not the decomposition's.
   const std::string file = std::string(FLOE_SOURCE_DIR) + "/tests/mpi/scenes/floe_lands_3d.toml";
   std::vector<std::string> overrides{"system.mps/pressure_poisson.tolerance=1e-10"};
-  engine::Simulation serial(file, overrides, registry);
+  engine::Simulation serial(file, overrides, registry());
   if (floe_test::rank_count() > 1) overrides.push_back("system.parallel/migrate.balance_weights=[0, 1, 1, 1, 1]");
-  engine::LoadOptions load;
-  load.distribution = std::make_shared<engine::parallel::SlabDistribution>(MPI_COMM_WORLD, 0, std::vector<double>{});
-  engine::Simulation split(file, overrides, registry, load);
+  engine::Simulation split(file, overrides, registry(), on_ranks());
   const std::size_t floe = body_index(serial, "F");
   const auto& clock = serial.resources().get<engine::Clock>();
   serial.step(), split.step();
@@ -248,9 +248,6 @@ TEST_CASE("DistributedRun.a_floe_straddling_the_cuts_falls_lands_and_rebounds_as
 }
 
 TEST_CASE("DistributedRun.paper_case_1_with_floes_across_the_cuts_moves_as_on_one_process") {
-  engine::SystemRegistry registry;
-  systems::register_builtin(registry);
-  systems::register_parallel(registry);
   // paper_case1_3d at l0 = 6.5 mm (the coarsest spacing that gives its 19.5 mm blocks three
   // layers) to 0.2 s: the gate lifts, the reservoir starts to drain under the four floating
   // blocks, which rock and touch one another from 0.16 s; on 2 ranks the cut runs through the
@@ -259,10 +256,8 @@ TEST_CASE("DistributedRun.paper_case_1_with_floes_across_the_cuts_moves_as_on_on
   const std::string file = std::string(FLOE_SOURCE_DIR) + "/scenes/paper_case1_3d.toml";
   const std::vector<std::string> overrides{"spacing=0.0065", "end_time=0.2", "output.snapshots=false",
                                            "system.mps/pressure_poisson.tolerance=1e-10"};
-  engine::Simulation serial(file, overrides, registry);
-  engine::LoadOptions load;
-  load.distribution = std::make_shared<engine::parallel::SlabDistribution>(MPI_COMM_WORLD, 0, std::vector<double>{});
-  engine::Simulation split(file, overrides, registry, load);
+  engine::Simulation serial(file, overrides, registry());
+  engine::Simulation split(file, overrides, registry(), on_ranks());
   const auto& clock = serial.resources().get<engine::Clock>();
   double worst_position = 0.0;
   bool lockstep = true;
@@ -291,17 +286,12 @@ TEST_CASE("DistributedRun.paper_case_1_with_floes_across_the_cuts_moves_as_on_on
 }
 
 TEST_CASE("DistributedRun.escaped_fluid_is_parked_once_on_spots_shared_by_the_ranks") {
-  engine::SystemRegistry registry;
-  systems::register_builtin(registry);
-  systems::register_parallel(registry);
   // 18 particles (a 3 x 3 x 2 block beside the tank) fall out of the domain at 0.18 s, on the
   // last slab; their spots lie along the whole floor, on every slab.
   const std::string file = std::string(FLOE_SOURCE_DIR) + "/tests/mpi/scenes/spill_3d.toml";
   const std::vector<std::string> overrides{"system.mps/pressure_poisson.tolerance=1e-10"};
-  engine::Simulation serial(file, overrides, registry);
-  engine::LoadOptions load;
-  load.distribution = std::make_shared<engine::parallel::SlabDistribution>(MPI_COMM_WORLD, 0, std::vector<double>{});
-  engine::Simulation split(file, overrides, registry, load);
+  engine::Simulation serial(file, overrides, registry());
+  engine::Simulation split(file, overrides, registry(), on_ranks());
   const auto& clock = serial.resources().get<engine::Clock>();
   while (clock.time < 0.25) serial.step(), split.step();
   CHECK(split.diagnostics().get("fluid_parked") == 18.0);
@@ -338,17 +328,12 @@ TEST_CASE("DistributedRun.escaped_fluid_is_parked_once_on_spots_shared_by_the_ra
 }
 
 TEST_CASE("DistributedRun.one_snapshot_series_holds_every_particle_once_from_the_ranks_files") {
-  engine::SystemRegistry registry;
-  systems::register_builtin(registry);
-  systems::register_parallel(registry);
   // The hydrostatic tank at 1 cm to 0.02 s, a snapshot every 0.01 s: each rank writes its owned
   // particles to snapshots.rank<r>.h5, rank 0 the index; together each frame holds every
   // particle exactly once (ids 0 .. N-1), as the one-process file does.
   const std::string file = std::string(FLOE_SOURCE_DIR) + "/scenes/hydrostatic_3d.toml";
   const std::vector<std::string> overrides{"spacing=0.01", "end_time=0.02", "output.snapshot_every=0.01", "output.checkpoint_every=0"};
-  engine::LoadOptions load;
-  load.distribution = std::make_shared<engine::parallel::SlabDistribution>(MPI_COMM_WORLD, 0, std::vector<double>{});
-  engine::Simulation split(file, overrides, registry, load);
+  engine::Simulation split(file, overrides, registry(), on_ranks());
   engine::RunOptions opt;
   opt.out_dir = "mpi_snapshots_np" + std::to_string(floe_test::rank_count());
   opt.overwrite = true;
