@@ -6,6 +6,7 @@ add_library(floe_engine STATIC
   store/particle_store.cpp
   store/motion_history.cpp
   system/system.cpp
+  parallel/communicator.cpp
   system/registry.cpp
   graph/step_graph.cpp
   profile/profiler.cpp

@@ -64,8 +64,7 @@ if(FLOE_MPI)
     set_tests_properties(Mpi.np${np} PROPERTIES LABELS mpi TIMEOUT 600
                          ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
   endforeach()
-  # The command line of the MPI build: `floe decompose` and `floe run` on 2 ranks; the commands
-  # that do not run on several ranks are refused.
+  # The command line of the MPI build: `floe decompose`, `floe run` and `floe resume` on 2 ranks.
   set(mpi_env "OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
   add_test(NAME Mpi.decompose_np2
            COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe --allow-run-as-root
@@ -78,15 +77,19 @@ if(FLOE_MPI)
                    --set end_time=0.02 --set output.snapshots=false --out mpi_run_np2 --overwrite --threads 1)
   set_tests_properties(Mpi.run_np2 PROPERTIES LABELS mpi TIMEOUT 300 ENVIRONMENT "${mpi_env}"
                        PASS_REGULAR_EXPRESSION "done: [0-9]+ steps")
-  add_test(NAME Mpi.resume_np2_refused
+  # The run above wrote a checkpoint per rank (the default: every end_time / 10): `floe resume`
+  # continues it on 2 ranks; on 1 or 4 it is refused, naming how many it needs.
+  add_test(NAME Mpi.resume_np2
            COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe --allow-run-as-root
-                   $<TARGET_FILE:floe> resume mpi_run_np2)
-  set_tests_properties(Mpi.resume_np2_refused PROPERTIES LABELS mpi TIMEOUT 120 ENVIRONMENT "${mpi_env}"
-                       PASS_REGULAR_EXPRESSION "only `floe run` and `floe decompose` run on several ranks")
-  add_test(NAME Mpi.run_np2_checkpoint_refused
-           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe --allow-run-as-root
-                   $<TARGET_FILE:floe> run ${PROJECT_SOURCE_DIR}/scenes/hydrostatic_3d.toml --set spacing=0.01
-                   --set output.checkpoint_every=0.01 --out mpi_refused --overwrite)
-  set_tests_properties(Mpi.run_np2_checkpoint_refused PROPERTIES LABELS mpi TIMEOUT 120 ENVIRONMENT "${mpi_env}"
-                       PASS_REGULAR_EXPRESSION "writes no checkpoints yet")
+                   $<TARGET_FILE:floe> resume mpi_run_np2 --end-time 0.03 --threads 1)
+  set_tests_properties(Mpi.resume_np2 PROPERTIES LABELS mpi TIMEOUT 300 ENVIRONMENT "${mpi_env}" DEPENDS Mpi.run_np2
+                       PASS_REGULAR_EXPRESSION "done: [0-9]+ steps")
+  add_test(NAME Mpi.resume_np1_refused COMMAND $<TARGET_FILE:floe> resume mpi_run_np2 --end-time 0.04)
+  set_tests_properties(Mpi.resume_np1_refused PROPERTIES LABELS mpi TIMEOUT 120 ENVIRONMENT "${mpi_env}"
+                       DEPENDS Mpi.resume_np2 PASS_REGULAR_EXPRESSION "a run on 2 ranks.*mpirun -np 2 floe resume")
+  add_test(NAME Mpi.resume_np4_refused
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 4 --oversubscribe --allow-run-as-root
+                   $<TARGET_FILE:floe> resume mpi_run_np2 --end-time 0.04)
+  set_tests_properties(Mpi.resume_np4_refused PROPERTIES LABELS mpi TIMEOUT 120 ENVIRONMENT "${mpi_env}"
+                       DEPENDS Mpi.resume_np2 PASS_REGULAR_EXPRESSION "written by a run on 2 rank\\(s\\); this one has 4")
 endif()

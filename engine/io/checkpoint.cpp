@@ -75,9 +75,32 @@ void sync_path(const std::string& path, bool directory) {
   check_write(ok, path, "syncing to disk");
 }
 
+/// checkpoint.h5 -> checkpoint.prev.h5, checkpoint.rank001.h5 -> checkpoint.rank001.prev.h5.
+std::string previous_name(const std::string& name) {
+  const std::string ext = ".h5";
+  if (name.size() > ext.size() && name.compare(name.size() - ext.size(), ext.size(), ext) == 0)
+    return name.substr(0, name.size() - ext.size()) + ".prev.h5";
+  return name + ".prev";
+}
+
 }  // namespace
 
+CheckpointNames checkpoint_names(int rank, int ranks) {
+  if (ranks <= 1) return {"checkpoint.h5", "checkpoint.prev.h5"};
+  const std::string current = fmt::format("checkpoint.rank{:03d}.h5", rank);
+  return {current, previous_name(current)};
+}
+
 void write_checkpoint(const std::string& dir, const StateArchive& archive, const std::string& name, bool keep_previous) {
+  stage_checkpoint(dir, archive, name);
+  commit_checkpoint(dir, name, keep_previous);
+}
+
+void discard_checkpoint(const std::string& dir, const std::string& name) {
+  std::remove(((fs::path(dir) / name).string() + ".tmp").c_str());
+}
+
+void stage_checkpoint(const std::string& dir, const StateArchive& archive, const std::string& name) {
   const std::string final_path = (fs::path(dir) / name).string();
   const std::string tmp = final_path + ".tmp";
   probe_writable(tmp);
@@ -112,12 +135,17 @@ void write_checkpoint(const std::string& dir, const StateArchive& archive, const
   }
   // On disk before it replaces anything: a crash after the rename finds the new file whole.
   sync_path(tmp, false);
+}
+
+void commit_checkpoint(const std::string& dir, const std::string& name, bool keep_previous) {
+  const std::string final_path = (fs::path(dir) / name).string();
+  const std::string tmp = final_path + ".tmp";
   std::error_code ec;
   if (keep_previous && fs::exists(final_path, ec)) {
     // The previous checkpoint gets its second name by a hard link renamed over the old one, so
     // that at every moment checkpoint.h5 is a whole checkpoint (the old or the new one): moving
     // it away first left a moment without one, and a kill -9 there left only .prev and .tmp.
-    const std::string prev = (fs::path(dir) / "checkpoint.prev.h5").string();
+    const std::string prev = (fs::path(dir) / previous_name(name)).string();
     const std::string prev_tmp = prev + ".tmp";
     std::remove(prev_tmp.c_str());
     errno = 0;
@@ -202,8 +230,27 @@ std::string newest_checkpoint(const std::string& dir) {
     if (fs::is_regular_file(p, ec)) return p.string();
   }
   if (!fs::is_directory(dir, ec)) throw CheckpointError(fmt::format("{}: no such folder (give the --out folder of a run)", dir));
+  if (const int ranks = checkpoint_ranks(dir); ranks > 1)
+    throw CheckpointError(fmt::format("{}: holds the checkpoint of a run on {} ranks (checkpoint.rank000.h5, ...); resume it "
+                                      "on as many: mpirun -np {} floe resume {}", dir, ranks, ranks, dir));
   throw CheckpointError(fmt::format("{}: holds no checkpoint.h5 (the run wrote none: give [output] checkpoint_every or "
                                     "--checkpoint-every, or stop it with Ctrl-C, which writes one)", dir));
+}
+
+int checkpoint_ranks(const std::string& dir) {
+  const auto names = checkpoint_names(0, 2);
+  std::error_code ec;
+  for (const auto& name : {names.current, names.previous}) {
+    const auto p = fs::path(dir) / name;
+    if (!fs::is_regular_file(p, ec)) continue;
+    try {
+      const StateArchive a = read_checkpoint(p.string());
+      const StateSection meta(a, "meta/");
+      return meta.has("ranks") ? meta.get<int>("ranks") : 0;
+    } catch (const CheckpointError&) {
+    }
+  }
+  return 0;
 }
 
 }  // namespace engine

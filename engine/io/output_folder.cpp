@@ -37,8 +37,10 @@ bool holds_a_run(const fs::path& dir) {
 /// What a run writes: every *.csv, *.h5, *.xmf and *.json at the folder's top level.
 bool is_run_output(const fs::path& p) {
   const auto ext = p.extension().string();
-  return ext == ".csv" || ext == ".h5" || ext == ".xmf" || ext == ".json" || p.filename() == "snapshots.xmf.tmp" ||
-         p.filename() == "checkpoint.h5.tmp" || p.filename() == "summary.json.tmp";
+  const auto name = p.filename().string();
+  const bool checkpoint_tmp = name.rfind("checkpoint.", 0) == 0 && name.size() > 7 && name.ends_with(".h5.tmp");  // every rank's
+  return ext == ".csv" || ext == ".h5" || ext == ".xmf" || ext == ".json" || name == "snapshots.xmf.tmp" || checkpoint_tmp ||
+         name == "summary.json.tmp";
 }
 
 }  // namespace

@@ -36,9 +36,16 @@ void SnapshotWriter::save(StateSection& out) const {
     fields.push_back(list);
   }
   out.put_vector("times", times), out.put_vector("sizes", sizes), out.put_strings("fields", fields);
+  if (comm_->ranks() > 1) {  // each frame's pieces, for the index rank 0 writes
+    std::vector<std::size_t> per_rank;
+    for (const auto& f : frames_) per_rank.insert(per_rank.end(), f.per_rank.begin(), f.per_rank.end());
+    out.put_vector("per_rank", per_rank);
+  }
 }
 
-SnapshotWriter::SnapshotWriter(const std::string& dir, const StateSection& at) : dir_(dir), h5_name_("snapshots.h5") {
+SnapshotWriter::SnapshotWriter(const std::string& dir, const StateSection& at, const Communicator& comm)
+    : comm_(&comm), dir_(dir) {
+  h5_name_ = h5_name(comm.rank());
   path_ = dir_ + "/" + h5_name_;
   std::vector<double> times;
   std::vector<std::size_t> sizes;
@@ -60,6 +67,15 @@ SnapshotWriter::SnapshotWriter(const std::string& dir, const StateSection& at) :
       start = end + 1;
     }
     frames_.push_back(std::move(f));
+  }
+  if (comm.ranks() > 1) {
+    std::vector<std::size_t> per_rank;
+    at.get_vector("per_rank", per_rank);
+    const auto P = static_cast<std::size_t>(comm.ranks());
+    if (per_rank.size() != frames_.size() * P) throw CheckpointError("its snapshot pieces per rank are inconsistent (damaged)");
+    for (std::size_t i = 0; i < frames_.size(); ++i)
+      frames_[i].per_rank.assign(per_rank.begin() + static_cast<std::ptrdiff_t>(i * P),
+                                 per_rank.begin() + static_cast<std::ptrdiff_t>((i + 1) * P));
   }
   file_ = H5Fopen(path_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
   if (file_ < 0) throw CheckpointError(fmt::format("{}: cannot be opened to continue it (missing or damaged)", path_));

@@ -26,10 +26,10 @@ class SnapshotWriter {
   /// Creates DIR/snapshots.h5 and DIR/snapshots.xmf (on several ranks DIR/snapshots.rank<r>.h5
   /// on every rank, the index on rank 0; write() is then collective).
   explicit SnapshotWriter(const std::string& dir, const Communicator& comm = serial_communicator());
-  /// Continues DIR/snapshots.h5 from the point a checkpoint recorded (save()): snapshots
-  /// written after it are removed (they will be written again). Throws CheckpointError if the
-  /// file is missing, damaged or holds fewer snapshots.
-  SnapshotWriter(const std::string& dir, const StateSection& at);
+  /// Continues DIR/snapshots.h5 (on several ranks this rank's snapshots.rank<r>.h5) from the
+  /// point a checkpoint recorded (save()): snapshots written after it are removed (they will be
+  /// written again). Throws CheckpointError if the file is missing, damaged or holds fewer snapshots.
+  SnapshotWriter(const std::string& dir, const StateSection& at, const Communicator& comm = serial_communicator());
   ~SnapshotWriter();
   void save(StateSection& out) const;
   SnapshotWriter(const SnapshotWriter&) = delete;

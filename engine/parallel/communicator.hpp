@@ -12,7 +12,9 @@
 /// graph runs independent systems concurrently, in an order that may differ between ranks, so
 /// a system that communicates declares the ordering token Communication (write): the graph then
 /// chains all such systems in one order, the same on every rank (see declare_communication).
+#include <optional>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -30,8 +32,18 @@ class Communicator {
   /// Every rank's `mine`, concatenated in rank order (the same vector on every rank), for
   /// reductions that must give the same bits everywhere whatever MPI's own summation order:
   /// each rank then combines the pieces in rank order itself.
-  virtual std::vector<double> gather(std::span<const double> mine) const { return {mine.begin(), mine.end()}; }
+  virtual std::vector<double> gather(std::span<const double> mine) const;  // one process: `mine`
 };
+
+/// A failure one rank met where the others may have met none (a checkpoint file of its own that
+/// cannot be written or read): collective. Each rank passes its message, or nothing; every rank
+/// gets the lowest failing rank and its message (the same on every rank), so all of them stop
+/// together instead of the others waiting for it in the next collective.
+struct RankFailure {
+  int rank = 0;
+  std::string message;
+};
+std::optional<RankFailure> first_failure(const Communicator& comm, const std::optional<std::string>& mine);
 
 class ParticleStore;
 class ResourceStore;

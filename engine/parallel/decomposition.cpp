@@ -67,4 +67,22 @@ void SlabDistribution::start(ParticleStore& store, ResourceStore& resources, con
   d.exchange->keep_own_slab(store, *d.slabs);
 }
 
+void Decomposition::save(StateSection& out) const {
+  out.put("rebuilds", rebuilds), out.put("started", static_cast<std::uint8_t>(slabs && exchange));
+  if (!slabs || !exchange) return;
+  out.put_vector("cuts", slabs->cuts());
+  auto halo = out.sub("halo");
+  exchange->save(halo);
+}
+
+void Decomposition::load(const StateSection& in) {
+  rebuilds = in.get<long>("rebuilds");
+  if (!in.get<std::uint8_t>("started")) return;
+  if (!slabs || !exchange) throw CheckpointError("it holds a decomposition; this run is on one process");
+  std::vector<double> cuts;
+  in.get_vector("cuts", cuts);
+  slabs->restore_cuts(cuts);
+  exchange->load(in.sub("halo"));
+}
+
 }  // namespace engine::parallel

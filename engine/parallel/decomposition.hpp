@@ -42,6 +42,10 @@ struct Decomposition {
   std::optional<ParticleExchange> exchange;
   std::vector<double> weights;  ///< balance weight of a particle of each kind (empty: 1 each)
   long rebuilds = 0;            ///< halo builds so far
+  /// Checkpointed (each rank its own): the cuts, the rebuild count (the balance cadence) and the
+  /// halo's bookkeeping, so a resumed run refreshes the ghosts the checkpoint holds.
+  void save(StateSection& out) const;
+  void load(const StateSection& in);
 };
 
 class SlabDistribution final : public Distribution {

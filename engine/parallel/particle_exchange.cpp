@@ -350,6 +350,10 @@ void ParticleExchange::refresh(ParticleStore& store, std::span<const std::string
   const std::size_t record = record_layout(cols, offset);
   const auto P = as_size(ranks_);
   if (halo_send_.size() != P) return;  // no halo built yet: nothing to refresh
+  for (const auto& run : halo_recv_)
+    if (run.first + run.count > store.size() || as_size(run.from) >= P)
+      throw std::logic_error(fmt::format("ParticleExchange::refresh: ghosts {}..{} from rank {} lie outside the store of {} particles",
+                                         run.first, run.first + run.count, run.from, store.size()));
   std::vector<std::vector<std::byte>> send(P), recv(P);
   for (std::size_t r = 0; r < P; ++r) {
     recv[r].resize(halo_recv_count_[r] * record);
@@ -364,6 +368,48 @@ void ParticleExchange::refresh(ParticleStore& store, std::span<const std::string
       cols[c]->unpack(run.first, run.count, recv[s].data() + consumed[s] * record, record, offset[c]);
     consumed[s] += run.count;
   }
+}
+
+void SlabDecomposition::restore_cuts(const std::vector<double>& cuts) {
+  if (cuts.size() != cuts_.size())
+    throw CheckpointError(fmt::format("its decomposition has {} slabs; this run has {} ranks", cuts.size() - 1, ranks()));
+  for (std::size_t r = 1; r < cuts.size(); ++r)
+    if (!(cuts[r] >= cuts[r - 1])) throw CheckpointError("its slab cuts are not in order (damaged)");
+  cuts_ = cuts;
+}
+
+void ParticleExchange::save(StateSection& out) const {
+  out.put("ranks", ranks_);
+  std::vector<Index> send_counts, send;
+  for (const auto& list : halo_send_) send_counts.push_back(static_cast<Index>(list.size())), send.insert(send.end(), list.begin(), list.end());
+  out.put_vector("send_counts", send_counts), out.put_vector("send", send);
+  std::vector<std::uint64_t> runs;
+  for (const auto& r : halo_recv_) runs.insert(runs.end(), {static_cast<std::uint64_t>(r.from), r.first, r.count});
+  out.put_vector("recv_runs", runs), out.put_vector("recv_counts", halo_recv_count_);
+  out.put("stats", stats_);
+}
+
+void ParticleExchange::load(const StateSection& in) {
+  if (in.get<int>("ranks") != ranks_)
+    throw CheckpointError(fmt::format("its halo was built on {} ranks; this run has {}", in.get<int>("ranks"), ranks_));
+  std::vector<Index> send_counts, send;
+  in.get_vector("send_counts", send_counts), in.get_vector("send", send);
+  std::vector<std::uint64_t> runs;
+  in.get_vector("recv_runs", runs), in.get_vector("recv_counts", halo_recv_count_);
+  std::size_t total = 0;
+  for (Index n : send_counts) total += as_size(n);
+  if ((!send_counts.empty() && send_counts.size() != as_size(ranks_)) || total != send.size() || runs.size() % 3 != 0 ||
+      (!halo_recv_count_.empty() && halo_recv_count_.size() != as_size(ranks_)))
+    throw CheckpointError("its halo lists are inconsistent (damaged)");
+  halo_send_.assign(send_counts.size(), {});
+  for (std::size_t r = 0, at = 0; r < send_counts.size(); ++r) {
+    halo_send_[r].assign(send.begin() + static_cast<std::ptrdiff_t>(at), send.begin() + static_cast<std::ptrdiff_t>(at + as_size(send_counts[r])));
+    at += as_size(send_counts[r]);
+  }
+  halo_recv_.clear();
+  for (std::size_t i = 0; i < runs.size(); i += 3)
+    halo_recv_.push_back({static_cast<int>(runs[i]), static_cast<std::size_t>(runs[i + 1]), static_cast<std::size_t>(runs[i + 2])});
+  stats_ = in.get<ExchangeStats>("stats");
 }
 
 }  // namespace engine::parallel

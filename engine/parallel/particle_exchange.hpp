@@ -24,6 +24,7 @@
 /// place of its 3D brick of processes.
 #include "engine/core/types.hpp"
 #include "engine/store/particle_store.hpp"
+#include "engine/store/state.hpp"
 
 #include <mpi.h>
 
@@ -53,6 +54,10 @@ class SlabDecomposition {
   /// particle 1). A histogram of `bins` bins over [lo, hi) is summed over the ranks, so a slab
   /// is balanced to within the weight of one bin.
   void balance(MPI_Comm comm, const ParticleStore& store, std::span<const double> weight = {}, int bins = 4096);
+  /// The cuts, for a checkpoint (cut(0) .. cut(ranks)); restore_cuts() throws CheckpointError if
+  /// they are not ranks + 1 increasing values.
+  const std::vector<double>& cuts() const { return cuts_; }
+  void restore_cuts(const std::vector<double>& cuts);
 
  private:
   int axis_ = 0;
@@ -90,6 +95,11 @@ class ParticleExchange {
   void refresh(ParticleStore& store, std::span<const std::string> columns);
 
   const ExchangeStats& stats() const { return stats_; }
+  /// The halo bookkeeping of the last build_halo() (who sent what, where the ghosts are), for a
+  /// checkpoint: a run resumed between two rebuilds refreshes the same ghosts as the one that
+  /// went on. load() throws CheckpointError if it was written with another number of ranks.
+  void save(StateSection& out) const;
+  void load(const StateSection& in);
 
  private:
   /// The store's columns, checked once to be the same on every rank (names and value sizes).

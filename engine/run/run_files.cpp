@@ -11,7 +11,7 @@ namespace engine {
 
 RunFiles::RunFiles(std::string dir, const OutputSpec& spec, double checkpoint_every, bool write, const Communicator& comm)
     : dir_(std::move(dir)), spec_(spec), checkpoint_every_(checkpoint_every), write_(write && comm.rank() == 0),
-      snapshots_on_(write && spec.snapshots), comm_(&comm), eps_(1e-9 * spec.every),
+      snapshots_on_(write && spec.snapshots), checkpoints_on_(write), comm_(&comm), eps_(1e-9 * spec.every),
       next_output_(spec.every), next_snapshot_(spec.snapshot_every) {
   if (checkpoint_every_ > 0) next_checkpoint_ = checkpoint_every_;
 }
@@ -49,6 +49,8 @@ void RunFiles::resume(const StateSection& at, const Clock& clock) {
   next_output_ = at.get<double>("next_output");
   next_snapshot_ = at.get<double>("next_snapshot");
   while (next_checkpoint_ <= clock.time + eps_) next_checkpoint_ += checkpoint_every_;
+  if (snapshots_on_ && at.get<std::uint8_t>("snapshots_open"))  // every rank its own file
+    snapshots_ = std::make_unique<SnapshotWriter>(dir_, at.sub("snapshots"), *comm_);
   if (!write_) return;
   if (at.get<std::uint8_t>("diag_open")) {
     diagnostics_csv_ = CsvWriter::resume(dir_ + "/diagnostics.csv", at.get<long>("diag_bytes"));
@@ -56,8 +58,6 @@ void RunFiles::resume(const StateSection& at, const Clock& clock) {
   }
   if (at.get<std::uint8_t>("obs_open"))
     observables_csv_ = CsvWriter::resume(dir_ + "/observables.csv", at.get<long>("obs_bytes"));
-  if (spec_.snapshots && at.get<std::uint8_t>("snapshots_open"))
-    snapshots_ = std::make_unique<SnapshotWriter>(dir_, at.sub("snapshots"));
   if (at.get<std::uint8_t>("bodies_open")) bodies_ = std::make_unique<BodyWriter>(dir_, at.sub("bodies"));
 }
 
@@ -113,7 +113,7 @@ void RunFiles::snapshot_if_due(const ParticleStore& store, const Clock& clock) {
 }
 
 bool RunFiles::checkpoint_due(const Clock& clock) const {
-  return write_ && clock.time >= next_checkpoint_ - eps_ && !at_end(clock);
+  return checkpoints_on_ && clock.time >= next_checkpoint_ - eps_ && !at_end(clock);
 }
 
 void RunFiles::checkpoint_written(const Clock& clock) {

@@ -6,7 +6,8 @@
 ///   observables.csv   at every output time (`every`) and at the end, with bodies.csv/.h5 and
 ///   profile_<t>.csv   the observers' tables of that moment
 ///   snapshots.h5      every `snapshot_every` and at the end
-///   checkpoint.h5     every `checkpoint_every` (the caller writes it: it holds the whole run)
+///   checkpoint.h5     every `checkpoint_every` (the caller writes it: it holds the whole run;
+///                     on several ranks each rank writes checkpoint.rank<r>.h5)
 /// Times are met with a tolerance of a billionth of the output interval (the clock and the
 /// output times are sums of different steps); it does not depend on end_time, so a run resumed
 /// with another end time meets every output at the same step. save()/resume() carry the
@@ -68,6 +69,7 @@ class RunFiles {
   double checkpoint_every_ = 0.0;
   bool write_ = true;      ///< the tables (rank 0)
   bool snapshots_on_ = true;  ///< the snapshot series (every rank)
+  bool checkpoints_on_ = true;  ///< the checkpoints (every rank its own file)
   const Communicator* comm_;
   double eps_ = 0.0;
   double next_output_ = 0.0, next_snapshot_ = 0.0, next_checkpoint_ = std::numeric_limits<double>::infinity();

@@ -87,7 +87,6 @@ Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, std::string scene_text,
   distribution_ = load.distribution;
   if (distribution_) comm_ = &distribution_->communicator();
   desc_.info.ranks = comm_->ranks();
-  if (comm_->ranks() > 1) refuse_what_ranks_cannot_do_yet();
   if (load.on_estimate) load.on_estimate(desc_);
   auto& bodies = resources_.emplace<BodyStore>();
   build_particles(desc_, store_, bodies, registry.particle_kinds());
@@ -173,15 +172,6 @@ void Simulation::check_every_read_resource_has_a_writer(const std::vector<Access
                                      cfg_->file(), systems_[i]->name(), a.name));
 }
 
-// What a run on several ranks cannot do yet; refused before any particle is built.
-void Simulation::refuse_what_ranks_cannot_do_yet() {
-  // The default (end_time / 10) becomes none; a value the scene or --set gives is refused.
-  if (!root_->table("output", "what is written and how often").has("checkpoint_every")) desc_.output.checkpoint_every = 0.0;
-  if (desc_.output.checkpoint_every > 0.0)
-    throw SceneError(fmt::format("{}: [output] checkpoint_every = {}: a run on {} ranks writes no checkpoints yet; set it to 0",
-                                 cfg_->file(), desc_.output.checkpoint_every, comm_->ranks()));
-}
-
 std::vector<std::string> Simulation::system_names() const {
   std::vector<std::string> out;
   for (const auto& s : systems_) out.emplace_back(s->name());
@@ -233,9 +223,14 @@ StateArchive Simulation::capture() const {
   meta.put_strings("attachment_texts", attached_texts);
   meta.put("force", static_cast<std::uint8_t>(force_));
   meta.put("threads", static_cast<int>(oneapi::tbb::this_task_arena::max_concurrency()));
-  std::vector<Index> counts;
-  for (std::size_t k = 0; k < store_.kind_count(); ++k) counts.push_back(store_.range(k).size());
-  StateSection(a, "layout/").put_vector("counts", counts);
+  // On several ranks each rank's own file: its particles (owned, then ghosts, kind by kind).
+  meta.put("ranks", comm_->ranks()), meta.put("rank", comm_->rank());
+  std::vector<Index> counts, ghosts;
+  for (std::size_t k = 0; k < store_.kind_count(); ++k)
+    counts.push_back(store_.range(k).size()), ghosts.push_back(store_.ghost_range(k).size());
+  StateSection layout(a, "layout/");
+  layout.put_vector("counts", counts);
+  if (comm_->ranks() > 1) layout.put_vector("ghosts", ghosts);
   StateSection columns(a, "columns/"), info(a, "column_info/");
   for (const auto& [name, col] : store_.columns()) {
     columns.put_view(name, col->data(), col->length() * col->value_size());  // written before the run goes on
@@ -257,12 +252,17 @@ StateArchive Simulation::capture() const {
 void Simulation::restore(const StateArchive& archive) {
   setup_once();  // what setup() makes from the scene first; the checkpoint's state then replaces it
   std::vector<Index> counts;
-  StateSection(archive, "layout/").get_vector("counts", counts);
-  for (std::size_t k = 0; k < store_.kind_count(); ++k) {
-    const Index built = store_.range(k).size();
-    if (k >= counts.size() || counts[k] != built)
-      throw CheckpointError(fmt::format("it holds {} {} particles; the scene builds {}", k < counts.size() ? counts[k] : -1,
-                                        store_.kind_name(k), built));
+  const StateSection layout(archive, "layout/");
+  layout.get_vector("counts", counts);
+  if (comm_->ranks() > 1) {
+    restore_layout_on_ranks(layout, counts);
+  } else {
+    for (std::size_t k = 0; k < store_.kind_count(); ++k) {
+      const Index built = store_.range(k).size();
+      if (k >= counts.size() || counts[k] != built)
+        throw CheckpointError(fmt::format("it holds {} {} particles; the scene builds {}", k < counts.size() ? counts[k] : -1,
+                                          store_.kind_name(k), built));
+    }
   }
   const StateSection columns(archive, "columns/"), info(archive, "column_info/");
   for (const auto& [key, bytes] : archive.entries)
@@ -279,6 +279,9 @@ void Simulation::restore(const StateArchive& archive) {
                                         col->length() * col->value_size()));
     if (!bytes.empty()) std::memcpy(col->mutable_data(), bytes.data(), bytes.size());
   }
+  // A rank's own particles are not those the start gave it: each body's list follows them (on
+  // one process the solids' ranges are never reordered, and the lists are the scene's).
+  if (comm_->ranks() > 1 && store_.has<BodyId>()) resources_.get<BodyStore>().index_particles(store_.column<BodyId>());
   auto shared = std::make_shared<StateArchive>(archive);
   resources_.restore(shared);
   for (std::size_t i = 0; i < systems_.size(); ++i) systems_[i]->load(StateSection(*shared, "systems/" + labels_[i] + "/"));
@@ -293,11 +296,121 @@ void Simulation::restore(const StateArchive& archive) {
   resume_ = std::move(shared);
 }
 
+namespace {
+
+/// Collective: when a rank met a failure (its message in `mine`), every rank throws the lowest
+/// failing rank's, named, so all of them stop instead of waiting for it in the next collective.
+void throw_if_any_rank_failed(const Communicator& comm, const std::optional<std::string>& mine) {
+  if (const auto f = first_failure(comm, mine)) throw CheckpointError(fmt::format("rank {}: {}", f->rank, f->message));
+}
+
+/// The step a checkpoint holds.
+long checkpoint_step(const StateArchive& a) { return StateSection(a, "resources/clock/").get<long>("step"); }
+
+/// This rank's checkpoint of a run on comm.ranks() ranks (collective). Each rank reads its own
+/// DIR/checkpoint.rank<r>.h5 (its .prev if that is missing); if the ranks' files are not all at
+/// the same step (a kill inside the renames of one checkpoint, engine/io/checkpoint.hpp), the
+/// ranks ahead take their .prev, which must be at the step of the others.
+std::pair<std::string, StateArchive> read_rank_checkpoint(const std::string& dir, const Communicator& comm) {
+  namespace fs = std::filesystem;
+  const auto names = checkpoint_names(comm.rank(), comm.ranks());
+  const std::string current = (fs::path(dir) / names.current).string(), previous = (fs::path(dir) / names.previous).string();
+  std::string file;
+  StateArchive archive;
+  std::optional<std::string> failure;
+  std::error_code ec;
+  try {
+    if (fs::is_regular_file(current, ec)) file = current;
+    else if (fs::is_regular_file(previous, ec)) file = previous;
+    else if (!fs::is_directory(dir, ec))
+      throw CheckpointError(fmt::format("{}: no such folder (give the --out folder of a run)", dir));
+    else if (fs::is_regular_file(fs::path(dir) / "checkpoint.h5", ec))
+      throw CheckpointError(fmt::format("{}: holds the checkpoint of a run on one process (checkpoint.h5); resume it on one: "
+                                        "floe resume {}", dir, dir));
+    else
+      throw CheckpointError(fmt::format("{}: holds no {} (the run wrote none, or on fewer ranks than {})", dir, names.current,
+                                        comm.ranks()));
+    archive = read_checkpoint(file);
+    const StateSection meta(archive, "meta/");
+    const int ranks = meta.has("ranks") ? meta.get<int>("ranks") : 1;
+    if (ranks != comm.ranks() || (meta.has("rank") && meta.get<int>("rank") != comm.rank()))
+      throw CheckpointError(fmt::format("{}: written by a run on {} rank(s); this one has {}: resume it on as many "
+                                        "(mpirun -np {}; each rank continues its own slab)", file, ranks, comm.ranks(), ranks));
+  } catch (const CheckpointError& e) {
+    failure = e.what();
+  }
+  throw_if_any_rank_failed(comm, failure);
+  const long step = checkpoint_step(archive);
+  double oldest = -static_cast<double>(step);
+  comm.max(std::span<double>(&oldest, 1));
+  const long common = static_cast<long>(-oldest);
+  try {
+    if (step != common) {  // this rank renamed its new checkpoint; some other had not yet
+      if (file == previous || !fs::is_regular_file(previous, ec))
+        throw CheckpointError(fmt::format("{}: at step {}, the other ranks' at step {}, and no {} to go back to", file, step,
+                                          common, names.previous));
+      StateArchive older = read_checkpoint(previous);
+      if (checkpoint_step(older) != common)
+        throw CheckpointError(fmt::format("{}: at step {}, the other ranks' checkpoints at step {}: no step every rank can "
+                                          "continue from", previous, checkpoint_step(older), common));
+      file = previous, archive = std::move(older);
+    }
+  } catch (const CheckpointError& e) {
+    failure = e.what();
+  }
+  throw_if_any_rank_failed(comm, failure);
+  return {file, std::move(archive)};
+}
+
+}  // namespace
+
+// A rank's checkpoint holds its own share: the store takes that layout (owned particles, then
+// ghosts, kind by kind) before the columns are copied in. The owned particles summed over the
+// ranks must be what the scene builds (the sum is taken before anything is checked, so a rank
+// whose file does not fit cannot leave the others waiting in it).
+void Simulation::restore_layout_on_ranks(const StateSection& layout, const std::vector<Index>& counts) {
+  std::vector<Index> ghosts;
+  if (layout.has("ghosts")) layout.get_vector("ghosts", ghosts);
+  const std::size_t kinds = store_.kind_count();
+  std::vector<double> totals(2 * kinds, 0.0);  // owned now (after the start's split), owned in the file
+  const bool fits = counts.size() == kinds && ghosts.size() == kinds;
+  for (std::size_t k = 0; k < kinds; ++k) {
+    totals[k] = static_cast<double>(store_.owned_range(k).size());
+    if (fits) totals[kinds + k] = static_cast<double>(counts[k] - ghosts[k]);
+  }
+  comm_->sum(totals);
+  if (!fits) throw CheckpointError(fmt::format("its layout does not list {} particle kinds (damaged, or another scene)", kinds));
+  for (std::size_t k = 0; k < kinds; ++k)
+    if (totals[k] != totals[kinds + k] || ghosts[k] < 0 || ghosts[k] > counts[k])
+      throw CheckpointError(fmt::format("its ranks hold {:.0f} {} particles; the scene builds {:.0f}", totals[kinds + k],
+                                        store_.kind_name(k), totals[k]));
+  std::vector<Index> owned(kinds);
+  Index total = 0;
+  for (std::size_t k = 0; k < kinds; ++k) owned[k] = counts[k] - ghosts[k], total += counts[k];
+  store_.reassemble(owned, ghosts, std::vector<Index>(as_size(total), Index{-1}));
+}
+
 std::unique_ptr<Simulation> Simulation::resume(const std::string& dir, const SystemRegistry& registry,
                                                const ResumeOptions& options) {
-  const std::string file = options.checkpoint.empty() ? newest_checkpoint(dir) : options.checkpoint;
-  StateArchive archive = read_checkpoint(file);
+  const Communicator& comm = options.load.distribution ? options.load.distribution->communicator() : serial_communicator();
+  std::string file;
+  StateArchive archive;
+  if (comm.ranks() > 1) {
+    if (!options.checkpoint.empty())
+      scene_error("--checkpoint {}: on {} ranks each rank resumes from its own {}/checkpoint.rank<r>.h5; leave --checkpoint out",
+                  options.checkpoint, comm.ranks(), dir);
+    std::tie(file, archive) = read_rank_checkpoint(dir, comm);
+  } else {
+    file = options.checkpoint.empty() ? newest_checkpoint(dir) : options.checkpoint;
+    archive = read_checkpoint(file);
+    const StateSection meta(archive, "meta/");
+    if (meta.has("ranks") && meta.get<int>("ranks") > 1)
+      throw CheckpointError(fmt::format("{}: written by rank {} of a run on {} ranks; resume that run on as many: "
+                                        "mpirun -np {} floe resume {}", file, meta.get<int>("rank"), meta.get<int>("ranks"),
+                                        meta.get<int>("ranks"), dir));
+  }
   std::unique_ptr<Simulation> sim;
+  std::optional<std::string> failure;  // on several ranks: what went wrong on this one
   try {
     const StateSection meta(archive, "meta/");
     if (meta.has("failed"))
@@ -320,11 +433,16 @@ std::unique_ptr<Simulation> Simulation::resume(const std::string& dir, const Sys
     if (!StateSection(archive, "").has("output/next_output"))
       throw CheckpointError("it holds no output state (damaged)");
   } catch (const CheckpointError& e) {
-    throw CheckpointError(fmt::format("{}: {}", file, e.what()));
+    if (comm.ranks() == 1) throw CheckpointError(fmt::format("{}: {}", file, e.what()));
+    failure = fmt::format("{}: {}", file, e.what());
+  } catch (const SceneError& e) {
+    if (comm.ranks() == 1) throw;
+    failure = fmt::format("{}: its scene: {}", file, e.what());
   }
+  if (comm.ranks() > 1) throw_if_any_rank_failed(comm, failure);
   const int threads_then = StateSection(archive, "meta/").get<int>("threads");
   const int threads_now = oneapi::tbb::this_task_arena::max_concurrency();
-  if (threads_then != threads_now)
+  if (threads_then != threads_now && comm.rank() == 0)
     fmt::print(stderr, "floe: note: {} was written by a run on {} threads; this one has {}: the sums are the same to "
                        "round-off, not to the last digit (--threads {} gives the same digits)\n",
                file, threads_then, threads_now, threads_then);
@@ -352,11 +470,8 @@ RunResult Simulation::run(const RunOptions& opt) {
   const double time0 = clock.time;
 
   // On several ranks rank 0 writes the run's files (every rank holds the same clock, observables
-  // and bodies: they are reduced over the ranks), every rank its own snapshot file; checkpoints are refused there.
+  // and bodies: they are reduced over the ranks), every rank its own snapshot and checkpoint file.
   const bool writes = opt.write_files && comm_->rank() == 0;
-  if (comm_->ranks() > 1 && opt.checkpoint_every.value_or(0.0) > 0.0)
-    scene_error("--checkpoint-every {}: a run on {} ranks writes no checkpoints yet; leave it out (or 0)", *opt.checkpoint_every,
-                comm_->ranks());
   set_hdf5_error_printing(opt.verbose);
   std::unique_ptr<OutputFolder> folder;  // locked until the run has written its summary
   if (writes) {
@@ -374,13 +489,35 @@ RunResult Simulation::run(const RunOptions& opt) {
                  *comm_);
   std::optional<WriteError> write_error;
 
-  // A checkpoint: the run's whole state and where its files stand.
+  // A checkpoint: the run's whole state and where its files stand. On several ranks every rank
+  // writes its own file (collective): all write and sync, agree that all succeeded, then rename.
   auto take_checkpoint = [&](const std::string& name, bool failed) {
     StateArchive a = capture();
     StateSection out(a, "output/");
     files.save(out);
     if (failed) StateSection(a, "meta/").put("failed", std::uint8_t{1});
-    write_checkpoint(opt.out_dir, a, name, !failed);
+    if (comm_->ranks() == 1) return write_checkpoint(opt.out_dir, a, name, !failed);
+    const std::string mine = checkpoint_names(comm_->rank(), comm_->ranks()).current;
+    auto agree = [&](std::optional<WriteError> error) {
+      std::optional<std::string> what;
+      if (error) what = error->what();
+      if (const auto f = first_failure(*comm_, what)) {
+        discard_checkpoint(opt.out_dir, mine);
+        if (error) throw *error;
+        throw WriteError(opt.out_dir + "/" + checkpoint_names(f->rank, comm_->ranks()).current,
+                         fmt::format("rank {} could not write its checkpoint: {}", f->rank, f->message));
+      }
+    };
+    auto attempt = [&](auto&& write) -> std::optional<WriteError> {
+      try {
+        write();
+      } catch (const WriteError& e) {
+        return e;
+      }
+      return std::nullopt;
+    };
+    agree(attempt([&] { stage_checkpoint(opt.out_dir, a, mine); }));
+    agree(attempt([&] { commit_checkpoint(opt.out_dir, mine, !failed); }));
   };
 
   double last_progress = -1.0;
@@ -416,8 +553,8 @@ RunResult Simulation::run(const RunOptions& opt) {
     if (stop_requested_.load()) {
       result.status = RunStatus::Interrupted;
       // Stopped by a signal: the state at the end of the last whole step, for `floe resume`.
-      if (writes && comm_->ranks() == 1) take_checkpoint("checkpoint.h5", false);
-    } else if (writes && files.checkpoint_every() > 0) {
+      if (opt.write_files) take_checkpoint("checkpoint.h5", false);  // the ranks stopped at the same step
+    } else if (opt.write_files && files.checkpoint_every() > 0) {
       take_checkpoint("checkpoint.h5", false);  // the end: `floe resume DIR --end-time T` runs it further
     }
   } catch (const NumericalError& e) {
@@ -425,7 +562,8 @@ RunResult Simulation::run(const RunOptions& opt) {
     result.error = e.what();
     // The state the failure left, for a post-mortem (never resumed: checkpoint.h5 stays the
     // last good point). Best effort: the failure is the message, whatever happens here.
-    if (writes && files.checkpoint_every() > 0) try {
+    // Not on several ranks: a failure may stop one rank alone, and the checkpoint is collective.
+    if (writes && comm_->ranks() == 1 && files.checkpoint_every() > 0) try {
         take_checkpoint("checkpoint.failed.h5", true);
       } catch (const std::exception&) {
       }

@@ -125,7 +125,7 @@ class Simulation {
              const SystemRegistry& registry, const LoadOptions& load);
   void write_summary(const std::string& path, const RunResult& r, double wall_s, double cpu_s,
                      const std::vector<double>& particles) const;
-  void refuse_what_ranks_cannot_do_yet();
+  void restore_layout_on_ranks(const StateSection& layout, const std::vector<Index>& counts);
   void setup_once();
   static void check_trace_file(const std::string& path);
   void print_progress(const Clock& clock, double wall_s, double time0) const;

@@ -8,6 +8,8 @@
 #include "engine/store/state.hpp"
 
 #include <Eigen/Geometry>
+#include <cstdint>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -95,6 +97,13 @@ struct BodyStore {
     throw std::logic_error("no body load '" + std::string(name) + "' is registered");
   }
   const BodyLoad& load(std::size_t body, std::string_view name) const { return bodies.at(body).loads.at(channel(name)); }
+  /// Each body's particle list from the store's body column (body_of[i] = body of particle i,
+  /// -1 for fluid): after a migration, or a rank's checkpoint, renumbered the store.
+  void index_particles(std::span<const std::int32_t> body_of) {
+    for (auto& b : bodies) b.particles.clear();
+    for (std::size_t i = 0; i < body_of.size(); ++i)
+      if (body_of[i] >= 0) bodies.at(static_cast<std::size_t>(body_of[i])).particles.push_back(static_cast<Index>(i));
+  }
   bool any(BodyMotion m) const {
     for (const auto& b : bodies)
       if (b.motion == m) return true;

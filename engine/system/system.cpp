@@ -66,6 +66,8 @@ std::unique_ptr<StepContext> StepContext::nested(const System& inner, AccessList
   return c;
 }
 
+std::vector<double> Communicator::gather(std::span<const double> mine) const { return {mine.begin(), mine.end()}; }
+
 const Communicator& serial_communicator() {
   static const Communicator serial;
   return serial;

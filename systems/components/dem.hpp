@@ -87,13 +87,13 @@ struct ContactCandidates {
   void save(engine::StateSection& out) const {
     out.put_vector("slots", slots), out.put_vector("partners", partners), out.put_vector("tangential", tangential);
     out.put_vector("keys", keys), out.put_vector("groups", groups), out.put_vector("com_at_build", com_at_build);
-    out.put_vector("q_at_build", q_at_build);
+    out.put_vector("q_at_build", q_at_build), out.put_vector("partner_ids", partner_ids);
     out.put("skin", skin), out.put("substep_limit", substep_limit), out.put("can_touch", can_touch), out.put("builds", builds);
   }
   void load(const engine::StateSection& in) {
     in.get_vector("slots", slots), in.get_vector("partners", partners), in.get_vector("tangential", tangential);
     in.get_vector("keys", keys), in.get_vector("groups", groups), in.get_vector("com_at_build", com_at_build);
-    in.get_vector("q_at_build", q_at_build);
+    in.get_vector("q_at_build", q_at_build), in.get_vector("partner_ids", partner_ids);
     skin = in.get<double>("skin"), substep_limit = in.get<double>("substep_limit");
     can_touch = in.get<long>("can_touch"), builds = in.get<long>("builds");
   }

@@ -61,11 +61,7 @@ void Migrate::run(engine::StepContext& ctx) {
   });
   ++d.rebuilds;
   // Each body's particles at their new places (owned and ghosts: a prescribed motion moves both).
-  auto& bodies = ctx.resource_mut<engine::BodyStore>();
-  for (auto& b : bodies.bodies) b.particles.clear();
-  const auto body = ctx.read<engine::BodyId>();
-  for (std::size_t i = 0; i < body.size(); ++i)
-    if (body[i] >= 0) bodies.bodies.at(engine::as_size(body[i])).particles.push_back(static_cast<engine::Index>(i));
+  ctx.resource_mut<engine::BodyStore>().index_particles(ctx.read<engine::BodyId>());
   list.rebuild_requested = true;
   const auto& st = d.exchange->stats();
   ctx.report("halo_ghosts", static_cast<double>(st.ghosts_in));

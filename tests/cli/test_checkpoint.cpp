@@ -5,6 +5,7 @@
 // written twice; a checkpoint of another version or a damaged one is refused with exit 2.
 #include "engine/io/checkpoint.hpp"
 #include "tests/support/scene_runner.hpp"
+#include "tests/support/snapshot_bytes.hpp"
 
 #include <doctest/doctest.h>
 #include <hdf5.h>
@@ -161,34 +162,11 @@ name = "front_m"
 
 
 
-/// The bytes of every dataset of every snapshot group of DIR/snapshots.h5, group by group.
+/// The datasets of DIR/snapshots.h5, group by group.
 std::vector<std::string> snapshot_bytes(const std::string& dir) {
-  std::vector<std::string> out;
-  const hid_t file = H5Fopen((dir + "/snapshots.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  REQUIRE(file >= 0);
-  for (int g = 0;; ++g) {
-    char name[32];
-    std::snprintf(name, sizeof(name), "snapshot_%06d", g);
-    if (H5Lexists(file, name, H5P_DEFAULT) <= 0) break;
-    const hid_t group = H5Gopen2(file, name, H5P_DEFAULT);
-    std::string bytes;
-    hsize_t n = 0;
-    H5Gget_num_objs(group, &n);
-    for (hsize_t i = 0; i < n; ++i) {
-      char set_name[256];
-      H5Gget_objname_by_idx(group, i, set_name, sizeof(set_name));
-      const hid_t set = H5Dopen2(group, set_name, H5P_DEFAULT);
-      const hid_t type = H5Dget_type(set), space = H5Dget_space(set);
-      std::string data(H5Tget_size(type) * static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)), '\0');
-      if (!data.empty()) H5Dread(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data());
-      bytes += std::string(set_name) + ":" + data;
-      H5Sclose(space), H5Tclose(type), H5Dclose(set);
-    }
-    H5Gclose(group);
-    out.push_back(bytes);
-  }
-  H5Fclose(file);
-  return out;
+  auto groups = floe_test::snapshot_datasets(dir + "/snapshots.h5");
+  REQUIRE(fs::exists(dir + "/snapshots.h5"));
+  return groups;
 }
 
 /// Every line of a CSV has the header's number of fields (no ragged line left by a kill).

@@ -3,6 +3,7 @@
 // tank decomposed into slabs (migration, halo, six refreshes a step, the PPE solved by hypre over
 // the ranks) must give the single-process bed pressure and move every particle alike. Run by
 // ctest as `mpiexec -n 1 | 2 | 4 test_mpi`; on one rank the "distributed" run is the serial one.
+#include "engine/io/checkpoint.hpp"
 #include "engine/parallel/decomposition.hpp"
 #include "engine/run/simulation.hpp"
 #include "engine/store/body_store.hpp"
@@ -11,6 +12,7 @@
 #include "systems/parallel/register_parallel.hpp"
 #include "systems/register_builtin.hpp"
 #include "tests/mpi/ranks.hpp"
+#include "tests/support/snapshot_bytes.hpp"
 
 #include <doctest/doctest.h>
 #include <fmt/format.h>
@@ -18,6 +20,7 @@
 #include <mpi.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <memory>
@@ -371,4 +374,142 @@ TEST_CASE("DistributedRun.one_snapshot_series_holds_every_particle_once_from_the
     CHECK(count == total);
   }
   MESSAGE("ranks ", ranks, ": 3 frames of ", total, " particles in ", ranks, " file(s) and one index");
+}
+
+namespace {
+
+std::string file_text(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+/// What a run on the ranks wrote that a resumed run must reproduce byte for byte: the tables rank
+/// 0 writes, the snapshot index, and the datasets of every rank's snapshot file.
+std::vector<std::pair<std::string, std::string>> run_output(const std::string& dir) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const char* name : {"observables.csv", "bodies.csv", "snapshots.xmf"}) out.emplace_back(name, file_text(dir + "/" + name));
+  const int ranks = floe_test::rank_count();
+  for (int r = 0; r < ranks; ++r) {
+    const std::string name = ranks > 1 ? fmt::format("snapshots.rank{:03d}.h5", r) : std::string("snapshots.h5");
+    std::string groups;
+    for (const auto& g : floe_test::snapshot_datasets(dir + "/" + name)) groups += g;
+    out.emplace_back(name, groups);
+  }
+  return out;
+}
+
+/// The same output, file by file (rank 0 reads every rank's file).
+void check_same_output(const std::string& full, const std::string& resumed) {
+  if (floe_test::this_rank() != 0) return;
+  const auto a = run_output(full), b = run_output(resumed);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    CAPTURE(a[i].first);
+    CHECK(!a[i].second.empty());
+    CHECK(a[i].second == b[i].second);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("DistributedRun.a_run_resumed_from_the_ranks_checkpoints_gives_the_digits_of_the_run_that_went_on") {
+  // The floe of the landing test to 0.16 s with its water at rest: once straight, once stopped at
+  // 0.08 s (a checkpoint every 0.04 s: each rank its own file of its particles, ghosts, halo
+  // lists and contact slots) and resumed on as many ranks. At 0.08 s the floe is 1 mm above the
+  // bed: its 100 candidate slots (from 0.079 s) cross the checkpoint, and it lands at 0.081 s.
+  // The resumed run refreshes the same ghosts, finds the same contacts and sub-steps, so its
+  // tables and snapshots are the straight run's byte for byte. Then the moment a kill can leave:
+  // rank 1 has not yet renamed its newest file (it still holds the 0.04-s one as its newest)
+  // while the others have; the resume takes every rank back to 0.04 s and again gives the same
+  // bytes.
+  const std::string file = std::string(FLOE_SOURCE_DIR) + "/tests/mpi/scenes/floe_lands_3d.toml";
+  const int ranks = floe_test::rank_count();
+  const std::string tag = "_np" + std::to_string(ranks);
+  std::vector<std::string> overrides{"end_time=0.16", "output.snapshots=true", "output.snapshot_every=0.04",
+                                     "output.checkpoint_every=0.04"};
+  if (ranks > 1) overrides.push_back("system.parallel/migrate.balance_weights=[0, 1, 1, 1, 1]");
+  engine::RunOptions opt;
+  opt.overwrite = true;
+  opt.out_dir = "mpi_resume_full" + tag;
+  {
+    engine::Simulation full(file, overrides, registry(), on_ranks());
+    REQUIRE(full.run(opt).status == engine::RunStatus::Done);
+  }
+  auto stopped_half_way = [&](const std::string& dir) {
+    auto half = overrides;
+    half.front() = "end_time=0.08";
+    engine::Simulation part(file, half, registry(), on_ranks());
+    engine::RunOptions o = opt;
+    o.out_dir = dir;
+    REQUIRE(part.run(o).status == engine::RunStatus::Done);
+  };
+  auto resume_to_the_end = [&](const std::string& dir) {
+    engine::ResumeOptions ro;
+    ro.end_time = 0.16;
+    ro.load = on_ranks();
+    auto sim = engine::Simulation::resume(dir, registry(), ro);
+    engine::RunOptions o;
+    o.out_dir = dir;
+    const auto result = sim->run(o);
+    MPI_Barrier(MPI_COMM_WORLD);
+    return result;
+  };
+  const std::string part = "mpi_resume_part" + tag;
+  stopped_half_way(part);
+  const auto names = engine::checkpoint_names(floe_test::this_rank(), ranks);
+  CHECK(std::filesystem::exists(part + "/" + names.current));
+  CHECK(std::filesystem::exists(part + "/" + names.previous));
+  const auto resumed = resume_to_the_end(part);
+  CHECK(resumed.status == engine::RunStatus::Done);
+  CHECK(resumed.resumed_from_step > 0);
+  check_same_output(opt.out_dir, part);
+
+  const std::string killed = "mpi_resume_killed" + tag;
+  stopped_half_way(killed);
+  if (ranks > 1 && floe_test::this_rank() == 1)
+    std::filesystem::copy_file(killed + "/" + names.previous, killed + "/" + names.current,
+                               std::filesystem::copy_options::overwrite_existing);
+  MPI_Barrier(MPI_COMM_WORLD);
+  const auto again = resume_to_the_end(killed);
+  CHECK(again.status == engine::RunStatus::Done);
+  if (ranks > 1) CHECK(again.resumed_from_step < resumed.resumed_from_step);  // the 0.05-s checkpoint
+  check_same_output(opt.out_dir, killed);
+  if (floe_test::this_rank() == 0)
+    MESSAGE("ranks ", ranks, ": resumed from step ", resumed.resumed_from_step, " and, after the mixed renames, from step ",
+            again.resumed_from_step, "; tables and snapshots the same bytes as the straight run");
+}
+
+TEST_CASE("DistributedRun.a_checkpoint_one_rank_cannot_write_stops_every_rank_with_that_ranks_message") {
+  // The hydrostatic tank at 1 cm with a checkpoint every 0.01 s, in a folder where the last
+  // rank's checkpoint cannot be staged (a folder stands where its .tmp file goes). The ranks
+  // agree after staging: all of them end the run as a failed write naming that rank's file,
+  // none waits for it in the next step's reductions, and no rank renames a checkpoint of a step
+  // that not every rank could write.
+  const int ranks = floe_test::rank_count(), last = ranks - 1;
+  const std::string dir = "mpi_unwritable_np" + std::to_string(ranks);
+  const auto blocked = engine::checkpoint_names(last, ranks).current;
+  if (floe_test::this_rank() == 0) {
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir + "/" + blocked + ".tmp");
+  }
+  MPI_Barrier(MPI_COMM_WORLD);
+  const std::string file = std::string(FLOE_SOURCE_DIR) + "/scenes/hydrostatic_3d.toml";
+  engine::Simulation split(file, {"spacing=0.01", "end_time=0.02", "output.snapshots=false", "output.checkpoint_every=0.01"},
+                           registry(), on_ranks());
+  engine::RunOptions opt;
+  opt.out_dir = dir;
+  std::string error;  // run() ends with the failed write (after the summary), on every rank
+  try {
+    split.run(opt);
+  } catch (const engine::WriteError& e) {
+    error = e.what();
+  }
+  CAPTURE(error);
+  CHECK(error.find(blocked) != std::string::npos);
+  if (ranks > 1 && floe_test::this_rank() != last)
+    CHECK(error.find("rank " + std::to_string(last) + " could not write its checkpoint") != std::string::npos);
+  if (floe_test::this_rank() == 0) CHECK(file_text(dir + "/summary.json").find("\"status\": \"write_failed\"") != std::string::npos);
+  const auto mine = engine::checkpoint_names(floe_test::this_rank(), ranks);
+  CHECK(!std::filesystem::exists(dir + "/" + mine.current));  // nothing renamed
+  if (floe_test::this_rank() != last) CHECK(!std::filesystem::exists(dir + "/" + mine.current + ".tmp"));  // staged, then discarded
+  MPI_Barrier(MPI_COMM_WORLD);
 }

@@ -223,19 +223,20 @@ int main(int argc, char** argv) {
   systems::register_builtin(registry);
   std::shared_ptr<engine::Distribution> distribution;
 #ifdef FLOE_MPI
-  // `run` and `decompose` take several ranks; the other commands (resume, ensemble, check, ...)
+  // `run`, `resume` and `decompose` take several ranks; the other commands (ensemble, check, ...)
   // would be N copies of one command.
   int ranks = 1;
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   MPI_Comm_rank(MPI_COMM_WORLD, &g_rank);
-  if (ranks > 1 && !decompose->parsed() && !run->parsed()) {
+  if (ranks > 1 && !decompose->parsed() && !run->parsed() && !resume->parsed()) {
     if (g_rank == 0)
-      fmt::print(stderr, "floe: {} on {} ranks: only `floe run` and `floe decompose` run on several ranks; run it on one\n",
+      fmt::print(stderr, "floe: {} on {} ranks: only `floe run`, `floe resume` and `floe decompose` run on several ranks; "
+                         "run it on one\n",
                  app.get_subcommands().front()->get_name(), ranks);
     return 2;
   }
   systems::register_parallel(registry);
-  if (ranks > 1 && run->parsed()) {
+  if (ranks > 1 && (run->parsed() || resume->parsed())) {
     // Slabs along x, the direction a dam break carries its water (docs/scaling.md).
     distribution = std::make_shared<engine::parallel::SlabDistribution>(MPI_COMM_WORLD, 0, std::vector<double>{});
     if (g_rank != 0) quiet = true;
