@@ -92,4 +92,9 @@ if(FLOE_MPI)
                    $<TARGET_FILE:floe> resume mpi_run_np2 --end-time 0.04)
   set_tests_properties(Mpi.resume_np4_refused PROPERTIES LABELS mpi TIMEOUT 120 ENVIRONMENT "${mpi_env}"
                        DEPENDS Mpi.resume_np2 PASS_REGULAR_EXPRESSION "written by a run on 2 rank\\(s\\); this one has 4")
+  add_test(NAME Mpi.interrupt_resume_np2
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/mpi/interrupt_resume.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:floe>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/mpi/scenes/floe_lands_3d.toml)
+  set_tests_properties(Mpi.interrupt_resume_np2 PROPERTIES LABELS mpi TIMEOUT 300 ENVIRONMENT "${mpi_env}"
+                       PASS_REGULAR_EXPRESSION "resumed: the same digits" FAIL_REGULAR_EXPRESSION "FAIL:")
 endif()

@@ -344,8 +344,9 @@ int main(int argc, char** argv) {
   });
 #ifdef FLOE_MPI
   // A failure on one rank of a run leaves the others waiting in their next message: end them
-  // all (input errors are found by every rank alike, before any message, and return normally).
-  if (ranks > 1 && code != 0 && code != 2) MPI_Abort(MPI_COMM_WORLD, code);
+  // all (input errors are found by every rank alike, before any message, and a stop by a signal
+  // is agreed on by the ranks, which all wrote their checkpoint: those return normally).
+  if (ranks > 1 && code != 0 && code != 2 && code != 130) MPI_Abort(MPI_COMM_WORLD, code);
 #endif
   return code;
 }
