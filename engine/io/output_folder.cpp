@@ -38,9 +38,10 @@ bool holds_a_run(const fs::path& dir) {
 bool is_run_output(const fs::path& p) {
   const auto ext = p.extension().string();
   const auto name = p.filename().string();
-  const bool checkpoint_tmp = name.rfind("checkpoint.", 0) == 0 && name.size() > 7 && name.ends_with(".h5.tmp");  // every rank's
+  const bool checkpoint_tmp = name.starts_with("checkpoint.") && name.ends_with(".h5.tmp");  // every rank's
+  const bool rebuild_tmp = name.starts_with("snapshots.") && name.ends_with(".h5.rebuild.tmp");  // a resume stopped rebuilding
   return ext == ".csv" || ext == ".h5" || ext == ".xmf" || ext == ".json" || name == "snapshots.xmf.tmp" || checkpoint_tmp ||
-         name == "summary.json.tmp";
+         rebuild_tmp || name == "summary.json.tmp";
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <fstream>
@@ -43,6 +44,26 @@ void SnapshotWriter::save(StateSection& out) const {
   }
 }
 
+namespace {
+
+/// The run's HDF5 file opened again on resume (H5F_ACC_RDONLY or H5F_ACC_RDWR).
+hid_t open_to_continue(const std::string& path, unsigned flags) {
+  const hid_t file = H5Fopen(path.c_str(), flags, H5P_DEFAULT);
+  if (file < 0) throw CheckpointError(fmt::format("{}: cannot be opened to continue it (missing or damaged)", path));
+  return file;
+}
+
+/// Every link name in the root group, or nothing and false when the group cannot be iterated.
+bool root_links(hid_t file, std::vector<std::string>& names) {
+  auto collect = [](hid_t, const char* name, const H5L_info_t*, void* out) -> herr_t {
+    static_cast<std::vector<std::string>*>(out)->emplace_back(name);
+    return 0;
+  };
+  return H5Literate(file, H5_INDEX_NAME, H5_ITER_INC, nullptr, collect, &names) >= 0;
+}
+
+}  // namespace
+
 SnapshotWriter::SnapshotWriter(const std::string& dir, const StateSection& at, const Communicator& comm)
     : comm_(&comm), dir_(dir) {
   h5_name_ = h5_name(comm.rank());
@@ -77,20 +98,83 @@ SnapshotWriter::SnapshotWriter(const std::string& dir, const StateSection& at, c
       frames_[i].per_rank.assign(per_rank.begin() + static_cast<std::ptrdiff_t>(i * P),
                                  per_rank.begin() + static_cast<std::ptrdiff_t>((i + 1) * P));
   }
-  file_ = H5Fopen(path_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-  if (file_ < 0) throw CheckpointError(fmt::format("{}: cannot be opened to continue it (missing or damaged)", path_));
-  for (const auto& f : frames_)
-    if (H5Lexists(file_, f.group.c_str(), H5P_DEFAULT) <= 0)
-      throw CheckpointError(fmt::format("{}: has no group {}, which the checkpoint lists", path_, f.group));
-  // Snapshots written after the checkpoint go; the resumed run writes them again.
-  for (std::size_t i = frames_.size();; ++i) {
-    const std::string g = fmt::format("snapshot_{:06d}", i);
-    if (H5Lexists(file_, g.c_str(), H5P_DEFAULT) <= 0) break;
-    errno = 0;
-    check_hdf5(H5Ldelete(file_, g.c_str(), H5P_DEFAULT), path_, "removing a snapshot written after the checkpoint");
-  }
+  // Snapshots written after the checkpoint go; the resumed run writes them again. A kill -9
+  // in the middle of one leaves what HDF5 had put on disk of it: its link in the root group can
+  // be there while its object header is not, and such a group cannot be unlinked in place (the
+  // unlink reads the header). Then the file is rebuilt from the snapshots the checkpoint lists,
+  // which were flushed whole before it was written.
+  const std::vector<std::string> later = groups_after_the_checkpoint();
+  if (!later.empty() && !remove_in_place(later)) rebuild_from_listed_frames();
+  if (file_ < 0) file_ = open_to_continue(path_, H5F_ACC_RDWR);
+  errno = 0;
   check_hdf5(H5Fflush(file_, H5F_SCOPE_GLOBAL), path_, "flushing");
   write_xdmf();
+}
+
+std::vector<std::string> SnapshotWriter::groups_after_the_checkpoint() const {
+  const hid_t file = open_to_continue(path_, H5F_ACC_RDONLY);
+  std::vector<std::string> names;
+  const bool listed = root_links(file, names);
+  for (const auto& f : frames_) {
+    H5O_info_t info;  // reads the group's object header, not only its link
+    if (H5Lexists(file, f.group.c_str(), H5P_DEFAULT) <= 0 ||
+        H5Oget_info_by_name2(file, f.group.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT) < 0) {
+      H5Fclose(file);
+      throw CheckpointError(fmt::format("{}: has no readable group {}, which the checkpoint lists (missing or damaged)", path_, f.group));
+    }
+  }
+  H5Fclose(file);
+  if (!listed)  // the links cannot all be read: count on the rebuild to find what the checkpoint lists
+    return {std::string()};
+  std::vector<std::string> later;
+  for (const auto& name : names)
+    if (std::none_of(frames_.begin(), frames_.end(), [&](const Frame& f) { return f.group == name; })) later.push_back(name);
+  return later;
+}
+
+bool SnapshotWriter::remove_in_place(const std::vector<std::string>& later) {
+  const hid_t file = H5Fopen(path_.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  bool readable = file >= 0;
+  for (const auto& name : later) {
+    H5O_info_t info;
+    readable = readable && !name.empty() && H5Oget_info_by_name2(file, name.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT) >= 0;
+  }
+  if (file >= 0) H5Fclose(file);
+  if (!readable) return false;
+  file_ = open_to_continue(path_, H5F_ACC_RDWR);
+  for (const auto& name : later)
+    if (H5Ldelete(file_, name.c_str(), H5P_DEFAULT) < 0) {
+      H5Fclose(file_);
+      file_ = -1;
+      return false;
+    }
+  return true;
+}
+
+void SnapshotWriter::rebuild_from_listed_frames() {
+  const std::string tmp = path_ + ".rebuild.tmp";
+  const hid_t from = open_to_continue(path_, H5F_ACC_RDONLY);
+  errno = 0;
+  const hid_t to = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (to < 0) H5Fclose(from);
+  check_hdf5(to, tmp, "creating the file");
+  for (const auto& f : frames_)
+    if (H5Ocopy(from, f.group.c_str(), to, f.group.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0) {
+      H5Fclose(from), H5Fclose(to), std::remove(tmp.c_str());
+      throw CheckpointError(fmt::format("{}: the snapshot {}, which the checkpoint lists, cannot be copied out of it (damaged)",
+                                        path_, f.group));
+    }
+  H5Fclose(from);
+  errno = 0;
+  const herr_t closed = H5Fclose(to);
+  if (closed < 0) std::remove(tmp.c_str());
+  check_hdf5(closed, tmp, "closing");
+  errno = 0;
+  check_write(std::rename(tmp.c_str(), path_.c_str()) == 0, path_, "replacing it by its rebuilt copy");
+  fmt::print(stderr,
+             "floe: note: {}: a snapshot written after the checkpoint was left half-written (the run was killed while writing "
+             "it); the file was rebuilt from the {} snapshot(s) the checkpoint lists\n",
+             path_, frames_.size());
 }
 
 SnapshotWriter::~SnapshotWriter() {

@@ -28,7 +28,9 @@ class SnapshotWriter {
   explicit SnapshotWriter(const std::string& dir, const Communicator& comm = serial_communicator());
   /// Continues DIR/snapshots.h5 (on several ranks this rank's snapshots.rank<r>.h5) from the
   /// point a checkpoint recorded (save()): snapshots written after it are removed (they will be
-  /// written again). Throws CheckpointError if the file is missing, damaged or holds fewer snapshots.
+  /// written again); when one of those was left half-written by a kill (HDF5 cannot unlink it),
+  /// the file is rebuilt from the snapshots the checkpoint lists. Throws CheckpointError if the
+  /// file is missing or one of the snapshots the checkpoint lists is missing or damaged.
   SnapshotWriter(const std::string& dir, const StateSection& at, const Communicator& comm = serial_communicator());
   ~SnapshotWriter();
   void save(StateSection& out) const;
@@ -52,6 +54,12 @@ class SnapshotWriter {
     std::vector<std::size_t> per_rank = {};  ///< on several ranks: each rank's particles in it
   };
   void write_xdmf() const;
+  // Resuming: the root group's links no frame of the checkpoint names (one empty name when the
+  // links cannot be read), unlinking them in place (false when one cannot be), or copying the
+  // frames the checkpoint lists into a new file that replaces this one.
+  std::vector<std::string> groups_after_the_checkpoint() const;
+  bool remove_in_place(const std::vector<std::string>& later);
+  void rebuild_from_listed_frames();
   std::string h5_name(int rank) const;
   const Communicator* comm_ = &serial_communicator();
   std::vector<std::byte> buffer_;  ///< owned rows of one column (several ranks)

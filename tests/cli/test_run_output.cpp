@@ -88,6 +88,7 @@ TEST_CASE("RunOutput.an_earlier_run_is_refused_unless_overwrite_which_removes_it
   const std::string dir = fresh_dir("again_out");
   REQUIRE(run_floe("run " + scene + " --quiet --out " + dir).exit_code == 0);
   std::ofstream(fs::path(dir) / "profile_9.99.csv") << "x,z\n";  // as an earlier scene's observer left it
+  std::ofstream(fs::path(dir) / "snapshots.h5.rebuild.tmp") << "x";  // as a resume killed while rebuilding left it
   std::ofstream(fs::path(dir) / "notes.txt") << "mine\n";
   const auto before = read(fs::path(dir) / "summary.json");
   auto r = run_floe("run " + scene + " --quiet --out " + dir);
@@ -99,6 +100,7 @@ TEST_CASE("RunOutput.an_earlier_run_is_refused_unless_overwrite_which_removes_it
   r = run_floe("run " + scene + " --quiet --overwrite --out " + dir);
   CHECK(r.exit_code == 0);
   CHECK(!fs::exists(fs::path(dir) / "profile_9.99.csv"));  // nothing of the earlier run is left beside the new one
+  CHECK(!fs::exists(fs::path(dir) / "snapshots.h5.rebuild.tmp"));
   CHECK(fs::exists(fs::path(dir) / "notes.txt"));          // what floe did not write stays
   CHECK(read(fs::path(dir) / "summary.json").find("\"status\": \"done\"") != std::string::npos);
 }
