@@ -39,6 +39,9 @@ class Communicator {
 /// cannot be written or read): collective. Each rank passes its message, or nothing; every rank
 /// gets the lowest failing rank and its message (the same on every rank), so all of them stop
 /// together instead of the others waiting for it in the next collective.
+/// Every rank's text, or nothing, in rank order (the same on every rank): collective.
+std::vector<std::optional<std::string>> gather_texts(const Communicator& comm, const std::optional<std::string>& mine);
+
 struct RankFailure {
   int rank = 0;
   std::string message;

@@ -6,12 +6,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <optional>
 
 namespace engine {
 
 RunFiles::RunFiles(std::string dir, const OutputSpec& spec, double checkpoint_every, bool write, const Communicator& comm)
     : dir_(std::move(dir)), spec_(spec), checkpoint_every_(checkpoint_every), write_(write && comm.rank() == 0),
-      snapshots_on_(write && spec.snapshots), checkpoints_on_(write), comm_(&comm), eps_(1e-9 * spec.every),
+      snapshots_on_(write && spec.snapshots), checkpoints_on_(write), diagnostics_on_(write), comm_(&comm), eps_(1e-9 * spec.every),
       next_output_(spec.every), next_snapshot_(spec.snapshot_every) {
   if (checkpoint_every_ > 0) next_checkpoint_ = checkpoint_every_;
 }
@@ -55,6 +57,7 @@ void RunFiles::resume(const StateSection& at, const Clock& clock) {
   if (at.get<std::uint8_t>("diag_open")) {
     diagnostics_csv_ = CsvWriter::resume(dir_ + "/diagnostics.csv", at.get<long>("diag_bytes"));
     diagnostics_columns_ = at.get_strings("diag_columns");
+    columns_fixed_ = true;
   }
   if (at.get<std::uint8_t>("obs_open"))
     observables_csv_ = CsvWriter::resume(dir_ + "/observables.csv", at.get<long>("obs_bytes"));
@@ -62,16 +65,33 @@ void RunFiles::resume(const StateSection& at, const Clock& clock) {
 }
 
 void RunFiles::after_step(const Clock& clock, const Diagnostics& diagnostics) {
-  if (!write_ || (clock.step % spec_.diagnostics_every != 0 && clock.step != 1)) return;
+  if (!diagnostics_on_ || (clock.step % spec_.diagnostics_every != 0 && clock.step != 1)) return;
+  // The columns are fixed by the first row (rank 0's, or the checkpoint's); on several ranks
+  // every rank takes rank 0's list once, since the ranks' systems may report in other orders.
+  if (!columns_fixed_) {
+    for (const auto& [n, v] : diagnostics.values()) diagnostics_columns_.push_back(n);
+    columns_fixed_ = true;
+  }
+  if (comm_->ranks() > 1 && !columns_shared_) {
+    std::string mine;
+    for (const auto& n : diagnostics_columns_) mine += n + "\n";
+    const auto all = gather_texts(*comm_, comm_->rank() == 0 ? std::optional(mine) : std::nullopt);
+    diagnostics_columns_.clear();
+    for (std::size_t at = 0, end; (end = all[0]->find('\n', at)) != std::string::npos; at = end + 1)
+      diagnostics_columns_.push_back(all[0]->substr(at, end - at));
+    columns_shared_ = true;
+  }
+  const std::vector<double> values = diagnostics.over_ranks(diagnostics_columns_, *comm_);
+  if (!write_) return;
   if (!diagnostics_csv_.is_open()) {
     std::vector<std::string> header{"step", "t", "dt"};
-    for (const auto& [n, v] : diagnostics.values()) header.push_back(n), diagnostics_columns_.push_back(n);
+    header.insert(header.end(), diagnostics_columns_.begin(), diagnostics_columns_.end());
     diagnostics_csv_ = CsvWriter(dir_ + "/diagnostics.csv", header);
   }
-  // The columns are fixed by the first row; a diagnostic a system first reports later cannot
-  // get a column (the file is already written): say so once, keep rows aligned.
+  // A diagnostic a system first reports after the first row cannot get a column (the file is
+  // already written): say so once, keep rows aligned.
   std::vector<double> row{static_cast<double>(clock.step), clock.time, clock.dt};
-  for (const auto& n : diagnostics_columns_) row.push_back(diagnostics.get(n, std::nan("")));
+  row.insert(row.end(), values.begin(), values.end());
   if (diagnostics.values().size() > diagnostics_columns_.size() && !diagnostics_warned_) {
     diagnostics_warned_ = true;
     for (const auto& [n, v] : diagnostics.values())

@@ -70,11 +70,14 @@ class RunFiles {
   bool write_ = true;      ///< the tables (rank 0)
   bool snapshots_on_ = true;  ///< the snapshot series (every rank)
   bool checkpoints_on_ = true;  ///< the checkpoints (every rank its own file)
+  bool diagnostics_on_ = true;  ///< the diagnostics rows: combined over the ranks, written by rank 0
   const Communicator* comm_;
   double eps_ = 0.0;
   double next_output_ = 0.0, next_snapshot_ = 0.0, next_checkpoint_ = std::numeric_limits<double>::infinity();
   CsvWriter diagnostics_csv_, observables_csv_;
-  std::vector<std::string> diagnostics_columns_;  ///< fixed by the first row
+  std::vector<std::string> diagnostics_columns_;  ///< fixed by the first row (on ranks, by rank 0's)
+  bool columns_fixed_ = false;                    ///< by the first row, or by the checkpoint
+  bool columns_shared_ = false;                   ///< on ranks: every rank has rank 0's columns
   bool diagnostics_warned_ = false;
   std::unique_ptr<SnapshotWriter> snapshots_;
   std::unique_ptr<BodyWriter> bodies_;

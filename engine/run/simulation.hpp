@@ -116,6 +116,7 @@ class Simulation {
   /// The running instance of system `name` (null when the scene does not run it).
   const System* find_system(const std::string& name) const;
   Diagnostics& diagnostics() { return diagnostics_; }
+  const Communicator& communicator() const { return *comm_; }  ///< the ranks the run is spread over
 
   /// Asks a running loop to stop after the current step (safe from a signal handler).
   static void request_stop() { stop_requested_.store(true); }

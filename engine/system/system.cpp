@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: MIT
 #include "engine/system/system.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 namespace engine {
 
 std::string_view to_string(Phase p) {
@@ -18,8 +22,9 @@ std::string_view to_string(Phase p) {
   return "?";
 }
 
-void Diagnostics::report(const std::string& name, double value) {
+void Diagnostics::report(const std::string& name, double value, OverRanks how, double weight) {
   std::lock_guard lock(mutex_);
+  rules_[name] = {how, weight};
   for (auto& [n, v] : values_)
     if (n == name) {
       v = value;
@@ -33,6 +38,44 @@ double Diagnostics::get(const std::string& name, double fallback) const {
   for (const auto& [n, v] : values_)
     if (n == name) return v;
   return fallback;
+}
+
+std::pair<OverRanks, double> Diagnostics::rule(const std::string& name) const {
+  std::lock_guard lock(mutex_);
+  const auto it = rules_.find(name);
+  return it == rules_.end() ? std::pair{OverRanks::Same, 1.0} : it->second;
+}
+
+std::vector<double> Diagnostics::over_ranks(const std::vector<std::string>& names, const Communicator& comm) const {
+  std::vector<double> mine;  // value, weight per column (NaN: not reported on this rank)
+  for (const auto& n : names) mine.push_back(get(n, std::nan(""))), mine.push_back(rule(n).second);
+  const std::size_t m = names.size();
+  if (comm.ranks() == 1) {
+    std::vector<double> values(m);
+    for (std::size_t c = 0; c < m; ++c) values[c] = mine[2 * c];
+    return values;
+  }
+  // Gathered, not reduced by MPI: combined here in rank order, the same bits on every run.
+  const std::vector<double> all = comm.gather(mine);
+  std::vector<double> values(m);
+  const auto P = static_cast<std::size_t>(comm.ranks());
+  for (std::size_t c = 0; c < m; ++c) {
+    const OverRanks how = rule(names[c]).first;
+    double sum = 0.0, weighted = 0.0, weights = 0.0, largest = -std::numeric_limits<double>::infinity();
+    bool any = false;
+    for (std::size_t r = 0; r < P; ++r) {
+      const double v = all[r * 2 * m + 2 * c], w = all[r * 2 * m + 2 * c + 1];
+      if (std::isnan(v)) continue;
+      any = true, sum += v, weighted += w * v, weights += w, largest = std::max(largest, v);
+    }
+    switch (how) {
+      case OverRanks::Same: values[c] = all[2 * c]; break;  // rank 0's
+      case OverRanks::Sum: values[c] = any ? sum : std::nan(""); break;
+      case OverRanks::Max: values[c] = any ? largest : std::nan(""); break;
+      case OverRanks::Mean: values[c] = !any ? std::nan("") : weights > 0.0 ? weighted / weights : 0.0; break;
+    }
+  }
+  return values;
 }
 
 StepContext::StepContext(ParticleStore& store, ResourceStore& resources, const SceneInfo& scene, Diagnostics& diag,

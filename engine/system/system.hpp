@@ -113,13 +113,29 @@ inline void declare_communication(AccessList& a, int ranks) {
 }
 inline void declare_communication(AccessList& a, const SceneInfo& scene) { declare_communication(a, scene.ranks); }
 
+/// How a diagnostic becomes the run's value on several ranks (diagnostics.csv, written by rank
+/// 0); on one process every rule gives the value as reported.
+enum class OverRanks : std::uint8_t {
+  Same,  ///< already the run's on every rank (from reduced or replicated state): rank 0's value
+  Sum,   ///< each rank reports its own particles' share (ghosts left out): the sum
+  Max,   ///< each rank its own largest: the largest
+  Mean,  ///< each rank its mean over `weight` items: the mean weighted by them
+};
+
 /// Per-step scalar diagnostics (PPE iterations, residual, ...): a thread-safe sink, like a log,
 /// so it is not part of the access declarations. Columns keep their first-report order.
 class Diagnostics {
  public:
-  void report(const std::string& name, double value);
+  void report(const std::string& name, double value, OverRanks how, double weight = 1.0);
   const std::vector<std::pair<std::string, double>>& values() const { return values_; }
   double get(const std::string& name, double fallback = 0.0) const;
+  /// The rule and weight `name` was last reported with (Same and 1 for a name never reported
+  /// since a checkpoint restored it).
+  std::pair<OverRanks, double> rule(const std::string& name) const;
+  /// The run's value of each of `names` (NaN for one no rank reported): on several ranks each
+  /// rank's values combined by their rule in rank order, the same bits on every rank and run;
+  /// collective there. On one process the values as reported.
+  std::vector<double> over_ranks(const std::vector<std::string>& names, const Communicator& comm) const;
   /// Puts back the values a checkpoint held (the columns of diagnostics.csv keep their order).
   void restore(std::vector<std::pair<std::string, double>> values) {
     std::lock_guard lock(mutex_);
@@ -129,6 +145,7 @@ class Diagnostics {
  private:
   mutable std::mutex mutex_;
   std::vector<std::pair<std::string, double>> values_;
+  std::map<std::string, std::pair<OverRanks, double>> rules_;
 };
 
 class System;
@@ -179,7 +196,10 @@ class StepContext {
   const SceneInfo& scene() const { return scene_; }
   /// The clock is advanced by the engine between steps; every system may read it.
   const Clock& clock() const { return resources_.get<Clock>(); }
-  void report(const std::string& name, double value) { diag_.report(name, value); }
+  /// A diagnostics.csv column; `how` says what several ranks' values make (see OverRanks).
+  void report(const std::string& name, double value, OverRanks how, double weight = 1.0) {
+    diag_.report(name, value, how, weight);
+  }
 
   /// Reductions over the ranks of a decomposed run (identities on one process); each call's
   /// time is this system's communication wait. On more than one rank the system must have

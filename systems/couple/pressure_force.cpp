@@ -71,9 +71,10 @@ void PressureForce::run(engine::StepContext& ctx) {
   const auto& store = ctx.resource<engine::BodyStore>();
   const std::size_t hydro = store.channel(kHydroLoad);
   for (const auto& b : store.bodies) total += b.loads[hydro].force;
-  ctx.report("floe_force_x", total.x());
-  if (dim_ == 3) ctx.report("floe_force_y", total.y());
-  ctx.report("floe_force_z", total.z());
+  // The bodies' loads are summed over the ranks above: the same on every rank.
+  ctx.report("floe_force_x", total.x(), engine::OverRanks::Same);
+  if (dim_ == 3) ctx.report("floe_force_y", total.y(), engine::OverRanks::Same);
+  ctx.report("floe_force_z", total.z(), engine::OverRanks::Same);
 }
 
 void PressureForce::pair_reaction(engine::StepContext& ctx) {

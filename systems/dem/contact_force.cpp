@@ -292,8 +292,10 @@ void ContactForce::report_step_extremes(engine::StepContext& ctx, const DemSubSt
   if (sub.index == 0) step_pairs_ = 0, step_overlap_l0_ = 0.0;
   step_pairs_ = std::max(step_pairs_, pairs);
   step_overlap_l0_ = std::max(step_overlap_l0_, overlap_l0);
-  ctx.report("dem_pairs", static_cast<double>(step_pairs_));
-  ctx.report("dem_max_overlap_l0", step_overlap_l0_);
+  // On several ranks the pairs are counted over all ranks at every sub-step (count_over_ranks),
+  // the deepest overlap is each rank's own.
+  ctx.report("dem_pairs", static_cast<double>(step_pairs_), engine::OverRanks::Same);
+  ctx.report("dem_max_overlap_l0", step_overlap_l0_, engine::OverRanks::Max);
 }
 
 }  // namespace systems::dem

@@ -147,8 +147,8 @@ void ContactSearch::run(engine::StepContext& ctx) {
   if (!candidates_stale(bodies, s, c) && layout_changed(ctx, s)) reindex(ctx, s, c);
   if (candidates_stale(bodies, s, c)) build(ctx, s, c, ctx.clock().dt);
   else plan(ctx, s, c, ctx.clock().dt);
-  ctx.report("dem_candidates", static_cast<double>(c.slots.size()));
-  ctx.report("dem_searches", static_cast<double>(c.builds));
+  ctx.report("dem_candidates", static_cast<double>(c.slots.size()), engine::OverRanks::Sum);  // slots of owned particles
+  ctx.report("dem_searches", static_cast<double>(c.builds), engine::OverRanks::Same);
 }
 
 namespace {

@@ -46,7 +46,7 @@ void FrameStep::run(engine::StepContext& ctx) {
     if (bodies[b].motion == engine::BodyMotion::Free)
       fastest = std::max(fastest, bodies[b].velocity.norm() + bodies[b].angular_velocity.norm() * radius_[b]);
   ctx.resource_mut<engine::Clock>().dt = fastest > 0 ? std::min(dt_max_, courant_ * l0_ / fastest) : dt_max_;
-  ctx.report("max_body_speed", fastest);
+  ctx.report("max_body_speed", fastest, engine::OverRanks::Same);  // bodies are on every rank
 }
 
 }  // namespace systems::dem

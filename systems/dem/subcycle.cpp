@@ -158,11 +158,12 @@ void SubCycle::run(engine::StepContext& ctx) {
     ++done, ++total;
   }
   sub = DemSubStep{};
-  ctx.report("dem_substeps", static_cast<double>(total));
-  ctx.report("dem_substep_s", dt_s);
+  // The sub-cycle is the same on every rank (its candidates and plan are agreed).
+  ctx.report("dem_substeps", static_cast<double>(total), engine::OverRanks::Same);
+  ctx.report("dem_substep_s", dt_s, engine::OverRanks::Same);
   // Largest dt_s / (Eq. 33 bound of the candidates at that sub-step); at most 1 when Eq. 33 holds.
-  ctx.report("dem_eq33_ratio", worst_ratio);
-  ctx.report("dem_replans", static_cast<double>(replans));
+  ctx.report("dem_eq33_ratio", worst_ratio, engine::OverRanks::Same);
+  ctx.report("dem_replans", static_cast<double>(replans), engine::OverRanks::Same);
 }
 
 }  // namespace systems::dem

@@ -30,6 +30,7 @@ void Correction::run(engine::StepContext& ctx) {
   auto pos = ctx.write<engine::Position>();
   auto vel = ctx.write<engine::Velocity>();
   const auto fluid = ctx.range(systems::ParticleKind::Fluid);
+  const Index owned_end = ctx.layout().owned_range(systems::ParticleKind::Fluid).end;  // ghosts: counted by their owner
   const double k = dt / fluid_.density;
   const double keep = ctx.clock().time < settle_time_ ? std::exp(-dt / settle_tau_) : 1.0;
   const double v2 = parallel_sum(fluid.begin, fluid.end, [&](Index i) {
@@ -38,7 +39,7 @@ void Correction::run(engine::StepContext& ctx) {
     vel[si] += du;
     pos[si] += dt * du;
     vel[si] *= keep;  // 1 except during a quiet start
-    return vel[si].squaredNorm();
+    return i < owned_end ? vel[si].squaredNorm() : 0.0;
   });
   if (!std::isfinite(v2)) {
     for (Index i = fluid.begin; i < fluid.end; ++i)
@@ -47,8 +48,8 @@ void Correction::run(engine::StepContext& ctx) {
                  ctx.read<engine::ParticleId>()[as_size(i)]);
   }
   const double mass = fluid_.density * std::pow(fluid_.kernel.l0, ctx.scene().dimension);
-  ctx.report("kinetic_energy", 0.5 * mass * v2);
-  ctx.report("fluid_count", static_cast<double>(fluid.size()));
+  ctx.report("kinetic_energy", 0.5 * mass * v2, engine::OverRanks::Sum);
+  ctx.report("fluid_count", static_cast<double>(owned_end - fluid.begin), engine::OverRanks::Sum);
 }
 
 }  // namespace systems::mps

@@ -40,7 +40,7 @@ void FreeSurface::run(engine::StepContext& ctx) {
   parallel_range(rows.begin, rows.end, classify);
   parallel_range(floe.begin, floe.end, classify);
 
-  const auto fluid = ctx.range(systems::ParticleKind::Fluid);
+  const auto fluid = ctx.layout().owned_range(systems::ParticleKind::Fluid);  // ghosts: counted by their owner
   const double interior = parallel_sum(fluid.begin, fluid.end, [&](Index i) {
     return surface[as_size(i)] ? 0.0 : 1.0;
   });
@@ -48,8 +48,8 @@ void FreeSurface::run(engine::StepContext& ctx) {
     const auto si = as_size(i);
     return surface[si] ? 0.0 : std::abs(nd[si] - n0) / n0;
   });
-  ctx.report("mean_pnd_error", interior > 0 ? err / interior : 0.0);
-  ctx.report("surface_fluid", static_cast<double>(fluid.size()) - interior);
+  ctx.report("mean_pnd_error", interior > 0 ? err / interior : 0.0, engine::OverRanks::Mean, interior);
+  ctx.report("surface_fluid", static_cast<double>(fluid.size()) - interior, engine::OverRanks::Sum);
 }
 
 }  // namespace systems::mps

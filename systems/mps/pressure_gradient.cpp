@@ -94,10 +94,11 @@ void PressureGradient::run(engine::StepContext& ctx) {
   });
   if (floe_all.size() == 0) return;
   Vec3 total = Vec3::Zero();  // fixed order: the same digits on any number of threads
-  for (const Vec3& f : floe_share_) total += f;
-  ctx.report("fluid_force_from_floes_x", total.x());
-  if (dim == 3) ctx.report("fluid_force_from_floes_y", total.y());
-  ctx.report("fluid_force_from_floes_z", total.z());
+  const auto owned = as_size(ctx.layout().owned_range(systems::ParticleKind::Fluid).size());  // ghosts: their owner's
+  for (std::size_t i = 0; i < owned; ++i) total += floe_share_[i];
+  ctx.report("fluid_force_from_floes_x", total.x(), engine::OverRanks::Sum);
+  if (dim == 3) ctx.report("fluid_force_from_floes_y", total.y(), engine::OverRanks::Sum);
+  ctx.report("fluid_force_from_floes_z", total.z(), engine::OverRanks::Sum);
 }
 
 }  // namespace systems::mps

@@ -122,8 +122,8 @@ void PressurePoisson::assemble(engine::StepContext& ctx) {
     });
     auto ta = std::chrono::steady_clock::now();
     amg_.setup(row_start_, cols_, vals_, diag_, cells_, amg_options_);
-    ctx.report("ppe_amg_setup_s", std::chrono::duration<double>(std::chrono::steady_clock::now()-ta).count());
-    ctx.report("ppe_amg_levels", amg_.levels());
+    ctx.report("ppe_amg_setup_s", std::chrono::duration<double>(std::chrono::steady_clock::now()-ta).count(), engine::OverRanks::Same);
+    ctx.report("ppe_amg_levels", amg_.levels(), engine::OverRanks::Same);
   }
 }
 
@@ -220,17 +220,18 @@ void PressurePoisson::run(engine::StepContext& ctx) {
   auto t1 = std::chrono::steady_clock::now();
   iterations_ = solve(ctx);
   auto t2 = std::chrono::steady_clock::now();
-  ctx.report("ppe_assemble_s", std::chrono::duration<double>(t1-t0).count());
-  ctx.report("ppe_solve_s", std::chrono::duration<double>(t2-t1).count());
+  // One process only (the distributed PPE is pressure_poisson_distributed): Same is the value.
+  ctx.report("ppe_assemble_s", std::chrono::duration<double>(t1-t0).count(), engine::OverRanks::Same);
+  ctx.report("ppe_solve_s", std::chrono::duration<double>(t2-t1).count(), engine::OverRanks::Same);
   auto pressure = ctx.write<Pressure>();
   std::fill(pressure.begin(), pressure.end(), 0.0);
   parallel_range(0, static_cast<Index>(particle_of_.size()), [&](Index u) {
     const double x = x_[as_size(u)];
     pressure[as_size(particle_of_[as_size(u)])] = clamp_negative_ ? std::max(x, 0.0) : x;
   });
-  ctx.report("ppe_iterations", iterations_);
-  ctx.report("ppe_residual", residual_);
-  ctx.report("ppe_unknowns", static_cast<double>(particle_of_.size()));
+  ctx.report("ppe_iterations", iterations_, engine::OverRanks::Same);
+  ctx.report("ppe_residual", residual_, engine::OverRanks::Same);
+  ctx.report("ppe_unknowns", static_cast<double>(particle_of_.size()), engine::OverRanks::Same);
 }
 
 }  // namespace systems::mps

@@ -102,7 +102,8 @@ void PressurePoissonDistributed::run(engine::StepContext& ctx) {
     const auto t0 = std::chrono::steady_clock::now();
     result = hypre_pcg_solve(d.comm, first, total, row_start_, cols_, vals_, diag_, b_, x_, eq.tolerance_,
                              static_cast<int>(eq.max_iterations_));
-    ctx.report("ppe_solve_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    ctx.report("ppe_solve_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+               engine::OverRanks::Max);  // the slowest rank sets the step
     if (!std::isfinite(result.relative_residual))
       ctx.fail("PPE solution is not finite ({} unknowns over {} ranks)", total, ctx.ranks());
     if (result.relative_residual > eq.tolerance_)
@@ -116,9 +117,9 @@ void PressurePoissonDistributed::run(engine::StepContext& ctx) {
   std::fill(p.begin(), p.end(), 0.0);
   for (std::size_t u = 0; u < particle_of_.size(); ++u)
     p[as_size(particle_of_[u])] = eq.clamp_negative_ ? std::max(x_[u], 0.0) : x_[u];
-  ctx.report("ppe_iterations", result.iterations);
-  ctx.report("ppe_residual", result.relative_residual);
-  ctx.report("ppe_unknowns", static_cast<double>(total));
+  ctx.report("ppe_iterations", result.iterations, engine::OverRanks::Same);  // one solve over all ranks
+  ctx.report("ppe_residual", result.relative_residual, engine::OverRanks::Same);
+  ctx.report("ppe_unknowns", static_cast<double>(total), engine::OverRanks::Same);
 }
 
 }  // namespace systems::mps

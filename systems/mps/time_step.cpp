@@ -75,8 +75,8 @@ void TimeStep::run(engine::StepContext& ctx) {
     dt = std::min(courant_ * l0_ / std::max(u_ref_, vmax), viscous_limit_);
   }
   ctx.resource_mut<engine::Clock>().dt = dt;
-  ctx.report("max_speed", vmax);
-  ctx.report("courant", vmax * dt / l0_);
+  ctx.report("max_speed", vmax, engine::OverRanks::Same);  // reduced over the ranks above
+  ctx.report("courant", vmax * dt / l0_, engine::OverRanks::Same);
 }
 
 }  // namespace systems::mps

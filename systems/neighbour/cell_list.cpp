@@ -427,11 +427,11 @@ void CellList::run(engine::StepContext& ctx) {
   }
   if (rebuild) build(ctx);
   ctx.resource_mut<NeighbourList>().rebuild_requested = false;
-  ctx.report("neighbour_builds", static_cast<double>(ctx.resource<NeighbourList>().builds));
+  ctx.report("neighbour_builds", static_cast<double>(ctx.resource<NeighbourList>().builds), engine::OverRanks::Same);
   // Entries held (pairs within r_e + skin, both directions): the list's and the interactions'
   // memory and the neighbour loops' work scale with it.
-  ctx.report("neighbour_entries", static_cast<double>(ctx.resource<NeighbourList>().entries));
-  if (park_) ctx.report("fluid_parked", static_cast<double>(parked_.size()));
+  ctx.report("neighbour_entries", static_cast<double>(ctx.resource<NeighbourList>().entries), engine::OverRanks::Sum);
+  if (park_) ctx.report("fluid_parked", static_cast<double>(parked_.size()), engine::OverRanks::Same);  // the ranks share the list
 }
 
 }  // namespace systems::neighbour

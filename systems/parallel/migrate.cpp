@@ -64,8 +64,8 @@ void Migrate::run(engine::StepContext& ctx) {
   ctx.resource_mut<engine::BodyStore>().index_particles(ctx.read<engine::BodyId>());
   list.rebuild_requested = true;
   const auto& st = d.exchange->stats();
-  ctx.report("halo_ghosts", static_cast<double>(st.ghosts_in));
-  ctx.report("migrated_in", static_cast<double>(st.migrated_in));
+  ctx.report("halo_ghosts", static_cast<double>(st.ghosts_in), engine::OverRanks::Sum);
+  ctx.report("migrated_in", static_cast<double>(st.migrated_in), engine::OverRanks::Sum);
 }
 
 }  // namespace systems::parallel

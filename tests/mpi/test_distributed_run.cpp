@@ -216,12 +216,38 @@ TEST_CASE("DistributedRun.a_floe_straddling_the_cuts_falls_lands_and_rebounds_as
   if (floe_test::rank_count() > 1) CHECK(holders >= 2);
   double worst_position = 0.0, worst_velocity = 0.0;
   bool lockstep = true;
+  // diagnostics.csv's values (each diagnostic combined over the ranks by its rule) against the
+  // one-process run's, every step: counts exactly, the rest to the 1e-6 relative the bodies and
+  // particles agree to (round-off in another summation order, grown by the stiff contacts).
+  // (Not ppe_iterations: hypre's BoomerAMG-PCG against floe's AMG-PCG, two solvers.)
+  const std::vector<std::string> counted{"fluid_count", "surface_fluid", "ppe_unknowns", "dem_candidates", "dem_pairs",
+                                         "dem_substeps", "dem_searches"};
+  const std::vector<std::string> measured{"kinetic_energy", "mean_pnd_error", "max_speed", "courant",
+                                          "dem_max_overlap_l0", "dem_eq33_ratio"};
+  std::vector<std::string> names = counted;
+  names.insert(names.end(), measured.begin(), measured.end());
+  std::vector<double> worst_diagnostic(names.size(), 0.0);
+  double most_pairs = 0.0;
   while (clock.time < 0.25) {
     serial.step(), split.step();
     const auto b = compare_bodies(serial, split);
     worst_position = std::max(worst_position, b.position), worst_velocity = std::max(worst_velocity, b.velocity);
     lockstep = lockstep && b.same_on_every_rank;
+    const auto run = split.diagnostics().over_ranks(names, split.communicator());
+    for (std::size_t c = 0; c < names.size(); ++c) {
+      const double one = serial.diagnostics().get(names[c], std::nan(""));
+      REQUIRE_MESSAGE(std::isfinite(one), names[c]);
+      const double scale = c < counted.size() ? 1.0 : std::max(std::abs(one), 1e-300);
+      worst_diagnostic[c] = std::max(worst_diagnostic[c], std::isfinite(run[c]) ? std::abs(run[c] - one) / scale : 1e300);
+    }
+    most_pairs = std::max(most_pairs, serial.diagnostics().get("dem_pairs"));
   }
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    CAPTURE(names[c]);
+    if (c < counted.size()) CHECK(worst_diagnostic[c] == 0.0);
+    else CHECK(worst_diagnostic[c] < 1e-6);
+  }
+  CHECK(most_pairs >= 100.0);  // the floe's whole face (10 x 10 particles) touched the bed
   // It landed twice (first contact at 0.078 s, rebound ratio 0.86 for xi_n = 0.05) on every run.
   const auto& log = split.resources().get<systems::ContactLog>().bodies.at(floe);
   CHECK(log.contacts_begun >= 2);
@@ -248,6 +274,8 @@ TEST_CASE("DistributedRun.a_floe_straddling_the_cuts_falls_lands_and_rebounds_as
     MESSAGE("ranks ", floe_test::rank_count(), ": floe on ", holders, " ranks, ", log.contacts_begun, " contacts begun, rebound ",
             rebound, " against ", rebound_serial, ", floe position difference ", worst_position, " m, velocity ",
             worst_velocity, " m/s, particles ", worst, " m");
+  if (floe_test::this_rank() == 0)
+    for (std::size_t c = 0; c < names.size(); ++c) MESSAGE("diagnostic ", names[c], ": worst difference ", worst_diagnostic[c]);
 }
 
 TEST_CASE("DistributedRun.paper_case_1_with_floes_across_the_cuts_moves_as_on_one_process") {
