@@ -15,6 +15,7 @@ add_library(floe_engine STATIC
   io/csv_writer.cpp
   io/write_check.cpp
   io/output_folder.cpp
+  io/output_manifest.cpp
   io/checkpoint.cpp
   io/summary_reader.cpp
   run/run_files.cpp

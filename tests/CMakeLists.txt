@@ -36,7 +36,8 @@ floe_add_test_suite(test_cli
   cli/test_tools.cpp
   cli/test_run_output.cpp
   cli/test_checkpoint.cpp
-  cli/test_ensemble.cpp)
+  cli/test_ensemble.cpp
+  cli/test_careless_user.cpp)
 floe_add_test_suite(test_physics
   physics/test_threads.cpp
   physics/test_hydrostatic.cpp

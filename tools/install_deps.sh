@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # Installs floe's build dependencies from Debian's packages, only when one is missing.
-# Usage: tools/install_deps.sh [--mpi]   (runs apt-get through sudo when not root)
+# Usage: tools/install_deps.sh [--mpi | --fuzz]   (runs apt-get through sudo when not root)
 #   --mpi: also OpenMPI and hypre, for the -DFLOE_MPI=ON build
+#   --fuzz: also clang with its libFuzzer runtime, for tests/fuzz/run.sh
 set -euo pipefail
 packages=(build-essential cmake ninja-build pkg-config
           libtbb-dev libeigen3-dev libhdf5-dev libfmt-dev doctest-dev libbenchmark-dev
           libtomlplusplus-dev libcli11-dev
           python3 python3-numpy python3-matplotlib python3-h5py)
 if [ "${1:-}" = "--mpi" ]; then packages+=(libopenmpi-dev openmpi-bin libhypre-dev); fi
+if [ "${1:-}" = "--fuzz" ]; then packages+=(clang libclang-rt-dev); fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -10,6 +10,8 @@
 ///   error). The message names the file and the operating system's error; summary.json says
 ///   "write_failed" when it can still be written. Exit code 1.
 ///
+/// * EnvironmentError: the machine lacks what floe needs (its own executable, /proc). Exit code 2.
+///
 /// Neither `engine/` nor `systems/` ever calls exit(); only tools/floe decides exit codes.
 #include <fmt/format.h>
 
@@ -36,6 +38,13 @@ class WriteError : public std::runtime_error {
 
  private:
   std::string file_;
+};
+
+/// The machine, not the input or the run: a file floe needs from the system is missing (/proc
+/// hidden, its own executable not found). Exit code 2, as an input error: nothing was run.
+class EnvironmentError : public std::runtime_error {
+ public:
+  explicit EnvironmentError(const std::string& what) : std::runtime_error(what) {}
 };
 
 template <class... Args>

@@ -2,6 +2,7 @@
 #include "engine/io/body_writer.hpp"
 
 #include "engine/core/error.hpp"
+#include "engine/io/output_manifest.hpp"
 #include "engine/io/write_check.hpp"
 
 #include <fmt/format.h>
@@ -24,6 +25,7 @@ std::vector<std::string> BodyWriter::columns(const BodyStore& bodies) {
 
 BodyWriter::BodyWriter(const std::string& dir, const BodyStore& bodies) {
   csv_path_ = dir + "/bodies.csv", h5_path_ = dir + "/bodies.h5";
+  record_output(csv_path_), record_output(h5_path_);
   errno = 0;
   csv_ = std::fopen(csv_path_.c_str(), "w");
   check_write(csv_ != nullptr, csv_path_, "opening for writing");
@@ -76,6 +78,8 @@ BodyWriter::BodyWriter(const std::string& dir, const StateSection& at) {
   csv_path_ = dir + "/bodies.csv", h5_path_ = dir + "/bodies.h5";
   csv_bytes_ = at.get<long>("csv_bytes");
   rows_ = at.get<hsize_t>("rows");
+  csv_digest_.value = at.get<std::uint64_t>("csv_digest");
+  verify_prefix(csv_path_, csv_bytes_, csv_digest_.value);
   cut_back_to(csv_path_, csv_bytes_);
   csv_ = std::fopen(csv_path_.c_str(), "a");
   check_write(csv_ != nullptr, csv_path_, "opening for appending");
@@ -95,6 +99,10 @@ BodyWriter::BodyWriter(const std::string& dir, const StateSection& at) {
   check_hdf5(H5Dset_extent(dataset_, extent.data()), h5_path_, "cutting off the rows after the checkpoint");
 }
 
+void BodyWriter::verify(const std::string& dir, const StateSection& at) {
+  verify_prefix(dir + "/bodies.csv", at.get<long>("csv_bytes"), at.get<std::uint64_t>("csv_digest"));
+}
+
 BodyWriter::~BodyWriter() {
   // close() reports errors; a destructor during unwinding cannot.
   if (csv_) std::fclose(csv_);
@@ -107,6 +115,7 @@ void BodyWriter::put_csv(const std::string& text) {
   const bool ok = std::fwrite(text.data(), 1, text.size(), csv_) == text.size() && std::fflush(csv_) == 0;
   check_write(ok, csv_path_, "writing rows");
   csv_bytes_ += static_cast<long>(text.size());
+  csv_digest_.add(text.data(), text.size());
 }
 
 void BodyWriter::close() {

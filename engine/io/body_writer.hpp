@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include "engine/io/fnv1a.hpp"
+
 namespace engine {
 
 class BodyWriter {
@@ -31,7 +33,11 @@ class BodyWriter {
   /// written after it are cut off. Throws CheckpointError if the files do not match.
   BodyWriter(const std::string& dir, const StateSection& at);
   ~BodyWriter();
-  void save(StateSection& out) const { out.put("csv_bytes", csv_bytes_), out.put("rows", rows_); }
+  void save(StateSection& out) const {
+    out.put("csv_bytes", csv_bytes_), out.put("csv_digest", csv_digest_.value), out.put("rows", rows_);
+  }
+  /// Proves bodies.csv in `dir` still starts with what the run wrote (verify_prefix); reads only.
+  static void verify(const std::string& dir, const StateSection& at);
   BodyWriter(const BodyWriter&) = delete;
   BodyWriter& operator=(const BodyWriter&) = delete;
   void write(const BodyStore& bodies, double time);
@@ -45,6 +51,7 @@ class BodyWriter {
   hsize_t rows_ = 0;
   hsize_t width_ = 0;  ///< numbers a row (every column but `label`)
   long csv_bytes_ = 0;
+  Fnv1a csv_digest_;
 };
 
 }  // namespace engine

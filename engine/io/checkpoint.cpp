@@ -2,6 +2,8 @@
 #include "engine/io/checkpoint.hpp"
 
 #include "engine/core/types.hpp"
+#include "engine/io/fnv1a.hpp"
+#include "engine/io/output_manifest.hpp"
 #include "engine/io/write_check.hpp"
 
 #include <fcntl.h>
@@ -12,7 +14,10 @@
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
+#include <algorithm>
+#include <cstring>
 #include <filesystem>
+#include <vector>
 
 #ifndef FLOE_VERSION
 #define FLOE_VERSION "unknown"
@@ -27,16 +32,69 @@ const char* floe_version() { return FLOE_VERSION; }
 namespace {
 
 std::uint64_t checksum(const StateArchive& a) {
-  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a, 64 bit
-  auto mix = [&](const unsigned char* p, std::size_t n) {
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ULL;
-  };
+  Fnv1a h;
+  auto mix = [&](const unsigned char* p, std::size_t n) { h.add(p, n); };
   a.for_each([&](const std::string& key, const unsigned char* data, std::size_t size) {
     mix(reinterpret_cast<const unsigned char*>(key.data()), key.size());
     const std::uint64_t n = size;
     mix(reinterpret_cast<const unsigned char*>(&n), sizeof(n));
     mix(data, size);
   });
+  return h.value;
+}
+
+/// The header floe writes in the HDF5 user block (the first kHeaderBytes of the file, which
+/// HDF5 skips): printable lines a damaged or foreign file is judged by before HDF5 reads it.
+constexpr std::size_t kHeaderBytes = 512;
+constexpr const char* kMagic = "floe checkpoint\n";
+
+std::string header_text(std::size_t file_bytes, std::uint64_t digest) {
+  return fmt::format("{}format {}\nfloe_version {}\nbytes {}\nfnv1a {:016x}\n", kMagic, kCheckpointFormat, floe_version(),
+                     file_bytes, digest);
+}
+
+/// What the header says, or why it cannot be read.
+struct Header {
+  int format = -1;
+  std::string version;
+  std::size_t bytes = 0;
+  std::uint64_t digest = 0;
+};
+
+/// Only printable ASCII of a field a damaged file may hold anything in.
+std::string printable(const std::string& s) {
+  std::string out;
+  for (const char c : s.substr(0, 40)) out += (c >= 32 && c < 127) ? c : '?';
+  return out;
+}
+
+Header parse_header(const std::string& path, const char* text, std::size_t size) {
+  const std::string magic(kMagic);
+  if (size < magic.size() || std::string(text, magic.size()) != magic)
+    throw CheckpointError(fmt::format("{}: not a floe checkpoint (it does not start with floe's checkpoint header; damaged, "
+                                      "or another kind of file)", path));
+  Header h;
+  const std::string body(text + magic.size(), text + std::min(size, kHeaderBytes));
+  std::size_t at = 0;
+  while (at < body.size()) {
+    const auto end = body.find('\n', at);
+    if (end == std::string::npos) break;
+    const std::string line = body.substr(at, end - at);
+    at = end + 1;
+    const auto space = line.find(' ');
+    if (space == std::string::npos) continue;
+    const std::string key = line.substr(0, space), value = line.substr(space + 1);
+    try {
+      if (key == "format") h.format = std::stoi(value);
+      else if (key == "floe_version") h.version = printable(value);
+      else if (key == "bytes") h.bytes = std::stoull(value);
+      else if (key == "fnv1a") h.digest = std::stoull(value, nullptr, 16);
+    } catch (const std::exception&) {
+      throw CheckpointError(fmt::format("{}: damaged header (line '{}')", path, printable(line)));
+    }
+  }
+  if (h.format < 0 || h.version.empty() || h.bytes == 0)
+    throw CheckpointError(fmt::format("{}: damaged header (no format, version or length)", path));
   return h;
 }
 
@@ -103,10 +161,21 @@ void discard_checkpoint(const std::string& dir, const std::string& name) {
 void stage_checkpoint(const std::string& dir, const StateArchive& archive, const std::string& name) {
   const std::string final_path = (fs::path(dir) / name).string();
   const std::string tmp = final_path + ".tmp";
+  const std::string prev = (fs::path(dir) / previous_name(name)).string();
+  for (const auto& p : {tmp, final_path, prev, prev + ".tmp"}) record_output(p);
   probe_writable(tmp);
-  errno = 0;
-  const hid_t file = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  check_hdf5(file, tmp, "creating the checkpoint");
+  // The HDF5 file is built in memory (the core driver, no backing store) and written by floe:
+  // a full disk fails floe's own write, never HDF5's, which left the file open and crashed at
+  // exit. The user block holds floe's header: format, version, length and FNV-1a digest.
+  const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_fapl_core(fapl, 1 << 22, 0);
+  const hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
+  H5Pset_userblock(fcpl, kHeaderBytes);
+  const std::string image_name = fmt::format("{}.in-memory.{}", tmp, ::getpid());
+  const hid_t file = H5Fcreate(image_name.c_str(), H5F_ACC_TRUNC, fcpl, fapl);
+  H5Pclose(fapl), H5Pclose(fcpl);
+  if (file < 0) std::remove(tmp.c_str());
+  check_hdf5(file, tmp, "creating the checkpoint in memory");
   try {
     const hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
     H5Pset_create_intermediate_group(lcpl, 1);
@@ -128,13 +197,41 @@ void stage_checkpoint(const std::string& dir, const StateArchive& archive, const
     std::remove(tmp.c_str());
     throw;
   }
-  errno = 0;
-  if (H5Fclose(file) < 0) {
+  std::vector<unsigned char> image;
+  const bool flushed = H5Fflush(file, H5F_SCOPE_GLOBAL) >= 0;
+  const ssize_t size = flushed ? H5Fget_file_image(file, nullptr, 0) : -1;
+  if (size > 0) {  // the header's room first, then the image (it starts at HDF5's base address)
+    image.resize(kHeaderBytes + static_cast<std::size_t>(size));
+    if (H5Fget_file_image(file, image.data() + kHeaderBytes, static_cast<std::size_t>(size)) != size) image.clear();
+  }
+  H5Fclose(file);
+  if (image.empty()) {
     std::remove(tmp.c_str());
-    check_hdf5(-1, tmp, "closing the checkpoint");
+    check_hdf5(-1, tmp, "building the checkpoint in memory");
+  }
+  Fnv1a digest;
+  digest.add(image.data() + kHeaderBytes, image.size() - kHeaderBytes);
+  const std::string header = header_text(image.size(), digest.value);
+  std::copy(header.begin(), header.end(), image.begin());  // the rest of the 512 bytes stays 0
+  errno = 0;
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
+  bool ok = fd >= 0;
+  for (std::size_t at = 0; ok && at < image.size();) {
+    const ssize_t n = ::write(fd, image.data() + at, image.size() - at);
+    if (n < 0 && errno == EINTR) continue;
+    ok = n > 0;
+    if (ok) at += static_cast<std::size_t>(n);
+    else if (n == 0) errno = ENOSPC;
   }
   // On disk before it replaces anything: a crash after the rename finds the new file whole.
-  sync_path(tmp, false);
+  ok = ok && ::fsync(fd) == 0;
+  const int err = errno;
+  if (fd >= 0) ok = (::close(fd) == 0) && ok;
+  if (!ok) {
+    std::remove(tmp.c_str());
+    errno = err;
+    check_write(false, tmp, "writing the checkpoint");
+  }
 }
 
 void commit_checkpoint(const std::string& dir, const std::string& name, bool keep_previous) {
@@ -161,17 +258,61 @@ void commit_checkpoint(const std::string& dir, const std::string& name, bool kee
   sync_path(dir, true);
 }
 
-StateArchive read_checkpoint(const std::string& path) {
+void verify_checkpoint_file(const std::string& path) {
   std::error_code ec;
+  if (fs::is_directory(path, ec))
+    throw CheckpointError(fmt::format("{}: is a folder, not a checkpoint file", path));
   if (!fs::is_regular_file(path, ec)) throw CheckpointError(fmt::format("{}: no such checkpoint file", path));
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw CheckpointError(fmt::format("{}: cannot be read ({})", path, std::strerror(errno)));
+  std::vector<char> buffer(1 << 20);
+  const std::size_t got = std::fread(buffer.data(), 1, kHeaderBytes, f);
+  Header h;
+  try {
+    h = parse_header(path, buffer.data(), got);
+  } catch (...) {
+    std::fclose(f);
+    throw;
+  }
+  if (h.format != kCheckpointFormat || h.version != floe_version()) {
+    std::fclose(f);
+    throw CheckpointError(fmt::format("{}: written by floe {} (checkpoint format {}); this is floe {} (format {}): a checkpoint "
+                                      "resumes only in the version that wrote it",
+                                      path, h.version, h.format, floe_version(), kCheckpointFormat));
+  }
+  Fnv1a digest;
+  std::size_t total = got;
+  for (std::size_t n; (n = std::fread(buffer.data(), 1, buffer.size(), f)) > 0;) digest.add(buffer.data(), n), total += n;
+  std::fclose(f);
+  if (total != h.bytes)
+    throw CheckpointError(fmt::format("{}: damaged: {} bytes where its header says {} ({})", path, total, h.bytes,
+                                      total < h.bytes ? "truncated" : "something was appended"));
+  if (digest.value != h.digest)
+    throw CheckpointError(fmt::format("{}: damaged: its contents do not match the digest in its header", path));
+}
+
+StateArchive read_checkpoint(const std::string& path) {
+  // floe's header first: a damaged or foreign file is named before HDF5 reads a byte of it (and
+  // HDF5's own error stack, printed by default, is kept off the terminal).
+  verify_checkpoint_file(path);
+  H5E_auto2_t printer = nullptr;
+  void* printer_data = nullptr;
+  H5Eget_auto2(H5E_DEFAULT, &printer, &printer_data);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  struct RestorePrinting {
+    H5E_auto2_t f;
+    void* d;
+    ~RestorePrinting() { H5Eset_auto2(H5E_DEFAULT, f, d); }
+  } restore{printer, printer_data};
   const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (file < 0) throw CheckpointError(fmt::format("{}: not a readable HDF5 file (damaged or truncated)", path));
+  if (file < 0) throw CheckpointError(fmt::format("{}: not a readable HDF5 file (damaged)", path));
   StateArchive a;
   auto fail = [&](const std::string& what) {
     H5Fclose(file);
     throw CheckpointError(fmt::format("{}: {}", path, what));
   };
   auto read_bytes = [&](const std::string& name, std::vector<unsigned char>& out) -> bool {
+    if (H5Lexists(file, name.c_str(), H5P_DEFAULT) <= 0) return false;
     const hid_t set = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
     if (set < 0) return false;
     const hid_t space = H5Dget_space(set);
@@ -189,23 +330,6 @@ StateArchive read_checkpoint(const std::string& path) {
     if (attr >= 0) H5Aclose(attr);
     return ok >= 0;
   };
-  int format = 0;
-  if (!attribute("format", H5T_NATIVE_INT, &format)) fail("not a floe checkpoint (no 'format' attribute)");
-  std::string version;
-  {
-    const hid_t attr = H5Aexists(file, "floe_version") > 0 ? H5Aopen(file, "floe_version", H5P_DEFAULT) : -1;
-    if (attr < 0) fail("not a floe checkpoint (no 'floe_version' attribute)");
-    const hid_t t = H5Aget_type(attr);
-    std::vector<char> text(H5Tget_size(t) + 1, '\0');
-    H5Aread(attr, t, text.data());
-    H5Tclose(t);
-    H5Aclose(attr);
-    version = text.data();
-  }
-  if (format != kCheckpointFormat || version != floe_version())
-    fail(fmt::format("written by floe {} (checkpoint format {}); this is floe {} (format {}): a checkpoint resumes only in "
-                     "the version that wrote it",
-                     version, format, floe_version(), kCheckpointFormat));
   std::uint64_t sum = 0;
   if (!attribute("checksum", H5T_NATIVE_UINT64, &sum)) fail("damaged: no 'checksum' attribute");
   std::vector<unsigned char> keys;
@@ -228,6 +352,9 @@ std::string newest_checkpoint(const std::string& dir) {
   for (const char* name : {"checkpoint.h5", "checkpoint.prev.h5"}) {
     const auto p = fs::path(dir) / name;
     if (fs::is_regular_file(p, ec)) return p.string();
+    if (fs::exists(p, ec))  // a folder or a device in its place: never slip past it to the older one
+      throw CheckpointError(fmt::format("{}: is not a regular file (a folder?); it stands where floe keeps its checkpoint: "
+                                        "move it away, or give --checkpoint FILE", p.string()));
   }
   if (!fs::is_directory(dir, ec)) throw CheckpointError(fmt::format("{}: no such folder (give the --out folder of a run)", dir));
   if (const int ranks = checkpoint_ranks(dir); ranks > 1)

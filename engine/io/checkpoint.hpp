@@ -5,7 +5,11 @@
 /// DIR/checkpoint.h5 holds one uint8 dataset per archive entry, named by its key
 /// ("columns/position", "resources/bodies/com", ...), the list of keys (`keys`), and on the
 /// root group the attributes `format`, `floe_version` and `checksum` (FNV-1a over every key and
-/// byte). It is written beside its place (checkpoint.h5.tmp), synced to disk, and renamed over
+/// byte). Its first 512 bytes (HDF5's user block, which HDF5 skips: h5py opens the file as it
+/// is) hold floe's header, printable lines "floe checkpoint", "format", "floe_version",
+/// "bytes" and "fnv1a" (the digest of everything after the header): a resume proves the file
+/// whole with it before HDF5 reads it. The file is built in memory and written by floe (a full
+/// disk fails floe's checked write, not HDF5's). It is written beside its place (checkpoint.h5.tmp), synced to disk, and renamed over
 /// it; the one before is kept as checkpoint.prev.h5. A kill at any moment leaves at least one
 /// whole checkpoint: the newest of the two is used by `floe resume`.
 ///
@@ -21,7 +25,7 @@
 
 namespace engine {
 
-inline constexpr int kCheckpointFormat = 1;
+inline constexpr int kCheckpointFormat = 2;
 const char* floe_version();
 
 /// The file names of rank `rank`'s checkpoint in a run on `ranks` ranks: checkpoint.h5 and
@@ -46,6 +50,9 @@ void discard_checkpoint(const std::string& dir, const std::string& name);
 /// Reads a checkpoint file; throws CheckpointError naming what is wrong (not a checkpoint,
 /// another format or floe version, a damaged entry or checksum).
 StateArchive read_checkpoint(const std::string& file);
+/// Proves a checkpoint file whole by floe's header alone (format, version, length, digest),
+/// reading no HDF5; throws CheckpointError naming what is wrong.
+void verify_checkpoint_file(const std::string& file);
 /// The checkpoint `floe resume DIR` continues from: DIR/checkpoint.h5, else DIR/checkpoint.prev.h5
 /// (a kill between the two renames of a write); throws CheckpointError if DIR has neither.
 std::string newest_checkpoint(const std::string& dir);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "engine/io/csv_writer.hpp"
 
+#include "engine/io/output_manifest.hpp"
 #include "engine/io/write_check.hpp"
 
 #include <fmt/format.h>
@@ -10,6 +11,7 @@
 namespace engine {
 
 CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& header) : path_(path) {
+  record_output(path);
   errno = 0;
   f_ = std::fopen(path.c_str(), "w");
   check_write(f_ != nullptr, path_, "opening for writing");
@@ -29,15 +31,18 @@ void CsvWriter::put(const std::string& text) {
   const bool ok = std::fwrite(text.data(), 1, text.size(), f_) == text.size() && std::fflush(f_) == 0;
   check_write(ok, path_, "writing a row");
   bytes_ += static_cast<long>(text.size());
+  digest_.add(text.data(), text.size());
 }
 
-CsvWriter CsvWriter::resume(const std::string& path, long bytes) {
+CsvWriter CsvWriter::resume(const std::string& path, long bytes, std::uint64_t digest) {
+  verify_prefix(path, bytes, digest);
   cut_back_to(path, bytes);
   CsvWriter w;
   w.path_ = path;
   w.f_ = std::fopen(path.c_str(), "a");
   check_write(w.f_ != nullptr, path, "opening for appending");
   w.bytes_ = bytes;
+  w.digest_.value = digest;
   return w;
 }
 
@@ -55,6 +60,7 @@ CsvWriter& CsvWriter::operator=(CsvWriter&& o) noexcept {
     f_ = o.f_;
     path_ = std::move(o.path_);
     bytes_ = o.bytes_;
+    digest_ = o.digest_;
     o.f_ = nullptr;
   }
   return *this;

@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: MIT
+#include "engine/core/print.hpp"
 #include "engine/io/output_folder.hpp"
 
 #include "engine/core/error.hpp"
+#include "engine/io/output_manifest.hpp"
+#include "engine/store/state.hpp"
 
 #include <fcntl.h>
 #include <fmt/format.h>
@@ -9,10 +12,12 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <vector>
 
 namespace engine {
@@ -25,28 +30,36 @@ std::string shown(const std::string& dir) {
   return dir.size() > 120 ? fmt::format("{}... ({} characters)", dir.substr(0, 100), dir.size()) : dir;
 }
 
-/// Files every run writes first (diagnostics at step 1, snapshots at t = 0) or last (summary):
-/// one of them as a regular file means the folder holds a run.
-bool holds_a_run(const fs::path& dir) {
+/// The regular files in `dir` with a name a run writes that `listed` does not name.
+std::vector<std::string> unlisted_run_names(const fs::path& dir, const std::set<std::string>& listed) {
+  std::vector<std::string> names;
   std::error_code ec;
-  for (const char* name : {"summary.json", "diagnostics.csv", "observables.csv", "snapshots.h5", "bodies.csv"})
-    if (fs::is_regular_file(dir / name, ec)) return true;
-  return false;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_regular_file(ec) && is_floe_output_name(name) && !listed.count(name)) names.push_back(name);
+  }
+  std::sort(names.begin(), names.end());
+  return names;
 }
 
-/// What a run writes: every *.csv, *.h5, *.xmf and *.json at the folder's top level.
-bool is_run_output(const fs::path& p) {
-  const auto ext = p.extension().string();
-  const auto name = p.filename().string();
-  const bool checkpoint_tmp = name.starts_with("checkpoint.") && name.ends_with(".h5.tmp");  // every rank's
-  const bool rebuild_tmp = name.starts_with("snapshots.") && name.ends_with(".h5.rebuild.tmp");  // a resume stopped rebuilding
-  return ext == ".csv" || ext == ".h5" || ext == ".xmf" || ext == ".json" || name == "snapshots.xmf.tmp" || checkpoint_tmp ||
-         rebuild_tmp || name == "summary.json.tmp";
+std::string some(const std::vector<std::string>& names) {
+  std::vector<std::string> first(names.begin(), names.begin() + static_cast<std::ptrdiff_t>(std::min<std::size_t>(names.size(), 6)));
+  return fmt::format("{}{}", fmt::join(first, ", "), names.size() > first.size() ? fmt::format(", ... ({} in all)", names.size()) : "");
 }
 
 }  // namespace
 
-OutputFolder::OutputFolder(const std::string& dir, bool overwrite, bool keep_earlier) : dir_(dir) {
+void OutputFolder::refuse(const std::string& message, long previous) {
+  std::error_code ec;
+  ::close(lock_fd_);  // touch nothing: not even the lock stays
+  lock_fd_ = -1;
+  if (previous <= 0) fs::remove(lock_path_, ec);
+  throw SceneError(message);
+}
+
+OutputFolder::OutputFolder(const std::string& dir, bool overwrite, bool keep_earlier, const std::string& run_id,
+                           const std::string& scene, int ranks)
+    : dir_(dir) {
   if (dir.empty()) scene_error("--out '': an empty path; give the folder to write the run to (default: out)");
   std::error_code ec;
   const bool exists = fs::exists(dir, ec);
@@ -82,29 +95,57 @@ OutputFolder::OutputFolder(const std::string& dir, bool overwrite, bool keep_ear
                 "for that run to end", shown(dir), previous, kLockName);
   }
   if (previous > 0)
-    fmt::print(stderr, "floe: note: --out '{}': took over a stale lock of pid {} (no process holds it: that run was killed "
+    engine::print_stderr("floe: note: --out '{}': took over a stale lock of pid {} (no process holds it: that run was killed "
                        "or crashed; its files are as it left them)\n", shown(dir), previous);
 
-  if (!keep_earlier && holds_a_run(dir)) {
-    std::vector<fs::path> old;
-    for (const auto& e : fs::directory_iterator(dir, ec))
-      if (e.is_regular_file(ec) && is_run_output(e.path())) old.push_back(e.path());
-    if (!overwrite) {
-      std::vector<std::string> names;
-      for (std::size_t i = 0; i < old.size() && i < 6; ++i) names.push_back(old[i].filename().string());
-      ::close(lock_fd_);  // touch nothing: not even the lock stays
+  OutputManifest listed;
+  bool has_list = false;
+  try {
+    has_list = OutputManifest::read(dir, listed);
+  } catch (const SceneError& e) {
+    refuse(fmt::format("--out '{}': {}", shown(dir), e.what()), previous);
+  }
+  const std::set<std::string> listed_names(listed.files.begin(), listed.files.end());
+  if (const auto users = unlisted_run_names(dir, listed_names); !users.empty())
+    refuse(fmt::format("--out '{}': holds {} with the name(s) a run writes that no run of floe listed in {} ({}): floe never "
+                       "writes over or removes a file it did not write; move them away, or give another folder",
+                       shown(dir), users.size() == 1 ? "a file" : "files", OutputManifest::kFileName, some(users)),
+           previous);
+  if (keep_earlier) {
+    if (!has_list)
+      refuse(fmt::format("--out '{}': holds no {} (the list of its run's files): it is not the folder of a run this floe "
+                         "wrote, and a resume continues only its own run's files", shown(dir), OutputManifest::kFileName),
+             previous);
+    if (listed.run_id != run_id) {
+      ::close(lock_fd_);
       lock_fd_ = -1;
       if (previous <= 0) fs::remove(lock_path_, ec);
-      scene_error("--out '{}': holds an earlier run ({}{}); give another folder, or --overwrite to remove that run's files "
-                  "first", shown(dir), fmt::join(names, ", "), old.size() > names.size() ? ", ..." : "");
+      throw CheckpointError(fmt::format("the checkpoint belongs to run {} (scene '{}'); the folder '{}' holds run {} (scene '{}'): a "
+                                        "checkpoint resumes only the folder of the run that wrote it",
+                                        run_id, scene, shown(dir), listed.run_id, listed.scene));
     }
-    for (const auto& p : old) {
-      fs::remove(p, ec);
+  } else {
+    std::vector<std::string> earlier;
+    for (const auto& name : listed.files)
+      if (fs::is_regular_file(fs::path(dir) / name, ec)) earlier.push_back(name);
+    if (!earlier.empty() && !overwrite)
+      refuse(fmt::format("--out '{}': holds an earlier run ({}); give another folder, or --overwrite to remove that run's "
+                         "files first (only those {} lists)", shown(dir), some(earlier), OutputManifest::kFileName),
+             previous);
+    for (const auto& name : earlier) {
+      fs::remove(fs::path(dir) / name, ec);
       if (ec)
-        scene_error("--out '{}': --overwrite cannot remove {} ({}); remove it by hand or give another folder", shown(dir),
-                    p.filename().string(), ec.message());
+        scene_error("--out '{}': --overwrite cannot remove {} ({}); remove it by hand or give another folder", shown(dir), name,
+                    ec.message());
     }
   }
+  open_output_manifest(dir, run_id, scene, !keep_earlier);
+  if (!keep_earlier && ranks > 1)  // the other ranks' files, which their processes cannot list
+    for (int r = 0; r < ranks; ++r)
+      for (const char* pattern : {"snapshots.rank{:03d}.h5", "checkpoint.rank{:03d}.h5", "checkpoint.rank{:03d}.h5.tmp",
+                                  "checkpoint.rank{:03d}.prev.h5", "checkpoint.rank{:03d}.prev.h5.tmp",
+                                  "snapshots.rank{:03d}.h5.rebuild.tmp"})
+        record_output((fs::path(dir) / fmt::format(fmt::runtime(pattern), r)).string());
   const std::string pid = fmt::format("{}\n", ::getpid());
   if (::ftruncate(lock_fd_, 0) != 0 || ::pwrite(lock_fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size()))
     scene_error("--out '{}': cannot write the lock file {} ({}); is the disk full?", shown(dir), kLockName, std::strerror(errno));
@@ -112,6 +153,7 @@ OutputFolder::OutputFolder(const std::string& dir, bool overwrite, bool keep_ear
 
 OutputFolder::~OutputFolder() {
   if (lock_fd_ < 0) return;
+  close_output_manifest();
   std::error_code ec;
   fs::remove(lock_path_, ec);  // before the unlock: a run that starts now creates a fresh file
   ::close(lock_fd_);

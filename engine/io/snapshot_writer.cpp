@@ -1,5 +1,8 @@
 // SPDX-License-Identifier: MIT
+#include "engine/core/print.hpp"
 #include "engine/io/snapshot_writer.hpp"
+
+#include "engine/io/output_manifest.hpp"
 
 #include "engine/core/error.hpp"
 #include "engine/io/write_check.hpp"
@@ -20,6 +23,8 @@ std::string SnapshotWriter::h5_name(int rank) const {
 SnapshotWriter::SnapshotWriter(const std::string& dir, const Communicator& comm) : comm_(&comm), dir_(dir) {
   h5_name_ = h5_name(comm.rank());
   path_ = dir_ + "/" + h5_name_;
+  record_output(path_), record_output(path_ + ".rebuild.tmp");
+  if (comm.rank() == 0) record_output(dir_ + "/snapshots.xmf"), record_output(dir_ + "/snapshots.xmf.tmp");
   probe_writable(path_);
   errno = 0;
   file_ = H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
@@ -171,7 +176,7 @@ void SnapshotWriter::rebuild_from_listed_frames() {
   check_hdf5(closed, tmp, "closing");
   errno = 0;
   check_write(std::rename(tmp.c_str(), path_.c_str()) == 0, path_, "replacing it by its rebuilt copy");
-  fmt::print(stderr,
+  engine::print_stderr(
              "floe: note: {}: a snapshot written after the checkpoint was left half-written (the run was killed while writing "
              "it); the file was rebuilt from the {} snapshot(s) the checkpoint lists\n",
              path_, frames_.size());

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "engine/io/write_check.hpp"
 
+#include "engine/io/fnv1a.hpp"
 #include "engine/store/state.hpp"
 
 #include <unistd.h>
@@ -9,6 +10,8 @@
 #include <filesystem>
 #include <cstdio>
 #include <cstring>
+#include <vector>
+#include <algorithm>
 
 namespace engine {
 
@@ -45,6 +48,32 @@ void cut_back_to(const std::string& file, long bytes) {
                                       "checkpoint belongs to", file, ec ? "missing, or no longer readable" : "shorter", bytes));
   errno = 0;
   check_write(::truncate(file.c_str(), bytes) == 0, file, "cutting off what was written after the checkpoint");
+}
+
+void verify_prefix(const std::string& file, long bytes, std::uint64_t digest) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(file, ec);
+  if (ec || static_cast<long>(size) < bytes)
+    throw CheckpointError(fmt::format("{} is {} than at the checkpoint ({} bytes): the folder does not hold the run the "
+                                      "checkpoint belongs to", file, ec ? "missing, or no longer readable" : "shorter", bytes));
+  std::FILE* f = std::fopen(file.c_str(), "rb");
+  if (!f) throw CheckpointError(fmt::format("{}: cannot be read ({})", file, std::strerror(errno)));
+  Fnv1a hash;
+  std::vector<char> buffer(1 << 20);
+  long left = bytes;
+  while (left > 0) {
+    const std::size_t want = static_cast<std::size_t>(std::min<long>(left, static_cast<long>(buffer.size())));
+    const std::size_t got = std::fread(buffer.data(), 1, want, f);
+    if (got == 0) break;
+    hash.add(buffer.data(), got);
+    left -= static_cast<long>(got);
+  }
+  std::fclose(f);
+  if (left != 0 || hash.value != digest)
+    throw CheckpointError(fmt::format("{}: its first {} bytes are not what the run wrote before the checkpoint (the file was "
+                                      "edited or saved again since, perhaps with other line ends): continuing it would "
+                                      "merge rows; restore it, or start the run again in another folder",
+                                      file, bytes));
 }
 
 void set_hdf5_error_printing(bool on) {

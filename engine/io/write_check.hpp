@@ -8,6 +8,7 @@
 
 #include <hdf5.h>
 
+#include <cstdint>
 #include <string>
 
 namespace engine {
@@ -28,5 +29,10 @@ void set_hdf5_error_printing(bool on);
 /// missing or shorter (the folder does not hold the checkpoint's run), WriteError if it cannot
 /// be cut.
 void cut_back_to(const std::string& file, long bytes);
+/// Proves that `file` starts with the `bytes` bytes a run wrote, whose FNV-1a digest the
+/// checkpoint recorded as `digest`: else CheckpointError naming the file (missing, shorter, or
+/// edited or re-saved since, e.g. with other line ends; continuing it would merge rows).
+/// Reads only; a resume proves every file before it cuts any.
+void verify_prefix(const std::string& file, long bytes, std::uint64_t digest);
 
 }  // namespace engine

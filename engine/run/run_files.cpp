@@ -1,5 +1,8 @@
 // SPDX-License-Identifier: MIT
+#include "engine/core/print.hpp"
 #include "engine/run/run_files.hpp"
+
+#include "engine/io/write_check.hpp"
 
 #include <fmt/format.h>
 
@@ -33,8 +36,10 @@ void RunFiles::start(const ParticleStore& store, const BodyStore& bodies, const 
 void RunFiles::save(StateSection& out) const {
   out.put("next_output", next_output_), out.put("next_snapshot", next_snapshot_);
   out.put("diag_open", static_cast<std::uint8_t>(diagnostics_csv_.is_open())), out.put("diag_bytes", diagnostics_csv_.bytes());
+  out.put("diag_digest", diagnostics_csv_.digest());
   out.put_strings("diag_columns", diagnostics_columns_);
   out.put("obs_open", static_cast<std::uint8_t>(observables_csv_.is_open())), out.put("obs_bytes", observables_csv_.bytes());
+  out.put("obs_digest", observables_csv_.digest());
   out.put("snapshots_open", static_cast<std::uint8_t>(snapshots_ != nullptr));
   if (snapshots_) {
     auto section = out.sub("snapshots");
@@ -51,16 +56,26 @@ void RunFiles::resume(const StateSection& at, const Clock& clock) {
   next_output_ = at.get<double>("next_output");
   next_snapshot_ = at.get<double>("next_snapshot");
   while (next_checkpoint_ <= clock.time + eps_) next_checkpoint_ += checkpoint_every_;
+  // Every table is proved to hold what the run wrote before any file is cut or continued.
+  if (write_) {
+    if (at.get<std::uint8_t>("diag_open"))
+      verify_prefix(dir_ + "/diagnostics.csv", at.get<long>("diag_bytes"), at.get<std::uint64_t>("diag_digest"));
+    if (at.get<std::uint8_t>("obs_open"))
+      verify_prefix(dir_ + "/observables.csv", at.get<long>("obs_bytes"), at.get<std::uint64_t>("obs_digest"));
+    if (at.get<std::uint8_t>("bodies_open")) BodyWriter::verify(dir_, at.sub("bodies"));
+  }
   if (snapshots_on_ && at.get<std::uint8_t>("snapshots_open"))  // every rank its own file
     snapshots_ = std::make_unique<SnapshotWriter>(dir_, at.sub("snapshots"), *comm_);
   if (!write_) return;
   if (at.get<std::uint8_t>("diag_open")) {
-    diagnostics_csv_ = CsvWriter::resume(dir_ + "/diagnostics.csv", at.get<long>("diag_bytes"));
+    diagnostics_csv_ = CsvWriter::resume(dir_ + "/diagnostics.csv", at.get<long>("diag_bytes"),
+                                          at.get<std::uint64_t>("diag_digest"));
     diagnostics_columns_ = at.get_strings("diag_columns");
     columns_fixed_ = true;
   }
   if (at.get<std::uint8_t>("obs_open"))
-    observables_csv_ = CsvWriter::resume(dir_ + "/observables.csv", at.get<long>("obs_bytes"));
+    observables_csv_ = CsvWriter::resume(dir_ + "/observables.csv", at.get<long>("obs_bytes"),
+                                          at.get<std::uint64_t>("obs_digest"));
   if (at.get<std::uint8_t>("bodies_open")) bodies_ = std::make_unique<BodyWriter>(dir_, at.sub("bodies"));
 }
 
@@ -96,7 +111,7 @@ void RunFiles::after_step(const Clock& clock, const Diagnostics& diagnostics) {
     diagnostics_warned_ = true;
     for (const auto& [n, v] : diagnostics.values())
       if (std::find(diagnostics_columns_.begin(), diagnostics_columns_.end(), n) == diagnostics_columns_.end())
-        fmt::print(stderr, "floe: diagnostic '{}' was first reported at step {}, after diagnostics.csv's header: "
+        engine::print_stderr("floe: diagnostic '{}' was first reported at step {}, after diagnostics.csv's header: "
                            "it is not in the file (its system should report it from step 1)\n", n, clock.step);
   }
   diagnostics_csv_.row(row);

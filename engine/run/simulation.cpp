@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: MIT
+#include "engine/core/print.hpp"
 #include "engine/run/simulation.hpp"
 
 #include "engine/io/body_writer.hpp"
+#include "engine/core/threads.hpp"
 #include "engine/io/checkpoint.hpp"
+#include "engine/io/output_manifest.hpp"
 #include "engine/io/json_writer.hpp"
 #include "engine/io/output_folder.hpp"
 #include "engine/io/write_check.hpp"
@@ -28,6 +31,8 @@
 #include <optional>
 
 namespace engine {
+
+namespace fs = std::filesystem;
 
 std::atomic<bool> Simulation::stop_requested_{false};
 
@@ -116,6 +121,20 @@ Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, std::string scene_text,
     SystemArgs args{o.table, *root_, desc_.info, desc_, registry};
     systems_.push_back(registry.create("observe/" + o.type, args, o.table.scene().file() + ": [[observable]] " + o.name));
     labels[systems_.back().get()] = fmt::format("observe/{}[{}]", o.type, o.name);
+  }
+  if (!desc_.systems.empty()) {
+    // Before the unknown keys: without a time-step system the scene's [time] table is nobody's,
+    // and "unknown key 'time'" would hide the cause.
+    bool stepped = false;
+    for (const auto& sys : systems_) {
+      AccessList a;
+      sys->declare(a);
+      for (const auto& item : a.items()) stepped = stepped || (item.resource && item.write && item.name == Clock::kName);
+    }
+    if (!stepped)
+      throw SceneError(fmt::format("{}: systems: no listed system sets the time step (writes '{}'): add mps/time_step (a "
+                                   "fluid) or dem/frame_step (dry floes), or leave `systems` out for the solver's pipeline",
+                                   cfg_->file(), Clock::kName));
   }
   cfg_->check_unknown_keys();
   if (comm_->ranks() > 1)
@@ -216,13 +235,15 @@ StateArchive Simulation::capture() const {
   StateSection meta(a, "meta/");
   meta.put_string("scene_text", scene_text_);
   meta.put_string("scene_file", cfg_->file());
+  meta.put_string("scene_name", desc_.info.name);
+  meta.put_string("run_id", run_id_);  // the folder's .floe.files carries the same: a resume proves it
   meta.put_strings("overrides", overrides_);
   std::vector<std::string> attached_names, attached_texts;
   for (const auto& [name, text] : cfg_->attachments()) attached_names.push_back(name), attached_texts.push_back(text);
   meta.put_strings("attachment_names", attached_names);
   meta.put_strings("attachment_texts", attached_texts);
   meta.put("force", static_cast<std::uint8_t>(force_));
-  meta.put("threads", static_cast<int>(oneapi::tbb::this_task_arena::max_concurrency()));
+  meta.put("threads", worker_threads());
   // On several ranks each rank's own file: its particles (owned, then ghosts, kind by kind).
   meta.put("ranks", comm_->ranks()), meta.put("rank", comm_->rank());
   std::vector<Index> counts, ghosts;
@@ -312,7 +333,7 @@ long checkpoint_step(const StateArchive& a) { return StateSection(a, "resources/
 /// the same step (a kill inside the renames of one checkpoint, engine/io/checkpoint.hpp), the
 /// ranks ahead take their .prev, which must be at the step of the others.
 std::pair<std::string, StateArchive> read_rank_checkpoint(const std::string& dir, const Communicator& comm) {
-  namespace fs = std::filesystem;
+
   const auto names = checkpoint_names(comm.rank(), comm.ranks());
   const std::string current = (fs::path(dir) / names.current).string(), previous = (fs::path(dir) / names.previous).string();
   std::string file;
@@ -402,7 +423,22 @@ std::unique_ptr<Simulation> Simulation::resume(const std::string& dir, const Sys
     std::tie(file, archive) = read_rank_checkpoint(dir, comm);
   } else {
     file = options.checkpoint.empty() ? newest_checkpoint(dir) : options.checkpoint;
-    archive = read_checkpoint(file);
+    try {
+      archive = read_checkpoint(file);
+    } catch (const CheckpointError& e) {
+      // A damaged checkpoint.h5: say whether the one before it, beside it, is whole.
+      const std::string prev = (fs::path(dir) / "checkpoint.prev.h5").string();
+      std::error_code ec;
+      if (!options.checkpoint.empty() || fs::path(file).filename() != "checkpoint.h5" || !fs::exists(prev, ec)) throw;
+      std::string beside;
+      try {
+        verify_checkpoint_file(prev);
+        beside = fmt::format("; {} beside it is whole (one checkpoint earlier): floe resume {} --checkpoint {}", prev, dir, prev);
+      } catch (const CheckpointError& p) {
+        beside = fmt::format("; the one before it is damaged too ({})", p.what());
+      }
+      throw CheckpointError(e.what() + beside);
+    }
     const StateSection meta(archive, "meta/");
     if (meta.has("ranks") && meta.get<int>("ranks") > 1)
       throw CheckpointError(fmt::format("{}: written by rank {} of a run on {} ranks; resume that run on as many: "
@@ -429,6 +465,8 @@ std::unique_ptr<Simulation> Simulation::resume(const std::string& dir, const Sys
     for (std::size_t i = 0; i < names.size(); ++i) attached.emplace(names[i], texts[i]);
     cfg->set_attachments(std::move(attached));
     sim.reset(new Simulation(cfg, text, meta.get_strings("overrides"), registry, load));
+    if (!meta.has("run_id")) throw CheckpointError("it names no run (damaged)");
+    sim->run_id_ = meta.get_string("run_id");
     sim->restore(archive);
     if (!StateSection(archive, "").has("output/next_output"))
       throw CheckpointError("it holds no output state (damaged)");
@@ -441,9 +479,9 @@ std::unique_ptr<Simulation> Simulation::resume(const std::string& dir, const Sys
   }
   if (comm.ranks() > 1) throw_if_any_rank_failed(comm, failure);
   const int threads_then = StateSection(archive, "meta/").get<int>("threads");
-  const int threads_now = oneapi::tbb::this_task_arena::max_concurrency();
+  const int threads_now = worker_threads();
   if (threads_then != threads_now && comm.rank() == 0)
-    fmt::print(stderr, "floe: note: {} was written by a run on {} threads; this one has {}: the sums are the same to "
+    engine::print_stderr("floe: note: {} was written by a run on {} threads; this one has {}: the sums are the same to "
                        "round-off, not to the last digit (--threads {} gives the same digits)\n",
                file, threads_then, threads_now, threads_then);
   auto& clock = sim->resources_.get<Clock>();
@@ -452,6 +490,18 @@ std::unique_ptr<Simulation> Simulation::resume(const std::string& dir, const Sys
       scene_error("--end-time {}: the checkpoint is at t = {} s (step {}); give a later time", *options.end_time, clock.time,
                   clock.step);
     clock.end_time = *options.end_time;
+    // As the scene's end_time is checked (mps/time_step, [output]): a run that cannot finish is
+    // refused, not started.
+    const double left = clock.end_time - clock.time;
+    const double steps = clock.dt > 0 ? left / clock.dt : 0.0;
+    if (!(steps <= 1e8) && !sim->force_)
+      scene_error("--end-time {}: {:.4g} s more at the checkpoint's step of {:.4g} s needs about {:.3g} steps; accepted: at most "
+                  "1e8 (a nearer --end-time, or --force to run anyway)", *options.end_time, left, clock.dt, steps);
+    const auto& out = sim->desc_.output;
+    for (const auto& [key, every] : {std::pair{"every", out.every}, std::pair{"snapshot_every", out.snapshot_every}})
+      if (!(left / every <= 1e7))
+        scene_error("--end-time {}: gives {:.3g} outputs at [output] {} = {} s; accepted: at most 1e7", *options.end_time,
+                    left / every, key, every);
   }
   sim->desc_.end_time = clock.end_time;
   return sim;
@@ -472,10 +522,22 @@ RunResult Simulation::run(const RunOptions& opt) {
   // On several ranks rank 0 writes the run's files (every rank holds the same clock, observables
   // and bodies: they are reduced over the ranks), every rank its own snapshot and checkpoint file.
   const bool writes = opt.write_files && comm_->rank() == 0;
+  if (opt.checkpoint_every) {  // the flag, as the scene's [output] checkpoint_every is checked
+    const double every = *opt.checkpoint_every, left = clock.end_time - clock.time;
+    if (!std::isfinite(every) || every < 0)
+      scene_error("--checkpoint-every {}: accepted: a finite number of simulated seconds >= 0 (0: none)", every);
+    if (every > 0 && !(left / every <= 1e7))
+      scene_error("--checkpoint-every {}: gives {:.3g} checkpoints over the {:.4g} s left to run; accepted: at most 1e7 "
+                  "(every >= {:.3g} s, or 0: none)", every, left / every, left, left / 1e7);
+  }
   set_hdf5_error_printing(opt.verbose);
   std::unique_ptr<OutputFolder> folder;  // locked until the run has written its summary
+  if (!resumed) {  // a fresh run's id, rank 0's on every rank (each keeps it in its checkpoint)
+    run_id_ = OutputManifest::new_run_id();
+    if (comm_->ranks() > 1) run_id_ = *gather_texts(*comm_, comm_->rank() == 0 ? std::optional(run_id_) : std::nullopt)[0];
+  }
   if (writes) {
-    folder = std::make_unique<OutputFolder>(opt.out_dir, opt.overwrite, resumed);
+    folder = std::make_unique<OutputFolder>(opt.out_dir, opt.overwrite, resumed, run_id_, desc_.info.name, comm_->ranks());
     check_trace_file(opt.trace_file);
   }
   setup_once();
@@ -521,6 +583,8 @@ RunResult Simulation::run(const RunOptions& opt) {
   };
 
   double last_progress = -1.0;
+  double largest_dt = 0.0;            // of this process's steps
+  bool end_checkpoint_taken = false;  // the last one, before the steps fitted to end_time
   try {
     if (resumed) files.resume(StateSection(*resume_, "output/"), clock);
     else files.start(store_, bodies, clock);
@@ -541,9 +605,16 @@ RunResult Simulation::run(const RunOptions& opt) {
         files.write_outputs(clock, resources_.get<Observables>(), resources_.get<ObservedTables>(), bodies);
       }
       files.snapshot_if_due(store_, clock);
-      if (files.checkpoint_due(clock)) {  // after the outputs: a resumed run starts with the next step
-        take_checkpoint("checkpoint.h5", false);
+      // The last checkpoint is taken kStepsBeforeEnd of the largest steps before end_time,
+      // before the steps fitted to end there (Clock::fitted_to_end): `floe resume DIR
+      // --end-time T` then continues the steps a run straight to T takes, digit for digit.
+      largest_dt = std::max(largest_dt, clock.dt);
+      const bool near_end = clock.end_time - clock.time < kStepsBeforeEnd * largest_dt;
+      if (!end_checkpoint_taken && (files.checkpoint_due(clock) || (near_end && files.checkpoint_every() > 0 &&
+                                                                    opt.write_files))) {
+        take_checkpoint("checkpoint.h5", false);  // after the outputs: a resumed run starts with the next step
         files.checkpoint_written(clock);
+        end_checkpoint_taken = near_end;
       }
       if (opt.progress && elapsed() - last_progress > 0.5) {
         last_progress = elapsed();
@@ -554,7 +625,7 @@ RunResult Simulation::run(const RunOptions& opt) {
       result.status = RunStatus::Interrupted;
       // Stopped by a signal: the state at the end of the last whole step, for `floe resume`.
       if (opt.write_files) take_checkpoint("checkpoint.h5", false);  // the ranks stopped at the same step
-    } else if (opt.write_files && files.checkpoint_every() > 0) {
+    } else if (opt.write_files && files.checkpoint_every() > 0 && !end_checkpoint_taken) {
       take_checkpoint("checkpoint.h5", false);  // the end: `floe resume DIR --end-time T` runs it further
     }
   } catch (const NumericalError& e) {
@@ -572,7 +643,7 @@ RunResult Simulation::run(const RunOptions& opt) {
     result.error = e.what();
     write_error = e;
   }
-  if (opt.progress) fmt::print(stderr, "\n");
+  if (opt.progress) engine::print_stderr("\n");
   result.wall_s = elapsed();
   // A write that fails after the run stopped: the first failure leads (a numerical failure
   // stays the run's status and message; the failed write is added to it).
@@ -614,7 +685,7 @@ RunResult Simulation::run(const RunOptions& opt) {
 void Simulation::check_trace_file(const std::string& path) {
   // Checked before step 1, not after the run: a path that cannot be written would lose the trace.
   if (path.empty()) return;
-  namespace fs = std::filesystem;
+
   std::error_code ec;
   const bool was_there = fs::exists(path, ec);
   std::ofstream probe(path, std::ios::app);
@@ -626,7 +697,7 @@ void Simulation::check_trace_file(const std::string& path) {
 void Simulation::print_progress(const Clock& clock, double wall_s, double time0) const {
   const double rate = (clock.time - time0) / std::max(wall_s, 1e-9);
   const double eta = (clock.end_time - clock.time) / std::max(rate, 1e-12);
-  fmt::print(stderr, "\r  t = {:.4f} / {:.4f} s   step {}   {:.1f} steps/s   ETA {:02d}:{:02d}:{:02d}   ", clock.time,
+  engine::print_stderr("\r  t = {:.4f} / {:.4f} s   step {}   {:.1f} steps/s   ETA {:02d}:{:02d}:{:02d}   ", clock.time,
              clock.end_time, clock.step, static_cast<double>(clock.step - first_step_) / std::max(wall_s, 1e-9),
              static_cast<int>(eta / 3600), static_cast<int>(std::fmod(eta / 60, 60)), static_cast<int>(std::fmod(eta, 60)));
 }
@@ -635,7 +706,7 @@ void Simulation::write_summary(const std::string& path, const RunResult& r, doub
                                const std::vector<double>& particles) const {
   const auto& clock = resources_.get<Clock>();
   const auto& obs = resources_.get<Observables>();
-  const int threads = oneapi::tbb::this_task_arena::max_concurrency();
+  const int threads = worker_threads();
   JsonWriter j;
   j.field("scene", desc_.info.name).field("file", desc_.info.file).field("dimension", desc_.info.dimension);
   j.field("spacing_m", desc_.info.spacing).field("status", to_string(r.status));
@@ -693,6 +764,7 @@ void Simulation::write_summary(const std::string& path, const RunResult& r, doub
   const std::string s = j.finish();
   // Written beside it and renamed: summary.json is whole or absent, never a 0-byte file.
   const std::string tmp = path + ".tmp";
+  record_output(path), record_output(tmp);
   errno = 0;
   std::FILE* f = std::fopen(tmp.c_str(), "w");
   check_write(f != nullptr, tmp, "opening for writing");

@@ -67,6 +67,9 @@ struct ResumeOptions {
 
 class Simulation {
  public:
+  /// The last checkpoint of a run is taken this many of its largest steps before end_time,
+  /// before the steps fitted to end there (Clock::kStepsFittedToEnd).
+  static constexpr double kStepsBeforeEnd = 25;
   /// Loads a scene file; throws SceneError for any bad input.
   Simulation(const std::string& scene_file, const std::vector<std::string>& overrides, const SystemRegistry& registry,
              bool trace = false);
@@ -133,6 +136,7 @@ class Simulation {
   void check_every_read_resource_has_a_writer(const std::vector<AccessList>& accesses) const;
 
   std::string scene_text_;               ///< the scene file's text as loaded (checkpoints keep it)
+  std::string run_id_;                   ///< the run's id (engine/io/output_manifest.hpp): fresh in run(), or the checkpoint's
   std::vector<std::string> overrides_;   ///< the --set overrides it was loaded with
   bool force_ = false;
   std::vector<std::string> labels_;      ///< per system: its name, or observe/<type>[<observable>]

@@ -5,9 +5,12 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace engine {
@@ -69,6 +72,13 @@ std::shared_ptr<SceneConfig> SceneConfig::load(const std::string& file) {
   if (!found) scene_error("{}: scene file not found", file);
   if (std::filesystem::is_directory(file, ec))
     scene_error("{}: is a folder, not a scene file; give one .toml file in it ({}/<name>.toml)", file, file);
+  {
+    errno = 0;
+    std::ifstream probe(file);
+    if (!probe)
+      scene_error("{}: cannot be read ({}); give a readable .toml file", file,
+                  errno ? std::strerror(errno) : "cannot be opened");
+  }
   auto cfg = std::make_shared<SceneConfig>();
   cfg->file_ = file;
   try {
@@ -190,7 +200,13 @@ void SceneConfig::check_unknown_keys() const { check_table(root_, ""); }
 void SceneConfig::check_table(const toml::table& t, const std::string& path) const {
   static const std::map<std::string, KeyDoc> kNone;
   auto it = accepted_.find(path);
-  const auto& keys = it == accepted_.end() ? kNone : it->second;
+  std::map<std::string, KeyDoc> keys = it == accepted_.end() ? kNone : it->second;
+  // An element of an array of tables: only the keys read from this element (its type's).
+  if (const auto own = accepted_in_.find(&t); own != accepted_in_.end()) {
+    std::map<std::string, KeyDoc> mine;
+    for (const auto& k : own->second) mine.emplace(k, keys.count(k) ? keys.at(k) : KeyDoc{});
+    keys = std::move(mine);
+  }
   for (const auto& [k, v] : t) {
     const std::string key(k.str());
     if (!keys.count(key)) {
@@ -242,8 +258,16 @@ std::string with_bounds(const char* type, const Bounds& b) {
 }
 }  // namespace
 
+/// A TOML number as a double: an integer beyond 2^53 is rounded (toml++ refuses to convert it).
+double number_of(const toml::node& n) {
+  if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
+  if (const auto* f = n.as_floating_point()) return f->get();
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
 void ConfigTable::record(std::string_view key, std::string type, std::string_view doc, std::string fallback) {
   cfg_->accept(accept_path_, std::string(key), KeyDoc{std::move(type), std::string(doc), std::move(fallback)});
+  if (tbl_ && accept_path_.ends_with("[]")) cfg_->accept_in(tbl_, std::string(key));
 }
 
 std::optional<double> ConfigTable::optional_real(std::string_view key, Bounds b, std::string_view doc) {
@@ -251,7 +275,7 @@ std::optional<double> ConfigTable::optional_real(std::string_view key, Bounds b,
   const toml::node* n = node(key);
   if (!n) return std::nullopt;
   if (!n->is_number()) fail(key, fmt::format("is {}, expected {}", type_name(*n), b.describe()));
-  const double v = n->value<double>().value();
+  const double v = number_of(*n);
   if (!b.accepts(v)) fail(key, fmt::format("{} is out of range; accepted: {}", v, b.describe()));
   return v;
 }
@@ -318,10 +342,11 @@ std::vector<double> ConfigTable::get_real_list(std::string_view key, std::vector
   if (!n) return fallback;
   const auto* arr = n->as_array();
   if (!arr) fail(key, fmt::format("is {}, expected an array of numbers", type_name(*n)));
+  if (arr->empty()) fail(key, "is an empty array; give at least one number, or leave the key out");
   std::vector<double> out;
   for (const auto& e : *arr) {
     if (!e.is_number()) fail(key, fmt::format("has an element that is {}, expected numbers", type_name(e)));
-    const double v = e.value<double>().value();
+    const double v = number_of(e);
     if (!b.accepts(v)) fail(key, fmt::format("element {} is out of range; accepted: {}", v, b.describe()));
     out.push_back(v);
   }
@@ -335,10 +360,12 @@ std::vector<std::string> ConfigTable::get_string_list(std::string_view key, std:
   if (!n) return fallback;
   const auto* arr = n->as_array();
   if (!arr) fail(key, fmt::format("is {}, expected an array of strings", type_name(*n)));
+  if (arr->empty()) fail(key, "is an empty array; give at least one string, or leave the key out");
   std::vector<std::string> out;
   for (const auto& e : *arr) {
     if (!e.is_string()) fail(key, fmt::format("has an element that is {}, expected strings", type_name(e)));
     out.push_back(e.value<std::string>().value());
+    if (out.back().find_first_not_of(" \t") == std::string::npos) fail(key, "has an empty or blank string");
   }
   return out;
 }
@@ -392,13 +419,14 @@ std::vector<std::vector<double>> ConfigTable::get_rows(std::string_view key, std
   }
   const auto* arr = n->as_array();
   if (!arr) fail(key, fmt::format("is {}, expected an array of [{}] rows or a CSV file name", type_name(*n), header));
+  if (arr->empty()) fail(key, fmt::format("is an empty array; give rows of [{}], or leave the key out", header));
   for (std::size_t r = 0; r < arr->size(); ++r) {
     const auto* row_arr = (*arr)[r].as_array();
     if (!row_arr) fail(key, fmt::format("row {} is {}, expected an array [{}]", r, type_name((*arr)[r]), header));
     std::vector<double> row;
     for (const auto& e : *row_arr) {
       if (!e.is_number()) fail(key, fmt::format("row {} has an element that is {}, expected numbers", r, type_name(e)));
-      row.push_back(e.value<double>().value());
+      row.push_back(number_of(e));
     }
     check_row(row, fmt::format("row {} ", r));
     rows.push_back(std::move(row));
@@ -425,8 +453,13 @@ Vec3 ConfigTable::require_vector(std::string_view key, int dim, std::string_view
   for (int i = 0; i < dim; ++i) {
     const auto& e = (*arr)[as_size(i)];
     if (!e.is_number()) fail(key, fmt::format("element {} is {}, expected a number", i, type_name(e)));
-    v[i] = e.value<double>().value();
+    v[i] = number_of(e);
     if (!std::isfinite(v[i])) fail(key, "elements must be finite numbers");
+    // Lengths, velocities, accelerations of a laboratory or field scene: a thousand kilometres
+    // or per second is beyond any; past it the derived sizes and counts overflow.
+    if (std::abs(v[i]) > kLargestVectorElement)
+      fail(key, fmt::format("element {} = {:.4g} is out of range; accepted: numbers of magnitude at most {:.0e}", i, v[i],
+                            kLargestVectorElement));
   }
   return dim == 2 ? Vec3(v[0], 0.0, v[1]) : Vec3(v[0], v[1], v[2]);
 }
@@ -453,7 +486,7 @@ std::vector<ConfigTable> ConfigTable::tables(std::string_view key, std::string_v
 }
 
 const std::string& checked_name(ConfigTable& t, std::string_view key, const std::string& name) {
-  if (name.empty()) t.fail(key, "must not be empty");
+  if (name.find_first_not_of(" \t") == std::string::npos) t.fail(key, "must not be empty or blank");
   for (const char c : name)
     if (c == ',' || c == '"' || static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
       t.fail(key, fmt::format("'{}' has a character a CSV header cannot hold (a comma, a quote or a control character); "

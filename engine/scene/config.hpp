@@ -67,6 +67,10 @@ class SceneConfig {
   void set_memory_limit(double bytes) { memory_limit_ = bytes; }
   double memory_limit() const { return memory_limit_; }
   void accept(const std::string& table_path, const std::string& key, KeyDoc doc);
+  /// The keys read from one element of an array of tables (one [[observable]]): each element
+  /// is checked against its own keys, not the union over the elements (a probe's table may
+  /// not hold a profile's keys).
+  void accept_in(const toml::table* element, const std::string& key) { accepted_in_[element].insert(key); }
   const std::map<std::string, std::map<std::string, KeyDoc>>& accepted() const { return accepted_; }
   std::string where(const toml::node* n) const;  ///< "file:line"
   /// The text of a file the scene names (a CSV table), by the path as written there, relative to
@@ -84,8 +88,13 @@ class SceneConfig {
   double memory_limit_ = 0.0;
   toml::table root_;
   std::map<std::string, std::map<std::string, KeyDoc>> accepted_;
+  std::map<const toml::table*, std::set<std::string>> accepted_in_;
   std::map<std::string, std::string> attachments_;
 };
+
+/// The largest magnitude an element of a vector key may have (a coordinate [m], a velocity
+/// [m/s], an acceleration [m/s^2]).
+inline constexpr double kLargestVectorElement = 1e6;
 
 /// A view of one table of the scene (the root, `[time]`, one `[[fluid_block]]`, ...).
 class ConfigTable {

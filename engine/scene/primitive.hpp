@@ -51,6 +51,7 @@ struct SceneLayout {
     std::string label;
     Vec3 min, max;
     bool open_top = true;
+    double wall_thickness = 0.0;  ///< the boundary layers around it [m] (none above an open top)
   };
   std::vector<Interior> interiors;
   /// A region no fluid particle may start in and no later solid may overlap (a solid box, a

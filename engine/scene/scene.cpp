@@ -80,6 +80,7 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root,
   root.get_int("format", 1, Bounds::closed(1, 1), "scene format version (1)");
   info.name = root.get_string("name", std::filesystem::path(cfg->file()).stem().string(),
                               "scene name (default: file name without .toml)");
+  checked_name(root, "name", info.name);
   info.dimension = static_cast<int>(root.get_int("dimension", 3, Bounds::closed(2, 3),
                                                  "2 (x along, z up; y = 0) or 3 (x along, y across, z up)"));
   const int dim = info.dimension;
@@ -88,12 +89,19 @@ SceneDescription read_scene(std::shared_ptr<SceneConfig> cfg, ConfigTable& root,
   info.gravity = root.get_vector("gravity", dim, Vec3(0, 0, -9.81),  // z is up in 2D too (x, z)
                                  "gravitational acceleration [m/s^2] (default 9.81 m/s^2 downwards)");
   d.solver = root.get_string("solver", "mps", "the pipeline that picks the systems (floe check lists them)");
-  d.systems = root.get_string_list("systems", {}, "explicit system list, replacing the solver's pipeline");
+  d.systems = root.get_string_list("systems", {}, "explicit system list, replacing the solver's pipeline");  // [] refused
 
   auto domain = root.table("domain", "the box every particle must stay in, for the whole run");
   info.domain_min = domain.require_vector("min", dim, "lower corner [m]");
   info.domain_max = domain.require_vector("max", dim, "upper corner [m]");
   check_box(domain, info.domain_min, info.domain_max, dim);
+  for (int a = 0; a < 3; ++a) {
+    if (dim == 2 && a == 1) continue;
+    const double extent = info.domain_max[a] - info.domain_min[a];
+    if (!(info.spacing < extent))
+      root.fail("spacing", fmt::format("l0 = {:.4g} m is not smaller than the domain ({:.4g} m along {}); accepted: a spacing "
+                                       "below the domain's size", info.spacing, extent, "xyz"[a]));
+  }
 
   // The geometry: every registered primitive reads its own tables, in registration order.
   for (const auto& e : registry.primitives()) {

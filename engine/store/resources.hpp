@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <any>
+#include <cmath>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -25,6 +26,17 @@ struct Clock {
   double time = 0.0;    ///< simulated time at the start of the step [s]
   double dt = 0.0;      ///< time step of the current step [s]; written by a time-step system
   double end_time = 0.0;
+  /// The step `chosen` by a time-step system, fitted so that the run ends at end_time exactly:
+  /// once at most kStepsFittedToEnd steps are left, the time left is shared equally among as
+  /// many steps as it needs. A step shrinks once, by at most 1/kStepsFittedToEnd, and never to a
+  /// sliver: the MPS pressure (a source over dt^2) would jump at a cut-short last step.
+  static constexpr double kStepsFittedToEnd = 20;
+  double fitted_to_end(double chosen) const {
+    const double left = end_time - time;
+    if (!(left > 0.0) || !(chosen > 0.0)) return chosen;
+    const double steps = std::ceil(left / chosen * (1.0 - 1e-12));
+    return steps <= kStepsFittedToEnd ? left / std::max(steps, 1.0) : chosen;
+  }
   void save(StateSection& out) const {
     out.put("step", step), out.put("time", time), out.put("dt", dt), out.put("end_time", end_time);
   }

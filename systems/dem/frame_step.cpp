@@ -21,6 +21,15 @@ FrameStep::FrameStep(engine::SystemArgs& a) : l0_(a.scene.spacing) {
     time.fail("dt", fmt::format("{:.4g} s over end_time = {} s needs at least {:.3g} outer steps; accepted: at most {:.0g} "
                                 "(a larger dt, a shorter end_time, or --force to run anyway)",
                                 dt_max_, a.description.end_time, a.description.end_time / dt_max_, kMostSteps));
+  // Gravity alone must not carry a body further than body_courant l0 in one outer step: the
+  // step adapts to the fastest body, so a stronger pull shrinks it without end (a run that
+  // never finishes).
+  const double g = a.scene.gravity.norm();
+  if (!(g * dt_max_ * dt_max_ <= courant_ * l0_))
+    a.root.fail("gravity", fmt::format("|g| = {:.4g} m/s^2 moves a body {:.3g} l0 in one outer step of {:.4g} s, more than "
+                                       "[time] body_courant = {} l0; accepted: |g| <= body_courant l0 / dt^2 = {:.4g} m/s^2 "
+                                       "(or a smaller [time] dt)",
+                                       g, g * dt_max_ * dt_max_ / l0_, dt_max_, courant_, courant_ * l0_ / (dt_max_ * dt_max_)));
 }
 
 std::string FrameStep::describe() const {
@@ -45,7 +54,8 @@ void FrameStep::run(engine::StepContext& ctx) {
   for (std::size_t b = 0; b < bodies.size(); ++b)
     if (bodies[b].motion == engine::BodyMotion::Free)
       fastest = std::max(fastest, bodies[b].velocity.norm() + bodies[b].angular_velocity.norm() * radius_[b]);
-  ctx.resource_mut<engine::Clock>().dt = fastest > 0 ? std::min(dt_max_, courant_ * l0_ / fastest) : dt_max_;
+  auto& clock = ctx.resource_mut<engine::Clock>();
+  clock.dt = clock.fitted_to_end(fastest > 0 ? std::min(dt_max_, courant_ * l0_ / fastest) : dt_max_);
   ctx.report("max_body_speed", fastest, engine::OverRanks::Same);  // bodies are on every rank
 }
 

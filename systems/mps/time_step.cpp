@@ -33,11 +33,19 @@ TimeStep::TimeStep(engine::SystemArgs& a) : l0_(a.scene.spacing), scene_(a.scene
   // of a few microseconds per particle-step, 1e8 steps of even 1000 particles take days).
   constexpr double kMostSteps = 1e8;
   if (!(a.description.end_time / dt0 <= kMostSteps) && !a.root.scene().force())
-    a.root.fail("end_time", fmt::format("{} s at a step of at most {:.4g} s (the CFL step C_r l0 / u_max, Eq. 32{}) needs at least "
-                                        "{:.3g} steps; accepted: at most {:.0g} steps: shorten end_time, or raise spacing or "
-                                        "[time] max_velocity (or --force to run anyway)",
-                                        a.description.end_time, dt0, fixed_dt_ > 0 ? ", or the fixed dt" : "",
-                                        a.description.end_time / dt0, kMostSteps));
+  {
+    // Name the limit that sets the step: the fixed dt, the viscous step or the CFL step.
+    const bool viscous = fixed_dt_ <= 0 && viscous_limit_ < courant_ * l0_ / u_ref_;
+    const std::string limit =
+        fixed_dt_ > 0 ? "the fixed [time] dt"
+        : viscous     ? fmt::format("the viscous step 0.1 l0^2 / nu with [fluid] viscosity nu = {:.4g} m^2/s", fluid.viscosity)
+                      : std::string("the CFL step C_r l0 / u_max, Eq. 32");
+    const std::string remedy = viscous ? "lower [fluid] viscosity, raise spacing or shorten end_time"
+                                       : "shorten end_time, or raise spacing or [time] max_velocity";
+    a.root.fail("end_time", fmt::format("{} s at a step of at most {:.4g} s ({}) needs at least {:.3g} steps; accepted: at most "
+                                        "{:.0g} steps: {} (or --force to run anyway)",
+                                        a.description.end_time, dt0, limit, a.description.end_time / dt0, kMostSteps, remedy));
+  }
   const double g = a.scene.gravity.norm();
   if (!(g * dt0 * dt0 <= courant_ * l0_))
     a.root.fail("gravity", fmt::format("|g| = {:.4g} m/s^2 moves a particle {:.3g} l0 in one step of {:.4g} s, more than the CFL "
@@ -74,7 +82,8 @@ void TimeStep::run(engine::StepContext& ctx) {
   } else {
     dt = std::min(courant_ * l0_ / std::max(u_ref_, vmax), viscous_limit_);
   }
-  ctx.resource_mut<engine::Clock>().dt = dt;
+  auto& clock = ctx.resource_mut<engine::Clock>();
+  clock.dt = clock.fitted_to_end(dt);  // the last step ends at end_time
   ctx.report("max_speed", vmax, engine::OverRanks::Same);  // reduced over the ranks above
   ctx.report("courant", vmax * dt / l0_, engine::OverRanks::Same);
 }

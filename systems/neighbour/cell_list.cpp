@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: MIT
+#include "engine/core/print.hpp"
 #include "systems/neighbour/cell_list.hpp"
 
 #include "engine/core/error.hpp"
@@ -168,7 +169,7 @@ bool CellList::park_escaped(engine::StepContext& ctx) {
                  p.y(), p.z(), spots_.size());
       parked_.emplace_back(id[si], spot);
       if (parked_.size() <= 5)
-        fmt::print(stderr, "floe: t = {:.4f} s: fluid particle {} left the domain at ({:.4g}, {:.4g}, {:.4g}) m; parked{}\n",
+        engine::print_stderr("floe: t = {:.4f} s: fluid particle {} left the domain at ({:.4g}, {:.4g}, {:.4g}) m; parked{}\n",
                    ctx.clock().time, id[si], p.x(), p.y(), p.z(), parked_.size() == 5 ? " (further ones: fluid_parked)" : "");
     }
     pos[si] = spots_[spot];
@@ -212,7 +213,7 @@ void CellList::park_escaped_on_ranks(engine::StepContext& ctx) {
       ctx.fail("fluid particle {} left the domain and all {} parking spots are taken", pid, spots_.size());
     parked_.emplace_back(pid, parked_.size());
     if (parked_.size() <= 5 && ctx.rank() == 0)
-      fmt::print(stderr, "floe: t = {:.4f} s: fluid particle {} left the domain; parked{}\n", ctx.clock().time, pid,
+      engine::print_stderr("floe: t = {:.4f} s: fluid particle {} left the domain; parked{}\n", ctx.clock().time, pid,
                  parked_.size() == 5 ? " (further ones: fluid_parked)" : "");
   }
   if (!any_out) return;

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: MIT
+#include "engine/core/print.hpp"
 #include "systems/observe/surface_profile.hpp"
 
 #include "engine/scene/scene.hpp"
@@ -27,7 +28,7 @@ SurfaceProfile::SurfaceProfile(engine::SystemArgs& a) : l0_(a.scene.spacing), ra
   for (double t : times_)
     if (t > a.description.end_time + 1e-12) late.push_back(t);
   if (!late.empty())
-    fmt::print(stderr, "floe: note: {}: [{}] times: {} s after end_time = {} s: {} profile(s) will not be written\n",
+    engine::print_stderr("floe: note: {}: [{}] times: {} s after end_time = {} s: {} profile(s) will not be written\n",
                a.params.scene().file(), a.params.path(), fmt::join(late, ", "), a.description.end_time, late.size());
   const auto& tanks = scene::tanks(a.description);
   const double x0 = tanks.empty() ? 0.0 : tanks.front().min.x(), x1 = tanks.empty() ? 0.0 : tanks.front().max.x();

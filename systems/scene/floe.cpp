@@ -34,6 +34,9 @@ void Floes::read(ConfigTable& root, engine::SceneDescription& d, const engine::S
     f.density = density.value_or(0.0), f.mass = mass.value_or(0.0);
     f.material = t.require_string("material", "name of its [material.<name>] table");
     f.velocity = t.get_vector("velocity", dim, Vec3::Zero(), "initial velocity of the centre of mass [m/s]");
+    if (f.velocity.norm() > kFastestStart)
+      t.fail("velocity", fmt::format("|u| = {:.4g} m/s; accepted: at most {} m/s (an initial velocity of a floe)", f.velocity.norm(),
+                                     kFastestStart));
     f.angular_velocity = t.get_vector("angular_velocity", 3, Vec3::Zero(), "initial angular velocity [rad/s]");
     if (dim == 2 && (f.angular_velocity.x() != 0.0 || f.angular_velocity.z() != 0.0))
       t.fail("angular_velocity", "a 2D floe can only turn about y: give [0, w, 0]");

@@ -13,6 +13,9 @@ void FluidBlocks::read(engine::ConfigTable& root, engine::SceneDescription& d, c
     b.min = t.require_vector("min", dim, "lower corner [m]");
     b.max = t.require_vector("max", dim, "upper corner [m]");
     b.velocity = t.get_vector("velocity", dim, Vec3::Zero(), "initial velocity [m/s] (default 0)");
+    if (b.velocity.norm() > kFastestStart)
+      t.fail("velocity", fmt::format("|u| = {:.4g} m/s; accepted: at most {} m/s (an initial velocity of the fluid)",
+                                     b.velocity.norm(), kFastestStart));
     check_box(t, b.min, b.max, dim);
     for (const auto& o : blocks)
       if (boxes_overlap(b.min, b.max, o.min, o.max, dim)) t.fail("min", "this fluid block overlaps an earlier one");
@@ -35,7 +38,12 @@ void FluidBlocks::build(engine::SceneLayout& layout) {
     const FluidBlock& f = blocks[fi];
     const auto n = lattice_counts(tables[fi], "max", f.max - f.min, l0, dim);
     for (const auto& k : layout.interiors) {
-      if (!boxes_overlap(f.min, f.max, k.min, k.max, dim)) continue;
+      // The tank with its wall layers: a block in them (beside, under the bed) would lay fluid
+      // on wall particles, and the run would stop at step 1 without naming why.
+      const Vec3 pad = Vec3::Constant(k.wall_thickness);
+      Vec3 outer_max = k.max + pad;
+      if (k.open_top) outer_max.z() = k.max.z();
+      if (!boxes_overlap(f.min, f.max, k.min - pad, outer_max, dim)) continue;
       constexpr double eps = 1e-9;
       bool inside = f.min.x() >= k.min.x() - eps && f.max.x() <= k.max.x() + eps && f.min.z() >= k.min.z() - eps &&
                     (k.open_top || f.max.z() <= k.max.z() + eps);

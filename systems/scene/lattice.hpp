@@ -46,6 +46,10 @@ inline bool on_lattice_surface(long i, long j, long m, const std::array<long, 3>
   return i == 0 || i == n[0] - 1 || m == 0 || m == n[2] - 1 || (dim == 3 && (j == 0 || j == n[1] - 1));
 }
 
+/// The fastest initial velocity a fluid block or a floe may be given [m/s]: ten times a dam
+/// break's front from a 100 m column, and below what makes the first step's CFL step vanish.
+inline constexpr double kFastestStart = 1e3;
+
 /// Fails at `max` unless max > min in every coordinate (y ignored in 2D).
 inline void check_box(engine::ConfigTable& t, const Vec3& lo, const Vec3& hi, int dim) {
   for (int a = 0; a < 3; ++a) {

@@ -67,7 +67,7 @@ void Tanks::build(engine::SceneLayout& layout) {
           layout.solid.push_back(
               {r, Vec3::Zero(), layer <= k.wall_layers ? ParticleKind::Wall : ParticleKind::Dummy, k.body});
         }
-    layout.interiors.push_back({k.label, k.min, k.max, k.open_top});
+    layout.interiors.push_back({k.label, k.min, k.max, k.open_top, static_cast<double>(L) * l0});
   }
 }
 

@@ -356,16 +356,14 @@ TEST_CASE("Checkpoint.a_damaged_checkpoint_or_one_of_another_version_is_refused_
     CHECK(r.output.find("damaged") != std::string::npos);
   }
   SUBCASE("another floe version") {
-    const hid_t f = H5Fopen(ck.string().c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-    REQUIRE(f >= 0);
-    H5Adelete(f, "floe_version");
-    const std::string other = "0.0.1";
-    const hid_t str = H5Tcopy(H5T_C_S1);
-    H5Tset_size(str, other.size() + 1);
-    const hid_t space = H5Screate(H5S_SCALAR);
-    const hid_t attr = H5Acreate2(f, "floe_version", str, space, H5P_DEFAULT, H5P_DEFAULT);
-    H5Awrite(attr, str, other.c_str());
-    H5Aclose(attr), H5Sclose(space), H5Tclose(str), H5Fclose(f);
+    // The version in floe's header (the checkpoint's first 512 bytes), as another version wrote it.
+    std::string bytes = read(ck);
+    const std::string mine = std::string("floe_version ") + engine::floe_version() + "\n";
+    const auto at = bytes.find(mine);
+    REQUIRE(at != std::string::npos);
+    REQUIRE(at < 512);
+    bytes.replace(at, mine.size(), "floe_version 0.0.1\n");
+    std::ofstream(ck, std::ios::binary | std::ios::trunc) << bytes;
     const auto r = run_floe("resume " + dir + " --end-time 0.1 --quiet");
     CAPTURE(r.output);
     CHECK(r.exit_code == 2);

@@ -87,8 +87,10 @@ TEST_CASE("RunOutput.an_earlier_run_is_refused_unless_overwrite_which_removes_it
   const std::string scene = write_temp("again.toml", kScene);
   const std::string dir = fresh_dir("again_out");
   REQUIRE(run_floe("run " + scene + " --quiet --out " + dir).exit_code == 0);
-  std::ofstream(fs::path(dir) / "profile_9.99.csv") << "x,z\n";  // as an earlier scene's observer left it
+  std::ofstream(fs::path(dir) / "profile_9.99.csv") << "x,z\n";  // as an earlier scene's observer left it,
+  std::ofstream(fs::path(dir) / ".floe.files", std::ios::app) << "file profile_9.99.csv\n";  // listed by that run
   std::ofstream(fs::path(dir) / "snapshots.h5.rebuild.tmp") << "x";  // as a resume killed while rebuilding left it
+  std::ofstream(fs::path(dir) / ".floe.files", std::ios::app) << "file snapshots.h5.rebuild.tmp\n";
   std::ofstream(fs::path(dir) / "notes.txt") << "mine\n";
   const auto before = read(fs::path(dir) / "summary.json");
   auto r = run_floe("run " + scene + " --quiet --out " + dir);

@@ -380,7 +380,8 @@ TEST_CASE("SceneErrors.spacing_too_fine_for_memory_and_endless_outputs") {
 // "cannot create std::vector larger than max_size()" from the PPE's grid), and --set texts that
 // were half read: a dot with no key part, a second assignment after a newline.
 TEST_CASE("SceneErrors.gravity_beyond_the_cfl_distance_and_malformed_set") {
-  expect_input_error("gravity_huge.toml", kGood, "gravity: |g| = 1e+30 m/s^2 moves a particle", "--set 'gravity=[0.0,-1e30]'");
+  expect_input_error("gravity_huge.toml", kGood, "gravity: |g| = 1e+05 m/s^2 moves a particle", "--set 'gravity=[0.0,-1e5]'");
+  expect_input_error("gravity_huger.toml", kGood, "gravity: element 1 = -1e+30 is out of range", "--set 'gravity=[0.0,-1e30]'");
   const std::string path = write_temp("set_text.toml", kGood);
   auto r = run_floe("check " + path + " --set spacing.=0.005");
   CHECK(r.exit_code == 2);

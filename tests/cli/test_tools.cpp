@@ -39,6 +39,7 @@ TEST_CASE("Tools.paper_report_writes_the_plots_and_the_table_against_the_paper")
   const std::string out = floe_test::write_temp("paper_report", "") + "_run";
   const auto r = floe_test::run_floe("run " + std::string(FLOE_SOURCE_DIR) +
                                      "/scenes/paper_case1_2d.toml --set spacing=0.006 --set end_time=0.5 --set output.snapshot_every=0.25 --out " + out);
+  CAPTURE(r.output);
   REQUIRE(r.exit_code == 0);
   const std::string text = run_tool("paper_report.py " + out + " --frames 2");
   CAPTURE(text);

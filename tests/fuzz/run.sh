@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Fuzzes the scene loader and the --set parser (libFuzzer + ASan + UBSan, clang):
+# Fuzzes the scene loader and the --set parser, then the resume path (libFuzzer + ASan + UBSan,
+# clang), each for SECONDS:
 #   tests/fuzz/run.sh [SECONDS] [more libFuzzer flags, e.g. -jobs=2 -workers=2]
 # Seeds: every shipped scene (scenes/**.toml, copied at each run so the corpus never drifts)
 # and the inputs in tests/fuzz/corpus/ (--set examples and every input that once failed).
@@ -12,7 +13,7 @@ shift || true
 build=${FLOE_FUZZ_BUILD:-build-fuzz}
 cmake -S . -B "$build" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug -DFLOE_FUZZ=ON \
   -DFLOE_BUILD_TESTS=OFF -DFLOE_BUILD_BENCH=OFF > "$build.configure.log"
-cmake --build "$build" -j"$(nproc)" --target fuzz_scene
+cmake --build "$build" -j"$(nproc)" --target fuzz_scene fuzz_resume
 work="$build/fuzz"
 rm -rf "$work/seeds"
 mkdir -p "$work/corpus" "$work/seeds" "$work/findings"
@@ -23,3 +24,11 @@ ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stac
   "$build/tests/fuzz/fuzz_scene" "$work/corpus" "$work/seeds" tests/fuzz/corpus \
   -dict=tests/fuzz/toml.dict -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
   -artifact_prefix="$work/findings/" -print_final_stats=1 "$@"
+
+# The resume path: seeds in tests/fuzz/corpus_resume/ (the first byte picks the file replaced,
+# fuzz_resume.cpp); each input resumes a damaged copy of a small run.
+mkdir -p "$work/corpus_resume"
+ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  "$build/tests/fuzz/fuzz_resume" "$work/corpus_resume" tests/fuzz/corpus_resume \
+  -max_total_time="$seconds" -timeout=30 -rss_limit_mb=2048 -max_len=65536 \
+  -artifact_prefix="$work/findings/resume-" -print_final_stats=1 "$@"

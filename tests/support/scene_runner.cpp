@@ -5,6 +5,7 @@
 #include "systems/register_builtin.hpp"
 
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -70,7 +71,11 @@ Command run_floe(const std::string& args) {
 
 std::string write_temp(const std::string& filename, const std::string& text) {
   static const std::filesystem::path dir = [] {
-    auto d = std::filesystem::temp_directory_path() / ("floe_test_" + std::to_string(::getpid()));
+    // The pid and the clock: a folder a test process of an earlier run left (a pid reused on
+    // another day) is never mistaken for this one's.
+    auto d = std::filesystem::temp_directory_path() /
+             ("floe_test_" + std::to_string(::getpid()) + "_" +
+              std::to_string(std::chrono::system_clock::now().time_since_epoch().count() % 1000000007));
     std::filesystem::create_directories(d);
     return d;
   }();

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: MIT
+#include "engine/core/print.hpp"
 #include "tools/floe/decompose.hpp"
 
 #include "engine/core/error.hpp"
@@ -49,12 +50,12 @@ int run_decompose(engine::Simulation& sim, const DecomposeOptions& o) {
   mine[2 * kinds] = exchange.stats().halo_neighbours;
   MPI_Gather(mine.data(), per_rank, MPI_DOUBLE, all.data(), per_rank, MPI_DOUBLE, 0, MPI_COMM_WORLD);
   if (rank != 0) return 0;
-  fmt::print("slabs along {} over [{:.4g}, {:.4g}] m, halo width {:.4g} m, {} ranks; a particle is {} bytes with all its columns\n",
+  engine::print_stdout("slabs along {} over [{:.4g}, {:.4g}] m, halo width {:.4g} m, {} ranks; a particle is {} bytes with all its columns\n",
              "xyz"[o.axis], lo, hi, width, ranks, exchange.stats().record_bytes);
   std::string head = "rank  from [m]   to [m]";
   for (std::size_t k = 0; k < kinds; ++k) head += fmt::format(" {:>11}", store.kind_name(k));
   head += "      owned     ghosts  ghosts/owned  neighbours";
-  fmt::print("{}\n", head);
+  engine::print_stdout("{}\n", head);
   double total_owned = 0, total_ghosts = 0, total_weight = 0, max_weight = 0;
   for (int r = 0; r < ranks; ++r) {
     const auto* row = all.data() + r * per_rank;
@@ -66,13 +67,13 @@ int run_decompose(engine::Simulation& sim, const DecomposeOptions& o) {
       ghosts += row[kinds + k];
     }
     line += fmt::format(" {:>10} {:>10} {:>13.3f} {:>11}", owned, ghosts, owned > 0 ? ghosts / owned : 0.0, row[2 * kinds]);
-    fmt::print("{}\n", line);
+    engine::print_stdout("{}\n", line);
     total_owned += owned;
     total_ghosts += ghosts;
     total_weight += row[2 * kinds + 1];
     max_weight = std::max(max_weight, row[2 * kinds + 1]);
   }
-  fmt::print("total {} particles, {} ghosts ({:.3f} a particle); weight imbalance max/mean {:.3f}; a refresh of position "
+  engine::print_stdout("total {} particles, {} ghosts ({:.3f} a particle); weight imbalance max/mean {:.3f}; a refresh of position "
              "and velocity sends {:.3g} MB in all\n",
              total_owned, total_ghosts, total_ghosts / total_owned, max_weight / (total_weight / ranks),
              total_ghosts * 48.0 / 1e6);

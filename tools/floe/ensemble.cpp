@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: MIT
+#include "engine/core/print.hpp"
 #include "tools/floe/ensemble.hpp"
 
 #include "engine/ensemble/statistics.hpp"
@@ -11,6 +12,8 @@
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <cstdlib>
 
 #include <algorithm>
 #include <csignal>
@@ -56,11 +59,29 @@ void write_text(const std::string& path, const std::string& text) {
   if (ec) throw engine::WriteError(path, fmt::format("cannot replace ({})", ec.message()));
 }
 
-std::string self_exe() {
+/// The floe executable the members run: /proc/self/exe, else the path it was started by (argv[0],
+/// looked up in PATH when it holds no '/').
+std::string self_exe(const std::string& argv0) {
   char buf[4096];
   const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
-  if (n <= 0) throw std::runtime_error("cannot find the floe executable (/proc/self/exe)");
-  return std::string(buf, engine::as_size(n));
+  if (n > 0) return std::string(buf, engine::as_size(n));
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  auto runnable = [](const fs::path& p) { return ::access(p.c_str(), X_OK) == 0 && !fs::is_directory(p); };
+  if (argv0.find('/') != std::string::npos) {
+    if (runnable(argv0)) return fs::absolute(argv0, ec).string();
+  } else if (const char* path = std::getenv("PATH")) {
+    const std::string dirs = path;
+    for (std::size_t at = 0; at <= dirs.size();) {
+      const auto end = std::min(dirs.find(':', at), dirs.size());
+      const fs::path candidate = fs::path(dirs.substr(at, end - at)) / argv0;
+      if (end > at && runnable(candidate)) return candidate.string();
+      at = end + 1;
+    }
+  }
+  throw engine::EnvironmentError(fmt::format("cannot find the floe executable to run the members with: /proc/self/exe cannot "
+                                             "be read (is /proc mounted?) and '{}' is not a runnable file; start floe by its "
+                                             "path, e.g. build/floe", argv0));
 }
 
 struct Member {
@@ -161,7 +182,7 @@ int run_ensemble(const EnsembleOptions& opt, const engine::SystemRegistry& regis
   }
   const auto corners = engine::bound_corners(spec);
   if (!opt.quiet)
-    fmt::print("floe ensemble: {} members of {}, seed {}; checking {} scenes at the ends of the bounds and {} members' scenes\n",
+    engine::print_stdout("floe ensemble: {} members of {}, seed {}; checking {} scenes at the ends of the bounds and {} members' scenes\n",
                members, opt.scene, seed, corners.size(), members);
   auto build = [&](const std::vector<std::string>& extra, const std::string& what) {
     std::vector<std::string> o = opt.overrides;
@@ -176,22 +197,27 @@ int run_ensemble(const EnsembleOptions& opt, const engine::SystemRegistry& regis
   for (const auto& m : list) build(m.overrides, fmt::format("member {}", m.index));
   if (opt.dry_run) {
     for (const auto& m : list) {
-      fmt::print("member {:3}:", m.index);
-      for (const auto& o : m.overrides) fmt::print(" --set '{}'", o);
-      fmt::print("\n");
+      engine::print_stdout("member {:3}:", m.index);
+      for (const auto& o : m.overrides) engine::print_stdout(" --set '{}'", o);
+      engine::print_stdout("\n");
     }
-    fmt::print("bounds proven; nothing run (--dry-run)\n");
+    engine::print_stdout("bounds proven; nothing run (--dry-run)\n");
     return 0;
   }
 
   std::error_code ec;
+  // A run's folder is not an ensemble's: its files would sit among the members' folders.
+  for (const char* mark : {".floe.files", "summary.json", "diagnostics.csv", "checkpoint.h5"})
+    if (std::filesystem::exists(std::filesystem::path(opt.out_dir) / mark, ec))
+      throw engine::SceneError(fmt::format("--out {}: holds a run of floe ({}); an ensemble writes a folder of member runs "
+                                           "and its tables: give another folder", opt.out_dir, mark));
   std::filesystem::create_directories(opt.out_dir, ec);
   if (ec) throw engine::SceneError(fmt::format("--out {}: cannot create the folder ({})", opt.out_dir, ec.message()));
 
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int jobs = std::min(static_cast<int>(kMostJobs), opt.jobs > 0 ? opt.jobs : std::max(1, cores / 2));
   const int threads = std::max(1, cores / jobs);
-  const std::string exe = self_exe();
+  const std::string exe = self_exe(opt.argv0);
   std::map<pid_t, std::size_t> running;
   std::size_t next = 0, done = 0;
   auto finish = [&](pid_t pid, int ws) {
@@ -202,7 +228,7 @@ int run_ensemble(const EnsembleOptions& opt, const engine::SystemRegistry& regis
     m.status = status_of(ws);
     if (m.status == "done") write_text(m.dir + "/member.json", m.plan);
     ++done;
-    if (!opt.quiet) fmt::print("member {:3} {} ({}/{})\n", m.index, m.status, done, list.size());
+    if (!opt.quiet) engine::print_stdout("member {:3} {} ({}/{})\n", m.index, m.status, done, list.size());
     std::fflush(stdout);
   };
   while (next < list.size() || !running.empty()) {
@@ -212,7 +238,7 @@ int run_ensemble(const EnsembleOptions& opt, const engine::SystemRegistry& regis
       if (read_text(m.dir + "/member.json") == m.plan && engine::read_run_summary(m.dir + "/summary.json").status == "done") {
         m.status = "done";
         ++done;
-        if (!opt.quiet) fmt::print("member {:3} kept from an earlier run ({}/{})\n", m.index, done, list.size());
+        if (!opt.quiet) engine::print_stdout("member {:3} kept from an earlier run ({}/{})\n", m.index, done, list.size());
         continue;
       }
       // A member stopped part-way (Ctrl-C, a kill) with the same values goes on from its
@@ -221,7 +247,7 @@ int run_ensemble(const EnsembleOptions& opt, const engine::SystemRegistry& regis
       const bool resume = read_text(plan_file) == m.plan && std::filesystem::exists(m.dir + "/checkpoint.h5");
       std::filesystem::remove(m.dir + "/member.json", ec);
       if (!resume) write_text(plan_file, m.plan);
-      if (!opt.quiet && resume) fmt::print("member {:3} resumed from its checkpoint\n", m.index);
+      if (!opt.quiet && resume) engine::print_stdout("member {:3} resumed from its checkpoint\n", m.index);
       m.pid = spawn_member(exe, m, opt, threads, resume);
       for (auto& c : g_children)
         if (c == 0) {
@@ -305,7 +331,7 @@ int run_ensemble(const EnsembleOptions& opt, const engine::SystemRegistry& regis
   j.close();
   write_text(opt.out_dir + "/ensemble.json", j.finish());
   if (!opt.quiet)
-    fmt::print("{} of {} members done; {}/ensemble.csv and ensemble.json\n", finished, list.size(), opt.out_dir);
+    engine::print_stdout("{} of {} members done; {}/ensemble.csv and ensemble.json\n", finished, list.size(), opt.out_dir);
   if (g_stop) return 130;
   return finished == list.size() ? 0 : 1;
 }

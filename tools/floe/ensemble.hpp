@@ -32,6 +32,7 @@ struct EnsembleOptions {
   std::vector<std::string> only;  ///< --only: vary these keys alone (a one-at-a-time sensitivity)
   bool dry_run = false;           ///< prove the bounds and print the members' --set lists; run nothing
   bool quiet = false;
+  std::string argv0;  ///< how floe was started: finds the executable where /proc cannot
 };
 
 /// Returns the process exit code: 0 every member done, 1 a member failed (numerically or a

@@ -3,6 +3,8 @@
 /// Exit codes: 0 done, 1 numerical failure or failed write, 2 input error (scene, key, value,
 /// file, an output folder that cannot be used, a checkpoint that cannot be resumed), 130
 /// interrupted.
+#include "engine/core/print.hpp"
+#include "engine/io/write_check.hpp"
 #include "engine/run/simulation.hpp"
 #include "systems/register_builtin.hpp"
 #include "systems/scene/floe_shape.hpp"
@@ -19,6 +21,7 @@
 #include <fmt/format.h>
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/info.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <csignal>
@@ -66,25 +69,32 @@ void rerun_with_huge_pages(char** argv) {
 /// This process's rank in a run on several (MPI build); input errors, which every rank finds
 /// alike, are printed by rank 0 only.
 int g_rank = 0;
+/// A write failed: an HDF5 file whose flush failed (a full disk) cannot be closed, and HDF5's
+/// shutdown at exit would crash on it; main then ends the process without that shutdown.
+bool g_write_failed = false;
 
 template <class Body>
 int exit_code_of(Body&& body) {
   try {
     return body();
   } catch (const engine::SceneError& e) {
-    if (g_rank == 0) fmt::print(stderr, "floe: input error: {}\n", e.what());
+    if (g_rank == 0) engine::print_stderr("floe: input error: {}\n", e.what());
     return 2;
   } catch (const engine::CheckpointError& e) {
-    if (g_rank == 0) fmt::print(stderr, "floe: cannot resume: {}\n", e.what());
+    if (g_rank == 0) engine::print_stderr("floe: cannot resume: {}\n", e.what());
+    return 2;
+  } catch (const engine::EnvironmentError& e) {
+    if (g_rank == 0) engine::print_stderr("floe: environment error: {}\n", e.what());
     return 2;
   } catch (const engine::NumericalError& e) {
-    fmt::print(stderr, "floe: numerical failure: {}\n", e.what());
+    engine::print_stderr("floe: numerical failure: {}\n", e.what());
     return 1;
   } catch (const engine::WriteError& e) {
-    fmt::print(stderr, "floe: write failed: {}\n", e.what());
+    engine::print_stderr("floe: write failed: {}\n", e.what());
+    g_write_failed = true;
     return 1;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "floe: error: {}\n", e.what());
+    engine::print_stderr("floe: error: {}\n", e.what());
     return 1;
   }
 }
@@ -98,7 +108,7 @@ struct MpiSession {
     int provided = 0;
     MPI_Init_thread(&argc, &argv, MPI_THREAD_SERIALIZED, &provided);
     if (provided < MPI_THREAD_SERIALIZED)
-      fmt::print(stderr, "floe: warning: this MPI library gives thread level {} (< MPI_THREAD_SERIALIZED)\n", provided);
+      engine::print_stderr("floe: warning: this MPI library gives thread level {} (< MPI_THREAD_SERIALIZED)\n", provided);
   }
   ~MpiSession() { MPI_Finalize(); }
   MpiSession(const MpiSession&) = delete;
@@ -108,19 +118,35 @@ struct MpiSession {
 
 }  // namespace
 
+/// Before anything is opened: stdin, stdout and stderr closed by the caller (`2>&-`) are opened
+/// on /dev/null, so that the first file floe opens never takes their number (a message would
+/// land in a data file); and a file-size limit (`ulimit -f`) fails a write with EFBIG, reported
+/// as a failed write naming the file, instead of killing floe by SIGXFSZ.
+void guard_standard_streams() {
+  for (int fd = 0; fd <= 2; ++fd)
+    if (::fcntl(fd, F_GETFD) == -1) {
+      const int null = ::open("/dev/null", fd == 0 ? O_RDONLY : O_WRONLY);
+      if (null >= 0 && null != fd) ::dup2(null, fd), ::close(null);
+    }
+  std::signal(SIGXFSZ, SIG_IGN);
+}
+
 int main(int argc, char** argv) {
+  guard_standard_streams();
   rerun_with_huge_pages(argv);
 #ifdef FLOE_MPI
   MpiSession mpi(argc, argv);
 #endif
   CLI::App app{"floe: fully Lagrangian MPS fluid and DEM floes on a task graph"};
   app.require_subcommand(1);
-  std::string scene, out_dir = "out", trace;
+  std::string scene, out_dir = "out";
+  std::optional<std::string> trace;  // given empty: refused, not taken for "none"
   std::vector<std::string> overrides;
   int threads = 0;
   bool quiet = false, force = false, overwrite = false, verbose = false;
   std::optional<double> checkpoint_every, end_time;
-  std::string resume_dir, checkpoint_file;
+  std::string resume_dir;
+  std::optional<std::string> checkpoint_file;
 
   auto* run = app.add_subcommand("run", "run a scene to its end_time");
   run->add_option("scene", scene, "scene file (.toml)")->required();
@@ -147,6 +173,7 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   resume->add_flag("--quiet", quiet, "no progress line and no table");
   resume->add_flag("--verbose", verbose, "on a failed write, also print HDF5's own error stack");
+  resume->add_flag("--force", force, "resume even if the run to --end-time needs more than 1e8 steps");
 
   floe_cli::EnsembleOptions ens;
   long ens_seed = 0;
@@ -208,7 +235,7 @@ int main(int argc, char** argv) {
       names += (names.empty() ? "" : ", ") + sub->get_name();
     }
     if (!known) {
-      fmt::print(stderr, "floe: unknown subcommand '{}'; accepted: {} (floe --help)\n", word, names);
+      engine::print_stderr("floe: unknown subcommand '{}'; accepted: {} (floe --help)\n", word, names);
       return 2;
     }
   }
@@ -218,6 +245,21 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }
+
+  engine::set_hdf5_error_printing(verbose);  // HDF5's own stack only for --verbose (it prints by default)
+  auto refuse_empty = [](const char* flag, const std::optional<std::string>& value, const char* what) {
+    if (value && value->find_first_not_of(" \t") == std::string::npos) {
+      engine::print_stderr("floe: input error: {} '{}': an empty path; give {}\n", flag, *value, what);
+      return true;
+    }
+    return false;
+  };
+  if (refuse_empty("--trace", trace, "the file to write the task trace to (or leave --trace out)") ||
+      refuse_empty("--checkpoint", checkpoint_file, "a checkpoint file (or leave --checkpoint out: DIR/checkpoint.h5)") ||
+      (out_dir.find_first_not_of(" \t") == std::string::npos &&
+       (engine::print_stderr("floe: input error: --out '{}': an empty path; give the folder to write the run to\n", out_dir),
+        true)))
+    return 2;
 
   engine::SystemRegistry registry;
   systems::register_builtin(registry);
@@ -230,7 +272,7 @@ int main(int argc, char** argv) {
   MPI_Comm_rank(MPI_COMM_WORLD, &g_rank);
   if (ranks > 1 && !decompose->parsed() && !run->parsed() && !resume->parsed()) {
     if (g_rank == 0)
-      fmt::print(stderr, "floe: {} on {} ranks: only `floe run`, `floe resume` and `floe decompose` run on several ranks; "
+      engine::print_stderr("floe: {} on {} ranks: only `floe run`, `floe resume` and `floe decompose` run on several ranks; "
                          "run it on one\n",
                  app.get_subcommands().front()->get_name(), ranks);
     return 2;
@@ -243,17 +285,18 @@ int main(int argc, char** argv) {
   }
 #endif
   if (list->parsed()) {
-    for (const auto& e : registry.entries()) fmt::print("{:<26} [{}] {}\n", e.name, engine::to_string(e.phase), e.doc);
-    fmt::print("\nfloe shapes ([[floe]] shape = \"...\"):\n");
+    for (const auto& e : registry.entries()) engine::print_stdout("{:<26} [{}] {}\n", e.name, engine::to_string(e.phase), e.doc);
+    engine::print_stdout("\nfloe shapes ([[floe]] shape = \"...\"):\n");
     if (const auto* shapes = registry.find_extension<systems::scene::FloeShapes>())
-      for (const auto& e : shapes->entries()) fmt::print("{:<26} {}\n", e.name, e.doc);
-    fmt::print("\nscene primitives ([[<name>]] tables, read and built in this order):\n");
-    for (const auto& e : registry.primitives()) fmt::print("{:<26} {}\n", e.name, e.doc);
+      for (const auto& e : shapes->entries()) engine::print_stdout("{:<26} {}\n", e.name, e.doc);
+    engine::print_stdout("\nscene primitives ([[<name>]] tables, read and built in this order):\n");
+    for (const auto& e : registry.primitives()) engine::print_stdout("{:<26} {}\n", e.name, e.doc);
     return 0;
   }
 
   if (ensemble->parsed()) {
     if (*seed_option) ens.seed = static_cast<std::uint64_t>(ens_seed);
+    ens.argv0 = argv[0];
     install_stop_handlers();
     return exit_code_of([&] { return floe_cli::run_ensemble(ens, registry); });
   }
@@ -265,14 +308,14 @@ int main(int argc, char** argv) {
   const int code = exit_code_of([&]() -> int {
     engine::LoadOptions load;
     load.distribution = distribution;
-    load.trace = !trace.empty();
+    load.trace = trace.has_value();
     load.force = force;
     if (check->parsed() || (run->parsed() && !quiet))
       load.on_estimate = [](const engine::SceneDescription& d) {
         const auto& e = d.estimate;
-        fmt::print("particles: ~{:.0f} estimated from the lattice counts\n", e.particles);
+        engine::print_stdout("particles: ~{:.0f} estimated from the lattice counts\n", e.particles);
         auto size = [](double b) { return b < 1e9 ? fmt::format("{:.3g} MB", b / 1e6) : fmt::format("{:.3g} GB", b / 1e9); };
-        fmt::print("memory: ~{} estimated ({:.0f} bytes a particle); this process may use {}\n", size(e.bytes),
+        engine::print_stdout("memory: ~{} estimated ({:.0f} bytes a particle); this process may use {}\n", size(e.bytes),
                    engine::SceneDescription::kEstimatedBytesPerParticle,
                    e.machine_bytes > 0 ? size(e.machine_bytes) : std::string("(unknown)"));
         std::fflush(stdout);  // seen before a long build
@@ -282,18 +325,18 @@ int main(int argc, char** argv) {
       if (!registry.contains(system_name)) {
         std::string names;
         for (const auto& e : registry.entries()) names += (names.empty() ? "" : ", ") + e.name;
-        fmt::print(stderr, "floe: describe: no system '{}'; registered: {}\n", system_name, names);
+        engine::print_stderr("floe: describe: no system '{}'; registered: {}\n", system_name, names);
         return 2;
       }
       owned = scene.empty() ? engine::Simulation::from_string(systems::reference_scene(), "(built-in reference scene)",
                                                                overrides, registry, load)
                             : std::make_unique<engine::Simulation>(scene, overrides, registry, load);
-      fmt::print("{}", owned->describe_system(system_name, registry));
+      engine::print_stdout("{}", owned->describe_system(system_name, registry));
       return 0;
     }
     if (resume->parsed()) {
       engine::ResumeOptions ro;
-      ro.checkpoint = checkpoint_file;
+      ro.checkpoint = checkpoint_file.value_or("");
       ro.end_time = end_time;
       ro.load = load;
       owned = engine::Simulation::resume(resume_dir, registry, ro);
@@ -303,16 +346,16 @@ int main(int argc, char** argv) {
     }
     engine::Simulation& sim = *owned;
     if (check->parsed()) {
-      fmt::print("{}", sim.describe());
-      fmt::print("ok\n");
+      engine::print_stdout("{}", sim.describe());
+      engine::print_stdout("ok\n");
       return 0;
     }
     if (keys->parsed()) {
-      fmt::print("{}", sim.keys());
+      engine::print_stdout("{}", sim.keys());
       return 0;
     }
     if (graph->parsed()) {
-      fmt::print("{}", sim.dot());
+      engine::print_stdout("{}", sim.dot());
       return 0;
     }
 #ifdef FLOE_MPI
@@ -321,14 +364,14 @@ int main(int argc, char** argv) {
     install_stop_handlers();
     engine::RunOptions opt;
     opt.out_dir = out_dir;
-    opt.trace_file = trace;
+    opt.trace_file = trace.value_or("");
     opt.overwrite = overwrite;
     opt.verbose = verbose;
     opt.progress = !quiet && isatty(STDERR_FILENO);
     opt.checkpoint_every = checkpoint_every;
     if (!quiet) {
       const auto& clock = sim.resources().get<engine::Clock>();
-      fmt::print("floe: {} ({}D, {} particles) -> {}/{}\n", sim.scene().info.name, sim.scene().info.dimension,
+      engine::print_stdout("floe: {} ({}D, {} particles) -> {}/{}\n", sim.scene().info.name, sim.scene().info.dimension,
                  sim.store().size(), out_dir,
                  resume->parsed() ? fmt::format(" (resumed at step {}, t = {:.6g} s, to {:.6g} s)", clock.step, clock.time,
                                                 clock.end_time)
@@ -336,8 +379,8 @@ int main(int argc, char** argv) {
     }
     const auto r = sim.run(opt);
     if (!quiet) {
-      fmt::print("{}", sim.profiler().table());
-      fmt::print("{}: {} steps in {:.2f} s wall; summary in {}/summary.json\n", engine::to_string(r.status),
+      engine::print_stdout("{}", sim.profiler().table());
+      engine::print_stdout("{}: {} steps in {:.2f} s wall; summary in {}/summary.json\n", engine::to_string(r.status),
                  sim.resources().get<engine::Clock>().step, r.wall_s, out_dir);
     }
     return r.status == engine::RunStatus::Interrupted ? 130 : 0;
@@ -348,5 +391,11 @@ int main(int argc, char** argv) {
   // is agreed on by the ranks, which all wrote their checkpoint: those return normally).
   if (ranks > 1 && code != 0 && code != 2 && code != 130) MPI_Abort(MPI_COMM_WORLD, code);
 #endif
+  if (g_write_failed) {
+    // Every file floe could close is closed and summary.json written; skip only the library
+    // shutdown that would crash on the file the disk could not take (exit 1, not a SIGSEGV).
+    std::fflush(stdout), std::fflush(stderr);
+    std::_Exit(code);
+  }
   return code;
 }
