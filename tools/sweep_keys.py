@@ -5,8 +5,8 @@ For each scene in scenes/ (the study files in scenes/studies/ and scenes/stabili
 scenes) and each key `floe keys SCENE` lists, each value of BAD_VALUES is given with
 `--set KEY=VALUE` to `floe check` (and, where check accepts it and the scene is small, to a
 `floe run` of a few steps). A case passes when floe ends by itself within the time limit (no
-signal, no hang), exits 0 or 2 (a run may also exit 1 with a "numerical failure" message that
-names the step), and an exit 2 prints one message naming the key. Keys of an array of tables
+signal, no hang), exits 0 or 2 (a value check accepts must also run: a numerical failure of
+a run is a value the check should have refused), and an exit 2 prints a message naming the key. Keys of an array of tables
 ([[observable]], [[floe_array]], ...) are set on its first element.
 
     tools/sweep_keys.py --floe build/floe                      # every case (~38,000; hours)
@@ -71,7 +71,7 @@ def run_case(floe, scene, key, value, small, timeout):
     with tempfile.TemporaryDirectory() as out:
         run = [floe, "run", scene, "--set", f"{key}={value}", "--set", "end_time=0.0005", "--out", out,
                "--quiet", "--threads", "1", "--checkpoint-every", "0"]
-        return judge(run, key, timeout, allow_numerical=True)
+        return judge(run, key, timeout, allow_numerical=False)
 
 
 def judge(cmd, key, timeout, allow_numerical):

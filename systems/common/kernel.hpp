@@ -59,7 +59,8 @@ struct FluidParameters {
   static FluidParameters read(engine::SystemArgs& a) {
     FluidParameters p;
     auto fluid = a.root.table("fluid", "properties of the fluid (paper Table 2)");
-    p.density = fluid.get_real("density", 1000.0, engine::Bounds::positive(), "rho_f [kg/m^3]");
+    p.density = fluid.get_real("density", 1000.0, engine::Bounds::open_closed(0.0, 1e5),
+                               "rho_f [kg/m^3] (up to 1e5: beyond any liquid, and the pressures overflow)");
     p.viscosity = fluid.get_real("viscosity", 1e-6, engine::Bounds::non_negative(), "kinematic viscosity nu_f [m^2/s]");
     auto mps = a.root.table("mps", "parameters shared by the MPS systems (paper Table 4)");
     p.re_ratio = mps.get_real("effective_radius", 2.1, engine::Bounds::closed(1.5, 4.0), "r_e / l0");

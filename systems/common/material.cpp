@@ -14,7 +14,8 @@ Materials Materials::read(engine::SystemArgs& args) {
     auto t = tables.table(name, "one material");
     Material x;
     x.name = name;
-    x.youngs_modulus = t.require_real("youngs_modulus", engine::Bounds::positive(), "Young's modulus E [Pa]");
+    x.youngs_modulus = t.require_real("youngs_modulus", engine::Bounds::open_closed(0.0, 1e13),
+                                       "Young's modulus E [Pa] (up to 1e13: fifty times steel's)");
     x.poisson_ratio = t.require_real("poisson_ratio", engine::Bounds{-1.0, 0.5, true, true},
                                      "Poisson's ratio nu (a solid needs -1 < nu < 0.5)");
     x.friction = t.require_real("friction", engine::Bounds::non_negative(), "friction coefficient mu");

@@ -35,8 +35,9 @@ std::array<long, 3> cell_of(const Vec3& r, double h) {
 }  // namespace
 
 ContactSearch::ContactSearch(engine::SystemArgs& args) : materials_(Materials::read(args)), ranks_(args.scene.ranks) {
-  min_impact_speed_ = args.params.get_real("min_impact_speed", 1e-3, engine::Bounds::positive(),
-                                           "floor of the relative speed in Eq. 33 [m/s]");
+  min_impact_speed_ = args.params.get_real("min_impact_speed", 1e-3, engine::Bounds::open_closed(0.0, 10.0),
+                                           "floor of the relative speed in Eq. 33 [m/s] (up to 10 m/s: the Eq. 33 "
+                                           "sub-step shrinks with it)");
 }
 
 std::string ContactSearch::describe() const {

@@ -9,8 +9,9 @@ namespace systems::mps {
 
 FreeSurface::FreeSurface(engine::SystemArgs& a) : fluid_(FluidParameters::read(a)) {
   beta_ = a.params.get_real("beta", 0.97, engine::Bounds::open_closed(0.0, 1.0), "surface threshold beta of Eq. 28");
-  deviation_ = a.params.get_real("centroid_deviation", 0.2, engine::Bounds::non_negative(),
-                                 "surface threshold rho of Eq. 28, in units of l0");
+  deviation_ = a.params.get_real("centroid_deviation", 0.2, engine::Bounds::closed(0.0, 4.0),
+                                 "surface threshold rho of Eq. 28, in units of l0 (up to 4: beyond the neighbourhood, "
+                                 "no particle would be a surface particle)");
 }
 
 void FreeSurface::declare(engine::AccessList& a) const {

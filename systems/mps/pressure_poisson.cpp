@@ -18,7 +18,7 @@ PressurePoisson::PressurePoisson(engine::SystemArgs& a) : fluid_(FluidParameters
   // discretisation error of every observable studied, 27 % fewer iterations than 1e-8.
   tolerance_ = p.get_real("tolerance", 1e-6, engine::Bounds::open_closed(0.0, 1.0), "relative residual |r| / |b| to reach");
   max_iterations_ = p.get_int("max_iterations", 2000, engine::Bounds::closed(1, 1e7), "CG iterations before failing");
-  compressibility_ = p.get_real("compressibility", 1e-8, engine::Bounds::positive(),
+  compressibility_ = p.get_real("compressibility", 1e-8, engine::Bounds::open_closed(0.0, 1e-3),
                                  "alpha_c of Eq. 14 [m s^2/kg] (the paper: 1e-9 to 1e-8; 0 would leave a particle without "
                                  "pressure neighbours with a zero PPE diagonal)");
   relaxation_ = p.get_real("relaxation", 0.01, engine::Bounds::open_closed(0.0, 1.0), "gamma of Eq. 14");

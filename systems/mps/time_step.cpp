@@ -44,7 +44,8 @@ TimeStep::TimeStep(engine::SystemArgs& a) : l0_(a.scene.spacing), scene_(a.scene
                                        : "shorten end_time, or raise spacing or [time] max_velocity";
     a.root.fail("end_time", fmt::format("{} s at a step of at most {:.4g} s ({}) needs at least {:.3g} steps; accepted: at most "
                                         "{:.0g} steps: {} (or --force to run anyway)",
-                                        a.description.end_time, dt0, limit, a.description.end_time / dt0, kMostSteps, remedy));
+                                        a.description.end_time, dt0, limit, std::min(a.description.end_time / dt0, 1e308), kMostSteps,
+                                        remedy));
   }
   const double g = a.scene.gravity.norm();
   if (!(g * dt0 * dt0 <= courant_ * l0_))

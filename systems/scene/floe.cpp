@@ -28,8 +28,9 @@ void Floes::read(ConfigTable& root, engine::SceneDescription& d, const engine::S
                                                    "(\"cuboid\": size; \"cylinder\": radius, height)");
     FloeShapeArgs shape_args{t, d.info};
     f.shape = shapes.create(f.shape_name, shape_args);
-    const auto density = t.optional_real("density", Bounds::positive(), "density of the floe [kg/m^3]");
-    const auto mass = t.optional_real("mass", Bounds::positive(), "mass of one floe [kg] (3D; per metre of depth in 2D)");
+    const auto density = t.optional_real("density", Bounds::open_closed(0.0, 1e5), "density of the floe [kg/m^3] (up to 1e5)");
+    const auto mass = t.optional_real("mass", Bounds::open_closed(0.0, 1e12),
+                                    "mass of one floe [kg] (3D; per metre of depth in 2D; up to 1e12)");
     if (density.has_value() == mass.has_value()) t.fail("density", "give exactly one of density and mass");
     f.density = density.value_or(0.0), f.mass = mass.value_or(0.0);
     f.material = t.require_string("material", "name of its [material.<name>] table");
