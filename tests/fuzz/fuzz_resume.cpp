@@ -11,7 +11,7 @@
 /// folder untouched) or continue the run to its end. Any other exception, a crash, a sanitizer
 /// report, a leak or a hang is a finding. tests/fuzz/README.md says how to run it.
 #include "engine/run/simulation.hpp"
-#include "systems/register_builtin.hpp"
+#include "tests/fuzz/fuzz_registry.hpp"
 
 #include <unistd.h>
 
@@ -26,14 +26,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const engine::SystemRegistry& registry() {
-  static const engine::SystemRegistry r = [] {
-    engine::SystemRegistry reg;
-    systems::register_builtin(reg);
-    return reg;
-  }();
-  return r;
-}
+using floe_fuzz::registry;
 
 constexpr const char* kScene = R"(format = 1
 dimension = 2

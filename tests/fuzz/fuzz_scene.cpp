@@ -8,7 +8,7 @@
 /// loader doing its job; anything else escaping — another exception, a crash, a sanitizer
 /// report, a leak, a hang — is a finding. tests/fuzz/README.md says how to run it.
 #include "engine/run/simulation.hpp"
-#include "systems/register_builtin.hpp"
+#include "tests/fuzz/fuzz_registry.hpp"
 
 #include <cstddef>
 #include <cstdint>
@@ -17,14 +17,7 @@
 
 namespace {
 
-const engine::SystemRegistry& registry() {
-  static const engine::SystemRegistry r = [] {
-    engine::SystemRegistry reg;
-    systems::register_builtin(reg);
-    return reg;
-  }();
-  return r;
-}
+using floe_fuzz::registry;
 
 }  // namespace
 
