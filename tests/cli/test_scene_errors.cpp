@@ -82,7 +82,7 @@ TEST_CASE("SceneErrors.out_of_range_value") {
   expect_input_error("bad_dimension.toml", replaced("dimension = 2", "dimension = 4"), "dimension: 4 is out of range");
   // alpha_c = 0 can leave a PPE row without a diagonal (a particle with no pressure neighbours).
   expect_input_error("no_compressibility.toml", kGood + "[system.\"mps/pressure_poisson\"]\ncompressibility = 0.0\n",
-                     "[system.mps/pressure_poisson] compressibility: 0 is out of range; accepted: a number > 0");
+                     "[system.mps/pressure_poisson] compressibility: 0 is out of range; accepted: a number in (0, 0.001]");
 }
 
 TEST_CASE("SceneErrors.fluid_or_wall_outside_the_domain") {
