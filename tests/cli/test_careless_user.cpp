@@ -312,22 +312,19 @@ TEST_CASE("CarelessUser.D23_D24_D25_huge_values_get_a_message_that_names_the_key
 }
 
 TEST_CASE("CarelessUser.D26_an_ensemble_without_proc_finds_floe_by_its_path") {
-#if defined(__SANITIZE_ADDRESS__)
-  MESSAGE("skipped under AddressSanitizer (it reads /proc/self/maps to start)");
-#else
-  // A private mount namespace with an empty /proc (needs root and unshare; else skipped).
-  if (status_of("unshare -m --propagation private true 2>/dev/null") != 0) {
-    MESSAGE("unshare -m is not permitted here: D26 not exercised");
-    return;
-  }
+  // /proc/self/exe unreadable (FLOE_IGNORE_PROC_SELF_EXE=1 stands for a hidden /proc): started
+  // by its path, floe runs its members with it; started by a bare name not in PATH, it says it
+  // cannot find itself as an environment error (exit 2), not a failed run (exit 1).
   const std::string o = fresh_dir("cu_d26");
   fs::remove(o);
-  const std::string cmd = "unshare -m --propagation private sh -c 'mount -t tmpfs none /proc && " + kExe + " ensemble " + kSrc +
-                          "/scenes/paper_case1_2d.toml --members 1 --set spacing=0.006 --set end_time=0.005 --jobs 1 --quiet "
-                          "--out " + o + "' 2>&1; echo exit=$?";
-  const std::string r = shell(cmd);
+  const std::string args = " ensemble " + kSrc + "/scenes/paper_case1_2d.toml --members 1 --set spacing=0.006 --set "
+                           "end_time=0.005 --jobs 1 --quiet --out " + o;
+  std::string r = shell("FLOE_IGNORE_PROC_SELF_EXE=1 " + kExe + args + "; echo exit=$?");
   CAPTURE(r);
   CHECK(r.find("exit=0") != std::string::npos);
   CHECK(fs::exists(o + "/ensemble.csv"));
-#endif
+  fs::remove_all(o);
+  r = shell("FLOE_IGNORE_PROC_SELF_EXE=1 PATH=/nonexistent /bin/bash -c 'exec -a floe " + kExe + args + "' 2>&1; echo exit=$?");
+  CHECK(r.find("exit=2") != std::string::npos);
+  CHECK(r.find("floe: environment error: cannot find the floe executable") != std::string::npos);
 }

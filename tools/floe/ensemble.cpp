@@ -61,9 +61,11 @@ void write_text(const std::string& path, const std::string& text) {
 
 /// The floe executable the members run: /proc/self/exe, else the path it was started by (argv[0],
 /// looked up in PATH when it holds no '/').
+/// FLOE_IGNORE_PROC_SELF_EXE=1 skips /proc (the tests take the other way without hiding /proc).
 std::string self_exe(const std::string& argv0) {
   char buf[4096];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
+  const char* skip = std::getenv("FLOE_IGNORE_PROC_SELF_EXE");
+  const ssize_t n = skip && std::string(skip) == "1" ? -1 : readlink("/proc/self/exe", buf, sizeof(buf) - 1);
   if (n > 0) return std::string(buf, engine::as_size(n));
   namespace fs = std::filesystem;
   std::error_code ec;
