@@ -782,6 +782,14 @@ std::string Simulation::describe() const {
   for (std::size_t k = 0; k < store_.kind_count(); ++k) s += fmt::format(" {} {}", store_.range(k).size(), store_.kind_name(k));
   s += fmt::format(" ({} in all)\n", store_.size());
   for (const auto& n : desc_.notes) s += "  " + n + "\n";
+  // The time-step rule: whichever system writes the clock says how it sets the step.
+  for (const auto& system : systems_) {
+    AccessList access;
+    system->declare(access);
+    const Access* clock = access.find(Clock::kName);
+    if (clock && clock->write)
+      if (const auto rule = system->describe(); !rule.empty()) s += fmt::format("time step ({}): {}\n", system->name(), rule);
+  }
   s += fmt::format("step graph ({} systems, {} edges, critical path {}):\n", step_graph_->nodes().size(),
                    step_graph_->edges().size(), step_graph_->critical_path_length());
   s += step_graph_->text();

@@ -22,10 +22,24 @@ PressureForce::PressureForce(engine::SystemArgs& a)
   density_ = fluid.density, n0_ = fluid.kernel.n0;
   auto gradient_params = a.root.table("system", "").table("mps/pressure_gradient", "");
   pair_reaction_ = mps::PressureGradient::read_conservative(gradient_params);
+  at_particles_ = a.params.get_choice("pressure_at", "faces", {"faces", "particles"},
+                                      "faces: each wall particle's exposed lattice faces, P carried to the face centre "
+                                      "(floe; exact on a hydrostatic field); particles: Eq. 30 as written, P_k (l0)^(d-1) n_k "
+                                      "at the particle (a block of height H feels about (H - l0)/H of its buoyancy)") == "particles";
+  if (at_particles_ && pair_reaction_)
+    a.params.fail("pressure_at", "\"particles\" is Eq. 30's sum over the wall particles; with [system.\"mps/pressure_gradient\"] "
+                                 "form = \"conservative\" the floe takes the pair reaction instead: leave pressure_at out");
+}
+
+std::string PressureForce::describe() const {
+  if (pair_reaction_) return "the reaction of the fluid's pair forces (form = \"conservative\")";
+  return at_particles_ ? "pressure_at = \"particles\": Eq. 30 as written, F_h = -sum_k P_k (l0)^(d-1) n_k"
+                       : "pressure_at = \"faces\": P carried to each exposed lattice face, P_face = P_k + rho (g - a).n l0/2";
 }
 
 void PressureForce::declare(engine::AccessList& a) const {
   a.read<engine::Position>().read<engine::Kind>().read<Pressure>().read<WallArea>().write<engine::BodyStore>();
+  if (at_particles_) a.read<WallNormal>();
   if (pair_reaction_) a.read<Interactions>();
   engine::declare_communication(a, ranks_);
 }
@@ -127,6 +141,7 @@ void PressureForce::wall_pressure(engine::StepContext& ctx) {
   const auto pos = ctx.read<engine::Position>();
   const auto p = ctx.read<Pressure>();
   const auto area = ctx.read<WallArea>();
+  const auto normal = at_particles_ ? ctx.read<WallNormal>() : decltype(ctx.read<WallNormal>()){};
   const double face = std::pow(l0_, dim_ - 1);
   const auto owned = ctx.layout().owned_range(systems::ParticleKind::FloeWall);  // all of them on one process
   for (auto& b : bodies) {
@@ -139,6 +154,12 @@ void PressureForce::wall_pressure(engine::StepContext& ctx) {
     for (engine::Index i : b.particles) {
       const auto si = as_size(i);
       if (!owned.contains(i)) continue;  // inner particles, and another rank's wall particles
+      if (at_particles_) {  // Eq. 30 as written: one area l0^(d-1) along the particle's normal, at P_k
+        const Vec3 df = -face * p[si] * (r * normal[si]);
+        f += df;
+        t += (pos[si] - b.com).cross(df);
+        continue;
+      }
       const Vec3& a = area[si];
       // sum over the exposed faces n_f of P_face n_f, P_face = P_k + head . n_f (wet only)
       Vec3 pn = p[si] * a;

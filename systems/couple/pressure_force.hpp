@@ -31,6 +31,9 @@ namespace systems::couple {
 ///    centre instead puts the bottom and top a spacing closer together: a block of height H
 ///    feels (H - l0)/H of its buoyancy (tests/systems/test_pressure_force.cpp measures both on
 ///    a prescribed field).
+/// `[system."couple/pressure_force"] pressure_at = "particles"` gives Eq. 30 as written instead
+/// (P_k at the particle, one area l0^(d-1) along its normal n_k): the paper scenes' default, so
+/// that they run the paper's model; "faces" (the two details above) is the default elsewhere.
 /// Runs after the pressure of the step is known and before dem/subcycle, which holds F_h and
 /// T_h fixed over the sub-steps (Eq. 33). Viscous shear on the floe is neglected, as in the
 /// paper. Units: N, N m (N/m, N m/m in 2D).
@@ -50,6 +53,7 @@ class PressureForce final : public engine::SystemBase<PressureForce> {
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
   void setup(engine::StepContext& ctx) override;
+  std::string describe() const override;
   /// Each rank sums over the floe-wall particles (or, with the pair reaction, the fluid rows) it
   /// owns; the per-body sums are combined over the ranks in rank order (the same bits on all).
   bool runs_on_ranks() const override { return true; }
@@ -71,6 +75,7 @@ class PressureForce final : public engine::SystemBase<PressureForce> {
   std::vector<char> floe_;  ///< per body: 1 for a floe (its particles are floe-wall and inner)
   void sum_over_ranks(engine::StepContext& ctx);
   bool pair_reaction_ = false;
+  bool at_particles_ = false;  ///< pressure_at = "particles": Eq. 30 as written
   std::vector<int> body_of_;  ///< per floe particle (from the first floe row): its body, or -1
   engine::Vec3 gravity_;
 };

@@ -23,6 +23,12 @@ ContactForce::ContactForce(engine::SystemArgs& args) : ranks_(args.scene.ranks) 
                                                "overlap (in l0) beyond which a contact is a penetration failure");
 }
 
+std::string ContactForce::describe() const {
+  return literal_eq24_ ? "tangential = \"paper_min\": Eq. 24 as written, F_t = -min(mu |F_n| tanh(8 |v_t|), |F_L|) t"
+                       : "tangential = \"coulomb_limit\": stick on the spring F_L while |F_L| <= mu |F_n|, else slide at "
+                         "mu |F_n| (Cundall-Strack)";
+}
+
 void ContactForce::declare(engine::AccessList& a) const {
   a.read<engine::Clock>()
       .read<engine::Position>()
@@ -289,7 +295,8 @@ void ContactForce::sum_per_body(std::vector<engine::Body>& bodies, const Contact
 // The diagnostics are per fluid step: the most pairs and the deepest overlap over its sub-steps
 // (a contact shorter than the step would otherwise be missed by the last sub-step's values).
 void ContactForce::report_step_extremes(engine::StepContext& ctx, const DemSubStep& sub, long pairs, double overlap_l0) {
-  if (sub.index == 0) step_pairs_ = 0, step_overlap_l0_ = 0.0;
+  // The step's extremes start at its first sub-step, not at a re-plan's (which restarts index).
+  if (sub.of_step == 0) step_pairs_ = 0, step_overlap_l0_ = 0.0;
   step_pairs_ = std::max(step_pairs_, pairs);
   step_overlap_l0_ = std::max(step_overlap_l0_, overlap_l0);
   // On several ranks the pairs are counted over all ranks at every sub-step (count_over_ranks),

@@ -91,6 +91,7 @@ class ContactForce final : public engine::SystemBase<ContactForce> {
   static constexpr std::string_view kName = "dem/contact_force";
   static constexpr engine::Phase kPhase = engine::Phase::Rigid;
   explicit ContactForce(engine::SystemArgs& args);
+  std::string describe() const override;
   void declare(engine::AccessList& a) const override;
   void run(engine::StepContext& ctx) override;
   /// On several ranks each rank computes the slots of the floe-wall particles it owns; the

@@ -14,16 +14,40 @@ TimeStep::TimeStep(engine::SystemArgs& a) : l0_(a.scene.spacing), scene_(a.scene
   courant_ = time.get_real("courant", 0.2, engine::Bounds::open_closed(0.0, 1.0), "Courant number C_r of Eq. 32");
   u_ref_ = time.require_real("max_velocity", engine::Bounds::positive(),
                              "velocity scale u_max of Eq. 32 [m/s] (paper: 2 sqrt(g H_up))");
-  const auto dt = time.optional_real("dt", engine::Bounds::positive(), "fixed time step [s] (default: adaptive CFL)");
+  auto dt = time.optional_real("dt", engine::Bounds::positive(), "fixed time step [s] (default: adaptive CFL)");
+  const auto dt_spacing =
+      time.optional_real("dt_spacing", engine::Bounds::positive(),
+                         "the spacing l0 [m] at which `dt` is given: at another l0 the fixed step is dt l0 / dt_spacing "
+                         "(the same effective Courant number dt u_max / l0; Table 4: 1.25e-4 s at 0.002 m)");
+  const std::string cap =
+      time.get_choice("dt_cap", "none", {"none", "courant"},
+                      "none: a fixed dt holds throughout (the run stops if max|u| dt / l0 > 1); courant: a fixed dt "
+                      "shortens to C_r l0 / max|u| (Eq. 32) wherever the flow outruns it");
   const auto fluid = FluidParameters::read(a);
   viscous_limit_ = fluid.viscosity > 0 ? 0.1 * l0_ * l0_ / fluid.viscosity : 1e300;
+  if (dt_spacing && !dt)
+    time.fail("dt_spacing", "is the spacing a fixed [time] dt is given at; it needs `dt` (or leave both out for the adaptive step)");
+  if (cap != "none" && !dt)
+    time.fail("dt_cap", "caps a fixed [time] dt; it needs `dt` (the adaptive step follows Eq. 32 already)");
   if (dt) {
+    if (dt_spacing) {
+      given_dt_ = *dt, given_spacing_ = *dt_spacing;
+      dt = *dt * l0_ / *dt_spacing;
+    }
     const double limit = courant_ * l0_ / u_ref_;
     if (*dt > limit)
-      time.fail("dt", fmt::format("{:.4g} s breaks the CFL condition (Eq. 32): dt must be <= C_r l0 / u_max = "
+      time.fail("dt", fmt::format("{:.4g} s{} breaks the CFL condition (Eq. 32): dt must be <= C_r l0 / u_max = "
                                   "{} x {} m / {} m/s = {:.4g} s; lower dt, or leave it out for an adaptive step",
-                                  *dt, courant_, l0_, u_ref_, limit));
+                                  *dt, dt_spacing ? fmt::format(" (at l0 = {} m)", l0_) : std::string(), courant_, l0_,
+                                  u_ref_, limit));
+    // The explicit viscous term (Eq. 5) needs dt <= 0.1 l0^2 / nu, as the adaptive step takes it.
+    if (*dt > viscous_limit_)
+      time.fail("dt", fmt::format("{:.4g} s{} is longer than the viscous step 0.1 l0^2 / nu = {:.4g} s with [fluid] viscosity "
+                                  "nu = {:.4g} m^2/s (the explicit viscous term of Eq. 5 would grow); lower dt or the viscosity",
+                                  *dt, dt_spacing ? fmt::format(" (at l0 = {} m)", l0_) : std::string(), viscous_limit_,
+                                  fluid.viscosity));
     fixed_dt_ = *dt;
+    capped_ = cap == "courant";
   }
   // Gravity alone must not carry a particle further than the CFL distance C_r l0 in one step:
   // |g| dt^2 <= C_r l0 (beyond it the first steps throw the fluid out of the domain before any
@@ -56,9 +80,17 @@ TimeStep::TimeStep(engine::SystemArgs& a) : l0_(a.scene.spacing), scene_(a.scene
 }
 
 std::string TimeStep::describe() const {
-  return fixed_dt_ > 0 ? fmt::format("fixed dt = {:.4g} s", fixed_dt_)
-                       : fmt::format("adaptive dt = {} l0 / max({} m/s, max|u|) = {:.4g} s at rest", courant_, u_ref_,
-                                     courant_ * l0_ / u_ref_);
+  if (fixed_dt_ <= 0)
+    return fmt::format("adaptive dt = {} l0 / max({} m/s, max|u|) = {:.4g} s at rest (Eq. 32)", courant_, u_ref_,
+                       courant_ * l0_ / u_ref_);
+  std::string s = fmt::format("fixed dt = {:.4g} s", fixed_dt_);
+  if (given_spacing_ > 0)
+    s += fmt::format(" ({:.4g} s at l0 = {} m, scaled with l0: effective Courant number {:.4g} on u_max = {} m/s)",
+                     given_dt_, given_spacing_, fixed_dt_ * u_ref_ / l0_, u_ref_);
+  s += capped_ ? fmt::format(", shortened to {} l0 / max|u| (Eq. 32) wherever max|u| > {:.4g} m/s", courant_,
+                             courant_ * l0_ / fixed_dt_)
+               : std::string(", the run stops if max|u| dt / l0 > 1");
+  return s;
 }
 
 void TimeStep::declare(engine::AccessList& a) const {
@@ -76,7 +108,7 @@ void TimeStep::run(engine::StepContext& ctx) {
   }))));  // no fluid left: 0
   double dt;
   if (fixed_dt_ > 0) {
-    dt = fixed_dt_;
+    dt = capped_ ? std::min(fixed_dt_, courant_ * l0_ / std::max(vmax, 1e-300)) : fixed_dt_;
     if (vmax * dt > l0_)
       ctx.fail("the fixed time step {:.4g} s gives a Courant number {:.3g} > 1 (max |u| = {:.4g} m/s); "
                "use a smaller [time] dt or the adaptive step", dt, vmax * dt / l0_, vmax);

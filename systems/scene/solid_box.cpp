@@ -30,7 +30,7 @@ void read_motion_history(engine::ConfigTable& t, SolidBox& s, int dim) {
   if (v_rows.empty() && x_rows.empty()) return;
   const char* key = v_rows.empty() ? "position_history" : "velocity_history";
   if (!v_rows.empty() && !x_rows.empty()) t.fail("position_history", "give one of velocity_history and position_history");
-  for (const char* legacy : {"velocity", "motion_start", "motion_end"})
+  for (const char* legacy : {"velocity", "motion_start", "motion_end", "travel"})
     if (t.has(legacy))
       t.fail(key, fmt::format("comes with {}: give either velocity (with motion_start, motion_end) or a history", legacy));
   const auto& rows = v_rows.empty() ? x_rows : v_rows;
@@ -67,6 +67,15 @@ void SolidBoxes::read(engine::ConfigTable& root, engine::SceneDescription& d, co
     s.motion_start = t.get_real("motion_start", 0.0, Bounds::non_negative(), "time the motion starts [s]");
     s.motion_end = t.get_real("motion_end", d.end_time, Bounds::non_negative(), "time the motion stops [s]");
     if (s.motion_end < s.motion_start) t.fail("motion_end", "must not be before motion_start");
+    // A gate lifted until it clears the tank is a distance, not a time: with `travel` the motion
+    // ends when the box has moved that far, so a gate whose speed an ensemble scales still clears.
+    if (const auto travel = t.optional_real("travel", Bounds::positive(),
+                                            "distance the box moves before it stops [m] (instead of motion_end: the "
+                                            "motion ends at motion_start + travel / |velocity|)")) {
+      if (t.has("motion_end")) t.fail("travel", "give one of travel and motion_end");
+      if (s.velocity.norm() == 0.0) t.fail("travel", "needs a velocity: a box at rest travels nowhere");
+      s.motion_end = s.motion_start + *travel / s.velocity.norm();
+    }
     read_motion_history(t, s, dim);
     s.material = t.get_string("material", "", "name of its [material.<name>] table (rigid-body contact)");
     boxes.push_back(s);

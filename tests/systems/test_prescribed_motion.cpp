@@ -20,7 +20,7 @@ using namespace engine;
 namespace {
 
 const std::string kConstantGate =
-    "velocity = [0, 0.4]\nmotion_start = 0.0\nmotion_end = 0.75      # its bottom clears the walls\n";
+    "velocity = [0, 0.4]\nmotion_start = 0.0\ntravel = 0.30          # lifted until its bottom clears the 0.30 m walls (t = 0.75 s at 0.4 m/s; at any speed the ensemble draws)\n";
 
 /// scenes/paper_case1_2d.toml with its gate's motion replaced by `motion` (TOML lines).
 std::string case1_2d_with_gate(const std::string& motion) {
@@ -113,4 +113,26 @@ TEST_CASE("PrescribedMotion.a_position_history_from_a_csv_file_moves_the_gate_al
   CHECK(std::abs(gate_rise(*sim, start) - exact) < 0.002 * A);
   step_to(*sim, 0.15);
   CHECK(gate_rise(*sim, start) == doctest::Approx(A).epsilon(1e-12));
+}
+
+// The paper scenes' gate is lifted through a distance (`travel = 0.30`, the tank's wall
+// height), not for a time: the ensemble that scales the gate's speed by up to +-10 % must still
+// lift every member's gate clear of the tank. With `motion_end = 0.75` (before), the slowest
+// member's gate (0.36 m/s) stopped with its lower edge at 0.27 m, inside the 0.30 m tank.
+TEST_CASE("PrescribedMotion.the_paper_gate_clears_the_tank_at_every_speed_the_ensemble_draws") {
+  for (const double speed : {0.36, 0.40, 0.44}) {
+    CAPTURE(speed);
+    auto sim = floe_test::load_scene("paper_case1_2d.toml", {"spacing=0.005", fmt::format("solid_box.0.velocity=[0, {}]", speed)});
+    const Body& gate = gate_of(*sim);
+    REQUIRE(gate.prescribed.size() == 1);
+    const auto& seg = gate.prescribed.front();
+    double bottom = 1e300;
+    for (const auto i : gate.particles) bottom = std::min(bottom, sim->store().column<Position>()[as_size(i)].z());
+    // The lowest particles' cells start on the bed (the gate's lower edge at z = 0, half a spacing
+    // below their centres); the motion lifts that edge to the top of the 0.30 m walls.
+    const double lift = seg.velocity.z() * (seg.t_end - seg.t_begin);
+    CHECK(bottom - 0.0025 == doctest::Approx(0.0).epsilon(1e-12));
+    CHECK(lift == doctest::Approx(0.30).epsilon(1e-12));
+    CHECK(seg.t_end == doctest::Approx(0.30 / speed).epsilon(1e-12));
+  }
 }
