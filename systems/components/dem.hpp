@@ -50,7 +50,9 @@ struct DemSubStep {
   static constexpr std::string_view kName = "dem_substep";
   double dt = 0.0;    ///< [s]
   double time = 0.0;  ///< time at the start of this sub-step [s]
-  long index = 0, count = 1;
+  long index = 0, count = 1;  ///< this sub-step of the current plan (a re-plan restarts index at 0)
+  long of_step = 0;           ///< sub-steps of this fluid step before this one, over every plan
+  // Saved between fluid steps only, where of_step is 0: not part of the checkpoint.
   void save(engine::StateSection& out) const { out.put("dt", dt), out.put("time", time), out.put("index", index), out.put("count", count); }
   void load(const engine::StateSection& in) {
     dt = in.get<double>("dt"), time = in.get<double>("time"), index = in.get<long>("index"), count = in.get<long>("count");

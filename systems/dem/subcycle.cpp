@@ -152,7 +152,7 @@ void SubCycle::run(engine::StepContext& ctx) {
       }
     }
     if (cand.contact_possible()) worst_ratio = std::max(worst_ratio, dt_s / limit());
-    sub = DemSubStep{dt_s, start + static_cast<double>(done) * dt_s, done, count};
+    sub = DemSubStep{dt_s, start + static_cast<double>(done) * dt_s, done, count, total};
     if (chain_) graph_->run_serial();
     else graph_->run();
     ++done, ++total;

@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: MIT
 // The dry DEM scenes of scenes/ as shipped, against closed forms: the drop and the head-on
-// collision (t_c within 5 %, rebound within 0.02 of the damped-Hertz relation, see
+// collision (t_c within 2 %, rebound within 0.02 of the damped-Hertz relation, see
 // tests/systems/test_dem_contact.cpp for the reference) and the 3 x 3 array at rest for 2 s.
 #include "engine/store/body_store.hpp"
 #include "engine/store/core_components.hpp"
+#include "systems/components/dem.hpp"
+#include "systems/register_builtin.hpp"
 #include "tests/support/damped_hertz.hpp"
 #include "tests/support/scene_runner.hpp"
 
@@ -22,6 +24,16 @@ using floe_test::hertz::kPpOnPlexiglass;
 using floe_test::hertz::kPpOnPp;
 
 double hertz_time(double m_kl, double modulus, double v) { return floe_test::hertz::contact_time(m_kl, modulus, v, kL0); }
+
+// The references: a floe landing flat on N face pairs (N counted here from the floe's lattice,
+// not taken from the code) is a body on N parallel Hertz springs, m* x'' = -N k_n x^1.5, which
+// is one pair carrying m*/N: t_c = 2.87 ((m*/N)^2 / (l_kl E_kl^2 v))^(1/5) times the damping's
+// tau(alpha)/tau(0). t_c goes as E_kl^(-2/5): an E_kl 10 % off moves it by 3.9 %, a mass share
+// 10 % off by 4 %. The bound, 2 %, is twice the timing resolution (the contact starts and ends
+// inside a sub-step, and Eq. 33 gives >= 100 of them: <= 1 %); measured +0.55 % (drop) and
+// -0.23 % (head-on). It failed with E_kl taken 10 % high in systems/common/material.cpp
+// (-4.04 % and -4.34 %), which the 5 % bound used before let pass.
+constexpr double kContactTimeBound = 0.02;
 
 /// Particles of body `b` on its face whose outward normal is +axis (sign > 0) or -axis.
 double face_particles(engine::Simulation& sim, std::size_t b, int axis, double sign) {
@@ -56,7 +68,7 @@ TEST_CASE("DemScenes.drop_rebound_and_contact_time_match_damped_hertz") {
   MESSAGE(fmt::format("drop: e = {:.4f} (damped Hertz {:.4f}), t_c = {:.4e} s (Hertz {:.4e} s, {:+.2f} %)", o.at("rebound_ratio"), kE,
                       o.at("contact_time_s"), t_c, 100 * (o.at("contact_time_s") / t_c - 1)));
   CHECK(std::abs(o.at("rebound_ratio") - kE) < 0.02);
-  CHECK(std::abs(o.at("contact_time_s") / t_c - 1) < 0.05);
+  CHECK(std::abs(o.at("contact_time_s") / t_c - 1) < kContactTimeBound);
 }
 
 TEST_CASE("DemScenes.head_on_collision_rebound_and_contact_time_match_damped_hertz") {
@@ -69,7 +81,7 @@ TEST_CASE("DemScenes.head_on_collision_rebound_and_contact_time_match_damped_her
   MESSAGE(fmt::format("head-on: e = {:.4f} (damped Hertz {:.4f}), t_c = {:.4e} s (Hertz {:.4e} s, {:+.2f} %)", o.at("rebound_ratio"),
                       kE, o.at("contact_time_s"), t_c, 100 * (o.at("contact_time_s") / t_c - 1)));
   CHECK(std::abs(o.at("rebound_ratio") - kE) < 0.02);
-  CHECK(std::abs(o.at("contact_time_s") / t_c - 1) < 0.05);
+  CHECK(std::abs(o.at("contact_time_s") / t_c - 1) < kContactTimeBound);
 }
 
 TEST_CASE("DemScenes.array9_rests_for_2_s_without_creep_or_energy_gain") {
@@ -140,4 +152,57 @@ TEST_CASE("DemScenes.pile_subcycle_keeps_eq33_when_the_candidates_change_inside_
   CHECK(steps_in_contact > 10);
   CHECK(replans > 0.0);  // the case this test is about happened
   CHECK(worst <= 1.0 + 1e-9);
+}
+
+// The step's contact diagnostics cover every sub-step, also across a re-plan. A probe in the
+// sub-cycle's inner graph, after dem/contact_force, records the pairs in contact at each
+// sub-step; `dem_pairs` must be the largest of them over the whole fluid step. Before the
+// re-plan kept them, a re-plan restarted the sub-step index at 0 and dem/contact_force reset
+// the step's maxima there, so the sub-steps before it were lost (this test failed then: 7 of
+// the pile's 20 re-planned steps in 0.2 s reported fewer pairs than they had).
+namespace {
+struct SubStepPairs {
+  static constexpr std::string_view kName = "test_substep_pairs";
+  long step_max = 0;
+};
+class SubStepProbe final : public engine::SystemBase<SubStepProbe> {
+ public:
+  static constexpr std::string_view kName = "test/substep_probe";
+  static constexpr engine::Phase kPhase = engine::Phase::Rigid;
+  explicit SubStepProbe(engine::SystemArgs&) {}
+  void declare(engine::AccessList& a) const override {
+    a.read<systems::ContactLog>().read<systems::DemSubStep>().write<SubStepPairs>();
+  }
+  void run(engine::StepContext& ctx) override {
+    auto& probe = ctx.resource_mut<SubStepPairs>();
+    if (ctx.resource<systems::DemSubStep>().of_step == 0) probe.step_max = 0;
+    probe.step_max = std::max(probe.step_max, ctx.resource<systems::ContactLog>().active_pairs);
+  }
+};
+}  // namespace
+
+TEST_CASE("DemScenes.step_contact_diagnostics_cover_the_sub_steps_before_a_re_plan") {
+  engine::SystemRegistry registry;
+  systems::register_builtin(registry);
+  registry.add<SubStepProbe>("records the pairs in contact at each sub-step (test)");
+  auto sim = std::make_unique<engine::Simulation>(
+      std::string(FLOE_SOURCE_DIR) + "/scenes/dem_pile_3d.toml",
+      std::vector<std::string>{"end_time=0.2",
+                               R"(system.dem/subcycle.systems=["dem/contact_force", "dem/rigid_integrate", "test/substep_probe"])"},
+      registry);
+  auto& clock = sim->resources().get<engine::Clock>();
+  long replanned_steps = 0, mismatches = 0;
+  while (clock.time < clock.end_time - 1e-12) {
+    sim->step();
+    const long recorded = static_cast<long>(sim->diagnostics().get("dem_pairs", -1.0));
+    const long largest = sim->resources().get<SubStepPairs>().step_max;
+    if (sim->diagnostics().get("dem_replans", 0.0) > 0) ++replanned_steps;
+    if (recorded != largest) {
+      ++mismatches;
+      MESSAGE(fmt::format("t = {:.5f} s: dem_pairs {} but {} pairs at one of its sub-steps", clock.time, recorded, largest));
+    }
+  }
+  MESSAGE(fmt::format("pile, 0.2 s: {} steps re-planned inside the step", replanned_steps));
+  CHECK(replanned_steps > 0);  // the case this test is about happened
+  CHECK(mismatches == 0);
 }
