@@ -4,6 +4,8 @@
 #include "engine/store/core_components.hpp"
 #include "systems/common/parallel.hpp"
 #include "systems/components/particle_kind.hpp"
+#include "systems/scene/floe.hpp"
+#include "systems/scene/solid_box.hpp"
 
 #include <cmath>
 
@@ -14,6 +16,28 @@ Correction::Correction(engine::SystemArgs& args) : fluid_(FluidParameters::read(
                                       "quiet start: damp the fluid's velocities while t < settle_time [s] (0: off; not in the paper)");
   settle_tau_ = args.params.get_real("settle_tau", 0.01, engine::Bounds::positive(),
                                      "time constant of the quiet start's damping [s]");
+  if (settle_time_ > 0) refuse_settling_over_an_event(args);
+}
+
+// The quiet start damps every fluid velocity while t < settle_time: it is for still water
+// before the scene's event. Over a moving solid (the gate's release) or a free floe (free from
+// t = 0) it would damp the event itself and say nothing, so such a scene is refused.
+void Correction::refuse_settling_over_an_event(engine::SystemArgs& args) const {
+  const auto& d = args.description;
+  for (const auto& f : scene::floes(d))
+    if (!f.fixed)
+      args.params.fail("settle_time", fmt::format("{} s damps the fluid until then, but floe '{}' is free from t = 0 and would be "
+                                                  "damped with it; accepted: 0 (off) in a scene with free floes, or hold the "
+                                                  "floe (`fixed = true`)", settle_time_, f.label));
+  for (const auto& b : scene::solid_boxes(d)) {
+    if (!b.moves()) continue;
+    const double start = b.history.empty() ? b.motion_start : b.history.t_first();
+    if (start < settle_time_)
+      args.params.fail("settle_time", fmt::format("{} s overlaps the motion of solid box '{}', which starts at {} s: the quiet start "
+                                                  "would damp the flow it drives; accepted: settle_time <= {} s, or start the motion "
+                                                  "after the settling (motion_start >= {} s)", settle_time_, b.label, start, start,
+                                                  settle_time_));
+  }
 }
 
 void Correction::declare(engine::AccessList& a) const {

@@ -14,12 +14,12 @@ namespace systems::mps {
 /// Quiet start (outside the paper, off by default): with `settle_time` T > 0 the fluid's
 /// velocities are damped after the correction while t < T, u <- u exp(-dt / tau), tau =
 /// `settle_tau`. A still tank released from its lattice with P = 0 builds its pressure only by
-/// compressing (Eq. 14's source), overshoots and rings: the bed pressure swings +-50 % of rho g h
-/// for ~0.2 s. The damping takes the energy out of that ringing while gravity and the pressure
-/// settle the column; from T on the method is the paper's. A scene that starts from rest (the
-/// dam break behind its gate, the floating blocks) can settle before its event this way; the
-/// event's time origin then moves by nothing, since the damping only acts on the fluid's
-/// motion, not on the clock or the solids.
+/// compressing (Eq. 14's source), overshoots and rings: the bed pressure swings +-25 % of rho g h
+/// at 0.1-0.2 s (2.5 mm; docs/method.md, choice 28). The damping takes the energy out of that ringing while gravity and the pressure
+/// settle the column; from T on the method is the paper's. It is for still water before an
+/// event: a scene whose solid box starts moving before T, or that has a free floe (free from
+/// t = 0), is refused at load (the damping would act on the event too). A dam break that wants
+/// a settled reservoir starts its gate after T (`motion_start`).
 class Correction final : public engine::SystemBase<Correction> {
  public:
   static constexpr std::string_view kName = "mps/correction";
@@ -32,6 +32,7 @@ class Correction final : public engine::SystemBase<Correction> {
 
  private:
   FluidParameters fluid_;
+  void refuse_settling_over_an_event(engine::SystemArgs& args) const;
   double settle_time_ = 0.0, settle_tau_ = 0.01;
 };
 

@@ -466,3 +466,23 @@ TEST_CASE("SceneErrors.neighbour_radius_below_re_a_huge_skin_and_an_endless_dem_
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("outer steps; accepted: at most 1e+08") != std::string::npos);
 }
+
+// The quiet start over an event (issue: "quiet start"): settle_time damps every fluid
+// velocity, so over the gate's release or around a free floe it would damp the event itself.
+// Before, `--set system.mps/correction.settle_time=0.1` on a paper scene was accepted silently
+// and held back the first 0.1 s of the dam break.
+TEST_CASE("SceneErrors.a_quiet_start_over_a_moving_solid_or_a_free_floe_is_refused") {
+  const std::string scenes = std::string(FLOE_SOURCE_DIR) + "/scenes/";
+  auto r = run_floe("check " + scenes + "no_blocks_dry_2d.toml --set spacing=0.01 --set system.mps/correction.settle_time=0.1");
+  CAPTURE(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("settle_time: 0.1 s overlaps the motion of solid box 'gate', which starts at 0 s") != std::string::npos);
+  CHECK(r.output.find("motion_start >= 0.1 s") != std::string::npos);
+  // The gate started after the settling: accepted.
+  r = run_floe("check " + scenes + "no_blocks_dry_2d.toml --set spacing=0.01 --set system.mps/correction.settle_time=0.1 "
+               "--set solid_box.0.motion_start=0.1 --set solid_box.0.motion_end=0.85");
+  CHECK(r.exit_code == 0);
+  r = run_floe("check " + scenes + "paper_case1_2d.toml --set spacing=0.005 --set system.mps/correction.settle_time=0.05");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("settle_time: 0.05 s damps the fluid until then, but floe 'B1' is free from t = 0") != std::string::npos);
+}
