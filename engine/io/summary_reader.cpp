@@ -19,6 +19,22 @@ RunSummary read_run_summary(const std::string& path) {
     p += 11;
     m.status = s.substr(p, s.find('"', p) - p);
   }
+  // A flat object {"name": number, ...} of the summary, as (name, text of the value) pairs.
+  auto object = [&](const std::string& name) {
+    std::vector<std::pair<std::string, std::string>> items;
+    const std::string opening = "\"" + name + "\": {";
+    const auto p = s.find(opening);
+    if (p == std::string::npos) return items;
+    const auto end = s.find('}', p);
+    std::stringstream body(s.substr(p + opening.size(), end - p - opening.size()));
+    for (std::string item; std::getline(body, item, ',');) {
+      const auto q0 = item.find('"'), q1 = item.find('"', q0 + 1), colon = item.find(':', q1);
+      if (q0 == std::string::npos || q1 == std::string::npos || colon == std::string::npos) continue;
+      items.emplace_back(item.substr(q0 + 1, q1 - q0 - 1), item.substr(colon + 1));
+    }
+    return items;
+  };
+  for (const auto& [name, value] : object("particles")) m.particles.emplace_back(name, std::strtol(value.c_str(), nullptr, 10));
   const auto p = s.find("\"observables\": {");
   if (p == std::string::npos) return m;
   const auto end = s.find('}', p);

@@ -12,6 +12,7 @@ namespace engine {
 struct RunSummary {
   std::string status;  ///< "" when there is no summary (or no status in it)
   std::vector<std::pair<std::string, double>> observables;  ///< in the file's order; null reads NaN
+  std::vector<std::pair<std::string, long>> particles;      ///< "particles": count per kind (and "total")
 };
 
 /// Reads `path`; a missing or unreadable file gives an empty summary.

@@ -148,6 +148,15 @@ TEST_CASE("Ensemble.the_same_seed_gives_the_same_ensemble_csv_and_a_member_is_th
   CHECK(header[2] == "floe_array.0.offsets[0][0]");
   CHECK(std::find(header.begin(), header.end(), "max_dx_B1") != header.end());
   for (std::size_t m = 1; m < rows.size(); ++m) CHECK(split(rows[m])[1] == "done");
+  // Each member's fluid count beside its numbers (a shifted block can take or leave a column of
+  // the fluid lattice): member 1's is the count its own summary.json reports.
+  const auto fluid_column = std::find(header.begin(), header.end(), "particles_fluid");
+  REQUIRE(fluid_column != header.end());
+  const std::string member_summary = read_file(a + "/member_001/summary.json");
+  const auto at = member_summary.find("\"fluid\": ");
+  REQUIRE(at != std::string::npos);
+  CHECK(split(rows[1])[static_cast<std::size_t>(fluid_column - header.begin())] ==
+        member_summary.substr(at + 9, member_summary.find_first_of(",}", at) - at - 9));
   // The three members differ (their blocks start in different places).
   CHECK(split(rows[1])[2] != split(rows[2])[2]);
 

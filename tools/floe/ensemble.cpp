@@ -273,9 +273,20 @@ int run_ensemble(const EnsembleOptions& opt, const engine::SystemRegistry& regis
   for (const auto& e : spec.vary)
     for (auto& n : e.column_names()) number_names.push_back(n);
   std::vector<std::map<std::string, double>> observed(list.size());
+  // Each member's particle counts: members whose perturbed numbers move solids against the
+  // fluid lattice can start with different amounts of fluid (a block shifted by a fraction of
+  // a spacing takes or leaves a column of water), which the table must show beside the result.
+  std::vector<std::string> kind_names;
+  std::vector<std::map<std::string, double>> counted(list.size());
   for (std::size_t i = 0; i < list.size(); ++i) {
     if (list[i].status != "done") continue;
-    for (const auto& [name, v] : engine::read_run_summary(list[i].dir + "/summary.json").observables) {
+    const auto summary = engine::read_run_summary(list[i].dir + "/summary.json");
+    for (const auto& [kind, n] : summary.particles) {
+      if (kind == "total") continue;
+      if (std::find(kind_names.begin(), kind_names.end(), kind) == kind_names.end()) kind_names.push_back(kind);
+      counted[i][kind] = static_cast<double>(n);
+    }
+    for (const auto& [name, v] : summary.observables) {
       if (std::find(observable_names.begin(), observable_names.end(), name) == observable_names.end())
         observable_names.push_back(name);
       observed[i][name] = v;
@@ -283,11 +294,14 @@ int run_ensemble(const EnsembleOptions& opt, const engine::SystemRegistry& regis
   }
   std::string csv = "member,status";
   for (const auto& n : number_names) csv += "," + n;
+  for (const auto& k : kind_names) csv += ",particles_" + k;
   for (const auto& n : observable_names) csv += "," + n;
   csv += "\n";
   for (std::size_t i = 0; i < list.size(); ++i) {
     csv += fmt::format("{},{}", list[i].index, list[i].status);
     for (double x : list[i].numbers) csv += "," + fmt::format("{:.17g}", x);
+    for (const auto& k : kind_names)
+      csv += "," + csv_number(counted[i].count(k) ? counted[i][k] : std::numeric_limits<double>::quiet_NaN());
     for (const auto& n : observable_names)
       csv += "," + csv_number(observed[i].count(n) ? observed[i][n] : std::numeric_limits<double>::quiet_NaN());
     csv += "\n";
