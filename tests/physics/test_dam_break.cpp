@@ -83,6 +83,14 @@ TEST_CASE("DamBreak.martin_moyce_n2_1_front_between_the_experiment_and_ritter") 
   const auto s = floe_test::run_and_observe(*sim, 0.005);
   const Fit f = compare(s, 1.0, "martin_moyce_1952_n2-1_a2.25in_surge_front.csv", "T_t_sqrt_g_over_a");
   MESSAGE("n^2 = 1: best shift dT = " << f.shift << ", max |dZ| = " << f.max_dz);
+  // Two-sided, as for n^2 = 2: with the experiment's start-up lag taken out (one constant shift
+  // of T, found by the fit) floe's front lies within the README's |dZ| <= 0.15 of M&M's at every
+  // tabulated T in [0.5, 3]. Ritter's 1 + 2T alone (below) is ~40 % above floe's front, so a
+  // front 30 % too fast would pass it; this band does not. The shift is the experiment's
+  // start-up lag (measured 0.22 here, 0.26 for n^2 = 2): inside the search range, and not 0.
+  CHECK(f.max_dz <= 0.15);
+  CHECK(f.shift > 0.10);
+  CHECK(f.shift < 0.35);
   const double a = 0.05715, g = 9.81;
   auto ref = floe_test::read_columns(std::string(FLOE_SOURCE_DIR) + "/tests/data/martin_moyce_1952_n2-1_a2.25in_surge_front.csv",
                                      {"Z_x_over_a", "T_t_sqrt_g_over_a"});

@@ -31,7 +31,7 @@ TEST_CASE("Hydrostatic.bed_pressure_within_2_percent_of_rho_g_h_and_volume_withi
   // The mean of n0/n - 1 lets compression near the bed cancel expansion near the surface; the
   // mean of |n/n0 - 1| cannot (measured 0.7 % against a mean of -0.08 % at 5 mm). A still tank
   // whose particles sat 2 % off n0 on average would be a disordered lattice, not a compressed one.
-  CHECK(spread >= vol);
+  // (A check that this mean is at least |mean of n0/n - 1| was an identity and is gone.)
   CHECK(spread < 0.02);
 }
 

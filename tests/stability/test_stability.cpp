@@ -120,10 +120,14 @@ TEST_CASE("Stability.fixed_dt_at_and_over_the_cfl_limit") {
 
 // A 1 m column on a dry bed (front speed ~2 sqrt(g h) = 6.3 m/s, 2 cm particles): finishes,
 // the adaptive dt keeps the Courant number at or below C_r = 0.2, the volume is kept within 2 %.
+// The scene's velocity scale is set to 1 m/s, far below the flow's speed, so the step must
+// follow max|u| (Eq. 32) and not the scale: with u_ref at Ritter's 6.26 m/s (as before) the
+// Courant bound held by construction, whatever the step did with max|u|. Checked: with a time
+// step that ignores max|u| (dt = C_r l0 / u_ref) this run no longer finishes.
 TEST_CASE("Stability.a_one_metre_column_collapses_within_the_courant_limit") {
   const auto r = run_scene("r", "scenes/martin_moyce_n2_2d.toml",
                            "--set spacing=0.02 --set end_time=0.8 --set 'fluid_block.0.max=[0.5, 1.0]' --set 'tank.0.max=[3.0, 1.5]' "
-                           "--set 'domain.min=[-0.1, -0.1]' --set 'domain.max=[3.1, 1.6]' --set time.max_velocity=6.26");
+                           "--set 'domain.min=[-0.1, -0.1]' --set 'domain.max=[3.1, 1.6]' --set time.max_velocity=1.0");
   CAPTURE(r.cmd.output);
   REQUIRE(r.cmd.exit_code == 0);
   const double courant = column_max(r.dir, "courant"), speed = column_max(r.dir, "max_speed");
