@@ -16,7 +16,7 @@ TimeStep::TimeStep(engine::SystemArgs& a) : l0_(a.scene.spacing), scene_(a.scene
                              "velocity scale u_max of Eq. 32 [m/s] (paper: 2 sqrt(g H_up))");
   auto dt = time.optional_real("dt", engine::Bounds::positive(), "fixed time step [s] (default: adaptive CFL)");
   const auto dt_spacing =
-      time.optional_real("dt_spacing", engine::Bounds::positive(),
+      time.optional_real("dt_spacing", engine::Bounds::open_closed(0.0, 1.0),
                          "the spacing l0 [m] at which `dt` is given: at another l0 the fixed step is dt l0 / dt_spacing "
                          "(the same effective Courant number dt u_max / l0; Table 4: 1.25e-4 s at 0.002 m)");
   const std::string cap =

@@ -69,7 +69,7 @@ void SolidBoxes::read(engine::ConfigTable& root, engine::SceneDescription& d, co
     if (s.motion_end < s.motion_start) t.fail("motion_end", "must not be before motion_start");
     // A gate lifted until it clears the tank is a distance, not a time: with `travel` the motion
     // ends when the box has moved that far, so a gate whose speed an ensemble scales still clears.
-    if (const auto travel = t.optional_real("travel", Bounds::positive(),
+    if (const auto travel = t.optional_real("travel", Bounds::open_closed(0.0, 1e6),
                                             "distance the box moves before it stops [m] (instead of motion_end: the "
                                             "motion ends at motion_start + travel / |velocity|)")) {
       if (t.has("motion_end")) t.fail("travel", "give one of travel and motion_end");
