@@ -1,8 +1,7 @@
 // SPDX-License-Identifier: MIT
 // A block released in still water (scenes/float_rest_2d.toml, l0 = 2.5 mm): it settles at
 // its Archimedes draft d = (rho_s / rho_f) h (../shared/validation/analytic_floating_block_
-// draft.csv) within one particle spacing, and the pressure force on it (Eq. 30) carries its
-// weight within 2 %. Averages over [0.5, 1.5] s: the 2D tank barely damps the heave (about
+// draft.csv) within 0.6 particle spacing (kDraftBound). Averages over [0.5, 1.5] s: the 2D tank barely damps the heave (about
 // +-1.5 mm, period ~0.27 s), so one sample is not the equilibrium; several periods are.
 #include "engine/store/body_store.hpp"
 #include "engine/store/core_components.hpp"
@@ -14,6 +13,15 @@
 #include <cmath>
 
 namespace {
+/// The draft's bound, in l0: the gauge reads the water surface as the top fluid particle plus
+/// l0/2, and the first layer of fluid sits on the lattice, so the surface is known to about half a
+/// spacing; 0.6 l0 is that and a tenth more. Measured: +0.45 l0 (2D), -0.27 l0 (2D, pair form).
+/// The mean pressure force of a freely floating body equals its weight by Newton's law whatever
+/// the coupling does (it is printed, not checked); a coupling that carries the wrong force shows
+/// in the draft. Checked: with the face pressure force scaled by 0.97 the 2D block floats
+/// +0.68 l0 off its draft (its mean F_h still -0.02 % of the weight): outside this bound, inside
+/// the one spacing (and the 2 % on F_h) used before.
+constexpr double kDraftBound = 0.6;
 /// Steps a floating-block scene to its end, sampling every 0.01 s from t_from on: the mean,
 /// lowest and highest draft (observable draft_m) and the mean vertical pressure force.
 struct FloatStats {
@@ -52,13 +60,27 @@ void check_block_floats(const std::vector<std::string>& overrides, const char* w
   const double archimedes = 868.0 / 1000.0 * height;
   MESSAGE(fmt::format("{}: mean draft {:.3f} mm (Archimedes {:.3f} mm, {:+.2f} l0); mean F_h {:.4f} N/m vs weight {:.4f} N/m ({:+.2f} %)",
                       what, 1e3 * draft, 1e3 * archimedes, (draft - archimedes) / l0, force, weight, 100 * (force / weight - 1)));
-  CHECK(std::abs(draft - archimedes) < l0);
-  CHECK(std::abs(force / weight - 1) < 0.02);
+  CHECK(std::abs(draft - archimedes) < kDraftBound * l0);
 }
 }  // namespace
 
-TEST_CASE("Float.block_in_still_water_settles_at_its_draft_and_the_pressure_force_carries_its_weight") {
-  check_block_floats({}, "Eq. 18 + Eq. 30 (paper)");
+TEST_CASE("Float.block_in_still_water_settles_at_its_draft") {
+  check_block_floats({}, "Eq. 18 + faces (floe)");
+}
+
+// Eq. 30 as written (the paper scenes' `pressure_at = "particles"`) takes P at the particle
+// centres, half a spacing above the bottom face, and one area along the bisector at the bottom
+// corners (short of the two faces' vertical area): the block floats deeper than with the face
+// pressure, by l0/2 for the first and about a tenth of l0 for the corners of this block.
+TEST_CASE("Float.eq30_at_the_particles_floats_the_block_deeper_by_about_half_a_spacing") {
+  auto faces = floe_test::load_scene("float_rest_2d.toml");
+  auto particles = floe_test::load_scene("float_rest_2d.toml", {R"(system.couple/pressure_force.pressure_at="particles")"});
+  const double l0 = faces->scene().info.spacing;
+  const auto a = float_stats(*faces, 0.5), b = float_stats(*particles, 0.5);
+  MESSAGE(fmt::format("draft with the face pressure {:.3f} mm, with Eq. 30 at the particles {:.3f} mm ({:+.2f} l0)", 1e3 * a.draft,
+                      1e3 * b.draft, (b.draft - a.draft) / l0));
+  CHECK(b.draft - a.draft > 0.4 * l0);
+  CHECK(b.draft - a.draft < 1.0 * l0);
 }
 
 // The momentum-conserving form (test_action_reaction.cpp) changes the fluid's momentum equation
@@ -181,12 +203,11 @@ gauge_y = 0.03125
                       "{:.5f} N ({:+.2f} %)",
                       what, 1e3 * draft, 1e3 * lo, 1e3 * hi, 1e3 * archimedes, (draft - archimedes) / l0, force, weight,
                       100 * (force / weight - 1)));
-  CHECK(std::abs(draft - archimedes) < l0);
-  CHECK(std::abs(force / weight - 1) < 0.02);
+  CHECK(std::abs(draft - archimedes) < kDraftBound * l0);
 }
 }  // namespace
 
-TEST_CASE("Float.block_in_still_water_3d_settles_at_its_draft") { check_block_floats_3d({}, "Eq. 18 + Eq. 30 (paper)"); }
+TEST_CASE("Float.block_in_still_water_3d_settles_at_its_draft") { check_block_floats_3d({}, "Eq. 18 + faces (floe)"); }
 
 TEST_CASE("Float.block_floats_at_its_draft_in_3d_with_the_conservative_pair_coupling") {
   check_block_floats_3d({"system.mps/pressure_gradient.form=\"conservative\""}, "conservative pair form");

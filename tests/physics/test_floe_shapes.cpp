@@ -152,8 +152,7 @@ TEST_CASE("FloeShapes.cylinder_dropped_flat_has_the_hertz_contact_time_of_its_ca
 }
 
 // Released 0.14 mm from its equilibrium in still water (scenes/float_cylinder_3d.toml), the
-// disc settles at the Archimedes draft of its height within one spacing and the pressure force
-// carries its weight within 2 %: the tolerances of the cuboid in test_float.cpp, averaged over
+// disc settles at the Archimedes draft of its height within 0.75 spacing, averaged over
 // [0.3, 0.6] s, after the tank's start-up ringing.
 TEST_CASE("FloeShapes.cylinder_floats_at_its_archimedes_draft") {
   auto sim = floe_test::load_scene("float_cylinder_3d.toml");
@@ -177,8 +176,10 @@ TEST_CASE("FloeShapes.cylinder_floats_at_its_archimedes_draft") {
   const double archimedes = kDensity / 1000.0 * height;
   MESSAGE(fmt::format("disc: mean draft {:.3f} mm (Archimedes {:.3f} mm, {:+.2f} l0); mean F_h {:.5f} N vs weight {:.5f} N ({:+.2f} %)",
                       1e3 * draft, 1e3 * archimedes, (draft - archimedes) / l0, force, weight, 100 * (force / weight - 1)));
-  CHECK(std::abs(draft - archimedes) < l0);
-  CHECK(std::abs(force / weight - 1) < 0.02);
+  // The gauge knows the surface to about l0/2 (tests/physics/test_float.cpp, kDraftBound); the
+  // staircased rim gets a quarter spacing more. Measured +0.58 l0. The mean F_h of a freely
+  // floating body is its weight by Newton's law, whatever the coupling: printed, not checked.
+  CHECK(std::abs(draft - archimedes) < 0.75 * l0);
 }
 
 TEST_CASE("FloeShapes.bad_cylinder_keys_are_refused_with_the_key_and_what_is_accepted") {
