@@ -80,13 +80,13 @@ TEST_CASE("PaperCases.every_case_starts_as_the_experiment_at_any_spacing") {
 
 // The 2D section of case 1 (dry bed), run coarse (l0 = 5 mm, 1900 particles, ~6 s) by the
 // floe executable, as a user runs it, with the paper scene's settings (Table 4's fixed step,
-// Eq. 24, Eq. 30). The flow is chaotic: B1's path depends on round-off. The bands are the
-// spread round-off gives this run: ten runs with the fluid density 1000 (1 + k 1e-12), k = 0..9
-// (commit of this test, 2-core VM), gave max_dx_B1 0.326-0.366 m (mean 0.3457, sd 0.0135) and
-// the front at the wall at 0.408-0.4195 s (mean 0.4151, sd 0.0035); each band is the mean +- 4
-// sd (a correct code lands outside it with probability ~1e-4 per observable). Checked: the
-// pressure force on the floes scaled by 0.5 gave B1 0.194 m, by 1.3 0.269 m, both outside (and
-// both inside the +-34 % band this test had before).
+// Eq. 24, Eq. 30, the PPE at 1e-8). The flow is chaotic: B1's path depends on round-off. The
+// bands are the spread round-off gives this run: ten runs with the fluid density
+// 1000 (1 + k 1e-12), k = 0..9 (commit of this test, 2-core VM), gave max_dx_B1 0.321-0.375 m
+// (mean 0.3493, sd 0.0155) and the front at the wall at 0.4078-0.4193 s (mean 0.4141, sd
+// 0.0043); each band is the mean +- 4 sd (a correct code lands outside it with probability
+// ~1e-4 per observable). Checked: the pressure force on the floes scaled by 0.5 gave B1
+// 0.169 m, by 1.3 0.267 m, both outside (and both inside the +-34 % band this test had before).
 TEST_CASE("PaperCases.case1_2d_coarse_B1_displacement_and_front_arrival_fall_in_the_round_off_bands") {
   const std::string out = floe_test::write_temp("case1", "") + "_run";
   const auto r = floe_test::run_floe("run " + std::string(FLOE_SOURCE_DIR) +
@@ -99,13 +99,13 @@ TEST_CASE("PaperCases.case1_2d_coarse_B1_displacement_and_front_arrival_fall_in_
   REQUIRE(obs.count("max_dx_B2"));
   REQUIRE(obs.count("front_at_wall_s"));
   const double b1 = obs.at("max_dx_B1"), front = obs.at("front_at_wall_s");
-  MESSAGE(fmt::format("max_dx_B1 = {:.4f} m (band [0.292, 0.400]; paper's 3D model 0.30, experiment 0.18), "
-                      "max_dx_B2 = {:.4f} m, front_at_wall_s = {:.4f} s (band [0.401, 0.429]; paper 0.41)",
+  MESSAGE(fmt::format("max_dx_B1 = {:.4f} m (band [0.287, 0.411]; paper's 3D model 0.30, experiment 0.18), "
+                      "max_dx_B2 = {:.4f} m, front_at_wall_s = {:.4f} s (band [0.397, 0.431]; paper 0.41)",
                       b1, obs.at("max_dx_B2"), front));
-  CHECK(b1 > 0.292);
-  CHECK(b1 < 0.400);
-  CHECK(front > 0.401);
-  CHECK(front < 0.429);
+  CHECK(b1 > 0.287);
+  CHECK(b1 < 0.411);
+  CHECK(front > 0.397);
+  CHECK(front < 0.431);
   // The profiles: one row per 5 mm column of the 0.70 m tank. Before the front breaks on the
   // wall (t = 0.41 s) the water under the profile is all the water: its area equals the fluid's
   // (0.15 x 0.15 m less what the blocks displace) within 3 % (measured -0.8 %; splash and the
