@@ -15,6 +15,7 @@
 #include "systems/components/dem.hpp"
 #include "systems/dem/contact_force.hpp"
 #include "tests/support/scene_runner.hpp"
+#include "tests/support/system_fixture.hpp"
 #include "systems/components/particle_kind.hpp"
 
 #include <doctest/doctest.h>
@@ -407,4 +408,86 @@ TEST_CASE("DemContact.tangential_spring_keeps_its_length_when_the_normal_turns")
   Vec3 along = 2e-7 * n;
   systems::dem::carry_spring_to_tangent_plane(along, n);
   CHECK(along.norm() == 0.0);
+}
+
+// The same through dem/contact_force itself (the test above drives the helper only: with the
+// helper's call in contact_force removed, the whole suite passed). Two 4 x 4 x 3 floes, one on
+// the other, overlapping by 0.05 l0, without gravity; the upper one slides by v dt along x for
+// one step, which stretches the springs of its contacts (they stick: |F_L| is ~1e-3 of
+// mu |F_n|). Then the pair, at rest, is turned rigidly about the contact by 1 degree a step,
+// 30 times: the contact normal turns with it, and each stored spring must turn too, staying in
+// the tangent plane at its length. Checked: with the carry's call removed from contact_force the
+// springs keep their world direction (after 30 degrees half their length lies along the normal)
+// and this test fails.
+TEST_CASE("DemContact.contact_force_carries_a_sticking_spring_when_the_pair_turns") {
+  const double l0 = 0.005, overlap = 0.05 * l0;
+  floe_test::SystemFixture f(3, l0, "[material.pp]\nyoungs_modulus = 3.3e9\npoisson_ratio = 0.40\nfriction = 0.412\n",
+                             Vec3::Zero());
+  const Vec3 size(4 * l0, 4 * l0, 3 * l0);
+  const double mass = 868.0 * size.prod();
+  const Vec3 lower_centre(0.0, 0.0, 0.0), upper_centre(0.0, 0.0, 3 * l0 - overlap);
+  f.add_floe("lower", lower_centre, mass, size);
+  f.add_floe("upper", upper_centre, mass, size);
+  for (auto& b : f.description().bodies) b.material = "pp";
+  std::vector<floe_test::FixtureParticle> particles;
+  for (int body = 0; body < 2; ++body)
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j)
+        for (int k = 0; k < 3; ++k) {
+          const Vec3 offset((i - 1.5) * l0, (j - 1.5) * l0, (k - 1.0) * l0);
+          const bool shell = i == 0 || i == 3 || j == 0 || j == 3 || k == 0 || k == 2;
+          floe_test::FixtureParticle p;
+          p.r = (body == 0 ? lower_centre : upper_centre) + offset, p.offset = offset, p.body = body;
+          p.kind = shell ? ParticleKind::FloeWall : ParticleKind::FloeInner;
+          particles.push_back(p);
+        }
+  f.set_particles(particles);
+  for (auto& b : f.bodies().bodies) b.inertia_body = Mat3::Identity() * mass * l0 * l0;
+  f.add("dem/contact_search");
+  f.add("dem/contact_force");
+  const double dt = 1e-5, v = 0.01;
+  f.resources().get<Clock>().dt = dt;
+  auto& vel = f.store().column<Velocity>();
+  auto& pos = f.store().column<Position>();
+  auto& bodies = f.bodies().bodies;
+  for (auto i : bodies[1].particles) vel[as_size(i)] = Vec3(v, 0.0, 0.0);
+  bodies[1].velocity = Vec3(v, 0.0, 0.0);
+  f.run(0.0);
+  const auto& cand = f.resources().get<systems::ContactCandidates>();
+  // The stretched springs after the slide: v dt along x for the upper floe's slots, -v dt for
+  // the lower's (the spring is of k's motion relative to its partner).
+  std::vector<double> length(cand.tangential.size(), 0.0);
+  int stretched = 0;
+  for (std::size_t s = 0; s < cand.tangential.size(); ++s)
+    if (cand.tangential[s].norm() > 0.0) length[s] = cand.tangential[s].norm(), ++stretched;
+  MESSAGE(fmt::format("slots {}, active pairs {}, stretched {}", cand.slots.size(),
+                      f.resources().get<systems::ContactLog>().active_pairs, stretched));
+  REQUIRE(stretched >= 16);  // every pair of the 4 x 4 contact patch, from one side or both
+  for (auto i : bodies[1].particles) vel[as_size(i)] = Vec3::Zero();
+  bodies[1].velocity = Vec3::Zero();
+  // Turn the pair about the contact's centre by 1 degree about y, 30 times.
+  const Vec3 centre(0.0, 0.0, 1.5 * l0 - 0.5 * overlap);
+  const Eigen::AngleAxisd turn(M_PI / 180.0, Vec3::UnitY());
+  Mat3 total = Mat3::Identity();
+  double worst_normal = 0.0, worst_length = 0.0;
+  for (int step = 1; step <= 30; ++step) {
+    for (auto& b : bodies) {
+      b.com = centre + turn * (b.com - centre);
+      b.orientation = (Eigen::Quaterniond(turn) * b.orientation).normalized();
+      for (auto i : b.particles) pos[as_size(i)] = centre + turn * (pos[as_size(i)] - centre);
+    }
+    total = turn.toRotationMatrix() * total;
+    f.run(step * dt);
+    const Vec3 n = total * Vec3::UnitZ();  // the turned contact normal (of the flat patch)
+    for (std::size_t s = 0; s < cand.tangential.size(); ++s) {
+      if (length[s] == 0.0) continue;
+      const Vec3& spring = cand.tangential[s];
+      worst_normal = std::max(worst_normal, std::abs(spring.dot(n)) / length[s]);
+      worst_length = std::max(worst_length, std::abs(spring.norm() / length[s] - 1.0));
+    }
+  }
+  MESSAGE(fmt::format("{} springs over 30 one-degree turns: largest part along the normal {:.2e}, largest change of length {:.2e}",
+                      stretched, worst_normal, worst_length));
+  CHECK(worst_normal < 1e-9);
+  CHECK(worst_length < 1e-9);
 }
