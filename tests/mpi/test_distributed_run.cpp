@@ -184,14 +184,42 @@ TEST_CASE("DistributedRun.dam_break_with_a_lifting_gate_on_several_ranks_moves_e
   const auto [worst, owned] = compare_particles(serial.store(), split.store());
   CHECK(owned == static_cast<double>(serial.store().size()));
   // Both PPEs at 1e-10: what is left is round-off (sums in another order on each slab) grown by
-  // the flow; 1e-6 m = 1e-4 l0 leaves that room, while a wrong halo moves particles by ~l0 dt u.
-  CHECK(worst < 1e-6);
+  // the flow: measured 1.0e-11 m (2 ranks) and 8.4e-12 m (4 ranks). 1e-9 m = 1e-7 l0 is a
+  // hundred times that (it was 1e-6 m), while a wrong halo moves particles by ~l0 dt u.
+  CHECK(worst < 1e-9);
   const double front_serial = observable(serial, "front_x_m"), front_split = observable(split, "front_x_m");
   CHECK(front_serial > 0.2);
-  CHECK(std::abs(front_split - front_serial) < 1e-6);
+  CHECK(std::abs(front_split - front_serial) < 1e-9);
   if (floe_test::this_rank() == 0)
     MESSAGE("ranks ", floe_test::rank_count(), ": dam break after ", clock.step, " steps, front ", front_split, " m against ",
             front_serial, ", largest position difference ", worst, " m");
+}
+
+// The same dam break in a fluid a thousand times more viscous than water (nu = 1e-3 m^2/s, still
+// below the viscous step's limit at 1 cm): the viscous term of the prediction (Eq. 5) reads
+// the velocities of the neighbours on the other side of a cut, which are right only if the
+// ghosts were refreshed after the last correction; with water's viscosity that term is too
+// small for a stale ghost to show (the water dam break above passes without that refresh:
+// 3.4e-11 m). Both PPEs at 1e-10. Measured on 2 ranks: 6.6e-13 m; with parallel/refresh_corrected
+// doing nothing, 3.0e-9 m. The bound, 1e-9 m (1e-7 l0), lies between.
+TEST_CASE("DistributedRun.a_viscous_dam_break_on_several_ranks_moves_every_particle_as_one_process") {
+  const std::string file = std::string(FLOE_SOURCE_DIR) + "/scenes/no_blocks_dry_3d.toml";
+  const std::vector<std::string> overrides{"spacing=0.01", "end_time=0.08", "output.snapshots=false", "fluid.viscosity=1e-3",
+                                           "system.neighbour/cell_list.escaped_fluid=stop",
+                                           "system.mps/pressure_poisson.tolerance=1e-10"};
+  engine::Simulation serial(file, overrides, registry());
+  engine::Simulation split(file, overrides, registry(), on_ranks());
+  const auto& clock = serial.resources().get<engine::Clock>();
+  while (clock.time < 0.08) {
+    serial.step();
+    split.step();
+  }
+  const auto [worst, owned] = compare_particles(serial.store(), split.store());
+  CHECK(owned == static_cast<double>(serial.store().size()));
+  CHECK(worst < 1e-9);
+  if (floe_test::this_rank() == 0)
+    MESSAGE("ranks ", floe_test::rank_count(), ": viscous dam break after ", clock.step, " steps, largest position difference ",
+            worst, " m");
 }
 
 TEST_CASE("DistributedRun.a_floe_straddling_the_cuts_falls_lands_and_rebounds_as_on_one_process") {
