@@ -35,18 +35,9 @@ RunSummary read_run_summary(const std::string& path) {
     return items;
   };
   for (const auto& [name, value] : object("particles")) m.particles.emplace_back(name, std::strtol(value.c_str(), nullptr, 10));
-  const auto p = s.find("\"observables\": {");
-  if (p == std::string::npos) return m;
-  const auto end = s.find('}', p);
-  std::stringstream body(s.substr(p + 16, end - p - 16));
-  for (std::string item; std::getline(body, item, ',');) {
-    const auto q0 = item.find('"'), q1 = item.find('"', q0 + 1), colon = item.find(':', q1);
-    if (q0 == std::string::npos || q1 == std::string::npos || colon == std::string::npos) continue;
-    const std::string value = item.substr(colon + 1);
-    double v = std::numeric_limits<double>::quiet_NaN();
-    if (value.find("null") == std::string::npos) v = std::strtod(value.c_str(), nullptr);
-    m.observables.emplace_back(item.substr(q0 + 1, q1 - q0 - 1), v);
-  }
+  for (const auto& [name, value] : object("observables"))
+    m.observables.emplace_back(name, value.find("null") == std::string::npos ? std::strtod(value.c_str(), nullptr)
+                                                                              : std::numeric_limits<double>::quiet_NaN());
   return m;
 }
 

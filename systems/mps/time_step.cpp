@@ -35,17 +35,16 @@ TimeStep::TimeStep(engine::SystemArgs& a) : l0_(a.scene.spacing), scene_(a.scene
       dt = *dt * l0_ / *dt_spacing;
     }
     const double limit = courant_ * l0_ / u_ref_;
+    const std::string at = dt_spacing ? fmt::format(" (at l0 = {} m)", l0_) : std::string();
     if (*dt > limit)
       time.fail("dt", fmt::format("{:.4g} s{} breaks the CFL condition (Eq. 32): dt must be <= C_r l0 / u_max = "
                                   "{} x {} m / {} m/s = {:.4g} s; lower dt, or leave it out for an adaptive step",
-                                  *dt, dt_spacing ? fmt::format(" (at l0 = {} m)", l0_) : std::string(), courant_, l0_,
-                                  u_ref_, limit));
+                                  *dt, at, courant_, l0_, u_ref_, limit));
     // The explicit viscous term (Eq. 5) needs dt <= 0.1 l0^2 / nu, as the adaptive step takes it.
     if (*dt > viscous_limit_)
       time.fail("dt", fmt::format("{:.4g} s{} is longer than the viscous step 0.1 l0^2 / nu = {:.4g} s with [fluid] viscosity "
                                   "nu = {:.4g} m^2/s (the explicit viscous term of Eq. 5 would grow); lower dt or the viscosity",
-                                  *dt, dt_spacing ? fmt::format(" (at l0 = {} m)", l0_) : std::string(), viscous_limit_,
-                                  fluid.viscosity));
+                                  *dt, at, viscous_limit_, fluid.viscosity));
     fixed_dt_ = *dt;
     capped_ = cap == "courant";
   }
