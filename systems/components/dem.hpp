@@ -81,6 +81,11 @@ struct ContactCandidates {
   std::vector<Eigen::Quaterniond> q_at_build;     ///< per body, when built
   double skin = 0.0;              ///< [m]
   double substep_limit = 1e300;   ///< Eq. 33 bound for the pairs that can touch in the step [s]
+  /// Eq. 33 bound for the pairs in contact at the last sub-step, at their speeds then [s]:
+  /// dem/contact_force sets it, the sub-cycle plans the rest of the step under it (a contact
+  /// can speed up inside the step: a pivoting corner). Within one step only: the step's plan
+  /// resets it, so it is not checkpointed.
+  double live_limit = 1e300;
   long can_touch = 0;             ///< slots whose gap can close within the step (0: one sub-step)
   long builds = 0;
   bool empty() const { return slots.empty(); }

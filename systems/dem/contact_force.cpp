@@ -61,6 +61,7 @@ void ContactForce::run(engine::StepContext& ctx) {
     if (b.motion == BodyMotion::Free) b.loads[contact_] = {};
   touching_.assign(bodies.size(), 0);  // per body: a pair in contact this sub-step (no allocation per sub-step)
   if (!cand.contact_possible()) {  // nothing can touch in this step: no contact work
+    cand.live_limit = 1e300;
     log.active_pairs = 0;
     record_log(log, bodies, now);
     report_step_extremes(ctx, sub, 0, 0.0);  // every step, so diagnostics.csv has the columns
@@ -71,7 +72,7 @@ void ContactForce::run(engine::StepContext& ctx) {
   const double l0 = state.l0;
   find_partners(ctx, bodies, cand, l0);
   const auto [active, deepest] = count_contacts(ctx, bodies, cand, l0);
-  pair_constants(bodies, cand, state);
+  cand.live_limit = pair_constants(bodies, cand, state);
   pair_forces(ctx, cand, dt, pair_depth(state.dimension, l0));
   sum_per_body(bodies, cand);
   if (ctx.ranks() > 1) sum_over_ranks(ctx, bodies);
@@ -137,15 +138,26 @@ void ContactForce::find_partners(const engine::StepContext& ctx, const std::vect
 ContactForce::Contacts ContactForce::count_contacts(engine::StepContext& ctx, const std::vector<engine::Body>& bodies,
                                                     const ContactCandidates& cand, double l0) {
   const std::size_t ns = cand.slots.size();
+  const auto pos = ctx.read<engine::Position>();
+  const auto vel = ctx.read<engine::Velocity>();
   active_per_group_.assign(cand.groups.size(), 0);
+  speed_per_group_.assign(cand.groups.size(), 0.0);
   long active = 0;
   double deepest = 0.0;
   std::size_t deepest_slot = 0;
   for (std::size_t i = 0; i < ns; ++i)
     if (scratch_[i].overlap > 0.0) {
-      ++active_per_group_[as_size(cand.slots[i].group)];
+      const auto& sl = cand.slots[i];
+      ++active_per_group_[as_size(sl.group)];
       ++active;
       if (scratch_[i].overlap > deepest) deepest = scratch_[i].overlap, deepest_slot = i;
+      // Eq. 33's |u_k - u_l|: the fastest of the partners within reach, as the plan takes it.
+      const auto sk = as_size(sl.k);
+      double& fastest = speed_per_group_[as_size(sl.group)];
+      for (Index x = sl.first; x < sl.last; ++x) {
+        const auto l = as_size(cand.partners[as_size(x)]);
+        if ((pos[l] - pos[sk]).squaredNorm() <= 2.25 * l0 * l0) fastest = std::max(fastest, (vel[sk] - vel[l]).norm());
+      }
     }
   if (ctx.ranks() > 1) active = count_over_ranks(ctx, cand);
   if (deepest > max_overlap_fraction_ * l0) {
@@ -161,16 +173,21 @@ ContactForce::Contacts ContactForce::count_contacts(engine::StepContext& ctx, co
 // On several ranks: the pairs in contact per body pair over all ranks (a patch straddling a
 // rank boundary is one contact: m_kl = m*/N_pq takes its whole N_pq); returns all ranks' pairs.
 long ContactForce::count_over_ranks(engine::StepContext& ctx, const ContactCandidates& cand) {
-  constexpr std::size_t kWidth = 2;  // body-pair key, pairs in contact
+  constexpr std::size_t kWidth = 3;  // body-pair key, pairs in contact, fastest of them
   rank_records_.clear();
   for (std::size_t g = 0; g < cand.groups.size(); ++g)
     if (active_per_group_[g] > 0)
       rank_records_.insert(rank_records_.end(), {body_pair_key(cand.groups[g].first, cand.groups[g].second),
-                                                 static_cast<double>(active_per_group_[g])});
-  const auto merged = merge_over_ranks(ctx, rank_records_, kWidth, [](std::span<double> a, std::span<const double> b) { a[1] += b[1]; });
+                                                 static_cast<double>(active_per_group_[g]), speed_per_group_[g]});
+  merged_contacts_ = merge_over_ranks(ctx, rank_records_, kWidth, [](std::span<double> a, std::span<const double> b) {
+    a[1] += b[1], a[2] = std::max(a[2], b[2]);
+  });
+  const auto& merged = merged_contacts_;
   for (std::size_t g = 0; g < cand.groups.size(); ++g)
-    if (active_per_group_[g] > 0)
-      active_per_group_[g] = static_cast<Index>(find_record(merged, kWidth, body_pair_key(cand.groups[g].first, cand.groups[g].second))[1]);
+    if (active_per_group_[g] > 0) {
+      const auto rec = find_record(merged, kWidth, body_pair_key(cand.groups[g].first, cand.groups[g].second));
+      active_per_group_[g] = static_cast<Index>(rec[1]), speed_per_group_[g] = rec[2];
+    }
   long all = 0;
   for (std::size_t r = 0; r < merged.size(); r += kWidth) all += static_cast<long>(merged[r + 1]);
   return all;
@@ -202,8 +219,8 @@ void ContactForce::sum_over_ranks(engine::StepContext& ctx, std::vector<engine::
   }
 }
 
-// Constants per body pair in contact (Eqs. 19-23).
-void ContactForce::pair_constants(const std::vector<engine::Body>& bodies, const ContactCandidates& cand,
+// Constants per body pair in contact (Eqs. 19-23), and Eq. 33 over those pairs.
+double ContactForce::pair_constants(const std::vector<engine::Body>& bodies, const ContactCandidates& cand,
                                   const ContactSearchState& state) {
   const double l0 = state.l0;
   const double l_kl = 0.5 * l0;
@@ -213,6 +230,7 @@ void ContactForce::pair_constants(const std::vector<engine::Body>& bodies, const
   const double sqrt_l0 = std::sqrt(l0), quart_l0 = std::sqrt(sqrt_l0);
   const double depth = pair_depth(state.dimension, l0);
   groups_.resize(cand.groups.size());
+  double live_limit = 1e300;
   for (std::size_t g = 0; g < cand.groups.size(); ++g) {
     if (active_per_group_[g] == 0) continue;
     const auto [p, q] = cand.groups[g];
@@ -228,7 +246,25 @@ void ContactForce::pair_constants(const std::vector<engine::Body>& bodies, const
     c.k_t = 2.0 / 7.0 * c.k_n * sqrt_l0;
     c.c_t = 2.0 / 7.0 * c.c_n * quart_l0;
     c.friction = m.friction;
+    if (ranks_ == 1) live_limit = std::min(live_limit, eq33_bound(m_kl, m.modulus, speed_per_group_[g], state));
   }
+  // On several ranks a rank knows only its own groups: the bound is taken over every rank's
+  // body pairs in contact (count_over_ranks), so that all ranks plan the same sub-steps.
+  for (std::size_t r = 0; ranks_ > 1 && r < merged_contacts_.size(); r += 3) {
+    const auto [p, q] = body_pair_of(merged_contacts_[r]);
+    const auto& bp = bodies[as_size(p)];
+    const auto& bq = bodies[as_size(q)];
+    const bool q_free = bq.motion == BodyMotion::Free;
+    const double reduced = q_free ? bp.mass * bq.mass / (bp.mass + bq.mass) : bp.mass;
+    const double m_kl = reduced * depth / merged_contacts_[r + 1];
+    live_limit = std::min(live_limit, eq33_bound(m_kl, state.materials.pair(as_size(p), as_size(q), q_free).modulus,
+                                                 merged_contacts_[r + 2], state));
+  }
+  return live_limit;
+}
+
+double ContactForce::eq33_bound(double m_kl, double modulus, double speed, const ContactSearchState& state) {
+  return hertz_contact_time(m_kl, 0.5 * state.l0, modulus, std::max(speed, state.min_impact_speed)) / 100.0;
 }
 
 // Pass 2: the force of every slot in contact (Eqs. 19-24), its tangential spring updated.

@@ -86,6 +86,10 @@ inline void carry_spring_to_tangent_plane(Vec3& spring, const Vec3& n) {
 /// mass of the force at the pair midpoint (r_k + r_l)/2, which keeps the total angular
 /// momentum. A pair overlapping by more than half a spacing is a numerical failure (body
 /// penetration) naming both bodies and the particle. Units: SI.
+///
+/// Eq. 33 over the pairs in contact (ContactCandidates::live_limit): t_c / 100 per body pair
+/// with N_pq and the fastest |u_k - u_l| of its pairs now, for dem/subcycle to plan the rest of
+/// the step under (the step's plan takes the speeds at its start, and a contact can speed up).
 class ContactForce final : public engine::SystemBase<ContactForce> {
  public:
   static constexpr std::string_view kName = "dem/contact_force";
@@ -126,7 +130,8 @@ class ContactForce final : public engine::SystemBase<ContactForce> {
                      double l0);
   Contacts count_contacts(engine::StepContext& ctx, const std::vector<engine::Body>& bodies,
                           const ContactCandidates& cand, double l0);
-  void pair_constants(const std::vector<engine::Body>& bodies, const ContactCandidates& cand, const ContactSearchState& state);
+  /// Returns Eq. 33's bound t_c / 100 over the body pairs in contact, at their speeds now.
+  double pair_constants(const std::vector<engine::Body>& bodies, const ContactCandidates& cand, const ContactSearchState& state);
   void pair_forces(const engine::StepContext& ctx, ContactCandidates& cand, double dt, double depth);
   void sum_per_body(std::vector<engine::Body>& bodies, const ContactCandidates& cand);
   long count_over_ranks(engine::StepContext& ctx, const ContactCandidates& cand);
@@ -135,6 +140,10 @@ class ContactForce final : public engine::SystemBase<ContactForce> {
   int ranks_ = 1;
   std::vector<GroupConstants> groups_;
   std::vector<Index> active_per_group_;
+  std::vector<double> speed_per_group_;  ///< fastest |u_k - u_l| over the pairs in contact [m/s]
+  std::vector<double> merged_contacts_;  ///< on several ranks: every rank's (body pair, pairs, fastest)
+  /// Eq. 33's t_c / 100 of one pair of mass share m_kl at `speed` (floored as the plan floors it).
+  static double eq33_bound(double m_kl, double modulus, double speed, const ContactSearchState& state);
   double max_overlap_fraction_;
   bool literal_eq24_ = false;
 };

@@ -505,6 +505,7 @@ void ContactSearch::plan(engine::StepContext& ctx, const ContactSearchState& s, 
     a[1] += b[1], a[2] = std::max(a[2], b[2]);
   });
   out.substep_limit = 1e300;
+  out.live_limit = 1e300;  // the contacts' speeds at this state are in the plan's own
   out.can_touch = 0;
   for (std::size_t r = 0; r < merged.size(); r += kWidth) {
     const auto [p, q] = body_pair_of(merged[r]);

@@ -131,19 +131,21 @@ void SubCycle::run(engine::StepContext& ctx) {
   auto& cand = ctx.resource_mut<ContactCandidates>();
   auto& state = ctx.resource_mut<ContactSearchState>();
   const auto& bodies = ctx.resource<engine::BodyStore>().bodies;
-  auto limit = [&] { return substep_ > 0 ? substep_ : cand.substep_limit; };
+  auto limit = [&] { return substep_ > 0 ? substep_ : std::min(cand.substep_limit, cand.live_limit); };
   // Sub-steps left, their length, and where they start: N_dt is planned over what is left of
-  // the step, and planned again whenever the candidates are rebuilt inside the cycle (a body
-  // left its skin): the new candidates can hold a faster or lighter contact, whose Eq. 33
-  // bound is lower than the one the step started with.
+  // the step, and planned again whenever Eq. 33's bound falls below the sub-step: when the
+  // candidates are rebuilt inside the cycle (a body left its skin: the new candidates can hold
+  // a faster or lighter contact), or when a contact runs faster than the plan took it (a corner
+  // pivoting on a wall speeds up while it touches: dem/contact_force bounds the pairs in contact
+  // at every sub-step, and the next sub-step keeps to it).
   long count = cand.contact_possible() ? substeps_for(ctx, clock.dt, limit()) : 1;
   double dt_s = clock.dt / static_cast<double>(count), start = clock.time, worst_ratio = 0.0;
   long done = 0, total = 0, replans = 0;
   auto& sub = ctx.resource_mut<DemSubStep>();
   while (done < count) {
-    if (done > 0 && cand.contact_possible() && candidates_stale(bodies, state, cand)) {
+    if (done > 0 && cand.contact_possible()) {
       const double left = static_cast<double>(count - done) * dt_s;
-      ContactSearch::build(ctx, state, cand, left);
+      if (candidates_stale(bodies, state, cand)) ContactSearch::build(ctx, state, cand, left);
       if (cand.contact_possible() && dt_s > limit() * (1.0 + 1e-9)) {
         start += static_cast<double>(done) * dt_s;
         count = substeps_for(ctx, left, limit()), done = 0;

@@ -15,9 +15,12 @@ namespace systems::dem {
 ///     Eq. 33 bound min t_c / 100 of the candidates, or the `substep` given by hand.
 ///   * None: N_dt = 1 and the contact system has nothing to do.
 ///   * A body leaves its search skin inside the cycle: the candidates are rebuilt and N_dt is
-///     planned again over the rest of the step, so Eq. 33 holds for the new candidates too
-///     (reported per step: `dem_eq33_ratio`, the largest dt_s / bound, <= 1, and
-///     `dem_replans`, how often N_dt was raised inside the step).
+///     planned again over the rest of the step, so Eq. 33 holds for the new candidates too.
+///   * A contact runs faster than the plan took it (a corner pivoting on a wall speeds up while
+///     it touches): dem/contact_force takes Eq. 33 over the pairs in contact at each sub-step,
+///     and N_dt is planned again under that bound for the sub-steps after it.
+///   Reported per step: `dem_eq33_ratio`, the largest dt_s / bound, <= 1, and `dem_replans`,
+///   how often N_dt was raised inside the step.
 /// The hydrodynamic force and torque in the body records (and gravity) stay fixed over the
 /// sub-steps; the contact force is recomputed at every one. More than `max_substeps` sub-steps
 /// in one step is a numerical failure naming the step. A `substep` that breaks Eq. (33) for a

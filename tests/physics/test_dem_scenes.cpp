@@ -5,6 +5,7 @@
 #include "engine/store/body_store.hpp"
 #include "engine/store/core_components.hpp"
 #include "systems/components/dem.hpp"
+#include "systems/components/particle_kind.hpp"
 #include "systems/register_builtin.hpp"
 #include "tests/support/damped_hertz.hpp"
 #include "tests/support/scene_runner.hpp"
@@ -12,10 +13,17 @@
 #include <doctest/doctest.h>
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <iterator>
+#include <map>
+#include <memory>
+#include <span>
 #include <string>
+#include <vector>
 
 namespace {
 constexpr double kL0 = 0.005;
@@ -129,13 +137,188 @@ TEST_CASE("DemScenes.dry_scene_builds_no_fluid_task_and_writes_the_body_series")
   CHECK(rss > 24.0 * static_cast<double>(sim->store().size()));
 }
 
-// Eq. 33 at every sub-step, also when the candidates are rebuilt inside the cycle: in the pile of
-// 100 floes, bodies leave their search skin in mid-step and the new candidates hold faster or
-// lighter contacts than the step started with. The sub-cycle then plans N_dt again over the rest
-// of the step. Before it did, dt_s stayed at the step's first plan: in the first 0.11 s of this
-// pile 5 steps ran up to 1.34 times the Eq. 33 bound (164 steps in the whole 1 s run).
-TEST_CASE("DemScenes.pile_subcycle_keeps_eq33_when_the_candidates_change_inside_the_step") {
-  auto sim = floe_test::load_scene("dem_pile_3d.toml", {"end_time=0.2"});
+namespace {
+/// The 100-floe pile over its first 0.2 s with a test system `Probe` in the sub-cycle's inner
+/// graph (`inner`: the inner systems in order, the probe among them).
+template <class Probe>
+std::unique_ptr<engine::Simulation> pile_with_probe(const char* what, const std::string& inner) {
+  engine::SystemRegistry registry;
+  systems::register_builtin(registry);
+  registry.add<Probe>(what);
+  return std::make_unique<engine::Simulation>(std::string(FLOE_SOURCE_DIR) + "/scenes/dem_pile_3d.toml",
+                                              std::vector<std::string>{"end_time=0.2", "system.dem/subcycle.systems=" + inner},
+                                              registry);
+}
+}  // namespace
+
+// Eq. 33 at every sub-step of the pile of 100 tumbling floes, recomputed from the particles.
+//
+// Two things move the bound inside a step. Bodies leave their search skin and the rebuilt
+// candidates hold faster or lighter contacts than the step started with (before the sub-cycle
+// planned N_dt again, 5 steps of the pile's first 0.11 s ran up to 1.34 times the bound). And a
+// contact speeds up while it touches: a corner pivoting on the box wall went from 0.24 to
+// 0.38 m/s in 15 sub-steps, and with the plan taken at the step's start those sub-steps ran up
+// to 1.11 times the bound of the contact as it was (before dem/contact_force bounded the pairs
+// in contact at each sub-step for the next one; this test failed then with 1.109).
+//
+// The probe runs first in the sub-cycle's inner graph, so it sees the state each sub-step
+// starts from. It finds the floe-wall particles k of each floe p within l0 (centre to centre)
+// of a wall particle of another body q (each floe pair once) and takes, per body pair in
+// contact, Eq. 33's t_c = 2.87 ((m*/N)^2 / (l0/2 E_kl^2 v))^(1/5): N those particles, m* the
+// reduced mass (the floe's against a wall), E_kl from Table 3's moduli, v the fastest
+// |u_k - u_l| with l the nearest particle of q (at least the scene's 1 mm/s floor). A sub-step
+// is planned before it runs, so its reference speed is the one the contact had at the sub-step
+// before (in the same fluid step; a contact that begins now takes its speed now, which the
+// step's plan predicts). The code counts pairs by tile distance (never more than the centre
+// distance) and the speed over every partner within reach, so its bound is at most this one:
+// dt_s <= t_c / 100 here is a necessary condition, computed apart from the code's bound.
+//
+// The particles near k are taken from the contact candidates' lists (a grid search of its own at
+// every sub-step would cost the probe ten times the run); at every 50th sub-step the probe also
+// searches a grid of its own and requires the same contacts, so a candidate list that missed a
+// touching particle fails the test too.
+namespace {
+using ContactMap = std::map<std::pair<long, long>, std::pair<long, double>>;  // (p, q) -> (N, fastest)
+
+struct Eq33Record {
+  static constexpr std::string_view kName = "test_eq33_record";
+  double worst = 0.0;      ///< largest dt_s / (t_c / 100) at the reference speeds
+  double worst_now = 0.0;  ///< the same at the speeds the sub-step starts with (for the message)
+  long substeps_in_contact = 0, grid_checks = 0, grid_mismatches = 0;
+};
+
+class Eq33Probe final : public engine::SystemBase<Eq33Probe> {
+ public:
+  static constexpr std::string_view kName = "test/eq33_probe";
+  static constexpr engine::Phase kPhase = engine::Phase::Rigid;
+  explicit Eq33Probe(engine::SystemArgs& a) : l0_(a.scene.spacing) {}
+  void declare(engine::AccessList& a) const override {
+    a.read<engine::Position>().read<engine::Velocity>().read<engine::Kind>().read<engine::BodyId>();
+    a.read<engine::BodyStore>().read<systems::DemSubStep>().read<systems::ContactCandidates>().write<Eq33Record>();
+  }
+  void run(engine::StepContext& ctx) override {
+    const auto& bodies = ctx.resource<engine::BodyStore>().bodies;
+    const auto& sub = ctx.resource<systems::DemSubStep>();
+    auto& out = ctx.resource_mut<Eq33Record>();
+    const ContactMap contacts = from_candidates(ctx);
+    if (++calls_ % 50 == 0) {
+      ++out.grid_checks;
+      const ContactMap by_grid = from_grid(ctx);
+      bool same = by_grid.size() == contacts.size();
+      for (const auto& [pq, rec] : by_grid) {
+        const auto it = contacts.find(pq);
+        same = same && it != contacts.end() && it->second.first == rec.first && it->second.second == rec.second;
+      }
+      out.grid_mismatches += same ? 0 : 1;
+    }
+    if (sub.of_step == 0) speed_before_.clear();  // a new fluid step: planned from this state
+    const double pp = 1.0 / (2 * (1 - 0.40 * 0.40) / 3.3e9);  // Table 3: polypropylene on polypropylene
+    const double pp_plexi = 1.0 / ((1 - 0.37 * 0.37) / 1.0e9 + (1 - 0.40 * 0.40) / 3.3e9);
+    double bound = 1e300, bound_now = 1e300;
+    for (const auto& [pq, rec] : contacts) {
+      const auto& bp = bodies[static_cast<std::size_t>(pq.first)];
+      const auto& bq = bodies[static_cast<std::size_t>(pq.second)];
+      const bool free = bq.motion == engine::BodyMotion::Free;
+      const double reduced = free ? bp.mass * bq.mass / (bp.mass + bq.mass) : bp.mass;
+      const double m_kl = reduced / static_cast<double>(rec.first), e = free ? pp : pp_plexi;
+      auto t_c = [&](double v) { return 2.87 * std::pow(m_kl * m_kl / (0.5 * l0_ * e * e * std::max(v, 1e-3)), 0.2); };
+      const auto before = speed_before_.find(pq);
+      bound = std::min(bound, t_c(before != speed_before_.end() ? before->second : rec.second) / 100.0);
+      bound_now = std::min(bound_now, t_c(rec.second) / 100.0);
+    }
+    speed_before_.clear();
+    for (const auto& [pq, rec] : contacts) speed_before_[pq] = rec.second;
+    if (contacts.empty()) return;
+    out.worst = std::max(out.worst, sub.dt / bound);
+    out.worst_now = std::max(out.worst_now, sub.dt / bound_now);
+    ++out.substeps_in_contact;
+  }
+
+ private:
+  /// Adds k's contact with body q if its nearest particle l of q lies within l0.
+  void add(ContactMap& m, long p, long q, double nearest, std::size_t k, std::size_t l, std::span<const engine::Vec3> vel) const {
+    if (nearest >= l0_) return;
+    auto& rec = m[{p, q}];
+    rec.first += 1;
+    rec.second = std::max(rec.second, (vel[k] - vel[l]).norm());
+  }
+
+  ContactMap from_candidates(const engine::StepContext& ctx) const {
+    const auto pos = ctx.read<engine::Position>();
+    const auto vel = ctx.read<engine::Velocity>();
+    const auto& cand = ctx.resource<systems::ContactCandidates>();
+    ContactMap m;
+    for (const auto& sl : cand.slots) {
+      const auto k = static_cast<std::size_t>(sl.k);
+      double nearest = 1e300;
+      std::size_t at = 0;
+      for (auto x = sl.first; x < sl.last; ++x) {
+        const auto l = static_cast<std::size_t>(cand.partners[static_cast<std::size_t>(x)]);
+        const double d = (pos[k] - pos[l]).norm();
+        if (d < nearest) nearest = d, at = l;
+      }
+      add(m, sl.body_k, sl.body_q, nearest, k, at, vel);
+    }
+    return m;
+  }
+
+  ContactMap from_grid(const engine::StepContext& ctx) const {
+    const auto pos = ctx.read<engine::Position>();
+    const auto vel = ctx.read<engine::Velocity>();
+    const auto kind = ctx.read<engine::Kind>();
+    const auto body = ctx.read<engine::BodyId>();
+    const auto& bodies = ctx.resource<engine::BodyStore>().bodies;
+    auto is_wall = [&](std::size_t i) {
+      const auto k = static_cast<systems::ParticleKind>(kind[i]);
+      return k == systems::ParticleKind::Wall || k == systems::ParticleKind::FloeWall;
+    };
+    auto cell_of = [&](const engine::Vec3& r) {
+      return std::array<long, 3>{std::lround(std::floor(r.x() / l0_)), std::lround(std::floor(r.y() / l0_)),
+                                 std::lround(std::floor(r.z() / l0_))};
+    };
+    auto key = [](long x, long y, long z) { return (x + 1000) * 4000000 + (y + 1000) * 2000 + (z + 1000); };
+    std::vector<std::pair<long, std::size_t>> cells;  // wall particles by cell of side l0
+    for (std::size_t i = 0; i < pos.size(); ++i)
+      if (is_wall(i)) {
+        const auto c = cell_of(pos[i]);
+        cells.emplace_back(key(c[0], c[1], c[2]), i);
+      }
+    std::sort(cells.begin(), cells.end());
+    ContactMap m;
+    std::map<long, std::pair<double, std::size_t>> nearest;  // q -> (distance, l)
+    for (std::size_t k = 0; k < pos.size(); ++k) {
+      if (static_cast<systems::ParticleKind>(kind[k]) != systems::ParticleKind::FloeWall) continue;
+      const long p = body[k];
+      nearest.clear();
+      const auto c = cell_of(pos[k]);
+      for (long dx = -1; dx <= 1; ++dx)
+        for (long dy = -1; dy <= 1; ++dy)
+          for (long dz = -1; dz <= 1; ++dz) {
+            const long at = key(c[0] + dx, c[1] + dy, c[2] + dz);
+            for (auto it = std::lower_bound(cells.begin(), cells.end(), std::pair<long, std::size_t>{at, 0});
+                 it != cells.end() && it->first == at; ++it) {
+              const std::size_t l = it->second;
+              const long q = body[l];
+              if (q == p || (bodies[static_cast<std::size_t>(q)].motion == engine::BodyMotion::Free && q < p)) continue;  // floe pairs once
+              const double d = (pos[k] - pos[l]).norm();
+              auto& best = nearest.try_emplace(q, 1e300, l).first->second;
+              if (d < best.first) best = {d, l};
+            }
+          }
+      for (const auto& [q, best] : nearest) add(m, p, q, best.first, k, best.second, vel);
+    }
+    return m;
+  }
+
+  double l0_;
+  long calls_ = 0;
+  std::map<std::pair<long, long>, double> speed_before_;  ///< per body pair in contact at the sub-step before
+};
+}  // namespace
+
+TEST_CASE("DemScenes.pile_subcycle_keeps_eq33_recomputed_from_the_particles_at_every_sub_step") {
+  auto sim = pile_with_probe<Eq33Probe>("Eq. 33 recomputed from the particles at each sub-step (test)",
+                                        R"(["test/eq33_probe", "dem/contact_force", "dem/rigid_integrate"])");
   auto& clock = sim->resources().get<engine::Clock>();
   double worst = 0.0, replans = 0.0;
   long steps_in_contact = 0;
@@ -147,10 +330,18 @@ TEST_CASE("DemScenes.pile_subcycle_keeps_eq33_when_the_candidates_change_inside_
     replans += sim->diagnostics().get("dem_replans", 0.0);
     steps_in_contact += sim->diagnostics().get("dem_pairs", 0.0) > 0.0;
   }
-  MESSAGE(fmt::format("pile, 0.2 s: {} steps in contact, {} re-plans inside a step, largest dt_s / Eq. 33 bound {:.6f}",
-                      steps_in_contact, replans, worst));
+  const auto& probe = sim->resources().get<Eq33Record>();
+  MESSAGE(fmt::format("pile, 0.2 s: {} steps in contact, {} re-plans inside a step; largest dt_s / Eq. 33 bound: {:.6f} (the "
+                      "code's), {:.6f} (recomputed from the particles over {} sub-steps in contact; {:.6f} at the speeds the "
+                      "sub-step starts with); {} grid searches, {} of them with other contacts than the candidates give",
+                      steps_in_contact, replans, worst, probe.worst, probe.substeps_in_contact, probe.worst_now, probe.grid_checks,
+                      probe.grid_mismatches));
   CHECK(steps_in_contact > 10);
-  CHECK(replans > 0.0);  // the case this test is about happened
+  CHECK(replans > 0.0);  // the cases this test is about happened
+  CHECK(probe.substeps_in_contact > 1000);
+  CHECK(probe.grid_checks > 100);
+  CHECK(probe.grid_mismatches == 0);  // the candidates held every particle in contact
+  CHECK(probe.worst <= 1.0 + 1e-9);
   CHECK(worst <= 1.0 + 1e-9);
 }
 
@@ -182,14 +373,8 @@ class SubStepProbe final : public engine::SystemBase<SubStepProbe> {
 }  // namespace
 
 TEST_CASE("DemScenes.step_contact_diagnostics_cover_the_sub_steps_before_a_re_plan") {
-  engine::SystemRegistry registry;
-  systems::register_builtin(registry);
-  registry.add<SubStepProbe>("records the pairs in contact at each sub-step (test)");
-  auto sim = std::make_unique<engine::Simulation>(
-      std::string(FLOE_SOURCE_DIR) + "/scenes/dem_pile_3d.toml",
-      std::vector<std::string>{"end_time=0.2",
-                               R"(system.dem/subcycle.systems=["dem/contact_force", "dem/rigid_integrate", "test/substep_probe"])"},
-      registry);
+  auto sim = pile_with_probe<SubStepProbe>("records the pairs in contact at each sub-step (test)",
+                                           R"(["dem/contact_force", "dem/rigid_integrate", "test/substep_probe"])");
   auto& clock = sim->resources().get<engine::Clock>();
   long replanned_steps = 0, mismatches = 0;
   while (clock.time < clock.end_time - 1e-12) {
@@ -206,3 +391,4 @@ TEST_CASE("DemScenes.step_contact_diagnostics_cover_the_sub_steps_before_a_re_pl
   CHECK(replanned_steps > 0);  // the case this test is about happened
   CHECK(mismatches == 0);
 }
+
