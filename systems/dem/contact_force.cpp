@@ -173,7 +173,7 @@ ContactForce::Contacts ContactForce::count_contacts(engine::StepContext& ctx, co
 // On several ranks: the pairs in contact per body pair over all ranks (a patch straddling a
 // rank boundary is one contact: m_kl = m*/N_pq takes its whole N_pq); returns all ranks' pairs.
 long ContactForce::count_over_ranks(engine::StepContext& ctx, const ContactCandidates& cand) {
-  constexpr std::size_t kWidth = 3;  // body-pair key, pairs in contact, fastest of them
+  constexpr std::size_t kWidth = kContactRecordWidth;  // body-pair key, pairs in contact, fastest of them
   rank_records_.clear();
   for (std::size_t g = 0; g < cand.groups.size(); ++g)
     if (active_per_group_[g] > 0)
@@ -228,7 +228,6 @@ double ContactForce::pair_constants(const std::vector<engine::Body>& bodies, con
   // Eq. 22's factors are the paper's sqrt(l0) and l0^(1/4) (not l_kl = l0/2: the paper writes
   // l^0 there and l^0_kl in k_n, c_n); see the class documentation.
   const double sqrt_l0 = std::sqrt(l0), quart_l0 = std::sqrt(sqrt_l0);
-  const double depth = pair_depth(state.dimension, l0);
   groups_.resize(cand.groups.size());
   double live_limit = 1e300;
   for (std::size_t g = 0; g < cand.groups.size(); ++g) {
@@ -238,8 +237,7 @@ double ContactForce::pair_constants(const std::vector<engine::Body>& bodies, con
     const auto& bq = bodies[as_size(q)];
     const bool q_free = bq.motion == BodyMotion::Free;
     const PairMaterial m = state.materials.pair(as_size(p), as_size(q), q_free);
-    const double reduced = q_free ? bp.mass * bq.mass / (bp.mass + bq.mass) : bp.mass;
-    const double m_kl = reduced * depth / static_cast<double>(active_per_group_[g]);
+    const double m_kl = pair_mass_share(bp, bq, static_cast<double>(active_per_group_[g]), state.dimension, l0);
     auto& c = groups_[g];
     c.k_n = 4.0 / 3.0 * m.modulus * sqrt_l;
     c.c_n = m.damping_ratio * std::sqrt(6.0 * m_kl * m.modulus * sqrt_l);
@@ -250,13 +248,12 @@ double ContactForce::pair_constants(const std::vector<engine::Body>& bodies, con
   }
   // On several ranks a rank knows only its own groups: the bound is taken over every rank's
   // body pairs in contact (count_over_ranks), so that all ranks plan the same sub-steps.
-  for (std::size_t r = 0; ranks_ > 1 && r < merged_contacts_.size(); r += 3) {
+  for (std::size_t r = 0; ranks_ > 1 && r < merged_contacts_.size(); r += kContactRecordWidth) {
     const auto [p, q] = body_pair_of(merged_contacts_[r]);
     const auto& bp = bodies[as_size(p)];
     const auto& bq = bodies[as_size(q)];
     const bool q_free = bq.motion == BodyMotion::Free;
-    const double reduced = q_free ? bp.mass * bq.mass / (bp.mass + bq.mass) : bp.mass;
-    const double m_kl = reduced * depth / merged_contacts_[r + 1];
+    const double m_kl = pair_mass_share(bp, bq, merged_contacts_[r + 1], state.dimension, l0);
     live_limit = std::min(live_limit, eq33_bound(m_kl, state.materials.pair(as_size(p), as_size(q), q_free).modulus,
                                                  merged_contacts_[r + 2], state));
   }

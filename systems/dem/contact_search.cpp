@@ -495,7 +495,7 @@ void ContactSearch::plan(engine::StepContext& ctx, const ContactSearchState& s, 
   }
   // Per body pair: slots that can touch and the fastest of them, over all ranks (a contact
   // patch can straddle a rank boundary: its pairs are counted where their k is owned).
-  constexpr std::size_t kWidth = 3;  // body-pair key, slots, fastest
+  constexpr std::size_t kWidth = kContactRecordWidth;  // body-pair key, slots, fastest
   std::vector<double> mine;
   mine.reserve(out.groups.size() * kWidth);
   for (std::size_t g = 0; g < out.groups.size(); ++g)
@@ -512,8 +512,7 @@ void ContactSearch::plan(engine::StepContext& ctx, const ContactSearchState& s, 
     const auto& bp = bodies[as_size(p)];
     const auto& bq = bodies[as_size(q)];
     const bool q_free = bq.motion == BodyMotion::Free;
-    const double reduced = q_free ? bp.mass * bq.mass / (bp.mass + bq.mass) : bp.mass;
-    const double m_kl = reduced * pair_depth(s.dimension, l0) / merged[r + 1];
+    const double m_kl = pair_mass_share(bp, bq, merged[r + 1], s.dimension, l0);
     const double e_kl = s.materials.pair(as_size(p), as_size(q), q_free).modulus;
     const double v = std::max(merged[r + 2], s.min_impact_speed);
     const double t_c = hertz_contact_time(m_kl, 0.5 * l0, e_kl, v);

@@ -147,6 +147,18 @@ inline std::pair<Index, Index> body_pair_of(double key) {
   const auto k = static_cast<std::int64_t>(key);
   return {static_cast<Index>(k / 67108864), static_cast<Index>(k % 67108864)};
 }
+/// Width of a contact record combined over ranks: body-pair key, pairs in contact (or that can
+/// touch), the fastest |u_k - u_l| among them.
+inline constexpr std::size_t kContactRecordWidth = 3;
+
+/// m_kl of Eq. 20 for one of the n_pairs particle pairs in contact between bodies p (free) and q:
+/// the reduced mass m* = m_p m_q / (m_p + m_q) (m_p against a fixed or forced q) shared among the
+/// pairs, times the slice depth in 2D (pair_depth) [kg].
+inline double pair_mass_share(const engine::Body& p, const engine::Body& q, double n_pairs, int dimension, double l0) {
+  const double reduced = q.motion == engine::BodyMotion::Free ? p.mass * q.mass / (p.mass + q.mass) : p.mass;
+  return reduced * pair_depth(dimension, l0) / n_pairs;
+}
+
 /// Packs integer cell coordinates into one key.
 std::uint64_t cell_key(long i, long j, long k);
 
