@@ -51,6 +51,18 @@ floe_add_test_suite(test_physics
 floe_add_test_suite(test_stability
   stability/test_stability.cpp)
 
+# The Python package floe_results (python/) against real runs. Debian's python3, which has the
+# numpy, pandas and h5py that tools/install_deps.sh installs (another python3 on PATH may not).
+find_program(FLOE_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(FLOE_SYSTEM_PYTHON)
+  set(floe_results_env "FLOE=$<TARGET_FILE:floe>;FLOE_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONPATH=${PROJECT_SOURCE_DIR}/python")
+  add_test(NAME Python.floe_results
+           COMMAND ${FLOE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_floe_results.py -v)
+  set_tests_properties(Python.floe_results PROPERTIES TIMEOUT 600 ENVIRONMENT "${floe_results_env}")
+else()
+  message(STATUS "no /usr/bin/python3: the floe_results tests are not registered")
+endif()
+
 if(FLOE_MPI)
   # Run under mpiexec on 1, 2 and 4 ranks (oversubscribed on a 2-core machine; as root OpenMPI
   # needs its allow-run-as-root switches).
@@ -93,6 +105,12 @@ if(FLOE_MPI)
                    $<TARGET_FILE:floe> resume mpi_run_np2 --end-time 0.04)
   set_tests_properties(Mpi.resume_np4_refused PROPERTIES LABELS mpi TIMEOUT 120 ENVIRONMENT "${mpi_env}"
                        DEPENDS Mpi.resume_np2 PASS_REGULAR_EXPRESSION "written by a run on 2 rank\\(s\\); this one has 4")
+  if(FLOE_SYSTEM_PYTHON)  # floe_results joins the ranks' snapshot files
+    add_test(NAME Mpi.floe_results_np2
+             COMMAND ${FLOE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_floe_results.py -v -k OnTwoRanks)
+    set_tests_properties(Mpi.floe_results_np2 PROPERTIES LABELS mpi TIMEOUT 300
+                         ENVIRONMENT "${mpi_env};${floe_results_env};FLOE_MPIEXEC=${MPIEXEC_EXECUTABLE}")
+  endif()
   add_test(NAME Mpi.interrupt_resume_np2
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/mpi/interrupt_resume.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:floe>
                    ${CMAKE_CURRENT_SOURCE_DIR}/mpi/scenes/floe_lands_3d.toml)

@@ -7,7 +7,7 @@ set -euo pipefail
 packages=(build-essential cmake ninja-build pkg-config
           libtbb-dev libeigen3-dev libhdf5-dev libfmt-dev doctest-dev libbenchmark-dev
           libtomlplusplus-dev libcli11-dev
-          python3 python3-numpy python3-matplotlib python3-h5py)
+          python3 python3-numpy python3-matplotlib python3-h5py python3-pandas python3-pip)
 if [ "${1:-}" = "--mpi" ]; then packages+=(libopenmpi-dev openmpi-bin libhypre-dev); fi
 if [ "${1:-}" = "--fuzz" ]; then packages+=(clang libclang-rt-dev); fi
 missing=()

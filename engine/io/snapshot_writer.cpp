@@ -196,6 +196,19 @@ void SnapshotWriter::close() {
 
 namespace {
 
+/// A fixed-length string attribute on an HDF5 object; returns H5Awrite's status.
+herr_t write_string_attribute(hid_t object, const char* name, const std::string& value) {
+  hid_t aspace = H5Screate(H5S_SCALAR);
+  hid_t str = H5Tcopy(H5T_C_S1);
+  H5Tset_size(str, value.size() + 1);
+  hid_t attr = H5Acreate2(object, name, str, aspace, H5P_DEFAULT, H5P_DEFAULT);
+  const herr_t ok = attr >= 0 ? H5Awrite(attr, str, value.c_str()) : -1;
+  if (attr >= 0) H5Aclose(attr);
+  H5Tclose(str);
+  H5Sclose(aspace);
+  return ok;
+}
+
 void write_dataset(const std::string& file, hid_t group, const std::string& name, hid_t type, int rank, const hsize_t* dims,
                    const void* data, const std::string& units) {
   errno = 0;
@@ -204,14 +217,7 @@ void write_dataset(const std::string& file, hid_t group, const std::string& name
   if (set < 0) H5Sclose(space);
   check_hdf5(set, file, "creating a dataset");
   herr_t ok = dims[0] > 0 ? H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) : 0;
-  hid_t aspace = H5Screate(H5S_SCALAR);
-  hid_t str = H5Tcopy(H5T_C_S1);
-  H5Tset_size(str, units.size() + 1);
-  hid_t attr = H5Acreate2(set, "units", str, aspace, H5P_DEFAULT, H5P_DEFAULT);
-  const herr_t attr_ok = attr >= 0 ? H5Awrite(attr, str, units.c_str()) : -1;
-  if (attr >= 0) H5Aclose(attr);
-  H5Tclose(str);
-  H5Sclose(aspace);
+  const herr_t attr_ok = write_string_attribute(set, "units", units);
   const herr_t closed = H5Dclose(set);
   H5Sclose(space);
   check_hdf5(ok < 0 ? ok : (attr_ok < 0 ? attr_ok : closed), file, "writing a dataset");
@@ -263,6 +269,11 @@ void SnapshotWriter::write(const ParticleStore& store, double time, long step) {
     H5Sclose(space);
     check_hdf5(ok, path_, "writing a snapshot's time");
   }
+  // The kind numbers' names ("fluid;wall;..."): the kinds are the systems' own, so a reader
+  // of the file cannot know them otherwise.
+  std::string kinds;
+  for (std::size_t k = 0; k < store.kind_count(); ++k) kinds += (k ? ";" : "") + store.kind_name(k);
+  check_hdf5(write_string_attribute(group, "kind_names", kinds), path_, "writing a snapshot's kind names");
   check_hdf5(H5Gclose(group), path_, "closing a snapshot group");
   errno = 0;
   check_hdf5(H5Fflush(file_, H5F_SCOPE_GLOBAL), path_, "flushing");

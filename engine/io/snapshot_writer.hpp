@@ -2,7 +2,8 @@
 #pragma once
 /// @file HDF5 snapshots plus an XDMF index that ParaView opens as a time series.
 ///
-/// One HDF5 file holds one group per snapshot (`/snapshot_000012`, attribute `time`), with a
+/// One HDF5 file holds one group per snapshot (`/snapshot_000012`, attributes `time`, `step` and
+/// `kind_names`, the kind numbers' names in order, `;`-separated), with a
 /// dataset per output column (position, velocity, pressure, kind, body, free-surface flag, ...).
 /// The file is flushed after every snapshot and the XDMF file is rewritten whole, so a killed run
 /// leaves readable data. Open `snapshots.xmf` in ParaView ("Xdmf3 Reader S" or "XDMF Reader").

@@ -1,0 +1,221 @@
+"""floe_results against real runs: each test runs floe on a small scene, loads the folder and
+checks what the package returns against the files themselves and against the run's physics.
+
+Environment: FLOE (the floe executable), FLOE_SOURCE_DIR (the repository), and, for the test on
+ranks, FLOE_MPIEXEC (mpiexec; the test is skipped without it). ctest sets them
+(tests/CMakeLists.txt); by hand:
+    FLOE=build/floe FLOE_SOURCE_DIR=. PYTHONPATH=python /usr/bin/python3 tests/python/test_floe_results.py -v
+"""
+import csv
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+
+import floe_results
+
+FLOE = os.environ.get("FLOE", "build/floe")
+SOURCE = os.environ.get("FLOE_SOURCE_DIR", ".")
+SCENES = os.path.join(SOURCE, "scenes")
+
+
+def floe(*args, mpiexec=None):
+    cmd = ([mpiexec, "-np", "2", "--oversubscribe", "--allow-run-as-root"] if mpiexec else []) + [FLOE, *args]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    if done.returncode != 0:
+        raise AssertionError(f"{' '.join(cmd)} exited {done.returncode}:\n{done.stdout}\n{done.stderr}")
+    return done
+
+
+def csv_columns(path):
+    with open(path) as f:
+        return [c for c in next(csv.reader(f)) if c]
+
+
+class Base(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="floe_results_")
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+
+class DroppedFloe(Base):
+    """scenes/dem_drop_3d.toml: a floe falls 2 cm onto the floor and bounces (0.15 s, ~2 s)."""
+
+    @classmethod
+    def setUpClass(cls):
+        super().setUpClass()
+        cls.out = os.path.join(cls.tmp, "drop")
+        floe("run", os.path.join(SCENES, "dem_drop_3d.toml"), "--out", cls.out, "--threads", "1")
+        cls.drop = floe_results.load(cls.out)
+
+    def test_tables_are_the_files_columns_and_numbers(self):
+        run = self.drop
+        self.assertIsInstance(run, floe_results.Run)
+        self.assertEqual(run.status, "done")
+        for table, name in ((run.observables, "observables.csv"), (run.diagnostics, "diagnostics.csv"),
+                            (run.bodies, "bodies.csv")):
+            self.assertEqual(list(table.columns), csv_columns(os.path.join(self.out, name)), name)
+        self.assertEqual(len(run.diagnostics), run.summary["steps"])  # one row a step
+        with open(os.path.join(self.out, "bodies.csv")) as f:
+            rows = list(csv.DictReader(f))
+        self.assertEqual(len(run.bodies), len(rows))
+        last = rows[-1]
+        for col in ("t", "x", "z", "vz", "fcz"):
+            self.assertEqual(run.bodies[col].iloc[-1], float(last[col]), col)  # the same double
+
+    def test_free_fall_before_the_impact(self):
+        # Dropped from rest 2 cm above contact. Until the impact floe's rigid-body step
+        # (semi-implicit Euler: v += g dt, then z += v dt) gives z_n = z0 - g t (t + dt) / 2
+        # exactly, with dt read from diagnostics.csv; the CSVs' 10 digits leave 5e-12 m. A wrong
+        # column or row, or a time step off by one, is 3e-6 m or more away.
+        b, dt = self.drop.bodies, self.drop.diagnostics.dt.iloc[0]
+        fall = b[b.t <= 0.05]
+        self.assertGreater(len(fall), 5)
+        z0 = fall.z.iloc[0]
+        for t, z in zip(fall.t, fall.z):
+            self.assertAlmostEqual(z, z0 - 0.5 * 9.81 * t * (t + dt), delta=1e-10)
+
+    def test_snapshot_is_the_nearest_frame_sorted_into_kinds(self):
+        run = self.drop
+        times = run.times
+        self.assertAlmostEqual(times[1] - times[0], 0.005, places=9)  # [output] every
+        snap = run.snapshot(0.0712)  # nearest output time 0.07
+        self.assertAlmostEqual(snap.time, 0.07, places=9)
+        import h5py  # the kinds come named in the file (not guessed from summary.json's order)
+
+        with h5py.File(os.path.join(self.out, "snapshots.h5"), "r") as f:
+            names = f["snapshot_000014"].attrs["kind_names"]
+        self.assertEqual((names.decode() if isinstance(names, bytes) else names).split(";"), list(snap))
+        counts = {k: len(v["position"]) for k, v in snap.items()}
+        parts = {k: n for k, n in run.summary["particles"].items() if k != "total"}
+        self.assertEqual(counts, parts)
+        for kind, cols in snap.items():
+            self.assertTrue(np.all(np.diff(cols["particle_id"]) > 0), kind)
+        # The floe's particles are centred on its centre of mass in bodies.csv at that time: a
+        # kind read under the wrong name (the tank's walls) is centimetres off.
+        floe_particles = np.concatenate([snap["floe_wall"]["position"], snap["floe_inner"]["position"]])
+        row = run.bodies[np.isclose(run.bodies.t, snap.time)].iloc[0]
+        np.testing.assert_allclose(floe_particles.mean(axis=0), [row.x, row.y, row.z], atol=1e-9)
+        # And they move with it (rigid body: every particle has the body's vz at the centre, the
+        # floe barely spinning).
+        np.testing.assert_allclose(snap["floe_wall"]["velocity"][:, 2].mean(), row.vz, atol=1e-6)
+
+
+class Folders(Base):
+    def test_a_folder_without_a_run_is_refused_by_name(self):
+        empty = os.path.join(self.tmp, "empty")
+        os.mkdir(empty)
+        with self.assertRaises(floe_results.NoRunError) as e:
+            floe_results.load(empty)
+        self.assertIn(empty, str(e.exception))
+        with self.assertRaises(floe_results.NoRunError):
+            floe_results.load(os.path.join(self.tmp, "absent"))
+
+    def test_a_run_cut_off_mid_row_loses_only_the_half_row(self):
+        # A fluid run (diagnostics.csv ends each row with a comma) killed while writing a row.
+        out = os.path.join(self.tmp, "hydro")
+        floe("run", os.path.join(SCENES, "hydrostatic_2d.toml"), "--set", "end_time=0.01", "--set",
+             "output.snapshots=false", "--out", out, "--threads", "1")
+        full = floe_results.load(out).diagnostics
+        self.assertFalse([c for c in full.columns if str(c).startswith("Unnamed")])
+        self.assertEqual(list(full.columns), csv_columns(os.path.join(out, "diagnostics.csv")))
+        cut = os.path.join(self.tmp, "hydro_cut")
+        shutil.copytree(out, cut)
+        os.remove(os.path.join(cut, "summary.json"))
+        path = os.path.join(cut, "diagnostics.csv")
+        with open(path) as f:
+            text = f.read()
+        with open(path, "w") as f:
+            f.write(text[: len(text) - len(text.rstrip("\n").split("\n")[-1]) // 2 - 1])
+        run = floe_results.load(cut)
+        self.assertEqual(run.status, "running or killed")
+        self.assertEqual(run.summary, {})
+        self.assertEqual(len(run.diagnostics), len(full) - 1)
+        self.assertTrue(run.diagnostics.equals(full.iloc[:-1]))
+
+
+class Install(Base):
+    @unittest.skipUnless(shutil.which("pip3") or os.path.exists("/usr/lib/python3/dist-packages/pip"),
+                         "pip is not installed (Debian: python3-pip)")
+    def test_pip_installs_the_package_and_it_loads_a_run(self):
+        # From a copy, so that the build leaves nothing in the source tree; without build
+        # isolation, so that it needs no download (setuptools is Debian's).
+        src = shutil.copytree(os.path.join(SOURCE, "python"), os.path.join(self.tmp, "python_copy"),
+                              ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))
+        target = os.path.join(self.tmp, "site")
+        done = subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
+                               "--target", target, src], capture_output=True, text=True, timeout=300)
+        self.assertEqual(done.returncode, 0, done.stdout + done.stderr)
+        out = os.path.join(self.tmp, "drop_for_install")
+        floe("run", os.path.join(SCENES, "dem_drop_3d.toml"), "--set", "end_time=0.01", "--out", out, "--threads", "1")
+        code = ("import floe_results, sys; run = floe_results.load(sys.argv[1]); "
+                "assert floe_results.__file__.startswith(sys.argv[2]), floe_results.__file__; "
+                "print(run.status, len(run.bodies))")
+        env = dict(os.environ, PYTHONPATH=target)
+        done = subprocess.run([sys.executable, "-c", code, out, target], capture_output=True, text=True, env=env)
+        self.assertEqual(done.returncode, 0, done.stderr)
+        self.assertEqual(done.stdout.split()[0], "done")
+
+
+class DampingEnsemble(Base):
+    """Three members of the dropped floe with the floor's damping ratio xi_n varied: the package
+    keeps each member's numbers with its own table row, and more damping rebounds less (Eq. 19:
+    the restitution falls with xi_n)."""
+
+    def test_members_rows_and_the_trend_of_restitution(self):
+        with open(os.path.join(SCENES, "dem_drop_3d.toml")) as f:
+            scene = f.read()
+        scene += ('\n[ensemble]\nmembers = 3\nseed = 3\n[[ensemble.vary]]\nkey = "material.plexiglass.damping_ratio"\n'
+                  'width = 0.04\n')
+        path = os.path.join(self.tmp, "drop_ensemble.toml")
+        with open(path, "w") as f:
+            f.write(scene)
+        out = os.path.join(self.tmp, "ens")
+        floe("ensemble", path, "--out", out, "--jobs", "1", "--quiet")
+        ens = floe_results.load(out)
+        self.assertIsInstance(ens, floe_results.Ensemble)
+        self.assertEqual(len(ens.members), 3)
+        self.assertEqual(len(ens.table), 3)
+        self.assertEqual(ens.summary["statistics"]["rebound_ratio"]["n"], 3)
+        xi_col = [c for c in ens.table.columns if "damping_ratio" in c]
+        self.assertEqual(len(xi_col), 1, list(ens.table.columns))
+        pairs = []
+        for i, member in enumerate(ens.members):
+            self.assertEqual(member.status, "done")
+            e = member.summary["observables"]["rebound_ratio"]
+            self.assertEqual(e, ens.table["rebound_ratio"].iloc[i])
+            pairs.append((ens.table[xi_col[0]].iloc[i], e))
+        pairs.sort()
+        self.assertGreater(pairs[-1][0] - pairs[0][0], 0.005)  # the draws differ
+        self.assertTrue(all(a[1] > b[1] for a, b in zip(pairs, pairs[1:])), pairs)
+
+
+@unittest.skipUnless(os.environ.get("FLOE_MPIEXEC"), "FLOE_MPIEXEC not set (the MPI build's ctest sets it)")
+class OnTwoRanks(Base):
+    def test_the_ranks_pieces_join_into_the_one_process_snapshot(self):
+        args = [os.path.join(SCENES, "hydrostatic_3d.toml"), "--set", "spacing=0.01", "--set", "end_time=0.01",
+                "--set", "output.every=0.005", "--threads", "1"]
+        one, two = os.path.join(self.tmp, "np1"), os.path.join(self.tmp, "np2")
+        floe("run", *args, "--out", one)
+        floe("run", *args, "--out", two, mpiexec=os.environ["FLOE_MPIEXEC"])
+        a, b = floe_results.load(one), floe_results.load(two)
+        self.assertTrue(os.path.exists(os.path.join(two, "snapshots.rank001.h5")))
+        np.testing.assert_array_equal(a.times, b.times)
+        sa, sb = a.snapshot(0.01), b.snapshot(0.01)
+        self.assertEqual(list(sa), list(sb))
+        for kind in sa:
+            np.testing.assert_array_equal(sa[kind]["particle_id"], sb[kind]["particle_id"])
+            # the MPI comparisons of tests/mpi bound positions at 1e-9 m
+            np.testing.assert_allclose(sa[kind]["position"], sb[kind]["position"], atol=1e-9)
+
+
+if __name__ == "__main__":
+    unittest.main()
