@@ -21,8 +21,18 @@ add_library(floe_engine STATIC
   run/run_files.cpp
   run/simulation.cpp
   ensemble/ensemble_spec.cpp
+  core/provenance.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/build_commit.cpp
 )
+# The commit the build comes from, for summary.json: written at every build, rewritten only when
+# it changed (cmake/write_commit.cmake).
+add_custom_target(floe_build_commit
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/build_commit.cpp
+          -P ${PROJECT_SOURCE_DIR}/cmake/write_commit.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/build_commit.cpp
+  COMMENT "floe: the build's commit")
 add_library(floe::engine ALIAS floe_engine)
+add_dependencies(floe_engine floe_build_commit)
 target_include_directories(floe_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(floe_engine
   PUBLIC TBB::tbb Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus HDF5::HDF5 floe_settings)

@@ -3,6 +3,7 @@
 #include "engine/run/simulation.hpp"
 
 #include "engine/io/body_writer.hpp"
+#include "engine/core/provenance.hpp"
 #include "engine/core/threads.hpp"
 #include "engine/io/checkpoint.hpp"
 #include "engine/io/output_manifest.hpp"
@@ -712,6 +713,16 @@ void Simulation::write_summary(const std::string& path, const RunResult& r, doub
   j.field("spacing_m", desc_.info.spacing).field("status", to_string(r.status));
   if (r.resumed_from_step >= 0) j.field("resumed_from_step", r.resumed_from_step);
   if (!r.error.empty()) j.field("error", r.error);
+  // What ran where: a timing or a result is compared with another only with these beside it.
+  static const MachineDescription machine = describe_machine();
+  j.field("floe_version", floe_version()).field("commit", build_commit());
+  j.object("machine", true)
+      .field("host", machine.host)
+      .field("cpu", machine.cpu)
+      .field("logical_cores", static_cast<long>(machine.logical_cores))
+      .field("memory_bytes", machine.memory_bytes)
+      .field("os", machine.os)
+      .close();
   const int ranks = comm_->ranks();
   double total = 0.0;
   j.object("particles", true);
