@@ -59,6 +59,10 @@ if(FLOE_SYSTEM_PYTHON)
   add_test(NAME Python.floe_results
            COMMAND ${FLOE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_floe_results.py -v)
   set_tests_properties(Python.floe_results PROPERTIES TIMEOUT 600 ENVIRONMENT "${floe_results_env}")
+  # `floe report` on a run of each kind, every page opened by headless Chromium where it is
+  # installed (tools/install_deps.sh --browser; .ci/run requires it with FLOE_REQUIRE_BROWSER=1).
+  add_test(NAME Python.floe_report COMMAND ${FLOE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_report.py -v)
+  set_tests_properties(Python.floe_report PROPERTIES TIMEOUT 600 ENVIRONMENT "${floe_results_env}")
 else()
   message(STATUS "no /usr/bin/python3: the floe_results tests are not registered")
 endif()
@@ -109,6 +113,12 @@ if(FLOE_MPI)
     add_test(NAME Mpi.floe_results_np2
              COMMAND ${FLOE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_floe_results.py -v -k OnTwoRanks)
     set_tests_properties(Mpi.floe_results_np2 PROPERTIES LABELS mpi TIMEOUT 300
+                         ENVIRONMENT "${mpi_env};${floe_results_env};FLOE_MPIEXEC=${MPIEXEC_EXECUTABLE}")
+  endif()
+  if(FLOE_SYSTEM_PYTHON)
+    add_test(NAME Mpi.floe_report_np2
+             COMMAND ${FLOE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_report.py -v -k test_run_on_two_ranks)
+    set_tests_properties(Mpi.floe_report_np2 PROPERTIES LABELS mpi TIMEOUT 300
                          ENVIRONMENT "${mpi_env};${floe_results_env};FLOE_MPIEXEC=${MPIEXEC_EXECUTABLE}")
   endif()
   add_test(NAME Mpi.interrupt_resume_np2

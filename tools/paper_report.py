@@ -17,7 +17,6 @@ import glob
 import json
 import math
 import os
-import re
 import sys
 
 import matplotlib
@@ -25,25 +24,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-# (blocks, H_do [m]) -> targets. Each: observable, experiment range (lo, hi) or None, model value
-# or None, the time the model reaches it [s] or None, the time of the experiment's range [s]
-# (None: the end of the 1.5 s window). From the paper's text (SPEC.md).
-TARGETS = {
-    (4, 0.0): [("max_dx_B1", (0.18, 0.18), 0.30, 1.5, 1.5), ("front_at_wall_s", None, 0.41, None, None)],
-    (4, 0.010): [("max_dx_B1", (0.20, 0.26), 0.28, 1.1, None)],
-    (4, 0.025): [("max_dx_B1", (0.18, 0.26), 0.23, 1.1, None)],
-    (4, 0.050): [("max_dx_B1", (0.08, 0.11), 0.12, 0.8, None)],
-    (9, 0.0): [("max_dx_C1", (0.08, 0.22), None, None, 1.2), ("max_dx_C2", (0.33, 0.43), None, None, 1.2)],
-}
-DEPTHS = [0.0, 0.010, 0.025, 0.050]
-
-
-def case_of(scene):
-    m = re.match(r"paper_case(\d)_(\d)d", scene or "")
-    if not m:
-        return None
-    case = int(m.group(1))
-    return (4 if case <= 4 else 9, DEPTHS[(case - 1) % 4]), case, int(m.group(2))
+# The paper's numbers per case: one table, in the Python package (floe report marks them too).
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+from floe_results.paper import DEPTHS, TARGETS, case_of  # noqa: E402,F401  (ensemble_report uses them from here)
 
 
 def read_bodies(run):

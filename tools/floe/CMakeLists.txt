@@ -1,4 +1,6 @@
-add_executable(floe main.cpp ensemble.cpp)
+add_executable(floe main.cpp ensemble.cpp report.cpp)
+# `floe report` runs the repository's python/floe_results (tools/floe/report.hpp).
+set_source_files_properties(report.cpp PROPERTIES COMPILE_DEFINITIONS FLOE_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")
 target_link_libraries(floe PRIVATE floe_systems CLI11::CLI11)
 target_include_directories(floe PRIVATE ${PROJECT_SOURCE_DIR})
 # Put the binary at build/floe so the README's commands stay short.

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file The floe command line: run, resume, ensemble, check, graph, keys, systems.
+/// @file The floe command line: run, resume, ensemble, report, check, graph, keys, systems, describe.
 /// Exit codes: 0 done, 1 numerical failure or failed write, 2 input error (scene, key, value,
 /// file, an output folder that cannot be used, a checkpoint that cannot be resumed), 130
 /// interrupted.
@@ -9,6 +9,7 @@
 #include "systems/register_builtin.hpp"
 #include "systems/scene/floe_shape.hpp"
 #include "tools/floe/ensemble.hpp"
+#include "tools/floe/report.hpp"
 #ifdef FLOE_MPI
 #include "tools/floe/decompose.hpp"
 #include "engine/parallel/decomposition.hpp"
@@ -218,6 +219,12 @@ int main(int argc, char** argv) {
   decompose->add_option("--threads", threads, "worker threads per rank (default: all cores)")->check(CLI::Range(1, 1024));
 #endif
 
+  floe_cli::ReportOptions rep;
+  auto* report = app.add_subcommand("report", "write DIR/report.html: one page for a run or an ensemble (what ran, profile, "
+                                              "diagnostics, observables, bodies, profiles, frames)");
+  report->add_option("dir", rep.dir, "the run's or the ensemble's folder (its --out)")->required();
+  report->add_option("--frames", rep.frames, "particle frames on the page (default 4; 0: none)")->check(CLI::Range(0, 50));
+
   std::string system_name;
   auto* describe = app.add_subcommand("describe", "one system: phase, doc, parameters (type, bounds, default), reads, writes");
   describe->add_option("system", system_name, "a registered system (floe systems lists them)")->required();
@@ -284,6 +291,7 @@ int main(int argc, char** argv) {
     if (g_rank != 0) quiet = true;
   }
 #endif
+  if (report->parsed()) return floe_cli::run_report(rep);
   if (list->parsed()) {
     for (const auto& e : registry.entries()) engine::print_stdout("{:<26} [{}] {}\n", e.name, engine::to_string(e.phase), e.doc);
     engine::print_stdout("\nfloe shapes ([[floe]] shape = \"...\"):\n");

@@ -1,0 +1,126 @@
+"""`floe report DIR` on a short run of every kind (dry DEM, a paper case with fluid, gate and floes,
+a failed run, a resumed run, a killed run, an ensemble, and on two ranks where FLOE_MPIEXEC is
+set), each page then opened by a headless Chromium that must decode every image.
+
+Environment as for test_floe_results.py. Without Chromium (Debian: chromium) the browser check
+is skipped, unless FLOE_REQUIRE_BROWSER=1 (.ci/run sets it), which makes its absence a failure.
+"""
+import os
+import re
+import shutil
+import subprocess
+import tempfile
+import unittest
+
+FLOE = os.environ.get("FLOE", "build/floe")
+SOURCE = os.environ.get("FLOE_SOURCE_DIR", ".")
+SCENES = os.path.join(SOURCE, "scenes")
+BROWSER = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+def floe(*args, expect=0, mpiexec=None):
+    cmd = ([mpiexec, "-np", "2", "--oversubscribe", "--allow-run-as-root"] if mpiexec else []) + [FLOE, *args]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    if done.returncode != expect:
+        raise AssertionError(f"{' '.join(cmd)} exited {done.returncode} (expected {expect}):\n{done.stdout}\n{done.stderr}")
+    return done
+
+
+def images_in_browser(page):
+    """(images, decoded) as the page's own load handler counted them in headless Chromium."""
+    done = subprocess.run([BROWSER, "--headless", "--no-sandbox", "--disable-gpu", "--virtual-time-budget=20000",
+                           "--dump-dom", "file://" + os.path.abspath(page)], capture_output=True, text=True, timeout=120)
+    m = re.search(r'<body[^>]*data-images="(\d+)"[^>]*data-loaded="(\d+)"', done.stdout)
+    if not m:
+        raise AssertionError(f"{page}: the browser's DOM has no image count (exit {done.returncode}):\n{done.stderr[-2000:]}")
+    return int(m.group(1)), int(m.group(2))
+
+
+class Reports(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="floe_report_")
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def report(self, out, sections, min_images):
+        """Reports `out`, checks the page names `sections` and shows at least `min_images`
+        images, every one decoded by the browser; returns the page's text."""
+        done = floe("report", out)
+        self.assertIn("floe report: wrote", done.stderr)  # progress on stderr
+        page = os.path.join(out, "report.html")
+        with open(page) as f:
+            text = f.read()
+        for s in sections:
+            self.assertIn(s, text, f"{out}: no '{s}' on the page")
+        self.assertGreaterEqual(text.count("<img "), min_images)
+        if BROWSER:
+            images, loaded = images_in_browser(page)
+            self.assertEqual((images, loaded), (text.count("<img "), text.count("<img ")), page)
+        elif os.environ.get("FLOE_REQUIRE_BROWSER") == "1":
+            self.fail("FLOE_REQUIRE_BROWSER=1 but no chromium on PATH (tools/install_deps.sh --browser)")
+        return text
+
+    def test_dry_dem_run(self):
+        out = os.path.join(self.tmp, "drop")
+        floe("run", os.path.join(SCENES, "dem_drop_3d.toml"), "--out", out, "--threads", "1", "--quiet")
+        text = self.report(out, ["What ran", "Where the time went", "Diagnostics per step", "Bodies", "Frames",
+                                 "commit "], 5)
+        self.assertNotIn('class="alert"', text)
+
+    def test_paper_case_with_fluid_gate_and_floes_marks_the_papers_numbers(self):
+        out = os.path.join(self.tmp, "case1")
+        floe("run", os.path.join(SCENES, "paper_case1_2d.toml"), "--set", "end_time=0.05", "--set", "output.every=0.025",
+             "--out", out, "--threads", "1", "--quiet")
+        text = self.report(out, ["Observables", "Bodies", "Frames", "paper: model", "max_dx_B1"], 5)
+        # Case 1's B1: the paper's model 0.30 m, the experiment 0.18 m (SPEC.md).
+        self.assertRegex(text, r"<td>max_dx_B1</td><td>[^<]*</td><td>0\.18–0\.18</td><td>0\.3</td>")
+
+    def test_failed_run_shows_its_message_first(self):
+        out = os.path.join(self.tmp, "failed")
+        floe("run", os.path.join(SCENES, "hydrostatic_2d.toml"), "--set", "system.mps/pressure_poisson.max_iterations=1",
+             "--set", "system.mps/pressure_poisson.tolerance=1e-12", "--out", out, "--quiet", expect=1)
+        text = self.report(out, ["status: failed", "PPE did not converge", "What ran"], 1)
+        self.assertLess(text.index("PPE did not converge"), text.index("What ran"))
+
+    def test_resumed_and_killed_runs(self):
+        out = os.path.join(self.tmp, "resumed")
+        floe("run", os.path.join(SCENES, "hydrostatic_2d.toml"), "--set", "end_time=0.01", "--out", out, "--quiet")
+        floe("resume", out, "--end-time", "0.02", "--quiet")
+        self.report(out, ["resumed from step", "Diagnostics per step"], 2)
+        killed = os.path.join(self.tmp, "killed")
+        shutil.copytree(out, killed)
+        os.remove(os.path.join(killed, "summary.json"))
+        self.report(killed, ["running or killed", "floe resume", "Diagnostics per step"], 1)
+
+    def test_ensemble(self):
+        with open(os.path.join(SCENES, "dem_drop_3d.toml")) as f:
+            scene = f.read() + ('\n[ensemble]\nmembers = 2\nseed = 1\n[[ensemble.vary]]\n'
+                                'key = "material.plexiglass.damping_ratio"\nwidth = 0.02\n')
+        path = os.path.join(self.tmp, "drop_ensemble.toml")
+        with open(path, "w") as f:
+            f.write(scene)
+        out = os.path.join(self.tmp, "ens")
+        floe("ensemble", path, "--out", out, "--jobs", "1", "--quiet")
+        self.report(out, ["ensemble ens", "Members (ensemble.csv)", "Statistics (ensemble.json)", "rebound_ratio",
+                          "member_001"], 1)
+
+    @unittest.skipUnless(os.environ.get("FLOE_MPIEXEC"), "FLOE_MPIEXEC not set (the MPI build's ctest sets it)")
+    def test_run_on_two_ranks(self):
+        out = os.path.join(self.tmp, "np2")
+        floe("run", os.path.join(SCENES, "hydrostatic_3d.toml"), "--set", "spacing=0.01", "--set", "end_time=0.01",
+             "--out", out, "--threads", "1", "--quiet", mpiexec=os.environ["FLOE_MPIEXEC"])
+        self.report(out, ["1 × 2", "Frames"], 3)
+
+    def test_a_folder_without_a_run_exits_2_naming_it(self):
+        empty = os.path.join(self.tmp, "nothing_here")
+        os.mkdir(empty)
+        done = floe("report", empty, expect=2)
+        self.assertIn(empty, done.stderr)
+        self.assertFalse(os.path.exists(os.path.join(empty, "report.html")))
+
+
+if __name__ == "__main__":
+    unittest.main()
