@@ -7,7 +7,8 @@ paper's numbers marked on a paper case), every body's trajectory, the surface pr
 frames of the particles (a slice through the middle in 3D: water coloured by pressure, floes by
 body). On an ensemble folder: the members' table, each observable as a band over the members
 and the statistics of ensemble.json. Every image is inlined (PNG, base64): the page is one file
-to mail or archive. Progress goes to stderr. Exit 0, or 2 naming the folder when it holds no run.
+to mail or archive. A run with snapshots also gets DIR/view.py, a pvpython script that opens
+them in ParaView (water by pressure, floes by body, walls hidden). Progress goes to stderr. Exit 0, or 2 naming the folder when it holds no run.
 """
 import base64
 import html
@@ -363,15 +364,106 @@ CHECK = """<script>window.addEventListener('load', function () {
 });</script>"""
 
 
+MARK_HTML = '<meta name="generator" content="floe report">'
+MARK_VIEW = "# ParaView state for this run, written by `floe report`"
+PARAVIEW = MARK_VIEW + """: pvpython view.py, or in ParaView
+# View > Python Shell > Run Script. Opens snapshots.xmf (the time series), shows the water
+# coloured by pressure and each floe in its own colour, and hides the walls.
+import os
+
+from paraview.simple import (ColorBy, GetActiveViewOrCreate, GetColorTransferFunction, Render, Show, Threshold,
+                             XDMFReader)
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+KINDS = {kinds!r}  # kind number of each particle kind in this run's snapshots
+
+
+def kind_range(source, lo, hi):
+    t = Threshold(Input=source)
+    t.Scalars = ["POINTS", "kind"]
+    try:  # ParaView 5.10 and later
+        t.LowerThreshold, t.UpperThreshold = lo, hi
+    except AttributeError:
+        t.ThresholdRange = [lo, hi]
+    return t
+
+
+reader = XDMFReader(FileNames=[os.path.join(HERE, "snapshots.xmf")])
+view = GetActiveViewOrCreate("RenderView")
+if "fluid" in KINDS:
+    water = Show(kind_range(reader, KINDS["fluid"], KINDS["fluid"]), view)
+    water.SetRepresentationType("Points")
+    ColorBy(water, ("POINTS", "pressure"))
+    water.RescaleTransferFunctionToDataRange(True, False)
+    water.SetScalarBarVisibility(view, True)
+floe_kinds = [KINDS[k] for k in ("floe_wall", "floe_inner") if k in KINDS]
+if floe_kinds:
+    floes = Show(kind_range(reader, min(floe_kinds), max(floe_kinds)), view)
+    floes.SetRepresentationType("Points")
+    ColorBy(floes, ("POINTS", "body"))
+    lut = GetColorTransferFunction("body")
+    lut.InterpretValuesAsCategories = 1
+    lut.ApplyPreset("KAAMS", True)
+view.ResetCamera()
+if __name__ == "__main__":
+    Render()
+    try:
+        from paraview.simple import Interact
+        Interact()
+    except Exception:  # pvpython without a display: the state is built, nothing to show
+        pass
+"""
+
+
+class NotOurs(Exception):
+    """A file the report would write exists and was not written by floe report."""
+
+
+
+
+def claim(path, mark):
+    """Refuses (NotOurs) to replace a file at `path` that does not carry floe report's mark:
+    a user's own report.html or view.py in a run folder is never overwritten."""
+    if not os.path.exists(path):
+        return
+    with open(path, errors="replace") as f:
+        head = f.read(4096)
+    if mark not in head:
+        raise NotOurs(f"{path}: exists and was not written by floe report; it is left as it is "
+                      "(move or rename it, then report again)")
+
+
+def write_paraview_script(run):
+    """DIR/view.py (pvpython) for a run with snapshots; returns its path or None."""
+    try:
+        times = run.times
+    except ImportError:
+        return None
+    if not len(times):
+        return None
+    snap = run.snapshot(times[0])
+    names = list(snap.keys())
+    path = os.path.join(run.path, "view.py")
+    claim(path, MARK_VIEW)
+    with open(path, "w") as f:
+        f.write(PARAVIEW.format(kinds={k: i for i, k in enumerate(names)}))
+    return path
+
+
 def write_report(path, frames=4):
     """Writes PATH/report.html; returns its path. Raises NoRunError when PATH holds no run."""
     start = time.time()
     target = load(path)
+    out = os.path.join(path, "report.html")
+    claim(out, MARK_HTML)  # before anything is drawn or written
     parts = ensemble_page(target) if isinstance(target, Ensemble) else run_page(target, frames)
     parts.append(f"<p style='color:#888;font-size:11px'>floe report, {time.strftime('%Y-%m-%d %H:%M:%S')}</p>")
-    page = (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>floe report: {html.escape(os.path.abspath(path))}</title>"
+    page = (f"<!DOCTYPE html><html><head><meta charset='utf-8'>{MARK_HTML}<title>floe report: {html.escape(os.path.abspath(path))}</title>"
             f"<style>{STYLE}</style></head><body>\n" + "\n".join(p for p in parts if p) + f"\n{CHECK}\n</body></html>\n")
-    out = os.path.join(path, "report.html")
+    if not isinstance(target, Ensemble):
+        view = write_paraview_script(target)
+        if view:
+            progress(f"wrote {view} (pvpython {view}: the snapshots in ParaView)")
     with open(out + ".tmp", "w") as f:
         f.write(page)
     os.replace(out + ".tmp", out)
@@ -395,7 +487,7 @@ def main(argv=None):
         return 2
     try:
         write_report(argv[0], frames)
-    except NoRunError as e:
+    except (NoRunError, NotOurs) as e:
         print(f"floe report: {e}", file=sys.stderr)
         return 2
     return 0

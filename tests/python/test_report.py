@@ -69,6 +69,8 @@ class Reports(unittest.TestCase):
         text = self.report(out, ["What ran", "Where the time went", "Diagnostics per step", "Bodies", "Frames",
                                  "commit "], 5)
         self.assertNotIn('class="alert"', text)
+        with open(os.path.join(out, "view.py")) as f:
+            compile(f.read(), "view.py", "exec")  # the ParaView script is valid Python
 
     def test_paper_case_with_fluid_gate_and_floes_marks_the_papers_numbers(self):
         out = os.path.join(self.tmp, "case1")
@@ -113,6 +115,30 @@ class Reports(unittest.TestCase):
         floe("run", os.path.join(SCENES, "hydrostatic_3d.toml"), "--set", "spacing=0.01", "--set", "end_time=0.01",
              "--out", out, "--threads", "1", "--quiet", mpiexec=os.environ["FLOE_MPIEXEC"])
         self.report(out, ["1 × 2", "Frames"], 3)
+
+    def test_a_users_own_report_html_or_view_py_is_never_replaced(self):
+        out = os.path.join(self.tmp, "users_files")
+        floe("run", os.path.join(SCENES, "dem_drop_3d.toml"), "--set", "end_time=0.01", "--out", out, "--quiet")
+        floe("report", out)  # its own files: written, then replaced on a second report
+        floe("report", out)
+        for name in ("report.html", "view.py"):
+            mine = os.path.join(out, name)
+            with open(mine, "w") as f:
+                f.write("my notes\n")
+            done = floe("report", out, expect=2)
+            self.assertIn(mine, done.stderr)
+            with open(mine) as f:
+                self.assertEqual(f.read(), "my notes\n")
+            os.remove(mine)
+
+    @unittest.skipUnless(shutil.which("pvpython"), "no pvpython (ParaView) on PATH")
+    def test_view_py_opens_in_pvpython(self):
+        out = os.path.join(self.tmp, "for_paraview")
+        floe("run", os.path.join(SCENES, "paper_case1_2d.toml"), "--set", "end_time=0.02", "--out", out, "--quiet")
+        floe("report", out, "--frames", "0")
+        done = subprocess.run([shutil.which("pvpython"), "--force-offscreen-rendering", os.path.join(out, "view.py")],
+                              capture_output=True, text=True, timeout=300)
+        self.assertEqual(done.returncode, 0, done.stderr)
 
     def test_a_folder_without_a_run_exits_2_naming_it(self):
         empty = os.path.join(self.tmp, "nothing_here")
