@@ -23,7 +23,7 @@ HALO_LAYERS = 3.75                 # halo width / l0: 1.5 cut-offs (r_e + skin =
 IMBALANCE = 1.05                   # heaviest rank / mean: 1.013-1.06 on 2-8 slabs (`floe decompose`, t = 0)
 REBUILDS_PER_STEP = 0.99           # neighbour rebuilds a step at 2 mm (diagnostics.csv)
 # Columns refreshed on the ghosts between operators, bytes a ghost a step (the design of the
-# distributed step, engine/README.md): position + velocity after the prediction and after the
+# distributed step, engine/parallel/README.md): position + velocity after the prediction and after the
 # correction (2 x 48), number density (8), free-surface flag (1), pressure (8), the PPE's
 # global unknown number (4).
 REFRESH_BYTES_PER_GHOST = 2 * 48 + 8 + 1 + 8 + 4

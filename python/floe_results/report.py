@@ -405,13 +405,18 @@ if floe_kinds:
     lut.InterpretValuesAsCategories = 1
     lut.ApplyPreset("KAAMS", True)
 view.ResetCamera()
-if __name__ == "__main__":
+if os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"):  # with no screen the state is built, not drawn
     Render()
-    try:
-        from paraview.simple import Interact
-        Interact()
-    except Exception:  # pvpython without a display: the state is built, nothing to show
-        pass
+    if __name__ == "__main__":  # pvpython: keep the window open
+        try:
+            from paraview.simple import Interact
+            Interact()
+        except ImportError:
+            pass
+# Check without a screen (pvbatch view.py): how many particles each shown piece has.
+for name, piece in (("water", locals().get("water")), ("floes", locals().get("floes"))):
+    if piece is not None:
+        print(name, piece.Input.GetDataInformation().GetNumberOfPoints(), "points")
 """
 
 

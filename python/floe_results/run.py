@@ -1,4 +1,4 @@
-"""Readers of floe's output folders (the files README.md lists under "A run writes to --out DIR")."""
+"""Readers of floe's output folders (the files docs/running.md lists under "What a run writes")."""
 import functools
 import glob
 import io

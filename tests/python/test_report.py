@@ -131,14 +131,23 @@ class Reports(unittest.TestCase):
                 self.assertEqual(f.read(), "my notes\n")
             os.remove(mine)
 
-    @unittest.skipUnless(shutil.which("pvpython"), "no pvpython (ParaView) on PATH")
-    def test_view_py_opens_in_pvpython(self):
+    @unittest.skipUnless(shutil.which("pvbatch") or shutil.which("pvpython"), "no ParaView (pvbatch, pvpython) on PATH")
+    def test_view_py_shows_the_water_and_the_floes_in_paraview(self):
+        import floe_results
+
         out = os.path.join(self.tmp, "for_paraview")
         floe("run", os.path.join(SCENES, "paper_case1_2d.toml"), "--set", "end_time=0.02", "--out", out, "--quiet")
         floe("report", out, "--frames", "0")
-        done = subprocess.run([shutil.which("pvpython"), "--force-offscreen-rendering", os.path.join(out, "view.py")],
-                              capture_output=True, text=True, timeout=300)
-        self.assertEqual(done.returncode, 0, done.stderr)
+        env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "PYTHONPATH")}
+        done = subprocess.run([shutil.which("pvbatch") or shutil.which("pvpython"), os.path.join(out, "view.py")],
+                              capture_output=True, text=True, timeout=300, env=env)
+        self.assertEqual(done.returncode, 0, done.stdout + done.stderr)
+        # ParaView's thresholds on the kind column hold exactly the water and the floes' particles
+        # of the first snapshot (the walls hidden).
+        snap = floe_results.load(out).snapshot(0.0)
+        shown = dict(re.findall(r"^(water|floes) (\d+) points$", done.stdout, re.M))
+        self.assertEqual(int(shown["water"]), len(snap["fluid"]["position"]))
+        self.assertEqual(int(shown["floes"]), len(snap["floe_wall"]["position"]) + len(snap["floe_inner"]["position"]))
 
     def test_a_folder_without_a_run_exits_2_naming_it(self):
         empty = os.path.join(self.tmp, "nothing_here")
