@@ -113,7 +113,6 @@ class Simulation {
   ResourceStore& resources() { return resources_; }
   const SceneDescription& scene() const { return desc_; }
   const StepGraph& step_graph() const { return *step_graph_; }
-  const StepGraph& observe_graph() const { return *observe_graph_; }
   Profiler& profiler() { return profiler_; }
   std::vector<std::string> system_names() const;
   /// The running instance of system `name` (null when the scene does not run it).

@@ -80,13 +80,6 @@ class StateSection {
     static_assert(!std::is_pointer_v<T>, "a pointer's bytes are no state");
     put_bytes(key, values.data(), values.size() * sizeof(T));
   }
-  /// put_vector without the copy (put_view): for large arrays that stay as they are until the
-  /// archive is written.
-  template <class T>
-  void put_vector_view(std::string_view key, const std::vector<T>& values) {
-    static_assert(!std::is_pointer_v<T>, "a pointer's bytes are no state");
-    put_view(key, values.data(), values.size() * sizeof(T));
-  }
   void put_string(std::string_view key, const std::string& text) { put_bytes(key, text.data(), text.size()); }
   /// A list of strings, each ended by a NUL.
   void put_strings(std::string_view key, const std::vector<std::string>& texts) {

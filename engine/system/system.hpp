@@ -216,7 +216,6 @@ class StepContext {
     all_max(std::span<double>(&v, 1));
     return v;
   }
-  double all_min(double v) { return -all_max(-v); }
   /// Every rank's `mine`, concatenated in rank order (Communicator::gather).
   std::vector<double> all_gather(std::span<const double> mine);
   /// Times `f` (a system's own messages: a halo refresh, a distributed solve) as communication.

@@ -4,7 +4,7 @@
 #include "engine/core/types.hpp"
 #include "engine/store/component.hpp"
 #include "engine/store/state.hpp"
-#include "systems/common/uninitialised.hpp"
+#include "engine/store/uninitialised.hpp"
 
 #include <cstddef>
 #include <vector>
@@ -59,7 +59,7 @@ struct PositionAtNeighbourBuild : engine::Component<Vec3> {
 /// particles; chunk c owns entries [c * chunk_capacity, (c + 1) * chunk_capacity) of the arrays
 /// and fills its rows from the start of that room, so row i is [begin(i), end(i)) and a chunk
 /// can be built on its own thread with no count pass and no copy into one compact array. The
-/// arrays are uninitialised (systems/common/uninitialised.hpp): the room a chunk does not use
+/// arrays are uninitialised (engine/store/uninitialised.hpp): the room a chunk does not use
 /// is address space, not memory, so a list costs the entries it holds (each chunk rounded up
 /// to a page), where a per-chunk buffer and a compact copy cost twice that.
 struct PairRowLayout {
@@ -81,7 +81,7 @@ struct PairRowLayout {
 /// than skin/2 since; every operator of the step reuses it.
 struct NeighbourList : PairRowLayout {
   static constexpr std::string_view kName = "neighbour_list";
-  UninitialisedVector<Index> index;
+  engine::UninitialisedVector<Index> index;
   double cutoff = 0.0, skin = 0.0;
   /// How far beyond its slab a rank must hold the other ranks' particles (the halo) for its rows
   /// to be those of one process: the cut-off for the pairs, but the test of which wall particles
@@ -120,8 +120,8 @@ struct NeighbourList : PairRowLayout {
 /// ~60 % of the list's entries that lie inside r_e.
 struct Interactions : PairRowLayout {
   static constexpr std::string_view kName = "interactions";
-  UninitialisedVector<Index> index;
-  UninitialisedVector<double> weight;
+  engine::UninitialisedVector<Index> index;
+  engine::UninitialisedVector<double> weight;
 };
 
 }  // namespace systems

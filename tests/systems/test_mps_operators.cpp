@@ -238,8 +238,8 @@ Cloud jittered_cloud(int dim, int n, double l0, double jitter, const Kernel& k) 
     for (std::size_t i = b; i < std::min(N, b + K); ++i) held += rows[i].size();
     in.chunk_capacity = std::max(in.chunk_capacity, held);
   }
-  systems::reallocate_uninitialised(in.index, in.reserved());
-  systems::reallocate_uninitialised(in.weight, in.reserved());
+  engine::reallocate_uninitialised(in.index, in.reserved());
+  engine::reallocate_uninitialised(in.weight, in.reserved());
   for (std::size_t i = 0; i < N; ++i) {
     in.offsets[i] = i % K == 0 ? in.chunk_base(i / K) : in.end(i - 1);
     in.count[i] = static_cast<Index>(rows[i].size());

@@ -21,7 +21,7 @@
 #include <utility>
 #include <vector>
 
-namespace systems {
+namespace engine {
 
 template <class T>
 struct DefaultInitAllocator : std::allocator<T> {
@@ -73,4 +73,4 @@ void reallocate_uninitialised(UninitialisedVector<T>& v, std::size_t size) {
   v.resize(size);
 }
 
-}  // namespace systems
+}  // namespace engine
