@@ -37,6 +37,7 @@ floe_add_test_suite(test_cli
   cli/test_run_output.cpp
   cli/test_checkpoint.cpp
   cli/test_ensemble.cpp
+  cli/test_scene_docs.cpp
   cli/test_careless_user.cpp)
 floe_add_test_suite(test_physics
   physics/test_threads.cpp

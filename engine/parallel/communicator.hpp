@@ -35,10 +35,6 @@ class Communicator {
   virtual std::vector<double> gather(std::span<const double> mine) const;  // one process: `mine`
 };
 
-/// A failure one rank met where the others may have met none (a checkpoint file of its own that
-/// cannot be written or read): collective. Each rank passes its message, or nothing; every rank
-/// gets the lowest failing rank and its message (the same on every rank), so all of them stop
-/// together instead of the others waiting for it in the next collective.
 /// Every rank's text, or nothing, in rank order (the same on every rank): collective.
 std::vector<std::optional<std::string>> gather_texts(const Communicator& comm, const std::optional<std::string>& mine);
 
@@ -46,6 +42,10 @@ struct RankFailure {
   int rank = 0;
   std::string message;
 };
+/// A failure one rank met where the others may have met none (a checkpoint file of its own that
+/// cannot be written or read): collective. Each rank passes its message, or nothing; every rank
+/// gets the lowest failing rank and its message (the same on every rank), so all of them stop
+/// together instead of the others waiting for it in the next collective.
 std::optional<RankFailure> first_failure(const Communicator& comm, const std::optional<std::string>& mine);
 
 class ParticleStore;

@@ -286,15 +286,15 @@ class System {
   virtual void run(StepContext& ctx) = 0;
   /// One line for `floe check`.
   virtual std::string describe() const { return {}; }
+  /// True for a system that gives the single-process result on a decomposed store: it touches
+  /// only owned particles or writes columns the halo refreshes after it, and reduces over the
+  /// ranks whatever it sums. A scene on several ranks with any other system is refused.
+  virtual bool runs_on_ranks() const { return false; }
   /// What the system carries from one step to the next in its own members (an observer's
   /// running maximum, each body's velocity at the last run), for checkpoints: `floe resume`
   /// calls load() after setup() and must then continue with the very same numbers. Columns and
   /// resources are saved by the engine; a member that setup() or each run() recomputes is not
   /// state. See engine/store/state.hpp.
-  /// True for a system that gives the single-process result on a decomposed store: it touches
-  /// only owned particles or writes columns the halo refreshes after it, and reduces over the
-  /// ranks whatever it sums. A scene on several ranks with any other system is refused.
-  virtual bool runs_on_ranks() const { return false; }
   virtual void save(StateSection& /*out*/) const {}
   virtual void load(const StateSection& /*in*/) {}
 };

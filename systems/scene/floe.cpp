@@ -24,8 +24,7 @@ void Floes::read(ConfigTable& root, engine::SceneDescription& d, const engine::S
   const FloeShapes& shapes = registered ? *registered : no_shapes;
   // What a floe and an array of floes share: shape, mass, material, initial motion.
   auto read_floe_body = [&](ConfigTable& t, Floe& f) {
-    f.shape_name = t.get_string("shape", "cuboid", "shape of the floe: a registered floe shape, which reads its own size keys "
-                                                   "(\"cuboid\": size; \"cylinder\": radius, height)");
+    f.shape_name = t.get_string("shape", shapes.default_name(), shapes.key_doc());
     FloeShapeArgs shape_args{t, d.info};
     f.shape = shapes.create(f.shape_name, shape_args);
     const auto density = t.optional_real("density", Bounds::open_closed(0.0, 1e5), "density of the floe [kg/m^3] (up to 1e5)");

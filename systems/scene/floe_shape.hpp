@@ -95,6 +95,14 @@ class FloeShapes {
     args.table.fail("shape", fmt::format("unknown shape \"{}\"; accepted: {}", name, known));
   }
   const std::vector<Entry>& entries() const { return entries_; }
+  /// The `shape` key's default: the first shape registered (systems/register_builtin.cpp).
+  std::string default_name() const { return entries_.empty() ? std::string() : entries_.front().name; }
+  /// The `shape` key's doc (`floe keys`), built from the registered shapes and their docs.
+  std::string key_doc() const {
+    std::string list;
+    for (const auto& e : entries_) list += fmt::format("{}\"{}\": {}", list.empty() ? "" : "; ", e.name, e.doc);
+    return fmt::format("shape of the floe, one of the registered floe shapes, each reading its own size keys ({})", list);
+  }
 
  private:
   std::vector<Entry> entries_;

@@ -319,7 +319,7 @@ TEST_CASE("SceneErrors.unknown_subcommand_and_a_folder_for_a_scene") {
     const auto r = run_floe("explode " + write_temp("explode.toml", kGood));
     CAPTURE(r.output);
     CHECK(r.exit_code == 2);
-    CHECK(r.output.find("unknown subcommand 'explode'; accepted: run, resume, ensemble, check, graph, keys, systems, describe") != std::string::npos);
+    CHECK(r.output.find("unknown subcommand 'explode'; accepted: run, resume, ensemble, check, graph, keys, systems, report, describe") != std::string::npos);
   }
   const auto r = run_floe(std::string("check ") + FLOE_SOURCE_DIR + "/scenes");
   CAPTURE(r.output);

@@ -65,8 +65,6 @@ void rerun_with_huge_pages(char** argv) {
   execv(self, argv);  // returns only if it failed: go on with 4 KB pages
 }
 
-/// Runs a subcommand and turns what it throws into floe's exit codes (see the file's comment),
-/// with one message on stderr.
 /// This process's rank in a run on several (MPI build); input errors, which every rank finds
 /// alike, are printed by rank 0 only.
 int g_rank = 0;
@@ -74,6 +72,8 @@ int g_rank = 0;
 /// shutdown at exit would crash on it; main then ends the process without that shutdown.
 bool g_write_failed = false;
 
+/// Runs a subcommand and turns what it throws into floe's exit codes (see the file's comment),
+/// with one message on stderr.
 template <class Body>
 int exit_code_of(Body&& body) {
   try {
