@@ -163,8 +163,7 @@ def scene(case, dim):
     if three:
         lines.append("fit_y = [0.0, 0.15]")
     lines += [
-        "waterline = 0.15       # floating on the reservoir (H_up)",
-        "draft_ratio = 0.868    # rho_s / rho_f: at rest at t = 0",
+        "waterline = 0.15       # floating on the reservoir (H_up), at the draft rho_s / rho_f = 0.868 of its height",
         f"centre = {vec([0.075, 0.075] if three else [0.075])}",
         "offsets = [" + ", ".join([vec([0.0, 0.0] if three else [0.0])] * (a["n"] * (a["n"] if three else 1))) + "]"
         + "  # each block's shift from the even spacing [m] (A1, A2, ..., B1, ...): what the ensemble varies",

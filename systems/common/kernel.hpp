@@ -48,6 +48,14 @@ struct Kernel {
   }
 };
 
+/// `[fluid] density`, rho_f [kg/m^3]: read by the MPS systems and by a floe placed on the water
+/// by its waterline (Archimedes), with one default and one doc.
+inline double read_fluid_density(engine::ConfigTable& root) {
+  return root.table("fluid", "properties of the fluid (paper Table 2)")
+      .get_real("density", 1000.0, engine::Bounds::open_closed(0.0, 1e5),
+                "rho_f [kg/m^3] (up to 1e5: beyond any liquid, and the pressures overflow)");
+}
+
 /// Physical and numerical parameters of the fluid shared by the MPS systems (Tables 2 and 4).
 struct FluidParameters {
   double density = 1000.0;    ///< rho_f [kg/m^3]
@@ -58,9 +66,8 @@ struct FluidParameters {
   /// Reads [fluid] and [mps] of the scene. Every MPS system calls this, so the keys are shared.
   static FluidParameters read(engine::SystemArgs& a) {
     FluidParameters p;
+    p.density = read_fluid_density(a.root);
     auto fluid = a.root.table("fluid", "properties of the fluid (paper Table 2)");
-    p.density = fluid.get_real("density", 1000.0, engine::Bounds::open_closed(0.0, 1e5),
-                               "rho_f [kg/m^3] (up to 1e5: beyond any liquid, and the pressures overflow)");
     p.viscosity = fluid.get_real("viscosity", 1e-6, engine::Bounds::non_negative(), "kinematic viscosity nu_f [m^2/s]");
     auto mps = a.root.table("mps", "parameters shared by the MPS systems (paper Table 4)");
     p.re_ratio = mps.get_real("effective_radius", 2.1, engine::Bounds::closed(1.5, 4.0), "r_e / l0");

@@ -4,6 +4,7 @@
 #include "engine/system/registry.hpp"
 #include "systems/scene/fluid_block.hpp"
 #include "systems/scene/lattice.hpp"
+#include "systems/common/kernel.hpp"
 #include "systems/components/particle_kind.hpp"
 
 #include <Eigen/Geometry>
@@ -50,9 +51,26 @@ void Floes::read(ConfigTable& root, engine::SceneDescription& d, const engine::S
     const auto waterline = t.optional_real("waterline", {}, "z of the still-water surface the floe floats in at t = 0 [m]; "
                                                             "with it, `centre` gives the horizontal position only");
     if (!waterline) return t.require_vector("centre", dim, "centre of the cuboid [m]");
-    const double ratio = t.require_real("draft_ratio", Bounds::open_closed(0.0, 1.0),
-                                        "fraction of the floe's height below the waterline at t = 0 (its density over the "
-                                        "water's, Archimedes: 0.868 for polypropylene in fresh water)");
+    // Archimedes: a level floe floats with the fraction rho_s / rho_f of its height under water.
+    // The floe's density is given once (`density`, or `mass` over its lattice volume); the draft
+    // follows from it and the water's `[fluid] density`, read with the MPS systems' default.
+    const double water = mps::read_fluid_density(root);
+    const double solid = f.mass > 0.0 ? f.mass / (static_cast<double>(f.shape->lattice(l0, dim).offset.size()) *
+                                                  std::pow(l0, dim))
+                                      : f.density;
+    const double archimedes = solid / water;
+    if (!(archimedes < 1.0))
+      t.fail(f.mass > 0.0 ? "mass" : "density",
+             fmt::format("a floe of density {:.6g} kg/m^3 does not float in water of {:.6g} kg/m^3 ([fluid] density); "
+                         "`waterline` places floating floes only (give `centre` instead)", solid, water));
+    const auto given = t.optional_real("draft_ratio", Bounds::open_closed(0.0, 1.0),
+                                       "fraction of the floe's height below the waterline at t = 0; it follows from the "
+                                       "densities (rho_s / rho_f, Archimedes), so leave it out; if given it must agree to 1e-3");
+    if (given && std::abs(*given - archimedes) > 1e-3)
+      t.fail("draft_ratio", fmt::format("{:.6g} disagrees with the floe's density over the water's, {:.6g} / {:.6g} = {:.6g} "
+                                        "(Archimedes); leave draft_ratio out, or change `{}`",
+                                        *given, solid, water, archimedes, f.mass > 0.0 ? "mass" : "density"));
+    const double ratio = archimedes;
     const auto c = t.get_real_list("centre", {}, {}, "horizontal position of the centre [m] (x, y; x in 2D)");
     if (c.size() != engine::as_size(dim - 1))
       t.fail("centre", fmt::format("with `waterline` give the horizontal position only: {} number{}", dim - 1, dim == 2 ? "" : "s"));

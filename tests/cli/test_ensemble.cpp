@@ -62,7 +62,6 @@ material = "polypropylene"
 gap = 0.0017
 fit_x = [0.0, 0.15]
 waterline = 0.15
-draft_ratio = 0.868
 centre = [0.075]
 offsets = [[0.0], [0.0]]
 [material.plexiglass]

@@ -272,15 +272,24 @@ TEST_CASE("SceneErrors.set_appends_to_an_array") {
 TEST_CASE("SceneErrors.floating_floe_placement") {
   const std::string scene = std::string(FLOE_SOURCE_DIR) + "/scenes/float_rest_2d.toml";
   // With `waterline`, `centre` is the horizontal position only.
-  auto r = run_floe("check " + scene + " --set floe.0.waterline=0.1 --set floe.0.draft_ratio=0.868");
+  auto r = run_floe("check " + scene + " --set floe.0.waterline=0.1");
   CAPTURE(r.output);
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("[floe[0]] centre: with `waterline` give the horizontal position only: 1 number") != std::string::npos);
+  // The draft follows from the densities, given once: 868 / 1000 of the height (2.0 cm on the
+  // 5 mm lattice: 17.36 mm; the bottom is then put on the fluid lattice).
   r = run_floe("check " + scene + " --set floe.0.waterline=0.1 --set 'floe.0.centre=[0.15]'");
+  CHECK(r.exit_code == 0);
+  CHECK(r.output.find("(Archimedes 0.01736 m;") != std::string::npos);
+  // A draft_ratio that disagrees with them is refused, naming both numbers.
+  r = run_floe("check " + scene + " --set floe.0.waterline=0.1 --set 'floe.0.centre=[0.15]' --set floe.0.draft_ratio=0.9");
   CHECK(r.exit_code == 2);
-  CHECK(r.output.find("draft_ratio") != std::string::npos);
-  r = run_floe("check " + scene +
-               " --set floe.0.waterline=0.1 --set floe.0.draft_ratio=0.868 --set 'floe.0.centre=[0.15]' --set 'floe.0.rotation_deg=[0, 10, 0]'");
+  CHECK(r.output.find("[floe[0]] draft_ratio: 0.9 disagrees with the floe's density over the water's, 868 / 1000 = 0.868") !=
+        std::string::npos);
+  r = run_floe("check " + scene + " --set floe.0.waterline=0.1 --set 'floe.0.centre=[0.15]' --set floe.0.density=1200");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("does not float in water of 1000 kg/m^3") != std::string::npos);
+  r = run_floe("check " + scene + " --set floe.0.waterline=0.1 --set 'floe.0.centre=[0.15]' --set 'floe.0.rotation_deg=[0, 10, 0]'");
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("a floe placed by `waterline` floats level") != std::string::npos);
   r = run_floe("check " + std::string(FLOE_SOURCE_DIR) + "/scenes/paper_case1_2d.toml --set 'floe_array.0.first_row=\"b\"'");

@@ -171,7 +171,6 @@ max = [0.0625, 0.0625, 0.05]
 label = "B1"
 size = [0.025, 0.025, 0.0195]
 waterline = 0.05
-draft_ratio = 0.868
 centre = [0.03125, 0.03125]
 density = 868.0
 material = "polypropylene"
