@@ -20,6 +20,7 @@ add_library(floe_engine STATIC
   io/summary_reader.cpp
   run/run_files.cpp
   run/simulation.cpp
+  run/simulation_checkpoint.cpp
   ensemble/ensemble_spec.cpp
   core/provenance.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/build_commit.cpp
