@@ -11,8 +11,9 @@ cd "$(dirname "$0")/../.."
 seconds=${1:-600}
 shift || true
 build=${FLOE_FUZZ_BUILD:-build-fuzz}
+mkdir -p "$build"  # the configure log goes inside the build folder, never beside the sources
 cmake -S . -B "$build" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug -DFLOE_FUZZ=ON \
-  -DFLOE_BUILD_TESTS=OFF -DFLOE_BUILD_BENCH=OFF > "$build.configure.log"
+  -DFLOE_BUILD_TESTS=OFF -DFLOE_BUILD_BENCH=OFF > "$build/configure.log"
 cmake --build "$build" -j"$(nproc)" --target fuzz_scene fuzz_resume
 work="$build/fuzz"
 rm -rf "$work/seeds"
