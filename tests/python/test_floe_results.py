@@ -11,39 +11,18 @@ import os
 import shutil
 import subprocess
 import sys
-import tempfile
 import unittest
 
 import numpy as np
 
 import floe_results
 
-FLOE = os.environ.get("FLOE", "build/floe")
-SOURCE = os.environ.get("FLOE_SOURCE_DIR", ".")
-SCENES = os.path.join(SOURCE, "scenes")
-
-
-def floe(*args, mpiexec=None):
-    cmd = ([mpiexec, "-np", "2", "--oversubscribe", "--allow-run-as-root"] if mpiexec else []) + [FLOE, *args]
-    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
-    if done.returncode != 0:
-        raise AssertionError(f"{' '.join(cmd)} exited {done.returncode}:\n{done.stdout}\n{done.stderr}")
-    return done
+from floe_cli import SCENES, SOURCE, FolderTestCase as Base, floe
 
 
 def csv_columns(path):
     with open(path) as f:
         return [c for c in next(csv.reader(f)) if c]
-
-
-class Base(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        cls.tmp = tempfile.mkdtemp(prefix="floe_results_")
-
-    @classmethod
-    def tearDownClass(cls):
-        shutil.rmtree(cls.tmp, ignore_errors=True)
 
 
 class DroppedFloe(Base):

@@ -9,21 +9,11 @@ import os
 import re
 import shutil
 import subprocess
-import tempfile
 import unittest
 
-FLOE = os.environ.get("FLOE", "build/floe")
-SOURCE = os.environ.get("FLOE_SOURCE_DIR", ".")
-SCENES = os.path.join(SOURCE, "scenes")
+from floe_cli import SCENES, FolderTestCase, floe
+
 BROWSER = shutil.which("chromium") or shutil.which("chromium-browser")
-
-
-def floe(*args, expect=0, mpiexec=None):
-    cmd = ([mpiexec, "-np", "2", "--oversubscribe", "--allow-run-as-root"] if mpiexec else []) + [FLOE, *args]
-    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
-    if done.returncode != expect:
-        raise AssertionError(f"{' '.join(cmd)} exited {done.returncode} (expected {expect}):\n{done.stdout}\n{done.stderr}")
-    return done
 
 
 def images_in_browser(page):
@@ -36,15 +26,7 @@ def images_in_browser(page):
     return int(m.group(1)), int(m.group(2))
 
 
-class Reports(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        cls.tmp = tempfile.mkdtemp(prefix="floe_report_")
-
-    @classmethod
-    def tearDownClass(cls):
-        shutil.rmtree(cls.tmp, ignore_errors=True)
-
+class Reports(FolderTestCase):
     def report(self, out, sections, min_images):
         """Reports `out`, checks the page names `sections` and shows at least `min_images`
         images, every one decoded by the browser; returns the page's text."""
