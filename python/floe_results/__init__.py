@@ -26,10 +26,16 @@ An ensemble (``Ensemble``):
   ``ens.table``         ensemble.csv (a row per member: status, sampled numbers, observables)
   ``ens.summary``       ensemble.json (n, mean, sd, min, max, quantiles of every observable)
 
+Two runs of one scene (``floe_results.compare``):
+  ``difference(a, b, t)`` per kind, rms and largest |x_a - x_b| and |p_a - p_b| over the particles
+                        (matched by id) at the snapshot nearest t; ``python3 -m
+                        floe_results.compare A B [--t T]`` prints it
+
 Needs numpy and pandas; ``snapshot`` and ``times`` also need h5py (Debian: python3-numpy,
 python3-pandas, python3-h5py).
 """
+from floe_results.compare import difference
 from floe_results.run import Ensemble, NoRunError, Run, Snapshot, load
 
-__all__ = ["load", "Run", "Ensemble", "Snapshot", "NoRunError"]
+__all__ = ["load", "Run", "Ensemble", "Snapshot", "NoRunError", "difference"]
 __version__ = "0.1.0"

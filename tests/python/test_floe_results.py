@@ -88,6 +88,49 @@ class DroppedFloe(Base):
         np.testing.assert_allclose(snap["floe_wall"]["velocity"][:, 2].mean(), row.vz, atol=1e-6)
 
 
+class Difference(Base):
+    """floe_results.difference on two drops of dem_drop_3d, the second under 1 % more gravity."""
+
+    @classmethod
+    def setUpClass(cls):
+        super().setUpClass()
+        cls.runs = {}
+        for name, extra in (("g", []), ("g+1%", ["--set", "gravity=[0,0,-9.9081]"]),
+                            ("coarse", ["--set", "spacing=0.0075"])):
+            out = os.path.join(cls.tmp, name)
+            floe("run", os.path.join(SCENES, "dem_drop_3d.toml"), "--out", out, "--threads", "1",
+                 "--set", "end_time=0.06", *extra)
+            cls.runs[name] = floe_results.load(out)
+
+    def test_the_gap_of_two_free_falls(self):
+        # Before the impact (64 ms) each floe particle falls g t (t + dt) / 2 (the rigid-body
+        # step, as in DroppedFloe): 1 % more gravity opens a gap of 0.01 g t (t + dt) / 2 at every
+        # particle alike, so the rms and the largest gap are that number. The tank does not move.
+        t, dt = 0.05, self.runs["g"].diagnostics.dt.iloc[0]
+        d = floe_results.difference(self.runs["g"], self.runs["g+1%"], t)
+        self.assertAlmostEqual(d["time"], t, places=9)
+        gap = 0.5 * 0.0981 * t * (t + dt)  # 1.23e-4 m
+        for kind in ("floe_wall", "floe_inner"):
+            self.assertAlmostEqual(d[kind]["rms_dx"], gap, delta=1e-10, msg=kind)
+            self.assertAlmostEqual(d[kind]["max_dx"], gap, delta=1e-10, msg=kind)
+        self.assertEqual(d["wall"]["max_dx"], 0.0)
+        self.assertEqual(d["floe_wall"]["n"], self.runs["g"].summary["particles"]["floe_wall"])
+
+    def test_a_run_against_itself_is_zero_and_other_particles_are_refused(self):
+        d = floe_results.difference(self.runs["g"], self.runs["g"].path, 0.03)
+        self.assertTrue(all(row["max_dx"] == 0.0 for k, row in d.items() if k != "time" and row["n"]))
+        with self.assertRaisesRegex(ValueError, "different particles"):
+            floe_results.difference(self.runs["g"], self.runs["coarse"], 0.03)
+
+    def test_the_command_prints_a_row_per_kind(self):
+        done = subprocess.run([sys.executable, "-m", "floe_results.compare", self.runs["g"].path,
+                               self.runs["g+1%"].path, "--t", "0.05"], capture_output=True, text=True,
+                              env={**os.environ, "PYTHONPATH": os.path.join(SOURCE, "python")})
+        self.assertEqual(done.returncode, 0, done.stderr)
+        row = next(line for line in done.stdout.splitlines() if line.startswith("| floe_wall |"))
+        self.assertAlmostEqual(float(row.split("|")[3]), 0.5 * 0.0981 * 0.05 * (0.05 + 1.25e-4), delta=1e-7)
+
+
 class Folders(Base):
     def test_a_folder_without_a_run_is_refused_by_name(self):
         empty = os.path.join(self.tmp, "empty")
