@@ -56,10 +56,10 @@ void register_builtin(engine::SystemRegistry& r) {
   r.add<dem::SubCycle>("rigid-body sub-cycle: an inner graph run N_dt times, Eq. 33");
   r.add<couple::PressureForce>("pressure force and torque on floes, Eqs. 30-31");
   r.add<mps::Collision>("collision of close particles, Eqs. 11-13");
-  r.add<mps::NumberDensity>("particle number density, Eq. 9");
-  r.add<mps::FreeSurface>("NPCD free-surface detection, Eqs. 28-29");
+  r.add<mps::NumberDensitySum>("particle number density, Eq. 9");
+  r.add<mps::FreeSurfaceDetection>("NPCD free-surface detection, Eqs. 28-29");
   r.add<mps::PressurePoisson>("pressure Poisson equation by PCG, Eqs. 14-15");
-  r.add<mps::PressureGradient>("corrected pressure gradient, Eq. 18");
+  r.add<mps::CorrectedPressureGradient>("corrected pressure gradient, Eq. 18");
   r.add<mps::Correction>("pressure correction, Eqs. 16-17");
   r.add<observe::ProbePressure>("pressure at a point");
   r.add<observe::SurgeFront>("surge-front position on the bed");

@@ -3,7 +3,7 @@
 /// @file Name -> factory map of the systems a scene can use.
 ///
 /// systems/register_builtin.cpp adds every built-in system with one line:
-/// @code registry.add<systems::mps::PressureGradient>("corrected first-order gradient, Eq. 18"); @endcode
+/// @code registry.add<systems::mps::CorrectedPressureGradient>("corrected first-order gradient, Eq. 18"); @endcode
 /// A system class provides `kName`, `kPhase` and a constructor taking `SystemArgs&`.
 #include "engine/scene/config.hpp"
 #include "engine/scene/primitive.hpp"

@@ -8,7 +8,7 @@
 #include <algorithm>
 #include <limits>
 
-namespace systems::mps {
+namespace systems::common {
 
 void AggregationAmg::setup(std::span<const std::size_t> row_start, std::span<const Index> cols,
                            std::span<const double> vals, std::span<const double> diag,
@@ -280,4 +280,4 @@ double AggregationAmg::cycle(std::size_t k, std::span<const double> in, std::spa
 
 double AggregationAmg::apply(std::span<const double> r, std::span<double> z) { return cycle(0, r, z); }
 
-}  // namespace systems::mps
+}  // namespace systems::common

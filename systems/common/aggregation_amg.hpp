@@ -28,7 +28,7 @@
 #include <span>
 #include <vector>
 
-namespace systems::mps {
+namespace systems::common {
 
 using engine::Index;
 using engine::as_size;
@@ -90,4 +90,4 @@ class AggregationAmg {
   bool coarse_ok_ = false;
 };
 
-}  // namespace systems::mps
+}  // namespace systems::common

@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <vector>
 
-namespace systems::mps {
+namespace systems::common {
 
 namespace {
 void check(HYPRE_Int code, const char* what) {
@@ -134,4 +134,4 @@ DistributedSolve hypre_pcg_solve(MPI_Comm comm, std::int64_t first_row, std::int
   return out;
 }
 
-}  // namespace systems::mps
+}  // namespace systems::common

@@ -16,7 +16,7 @@
 #include <cstdint>
 #include <span>
 
-namespace systems::mps {
+namespace systems::common {
 
 struct DistributedSolve {
   int iterations = 0;
@@ -29,4 +29,4 @@ DistributedSolve hypre_pcg_solve(MPI_Comm comm, std::int64_t first_row, std::int
                                  std::span<const double> vals, std::span<const double> diag, std::span<const double> b,
                                  std::span<double> x, double tolerance, int max_iterations);
 
-}  // namespace systems::mps
+}  // namespace systems::common

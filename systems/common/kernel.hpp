@@ -11,7 +11,7 @@
 
 #include <cmath>
 
-namespace systems::mps {
+namespace systems::common {
 
 struct Kernel {
   int dim = 3;
@@ -58,9 +58,9 @@ inline double read_fluid_density(engine::ConfigTable& root) {
 
 /// Physical and numerical parameters of the fluid shared by the MPS systems (Tables 2 and 4).
 struct FluidParameters {
-  double density = 1000.0;    ///< rho_f [kg/m^3]
-  double viscosity = 1e-6;    ///< nu_f [m^2/s]
-  double re_ratio = 2.1;      ///< r_e / l0
+  double density{};    ///< rho_f [kg/m^3]
+  double viscosity{};  ///< nu_f [m^2/s]
+  double re_ratio{};   ///< r_e / l0 (the keys' defaults are in read() below)
   Kernel kernel;
 
   /// Reads [fluid] and [mps] of the scene. Every MPS system calls this, so the keys are shared.
@@ -76,4 +76,4 @@ struct FluidParameters {
   }
 };
 
-}  // namespace systems::mps
+}  // namespace systems::common

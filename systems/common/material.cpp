@@ -3,7 +3,7 @@
 
 #include <fmt/format.h>
 
-namespace systems::dem {
+namespace systems::common {
 
 Materials Materials::read(engine::SystemArgs& args) {
   Materials m;
@@ -48,4 +48,4 @@ PairMaterial Materials::pair(std::size_t body_k, std::size_t body_l, bool l_is_f
   return p;
 }
 
-}  // namespace systems::dem
+}  // namespace systems::common

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-namespace systems::dem {
+namespace systems::common {
 
 struct Material {
   std::string name;
@@ -57,4 +57,4 @@ class Materials {
   std::vector<std::size_t> body_material_;
 };
 
-}  // namespace systems::dem
+}  // namespace systems::common

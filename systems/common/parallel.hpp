@@ -12,7 +12,7 @@
 #include <algorithm>
 #include <limits>
 
-namespace systems::mps {
+namespace systems::common {
 
 using engine::Index;
 using engine::as_size;
@@ -55,4 +55,4 @@ double parallel_max(Index begin, Index end, F&& f) {
       [](double a, double b) { return std::max(a, b); });
 }
 
-}  // namespace systems::mps
+}  // namespace systems::common

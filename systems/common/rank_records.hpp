@@ -13,7 +13,7 @@
 #include <span>
 #include <vector>
 
-namespace systems {
+namespace systems::common {
 
 /// `records`: this rank's records of `width` doubles each, the first an integer-valued key
 /// (below 2^53). Returns the records of all ranks, one per key in increasing key order, where
@@ -49,4 +49,4 @@ inline const double* find_record(const std::vector<double>& merged, std::size_t 
   return lo < merged.size() / width && merged[lo * width] == key ? &merged[lo * width] : nullptr;
 }
 
-}  // namespace systems
+}  // namespace systems::common

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <unordered_set>
 
-namespace systems::dem {
+namespace systems::common {
 
 using engine::Vec3;
 
@@ -72,4 +72,4 @@ void compute_wall_normals(const engine::BodyStore& bodies, std::span<const Vec3>
   }
 }
 
-}  // namespace systems::dem
+}  // namespace systems::common

@@ -20,7 +20,7 @@
 #include <cstdint>
 #include <span>
 
-namespace systems::dem {
+namespace systems::common {
 
 /// Fills normal[i], face[i] and area[i] (the exposed cell faces, see WallArea) for every Wall
 /// and FloeWall particle of every body (others get
@@ -31,4 +31,4 @@ void compute_wall_normals(const engine::BodyStore& bodies, std::span<const engin
                           int dimension, std::span<engine::Vec3> normal, std::span<std::uint8_t> face,
                           std::span<engine::Vec3> area);
 
-}  // namespace systems::dem
+}  // namespace systems::common

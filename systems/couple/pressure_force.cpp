@@ -18,10 +18,10 @@ using engine::Mat3;
 
 PressureForce::PressureForce(engine::SystemArgs& a)
     : l0_(a.scene.spacing), dim_(a.scene.dimension), ranks_(a.scene.ranks), gravity_(a.scene.gravity) {
-  const auto fluid = mps::FluidParameters::read(a);
+  const auto fluid = common::FluidParameters::read(a);
   density_ = fluid.density, n0_ = fluid.kernel.n0;
   auto gradient_params = a.root.table("system", "").table("mps/pressure_gradient", "");
-  pair_reaction_ = mps::PressureGradient::read_conservative(gradient_params);
+  pair_reaction_ = mps::CorrectedPressureGradient::read_conservative(gradient_params);
   at_particles_ = a.params.get_choice("pressure_at", "faces", {"faces", "particles"},
                                       "faces: each wall particle's exposed lattice faces, P carried to the face centre "
                                       "(floe; exact on a hydrostatic field); particles: Eq. 30 as written, P_k (l0)^(d-1) n_k "
@@ -65,7 +65,7 @@ void PressureForce::sum_over_ranks(engine::StepContext& ctx) {
     if (l.force != Vec3::Zero() || l.torque != Vec3::Zero())
       mine.insert(mine.end(), {static_cast<double>(b), l.force.x(), l.force.y(), l.force.z(), l.torque.x(), l.torque.y(), l.torque.z()});
   }
-  const auto merged = merge_over_ranks(ctx, mine, kWidth, [](std::span<double> a, std::span<const double> b) {
+  const auto merged = common::merge_over_ranks(ctx, mine, kWidth, [](std::span<double> a, std::span<const double> b) {
     for (std::size_t k = 1; k < a.size(); ++k) a[k] += b[k];
   });
   for (auto& b : store.bodies) b.loads[hydro] = {};
@@ -120,7 +120,7 @@ void PressureForce::pair_reaction(engine::StepContext& ctx) {
       if (b < 0) continue;
       const auto sj = as_size(j);
       const bool has_p = floe_wall.contains(j);  // inner particles mirror P_i
-      const Vec3 f = to_force * mps::PressureGradient::conservative_pair(p[si], p[sj], has_p, pos[sj] - pos[si], inter.weight[k], l0_);
+      const Vec3 f = to_force * mps::CorrectedPressureGradient::conservative_pair(p[si], p[sj], has_p, pos[sj] - pos[si], inter.weight[k], l0_);
       auto& body = bodies[as_size(b)];
       body.loads[hydro].force += f;
       body.loads[hydro].torque += (pos[sj] - body.com).cross(f);

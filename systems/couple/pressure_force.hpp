@@ -74,8 +74,8 @@ class PressureForce final : public engine::SystemBase<PressureForce> {
   int dim_, ranks_;
   std::vector<char> floe_;  ///< per body: 1 for a floe (its particles are floe-wall and inner)
   void sum_over_ranks(engine::StepContext& ctx);
-  bool pair_reaction_ = false;
-  bool at_particles_ = false;  ///< pressure_at = "particles": Eq. 30 as written
+  bool pair_reaction_{};
+  bool at_particles_{};  ///< pressure_at = "particles": Eq. 30 as written
   std::vector<int> body_of_;  ///< per floe particle (from the first floe row): its body, or -1
   engine::Vec3 gravity_;
 };

@@ -73,7 +73,7 @@ void ContactForce::run(engine::StepContext& ctx) {
   find_partners(ctx, bodies, cand, l0);
   const auto [active, deepest] = count_contacts(ctx, bodies, cand, l0);
   cand.live_limit = pair_constants(bodies, cand, state);
-  pair_forces(ctx, cand, dt, pair_depth(state.dimension, l0));
+  pair_forces(ctx, cand, dt, common::pair_depth(state.dimension, l0));
   sum_per_body(bodies, cand);
   if (ctx.ranks() > 1) sum_over_ranks(ctx, bodies);
   log.active_pairs = active;
@@ -179,13 +179,13 @@ long ContactForce::count_over_ranks(engine::StepContext& ctx, const ContactCandi
     if (active_per_group_[g] > 0)
       rank_records_.insert(rank_records_.end(), {body_pair_key(cand.groups[g].first, cand.groups[g].second),
                                                  static_cast<double>(active_per_group_[g]), speed_per_group_[g]});
-  merged_contacts_ = merge_over_ranks(ctx, rank_records_, kWidth, [](std::span<double> a, std::span<const double> b) {
+  merged_contacts_ = common::merge_over_ranks(ctx, rank_records_, kWidth, [](std::span<double> a, std::span<const double> b) {
     a[1] += b[1], a[2] = std::max(a[2], b[2]);
   });
   const auto& merged = merged_contacts_;
   for (std::size_t g = 0; g < cand.groups.size(); ++g)
     if (active_per_group_[g] > 0) {
-      const auto rec = find_record(merged, kWidth, body_pair_key(cand.groups[g].first, cand.groups[g].second));
+      const auto rec = common::find_record(merged, kWidth, body_pair_key(cand.groups[g].first, cand.groups[g].second));
       active_per_group_[g] = static_cast<Index>(rec[1]), speed_per_group_[g] = rec[2];
     }
   long all = 0;
@@ -205,7 +205,7 @@ void ContactForce::sum_over_ranks(engine::StepContext& ctx, std::vector<engine::
       rank_records_.insert(rank_records_.end(), {static_cast<double>(b), l.force.x(), l.force.y(), l.force.z(), l.torque.x(),
                                                  l.torque.y(), l.torque.z(), 1.0});
     }
-  const auto merged = merge_over_ranks(ctx, rank_records_, kWidth, [](std::span<double> a, std::span<const double> b) {
+  const auto merged = common::merge_over_ranks(ctx, rank_records_, kWidth, [](std::span<double> a, std::span<const double> b) {
     for (std::size_t k = 1; k < a.size(); ++k) a[k] += b[k];
   });
   for (auto& b : bodies)
@@ -236,7 +236,7 @@ double ContactForce::pair_constants(const std::vector<engine::Body>& bodies, con
     const auto& bp = bodies[as_size(p)];
     const auto& bq = bodies[as_size(q)];
     const bool q_free = bq.motion == BodyMotion::Free;
-    const PairMaterial m = state.materials.pair(as_size(p), as_size(q), q_free);
+    const common::PairMaterial m = state.materials.pair(as_size(p), as_size(q), q_free);
     const double m_kl = pair_mass_share(bp, bq, static_cast<double>(active_per_group_[g]), state.dimension, l0);
     auto& c = groups_[g];
     c.k_n = 4.0 / 3.0 * m.modulus * sqrt_l;
@@ -261,7 +261,7 @@ double ContactForce::pair_constants(const std::vector<engine::Body>& bodies, con
 }
 
 double ContactForce::eq33_bound(double m_kl, double modulus, double speed, const ContactSearchState& state) {
-  return hertz_contact_time(m_kl, 0.5 * state.l0, modulus, std::max(speed, state.min_impact_speed)) / 100.0;
+  return common::hertz_contact_time(m_kl, 0.5 * state.l0, modulus, std::max(speed, state.min_impact_speed)) / 100.0;
 }
 
 // Pass 2: the force of every slot in contact (Eqs. 19-24), its tangential spring updated.

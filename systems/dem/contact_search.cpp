@@ -34,7 +34,7 @@ std::array<long, 3> cell_of(const Vec3& r, double h) {
 }
 }  // namespace
 
-ContactSearch::ContactSearch(engine::SystemArgs& args) : materials_(Materials::read(args)), ranks_(args.scene.ranks) {
+ContactSearch::ContactSearch(engine::SystemArgs& args) : materials_(common::Materials::read(args)), ranks_(args.scene.ranks) {
   min_impact_speed_ = args.params.get_real("min_impact_speed", 1e-3, engine::Bounds::open_closed(0.0, 10.0),
                                            "floor of the relative speed in Eq. 33 [m/s] (up to 10 m/s: the Eq. 33 "
                                            "sub-step shrinks with it)");
@@ -107,7 +107,7 @@ void ContactSearch::setup(engine::StepContext& ctx) {
   const auto& bodies = ctx.resource<engine::BodyStore>();
   const auto pos = ctx.read<engine::Position>();
   const auto kind = ctx.read<engine::Kind>();
-  compute_wall_normals(bodies, pos, ctx.read<engine::BodyOffset>(), kind, ctx.scene().spacing, ctx.scene().dimension,
+  common::compute_wall_normals(bodies, pos, ctx.read<engine::BodyOffset>(), kind, ctx.scene().spacing, ctx.scene().dimension,
                        ctx.write<WallNormal>(), ctx.write<FaceFlag>(), ctx.write<WallArea>());
   auto& s = ctx.resource_mut<ContactSearchState>();
   s.materials = materials_;
@@ -501,7 +501,7 @@ void ContactSearch::plan(engine::StepContext& ctx, const ContactSearchState& s, 
   for (std::size_t g = 0; g < out.groups.size(); ++g)
     if (per_group[g] > 0)
       mine.insert(mine.end(), {body_pair_key(out.groups[g].first, out.groups[g].second), static_cast<double>(per_group[g]), speed[g]});
-  const auto merged = merge_over_ranks(ctx, mine, kWidth, [](std::span<double> a, std::span<const double> b) {
+  const auto merged = common::merge_over_ranks(ctx, mine, kWidth, [](std::span<double> a, std::span<const double> b) {
     a[1] += b[1], a[2] = std::max(a[2], b[2]);
   });
   out.substep_limit = 1e300;
@@ -515,7 +515,7 @@ void ContactSearch::plan(engine::StepContext& ctx, const ContactSearchState& s, 
     const double m_kl = pair_mass_share(bp, bq, merged[r + 1], s.dimension, l0);
     const double e_kl = s.materials.pair(as_size(p), as_size(q), q_free).modulus;
     const double v = std::max(merged[r + 2], s.min_impact_speed);
-    const double t_c = hertz_contact_time(m_kl, 0.5 * l0, e_kl, v);
+    const double t_c = common::hertz_contact_time(m_kl, 0.5 * l0, e_kl, v);
     out.substep_limit = std::min(out.substep_limit, t_c / 100.0);
     out.can_touch += static_cast<long>(merged[r + 1]);
   }

@@ -17,7 +17,7 @@ namespace systems::dem {
 /// (they never move, so it is built once), per-body sizes and the search parameters.
 struct ContactSearchState {
   static constexpr std::string_view kName = "contact_search_state";
-  Materials materials;
+  common::Materials materials;
   double l0 = 0.0, reach = 0.0, cell = 0.0, coarse = 0.0;
   double min_impact_speed = 1e-3;  ///< speed floor of Eq. 33 [m/s]
   int dimension = 3;
@@ -80,7 +80,7 @@ class ContactSearch final : public engine::SystemBase<ContactSearch> {
   bool runs_on_ranks() const override { return true; }
 
  private:
-  Materials materials_;
+  common::Materials materials_;
   int ranks_ = 1;
   double min_impact_speed_;
 };
@@ -156,7 +156,7 @@ inline constexpr std::size_t kContactRecordWidth = 3;
 /// pairs, times the slice depth in 2D (pair_depth) [kg].
 inline double pair_mass_share(const engine::Body& p, const engine::Body& q, double n_pairs, int dimension, double l0) {
   const double reduced = q.motion == engine::BodyMotion::Free ? p.mass * q.mass / (p.mass + q.mass) : p.mass;
-  return reduced * pair_depth(dimension, l0) / n_pairs;
+  return reduced * common::pair_depth(dimension, l0) / n_pairs;
 }
 
 /// Packs integer cell coordinates into one key.

@@ -43,14 +43,11 @@ SubCycle::SubCycle(engine::SystemArgs& args) : ranks_(args.scene.ranks) {
                                         engine::Bounds::positive(),
                                         "impact speed the by-hand substep is checked at [m/s] (default: the fastest "
                                         "initial speed + free fall over the domain height)");
-  const Materials materials = Materials::read(args);
+  const common::Materials materials = common::Materials::read(args);
   const int dim = args.scene.dimension;
   double limit = 1e300;
   std::string worst;
-  // A floe's mass as build_particles makes it (density x its cells' volume, or `mass`).
-  auto mass_of = [&](const scene::Floe& f) {
-    return f.mass > 0 ? f.mass : f.density * f.shape->particle_count(l0, dim) * std::pow(l0, dim);
-  };
+  auto mass_of = [&](const scene::Floe& f) { return f.mass_at(l0, dim); };  // as the body record has it
   for (const auto& f : scene::floes(d)) {
     if (f.fixed) continue;  // a held floe does not move: it is the solid others land on
     const double face = f.shape->largest_face_particles(l0, dim);  // its stiffest contact: a whole face
@@ -62,7 +59,7 @@ SubCycle::SubCycle(engine::SystemArgs& args) : ranks_(args.scene.ranks) {
       const double other = other_free ? mass_of(*o) : 0.0;
       const double reduced = other_free ? mass * other / (mass + other) : mass;
       const double e = materials.pair(engine::as_size(f.body), b, other_free).modulus;
-      const double t_c = hertz_contact_time(reduced * pair_depth(dim, l0) / face, 0.5 * l0, e, v);
+      const double t_c = common::hertz_contact_time(reduced * common::pair_depth(dim, l0) / face, 0.5 * l0, e, v);
       if (t_c / 100.0 < limit) limit = t_c / 100.0, worst = f.label;
     }
   }

@@ -61,7 +61,7 @@ class SubCycle final : public engine::SystemBase<SubCycle> {
   std::vector<std::unique_ptr<engine::StepContext>> inner_contexts_;
   std::unique_ptr<engine::StepGraph> graph_;
   double substep_ = 0.0;
-  long max_substeps_ = 100000;
+  long max_substeps_{};
   bool chain_ = false;
   int ranks_ = 1;
 };

@@ -29,7 +29,7 @@ void Collision::run(engine::StepContext& ctx) {
   auto du = ctx.write<CollisionVelocityChange>();
   const auto fluid = ctx.range(systems::ParticleKind::Fluid);
   const double d2 = distance_ * distance_;
-  parallel_range(fluid.begin, fluid.end, [&](Index i) {
+  common::parallel_range(fluid.begin, fluid.end, [&](Index i) {
     const auto si = as_size(i);
     Vec3 change = Vec3::Zero();
     for (std::size_t k = nl.begin(si); k < nl.end(si); ++k) {
@@ -45,7 +45,7 @@ void Collision::run(engine::StepContext& ctx) {
     }
     du[si] = change;
   });
-  parallel_range(fluid.begin, fluid.end, [&](Index i) {
+  common::parallel_range(fluid.begin, fluid.end, [&](Index i) {
     const auto si = as_size(i);
     vel[si] += du[si];
     pos[si] += dt * du[si];

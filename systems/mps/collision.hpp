@@ -24,7 +24,7 @@ class Collision final : public engine::SystemBase<Collision> {
   void run(engine::StepContext& ctx) override;
 
  private:
-  double distance_ = 0.0, restitution_ = 0.2;
+  double distance_{}, restitution_{};
 };
 
 }  // namespace systems::mps

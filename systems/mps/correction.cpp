@@ -11,7 +11,7 @@
 
 namespace systems::mps {
 
-Correction::Correction(engine::SystemArgs& args) : fluid_(FluidParameters::read(args)) {
+Correction::Correction(engine::SystemArgs& args) : fluid_(common::FluidParameters::read(args)) {
   settle_time_ = args.params.get_real("settle_time", 0.0, engine::Bounds::non_negative(),
                                       "quiet start: damp the fluid's velocities while t < settle_time [s] (0: off; not in the paper)");
   settle_tau_ = args.params.get_real("settle_tau", 0.01, engine::Bounds::positive(),
@@ -57,7 +57,7 @@ void Correction::run(engine::StepContext& ctx) {
   const Index owned_end = ctx.layout().owned_range(systems::ParticleKind::Fluid).end;  // ghosts: counted by their owner
   const double k = dt / fluid_.density;
   const double keep = ctx.clock().time < settle_time_ ? std::exp(-dt / settle_tau_) : 1.0;
-  const double v2 = parallel_sum(fluid.begin, fluid.end, [&](Index i) {
+  const double v2 = common::parallel_sum(fluid.begin, fluid.end, [&](Index i) {
     const auto si = as_size(i);
     const Vec3 du = -k * grad[si];
     vel[si] += du;

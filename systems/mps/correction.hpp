@@ -31,9 +31,9 @@ class Correction final : public engine::SystemBase<Correction> {
   void run(engine::StepContext& ctx) override;
 
  private:
-  FluidParameters fluid_;
+  common::FluidParameters fluid_;
   void refuse_settling_over_an_event(engine::SystemArgs& args) const;
-  double settle_time_ = 0.0, settle_tau_ = 0.01;
+  double settle_time_{}, settle_tau_{};
 };
 
 }  // namespace systems::mps

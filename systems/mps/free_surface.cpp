@@ -7,22 +7,22 @@
 
 namespace systems::mps {
 
-FreeSurface::FreeSurface(engine::SystemArgs& a) : fluid_(FluidParameters::read(a)) {
+FreeSurfaceDetection::FreeSurfaceDetection(engine::SystemArgs& a) : fluid_(common::FluidParameters::read(a)) {
   beta_ = a.params.get_real("beta", 0.97, engine::Bounds::open_closed(0.0, 1.0), "surface threshold beta of Eq. 28");
   deviation_ = a.params.get_real("centroid_deviation", 0.2, engine::Bounds::closed(0.0, 4.0),
                                  "surface threshold rho of Eq. 28, in units of l0 (up to 4: beyond the neighbourhood, "
                                  "no particle would be a surface particle)");
 }
 
-void FreeSurface::declare(engine::AccessList& a) const {
-  a.read<engine::Position>().read<Interactions>().read<systems::NumberDensity>().write<systems::FreeSurface>();
+void FreeSurfaceDetection::declare(engine::AccessList& a) const {
+  a.read<engine::Position>().read<Interactions>().read<systems::NumberDensity>().write<FreeSurface>();
 }
 
-void FreeSurface::run(engine::StepContext& ctx) {
+void FreeSurfaceDetection::run(engine::StepContext& ctx) {
   const auto& inter = ctx.resource<Interactions>();
   const auto pos = ctx.read<engine::Position>();
   const auto nd = ctx.read<systems::NumberDensity>();
-  auto surface = ctx.write<systems::FreeSurface>();
+  auto surface = ctx.write<FreeSurface>();
   const double n0 = fluid_.kernel.n0, limit = deviation_ * fluid_.kernel.l0;
   const auto rows = ctx.range(systems::ParticleKind::Fluid, systems::ParticleKind::Wall);
   const auto floe = ctx.range(systems::ParticleKind::FloeWall);
@@ -38,14 +38,14 @@ void FreeSurface::run(engine::StepContext& ctx) {
     }
     surface[si] = s;
   };
-  parallel_range(rows.begin, rows.end, classify);
-  parallel_range(floe.begin, floe.end, classify);
+  common::parallel_range(rows.begin, rows.end, classify);
+  common::parallel_range(floe.begin, floe.end, classify);
 
   const auto fluid = ctx.layout().owned_range(systems::ParticleKind::Fluid);  // ghosts: counted by their owner
-  const double interior = parallel_sum(fluid.begin, fluid.end, [&](Index i) {
+  const double interior = common::parallel_sum(fluid.begin, fluid.end, [&](Index i) {
     return surface[as_size(i)] ? 0.0 : 1.0;
   });
-  const double err = parallel_sum(fluid.begin, fluid.end, [&](Index i) {
+  const double err = common::parallel_sum(fluid.begin, fluid.end, [&](Index i) {
     const auto si = as_size(i);
     return surface[si] ? 0.0 : std::abs(nd[si] - n0) / n0;
   });

@@ -12,19 +12,19 @@ namespace systems::mps {
 ///   n_i < beta n0   and   sigma_i = | sum_j w_ij r_ij | / sum_j w_ij > rho_c l0,
 /// i.e. its support is deficient *and* lopsided. beta = 0.97, rho_c = 0.2 (Table 4).
 /// Reports the mean number-density error |n_i - n0| / n0 over the interior fluid.
-class FreeSurface final : public engine::SystemBase<FreeSurface> {
+class FreeSurfaceDetection final : public engine::SystemBase<FreeSurfaceDetection> {
  public:
   static constexpr std::string_view kName = "mps/free_surface";
   static constexpr engine::Phase kPhase = engine::Phase::Pressure;
-  explicit FreeSurface(engine::SystemArgs& args);
+  explicit FreeSurfaceDetection(engine::SystemArgs& args);
   void declare(engine::AccessList& a) const override;
   /// Every particle (ghosts too) computed alike; the halo refresh after it makes the ghosts exact.
   bool runs_on_ranks() const override { return true; }
   void run(engine::StepContext& ctx) override;
 
  private:
-  FluidParameters fluid_;
-  double beta_ = 0.97, deviation_ = 0.2;
+  common::FluidParameters fluid_;
+  double beta_{}, deviation_{};
 };
 
 }  // namespace systems::mps

@@ -9,20 +9,20 @@
 
 namespace systems::mps {
 
-std::string NumberDensity::describe() const {
+std::string NumberDensitySum::describe() const {
   return fmt::format("r_e = {:.4g} m, n0 = {:.6g}, lambda = {:.6g} m^2", fluid_.kernel.re, fluid_.kernel.n0,
                      fluid_.kernel.lambda);
 }
 
-void NumberDensity::declare(engine::AccessList& a) const {
-  a.read<engine::Position>().read<NeighbourList>().write<systems::NumberDensity>().write<Interactions>();
+void NumberDensitySum::declare(engine::AccessList& a) const {
+  a.read<engine::Position>().read<NeighbourList>().write<NumberDensity>().write<Interactions>();
 }
 
-void NumberDensity::run(engine::StepContext& ctx) {
+void NumberDensitySum::run(engine::StepContext& ctx) {
   const auto& nl = ctx.resource<NeighbourList>();
   auto& inter = ctx.resource_mut<Interactions>();
   const auto pos = ctx.read<engine::Position>();
-  auto nd = ctx.write<systems::NumberDensity>();
+  auto nd = ctx.write<NumberDensity>();
   const std::size_t n = pos.size();
   // Each chunk of rows packs its pairs from the start of the chunk's room (the list's layout:
   // a row has at most its list row's entries), so only the pairs inside r_e take memory.

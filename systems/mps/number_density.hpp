@@ -12,11 +12,11 @@ namespace systems::mps {
 /// (dummy and floe-inner particles complete the density of wall particles, §4.3).
 /// Also records the interacting pairs and their weights (resource `interactions`), which the
 /// free-surface test, the PPE and the pressure gradient reuse. Dimensionless.
-class NumberDensity final : public engine::SystemBase<NumberDensity> {
+class NumberDensitySum final : public engine::SystemBase<NumberDensitySum> {
  public:
   static constexpr std::string_view kName = "mps/number_density";
   static constexpr engine::Phase kPhase = engine::Phase::Pressure;
-  explicit NumberDensity(engine::SystemArgs& args) : fluid_(FluidParameters::read(args)) {}
+  explicit NumberDensitySum(engine::SystemArgs& args) : fluid_(common::FluidParameters::read(args)) {}
   void declare(engine::AccessList& a) const override;
   /// Every particle (ghosts too) computed alike; the halo refresh after it makes the ghosts exact.
   bool runs_on_ranks() const override { return true; }
@@ -24,7 +24,7 @@ class NumberDensity final : public engine::SystemBase<NumberDensity> {
   std::string describe() const override;
 
  private:
-  FluidParameters fluid_;
+  common::FluidParameters fluid_;
 };
 
 }  // namespace systems::mps

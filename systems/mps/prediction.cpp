@@ -9,7 +9,7 @@
 
 namespace systems::mps {
 
-Prediction::Prediction(engine::SystemArgs& a) : fluid_(FluidParameters::read(a)), gravity_(a.scene.gravity) {}
+Prediction::Prediction(engine::SystemArgs& a) : fluid_(common::FluidParameters::read(a)), gravity_(a.scene.gravity) {}
 
 void Prediction::declare(engine::AccessList& a) const {
   a.read<engine::Clock>()
@@ -30,7 +30,7 @@ void Prediction::run(engine::StepContext& ctx) {
   const auto& kernel = fluid_.kernel;
   const double re2 = kernel.re * kernel.re;
   // Two passes: every Laplacian sees the velocities of the previous step.
-  parallel_range(fluid.begin, fluid.end, [&](Index i) {
+  common::parallel_range(fluid.begin, fluid.end, [&](Index i) {
     const auto si = as_size(i);
     Vec3 lap = Vec3::Zero();
     if (visc > 0.0)
@@ -44,7 +44,7 @@ void Prediction::run(engine::StepContext& ctx) {
       }
     acc[si] = visc * lap + gravity_;
   });
-  parallel_range(fluid.begin, fluid.end, [&](Index i) {
+  common::parallel_range(fluid.begin, fluid.end, [&](Index i) {
     const auto si = as_size(i);
     vel[si] += dt * acc[si];
     pos[si] += dt * vel[si];

@@ -22,7 +22,7 @@ class Prediction final : public engine::SystemBase<Prediction> {
   void run(engine::StepContext& ctx) override;
 
  private:
-  FluidParameters fluid_;
+  common::FluidParameters fluid_;
   Vec3 gravity_;
 };
 

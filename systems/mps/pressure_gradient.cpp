@@ -12,7 +12,7 @@
 namespace systems::mps {
 constexpr double kDetTol = 1e-3;  // det(C) relative to (tr C / 3)^3 below which C counts as singular
 
-PressureGradient::PressureGradient(engine::SystemArgs& a) : fluid_(FluidParameters::read(a)) {
+CorrectedPressureGradient::CorrectedPressureGradient(engine::SystemArgs& a) : fluid_(common::FluidParameters::read(a)) {
   stabilise_ = a.params.get_bool("minimum_pressure", true, "use P^_i = min over the neighbourhood (Eq. 18)");
   conservative_ = read_conservative(a.params);
   if (conservative_ && a.params.has("minimum_pressure"))
@@ -20,17 +20,17 @@ PressureGradient::PressureGradient(engine::SystemArgs& a) : fluid_(FluidParamete
   volume_ = std::pow(a.scene.spacing, a.scene.dimension);
 }
 
-bool PressureGradient::read_conservative(engine::ConfigTable& params) {
+bool CorrectedPressureGradient::read_conservative(engine::ConfigTable& params) {
   return params.get_choice("form", "corrected", {"corrected", "conservative"},
                            "corrected: Eq. 18 (paper); conservative: momentum-conserving pair form, "
                            "floes take the pairs' reaction") == "conservative";
 }
 
-void PressureGradient::declare(engine::AccessList& a) const {
-  a.read<engine::Position>().read<Pressure>().read<Interactions>().write<systems::PressureGradient>();
+void CorrectedPressureGradient::declare(engine::AccessList& a) const {
+  a.read<engine::Position>().read<Pressure>().read<Interactions>().write<PressureGradient>();
 }
 
-Vec3 PressureGradient::gradient(std::size_t i, std::span<const Vec3> pos, std::span<const double> p,
+Vec3 CorrectedPressureGradient::gradient(std::size_t i, std::span<const Vec3> pos, std::span<const double> p,
                                   const Interactions& inter, engine::IndexRange pressure_rows,
                                   engine::IndexRange floe_rows, int dim, double n0, double l0, bool stabilise) {
   auto has_pressure = [&](Index j) { return pressure_rows.contains(j) || floe_rows.contains(j); };
@@ -59,18 +59,18 @@ Vec3 PressureGradient::gradient(std::size_t i, std::span<const Vec3> pos, std::s
   return (dim / n0) * g;  // degenerate support: the standard (uncorrected) MPS gradient
 }
 
-void PressureGradient::run(engine::StepContext& ctx) {
+void CorrectedPressureGradient::run(engine::StepContext& ctx) {
   const auto& inter = ctx.resource<Interactions>();
   const auto pos = ctx.read<engine::Position>();
   const auto p = ctx.read<Pressure>();
-  auto grad = ctx.write<systems::PressureGradient>();
+  auto grad = ctx.write<PressureGradient>();
   const auto fluid = ctx.range(systems::ParticleKind::Fluid);
   const auto rows = ctx.range(systems::ParticleKind::Fluid, systems::ParticleKind::Wall);
   const auto floe = ctx.range(systems::ParticleKind::FloeWall);
   const int dim = ctx.scene().dimension;
   const double n0 = fluid_.kernel.n0, l0 = fluid_.kernel.l0;
   if (!conservative_) {
-    parallel_range(fluid.begin, fluid.end, [&](Index i) {
+    common::parallel_range(fluid.begin, fluid.end, [&](Index i) {
       grad[as_size(i)] = gradient(as_size(i), pos, p, inter, rows, floe, dim, n0, l0, stabilise_);
     });
     return;
@@ -78,7 +78,7 @@ void PressureGradient::run(engine::StepContext& ctx) {
   const auto floe_all = ctx.range(systems::ParticleKind::FloeWall, systems::ParticleKind::FloeInner);
   floe_share_.resize(as_size(fluid.size()));
   const double to_force = -volume_ * dim / n0;  // force on i = -V <grad P>_i
-  parallel_range(fluid.begin, fluid.end, [&](Index i) {
+  common::parallel_range(fluid.begin, fluid.end, [&](Index i) {
     const auto si = as_size(i);
     Vec3 g = Vec3::Zero(), from_floes = Vec3::Zero();
     for (std::size_t k = inter.begin(si); k < inter.end(si); ++k) {

@@ -29,11 +29,11 @@ namespace systems::mps {
 /// Exact on a regular lattice for linear fields (d / n0 sum_j e e^T w = I there); not first-order
 /// consistent on a disordered one, where the pair term acts as a repulsion (pressures are >= 0,
 /// mps/pressure_poisson's clamp). The SPH momentum equation of DualSPHysics has this property.
-class PressureGradient final : public engine::SystemBase<PressureGradient> {
+class CorrectedPressureGradient final : public engine::SystemBase<CorrectedPressureGradient> {
  public:
   static constexpr std::string_view kName = "mps/pressure_gradient";
   static constexpr engine::Phase kPhase = engine::Phase::Correct;
-  explicit PressureGradient(engine::SystemArgs& args);
+  explicit CorrectedPressureGradient(engine::SystemArgs& args);
   void declare(engine::AccessList& a) const override;
   /// Every particle (ghosts too) computed alike; the halo refresh after it makes the ghosts exact.
   bool runs_on_ranks() const override { return true; }
@@ -63,9 +63,9 @@ class PressureGradient final : public engine::SystemBase<PressureGradient> {
   }
 
  private:
-  FluidParameters fluid_;
-  bool stabilise_ = true;
-  bool conservative_ = false;
+  common::FluidParameters fluid_;
+  bool stabilise_{};
+  bool conservative_{};
   double volume_ = 0.0;                 ///< l0^d: the fluid particle's volume
   std::vector<Vec3> floe_share_;        ///< per fluid row: the force it gets from floes (conservative)
 };

@@ -12,7 +12,7 @@ namespace systems::mps {
 
 using systems::ParticleKind;
 
-PressurePoisson::PressurePoisson(engine::SystemArgs& a) : fluid_(FluidParameters::read(a)) {
+PressurePoisson::PressurePoisson(engine::SystemArgs& a) : fluid_(common::FluidParameters::read(a)) {
   auto& p = a.params;
   // 1e-6: the PPE tolerance study (docs/accuracy.md, "PPE tolerance"): below a tenth of the
   // discretisation error of every observable studied, 27 % fewer iterations than 1e-8.
@@ -28,11 +28,12 @@ PressurePoisson::PressurePoisson(engine::SystemArgs& a) : fluid_(FluidParameters
   preconditioner_ = preconditioner == "amg"      ? Preconditioner::Amg
                     : preconditioner == "jacobi" ? Preconditioner::Jacobi
                                                  : Preconditioner::None;
-  amg_options_.jacobi_weight = p.get_real("amg_jacobi_weight", 0.8, engine::Bounds::open_closed(0.0, 1.0),
+  const common::AggregationAmg::Options amg;  // the AMG's own defaults are the keys' defaults
+  amg_options_.jacobi_weight = p.get_real("amg_jacobi_weight", amg.jacobi_weight, engine::Bounds::open_closed(0.0, 1.0),
                                           "damping of the AMG's Jacobi smoother");
-  amg_options_.over_correction = p.get_real("amg_over_correction", 1.4, engine::Bounds::closed(1.0, 1.95),
+  amg_options_.over_correction = p.get_real("amg_over_correction", amg.over_correction, engine::Bounds::closed(1.0, 1.95),
                                             "scale of the AMG's coarse-grid correction");
-  amg_options_.sweeps = static_cast<int>(p.get_int("amg_sweeps", 1, engine::Bounds::closed(1, 4),
+  amg_options_.sweeps = static_cast<int>(p.get_int("amg_sweeps", amg.sweeps, engine::Bounds::closed(1, 4),
                                                    "Jacobi sweeps before and after each coarse correction"));
   cell_size_ = 2.0 * a.scene.spacing;
   origin_ = a.scene.domain_min;
@@ -78,7 +79,7 @@ void PressurePoisson::assemble(engine::StepContext& ctx) {
     }
   const Index m = static_cast<Index>(particle_of_.size());
   row_nnz_.resize(as_size(m));
-  parallel_range(0, m, [&](Index u) {
+  common::parallel_range(0, m, [&](Index u) {
     const auto si = as_size(particle_of_[as_size(u)]);
     Index c = 0;
     for (std::size_t k = inter.begin(si); k < inter.end(si); ++k) c += row_of_[as_size(inter.index[k])] >= 0;
@@ -96,7 +97,7 @@ void PressurePoisson::assemble(engine::StepContext& ctx) {
 
   const RowConstants k = row_constants(ctx.clock().dt);
   // -(Eq. 14):  sum_j a w_ij (P_i - P_j) + c P_i = gamma rho / dt^2 (n_i - n0) / n0.
-  parallel_range(0, m, [&](Index u) {
+  common::parallel_range(0, m, [&](Index u) {
     const auto su = as_size(u);
     const auto si = as_size(particle_of_[su]);
     std::size_t out = row_start_[su];
@@ -115,7 +116,7 @@ void PressurePoisson::assemble(engine::StepContext& ctx) {
   if (preconditioner_ == Preconditioner::Amg) {
     const auto pos = ctx.read<engine::Position>();
     cells_.resize(as_size(m));
-    parallel_range(0, m, [&](Index u) {
+    common::parallel_range(0, m, [&](Index u) {
       const Vec3 g = (pos[as_size(particle_of_[as_size(u)])] - origin_) / cell_size_;
       cells_[as_size(u)] = {static_cast<std::int32_t>(std::floor(g.x())), static_cast<std::int32_t>(std::floor(g.y())),
                                              static_cast<std::int32_t>(std::floor(g.z()))};
@@ -129,7 +130,7 @@ void PressurePoisson::assemble(engine::StepContext& ctx) {
 
 double PressurePoisson::apply(const std::vector<double>& x, std::vector<double>& y) const {
   // y = A x, and x.y in the same pass (CG needs p.Ap next; a deterministic sum).
-  return parallel_sum(0, static_cast<Index>(diag_.size()), [&](Index u) {
+  return common::parallel_sum(0, static_cast<Index>(diag_.size()), [&](Index u) {
     const auto su = as_size(u);
     double s = diag_[su] * x[su];
     for (std::size_t k = row_start_[su]; k < row_start_[su + 1]; ++k) s += vals_[k] * x[as_size(cols_[k])];
@@ -145,27 +146,27 @@ int PressurePoisson::solve(engine::StepContext& ctx) {
   const bool jacobi = preconditioner_ == Preconditioner::Jacobi, amg = preconditioner_ == Preconditioner::Amg;
   {
     const auto pressure = ctx.read<Pressure>();
-    parallel_range(0, m, [&](Index u) { x_[as_size(u)] = pressure[as_size(particle_of_[as_size(u)])]; });
+    common::parallel_range(0, m, [&](Index u) { x_[as_size(u)] = pressure[as_size(particle_of_[as_size(u)])]; });
   }
-  const double bnorm = std::sqrt(parallel_sum(0, m, [&](Index u) { return b_[as_size(u)] * b_[as_size(u)]; }));
+  const double bnorm = std::sqrt(common::parallel_sum(0, m, [&](Index u) { return b_[as_size(u)] * b_[as_size(u)]; }));
   if (bnorm == 0.0) {
     std::fill(x_.begin(), x_.end(), 0.0);
     residual_ = 0.0;
     return 0;
   }
   apply(x_, q_);
-  parallel_range(0, m, [&](Index u) {
+  common::parallel_range(0, m, [&](Index u) {
     const auto s = as_size(u);
     r_[s] = b_[s] - q_[s];
     z_[s] = jacobi ? r_[s] * inv_diag_[s] : r_[s];
   });
   if (amg) amg_.apply(r_, z_);
-  double rz = parallel_sum(0, m, [&](Index u) {
+  double rz = common::parallel_sum(0, m, [&](Index u) {
     const auto s = as_size(u);
     p_[s] = z_[s];
     return r_[s] * z_[s];
   });
-  double rnorm = std::sqrt(parallel_sum(0, m, [&](Index u) { return r_[as_size(u)] * r_[as_size(u)]; }));
+  double rnorm = std::sqrt(common::parallel_sum(0, m, [&](Index u) { return r_[as_size(u)] * r_[as_size(u)]; }));
   int it = 0;
   const double target = tolerance_ * bnorm;
   while (rnorm > target && it < max_iterations_) {
@@ -177,7 +178,7 @@ int PressurePoisson::solve(engine::StepContext& ctx) {
       double rz = 0.0, rr = 0.0;
     };
     const Pair red = oneapi::tbb::parallel_deterministic_reduce(
-        oneapi::tbb::blocked_range<Index>(0, m, kGrain), Pair{},
+        oneapi::tbb::blocked_range<Index>(0, m, common::kGrain), Pair{},
         [&](const auto& rg, Pair acc) {
           for (Index u = rg.begin(); u != rg.end(); ++u) {
             const auto s = as_size(u);
@@ -199,7 +200,7 @@ int PressurePoisson::solve(engine::StepContext& ctx) {
     rnorm = std::sqrt(red.rr);
     ++it;
     if (rnorm <= target) break;
-    parallel_range(0, m, [&](Index u) {
+    common::parallel_range(0, m, [&](Index u) {
       const auto s = as_size(u);
       p_[s] = z_[s] + beta * p_[s];
     });
@@ -225,7 +226,7 @@ void PressurePoisson::run(engine::StepContext& ctx) {
   ctx.report("ppe_solve_s", std::chrono::duration<double>(t2-t1).count(), engine::OverRanks::Same);
   auto pressure = ctx.write<Pressure>();
   std::fill(pressure.begin(), pressure.end(), 0.0);
-  parallel_range(0, static_cast<Index>(particle_of_.size()), [&](Index u) {
+  common::parallel_range(0, static_cast<Index>(particle_of_.size()), [&](Index u) {
     const double x = x_[as_size(u)];
     pressure[as_size(particle_of_[as_size(u)])] = clamp_negative_ ? std::max(x, 0.0) : x;
   });

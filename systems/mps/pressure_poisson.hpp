@@ -78,12 +78,12 @@ class PressurePoisson final : public engine::SystemBase<PressurePoisson> {
   int solve(engine::StepContext& ctx);
   double apply(const std::vector<double>& x, std::vector<double>& y) const;
 
-  FluidParameters fluid_;
-  double tolerance_ = 1e-6, compressibility_ = 1e-8, relaxation_ = 0.01;
-  long max_iterations_ = 2000;
+  common::FluidParameters fluid_;
+  double tolerance_{}, compressibility_{}, relaxation_{};
+  long max_iterations_{};
   enum class Preconditioner { Amg, Jacobi, None };
-  Preconditioner preconditioner_ = Preconditioner::Amg;
-  bool clamp_negative_ = true;
+  Preconditioner preconditioner_{};
+  bool clamp_negative_{};
   double cell_size_ = 0.0;
   Vec3 origin_ = Vec3::Zero();
   // CSR matrix of the unknowns (off-diagonal part) and its diagonal; kept across steps.
@@ -92,8 +92,8 @@ class PressurePoisson final : public engine::SystemBase<PressurePoisson> {
   std::vector<Index> cols_;
   std::vector<double> vals_, diag_, inv_diag_, b_, x_, r_, z_, p_, q_;
   std::vector<std::array<std::int32_t, 3>> cells_;  // cell (side 2 l0) of each unknown, for the AMG
-  AggregationAmg amg_;
-  AggregationAmg::Options amg_options_;
+  common::AggregationAmg amg_;
+  common::AggregationAmg::Options amg_options_;
   int iterations_ = 0;
   double residual_ = 0.0;
 };

@@ -95,12 +95,12 @@ void PressurePoissonDistributed::run(engine::StepContext& ctx) {
   double bb = 0.0;
   for (const double v : b_) bb += v * v;
   bb = ctx.all_sum(bb);
-  systems::mps::DistributedSolve result;
+  systems::common::DistributedSolve result;
   if (bb > 0.0) {
     // hypre's own messages are inside its solve, with its arithmetic: timed as ppe_solve_s, not
     // as communication wait (which would then be the whole solve).
     const auto t0 = std::chrono::steady_clock::now();
-    result = hypre_pcg_solve(d.comm, first, total, row_start_, cols_, vals_, diag_, b_, x_, eq.tolerance_,
+    result = common::hypre_pcg_solve(d.comm, first, total, row_start_, cols_, vals_, diag_, b_, x_, eq.tolerance_,
                              static_cast<int>(eq.max_iterations_));
     ctx.report("ppe_solve_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
                engine::OverRanks::Max);  // the slowest rank sets the step

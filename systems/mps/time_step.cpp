@@ -23,7 +23,7 @@ TimeStep::TimeStep(engine::SystemArgs& a) : l0_(a.scene.spacing), scene_(a.scene
       time.get_choice("dt_cap", "none", {"none", "courant"},
                       "none: a fixed dt holds throughout (the run stops if max|u| dt / l0 > 1); courant: a fixed dt "
                       "shortens to C_r l0 / max|u| (Eq. 32) wherever the flow outruns it");
-  const auto fluid = FluidParameters::read(a);
+  const auto fluid = common::FluidParameters::read(a);
   viscous_limit_ = fluid.viscosity > 0 ? 0.1 * l0_ * l0_ / fluid.viscosity : 1e300;
   if (dt_spacing && !dt)
     time.fail("dt_spacing", "is the spacing a fixed [time] dt is given at; it needs `dt` (or leave both out for the adaptive step)");
@@ -102,7 +102,7 @@ void TimeStep::run(engine::StepContext& ctx) {
   // owner's, and must not set the step.
   const auto fluid = ctx.layout().owned_range(systems::ParticleKind::Fluid);
   const auto vel = ctx.read<engine::Velocity>();
-  const double vmax = std::sqrt(std::max(0.0, ctx.all_max(parallel_max(fluid.begin, fluid.end, [&](Index i) {
+  const double vmax = std::sqrt(std::max(0.0, ctx.all_max(common::parallel_max(fluid.begin, fluid.end, [&](Index i) {
     return vel[as_size(i)].squaredNorm();
   }))));  // no fluid left: 0
   double dt;

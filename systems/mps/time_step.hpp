@@ -28,7 +28,7 @@ class TimeStep final : public engine::SystemBase<TimeStep> {
   bool runs_on_ranks() const override { return true; }
 
  private:
-  double courant_ = 0.2, u_ref_ = 0.0, fixed_dt_ = 0.0, l0_ = 0.0, viscous_limit_ = 0.0;
+  double courant_{}, u_ref_ = 0.0, fixed_dt_ = 0.0, l0_ = 0.0, viscous_limit_ = 0.0;
   double given_dt_ = 0.0, given_spacing_ = 0.0;  ///< `dt` and `dt_spacing` as written (0: no dt_spacing)
   bool capped_ = false;                          ///< dt_cap = "courant"
   engine::SceneInfo scene_;

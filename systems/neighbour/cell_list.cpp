@@ -145,41 +145,7 @@ void CellList::setup(engine::StepContext& ctx) {
     }
 }
 
-bool CellList::park_escaped(engine::StepContext& ctx) {
-  auto pos = ctx.write<engine::Position>();
-  auto vel = ctx.write<engine::Velocity>();
-  const auto id = ctx.read<engine::ParticleId>();
-  const auto fluid = ctx.range(ParticleKind::Fluid);
-  const Vec3 lo = ctx.scene().domain_min, hi = ctx.scene().domain_max;
-  bool moved = false;
-  for (Index i = fluid.begin; i < fluid.end; ++i) {
-    const auto si = as_size(i);
-    const Vec3& p = pos[si];
-    if (!p.allFinite()) continue;  // stays a numerical failure
-    bool inside = true;
-    for (int d = 0; d < 3 && inside; ++d)
-      if (!(dim_ == 2 && d == 1)) inside = p[d] >= lo[d] && p[d] <= hi[d];
-    if (inside) continue;
-    std::size_t spot = parked_.size();
-    for (const auto& [pid, s] : parked_)
-      if (pid == id[si]) spot = s;
-    if (spot == parked_.size()) {
-      if (spot >= spots_.size())
-        ctx.fail("fluid particle {} left the domain at ({:.5g}, {:.5g}, {:.5g}) m and all {} parking spots are taken", id[si], p.x(),
-                 p.y(), p.z(), spots_.size());
-      parked_.emplace_back(id[si], spot);
-      if (parked_.size() <= 5)
-        engine::print_stderr("floe: t = {:.4f} s: fluid particle {} left the domain at ({:.4g}, {:.4g}, {:.4g}) m; parked{}\n",
-                   ctx.clock().time, id[si], p.x(), p.y(), p.z(), parked_.size() == 5 ? " (further ones: fluid_parked)" : "");
-    }
-    pos[si] = spots_[spot];
-    vel[si].setZero();
-    moved = true;
-  }
-  return moved;
-}
-
-void CellList::park_escaped_on_ranks(engine::StepContext& ctx) {
+void CellList::park_escaped(engine::StepContext& ctx) {
   auto pos = ctx.write<engine::Position>();
   auto vel = ctx.write<engine::Velocity>();
   const auto id = ctx.read<engine::ParticleId>();
@@ -187,44 +153,44 @@ void CellList::park_escaped_on_ranks(engine::StepContext& ctx) {
   const auto owned = ctx.layout().owned_range(ParticleKind::Fluid);
   const Vec3 lo = ctx.scene().domain_min, hi = ctx.scene().domain_max;
   auto escaped = [&](const Vec3& p) {
-    if (!p.allFinite()) return false;  // stays a numerical failure
+    if (!p.allFinite()) return false;  // stays a numerical failure (bin names it)
     for (int d = 0; d < 3; ++d)
       if (!(dim_ == 2 && d == 1) && !(p[d] >= lo[d] && p[d] <= hi[d])) return true;
     return false;
   };
   std::unordered_map<std::int32_t, std::size_t> spot_of;
-  auto index_table = [&] {
-    spot_of.clear();
-    for (const auto& [pid, s] : parked_) spot_of.emplace(pid, s);
-  };
-  // New escapes among the owned particles; every rank learns all of them, in id order.
+  for (const auto& [pid, s] : parked_) spot_of.emplace(pid, s);
+  // New escapes among the particles this process owns, with where they left.
   std::vector<double> fresh;
-  bool any_out = false;
+  std::unordered_map<std::int32_t, Vec3> left_at;
   for (Index i = fluid.begin; i < fluid.end; ++i) {
-    if (!escaped(pos[as_size(i)])) continue;
-    if (!any_out) index_table(), any_out = true;
-    if (owned.contains(i) && !spot_of.count(id[as_size(i)])) fresh.push_back(static_cast<double>(id[as_size(i)]));
+    const auto si = as_size(i);
+    if (!escaped(pos[si]) || !owned.contains(i) || spot_of.count(id[si])) continue;
+    fresh.push_back(static_cast<double>(id[si]));
+    left_at.emplace(id[si], pos[si]);
   }
-  auto all = ctx.all_gather(fresh);
+  // Spots are given in id order, from one table every rank holds alike: on several ranks each
+  // learns every rank's new escapes.
+  auto all = ranks_ > 1 ? ctx.all_gather(fresh) : fresh;
   std::sort(all.begin(), all.end());
   for (double x : all) {
     const auto pid = static_cast<std::int32_t>(x);
     if (parked_.size() >= spots_.size())
       ctx.fail("fluid particle {} left the domain and all {} parking spots are taken", pid, spots_.size());
+    spot_of.emplace(pid, parked_.size());
     parked_.emplace_back(pid, parked_.size());
-    if (parked_.size() <= 5 && ctx.rank() == 0)
-      engine::print_stderr("floe: t = {:.4f} s: fluid particle {} left the domain; parked{}\n", ctx.clock().time, pid,
-                 parked_.size() == 5 ? " (further ones: fluid_parked)" : "");
+    if (const auto it = left_at.find(pid); it != left_at.end() && parked_.size() <= 5)  // its owner names it
+      engine::print_stderr("floe: t = {:.4f} s: fluid particle {} left the domain at ({:.4g}, {:.4g}, {:.4g}) m; parked{}\n",
+                           ctx.clock().time, pid, it->second.x(), it->second.y(), it->second.z(),
+                           parked_.size() == 5 ? " (further ones: fluid_parked)" : "");
   }
-  if (!any_out) return;
-  // Every copy this rank holds (owned or ghost) of a parked particle outside the domain goes to
-  // its spot, at rest: the owner and the ranks holding its ghosts do the same.
-  index_table();
+  // Every copy this process holds (owned or ghost) of a parked particle outside the domain goes
+  // to its spot, at rest: the owner and the ranks holding its ghosts do the same.
   for (Index i = fluid.begin; i < fluid.end; ++i) {
     const auto si = as_size(i);
     if (!escaped(pos[si])) continue;
     const auto it = spot_of.find(id[si]);
-    if (it == spot_of.end()) continue;  // cannot happen: its owner saw it outside too
+    if (it == spot_of.end()) continue;  // cannot happen: a ghost is where its owner is, and the owner saw it leave
     pos[si] = spots_[it->second];
     vel[si].setZero();
   }
@@ -268,10 +234,6 @@ void CellList::bin(engine::StepContext& ctx, bool current) {
         return found;
       },
       [](long a, long b) { return a < 0 ? b : (b < 0 ? a : std::min(a, b)); });
-  if (bad >= 0 && current && park_ && ranks_ == 1 && park_escaped(ctx)) {
-    bin(ctx, current);  // again, with the parked particles on their spots
-    return;
-  }
   if (bad >= 0) {
     const auto id = ctx.read<engine::ParticleId>()[as_size(bad)];
     const Vec3& p = pos[as_size(bad)];
@@ -291,7 +253,9 @@ void CellList::bin(engine::StepContext& ctx, bool current) {
 }
 
 void CellList::build(engine::StepContext& ctx) {
-  if (park_ && ranks_ > 1) park_escaped_on_ranks(ctx);  // every rank builds at the same step
+  // Escaped fluid to its spots before anything is binned (on several ranks every rank builds
+  // at the same step, so the gather inside is collective).
+  if (park_) park_escaped(ctx);
   auto& list = ctx.resource_mut<NeighbourList>();
   const auto fluid = ctx.range(ParticleKind::Fluid);
   // Reorder the fluid by cell now and then, before binning the final order.

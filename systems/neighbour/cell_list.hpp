@@ -62,18 +62,17 @@ class CellList final : public engine::SystemBase<CellList> {
   /// Rebuilds the list a checkpoint left out, from the positions it was built from.
   void restore(engine::StepContext& ctx);
   void setup(engine::StepContext& ctx) override;
-  /// Moves escaped fluid particles to their parking spots; true if it moved any.
-  bool park_escaped(engine::StepContext& ctx);
-  /// The same on several ranks (collective, at every build): see runs_on_ranks().
-  void park_escaped_on_ranks(engine::StepContext& ctx);
-  bool park_ = false;
+  /// Moves escaped fluid particles to their parking spots (at every build; collective on
+  /// several ranks: see runs_on_ranks()).
+  void park_escaped(engine::StepContext& ctx);
+  bool park_{};
   std::vector<Vec3> spots_;                           // parking spots, in use order
   std::vector<std::pair<std::int32_t, std::size_t>> parked_;  // particle id -> spot
   double l0_ = 0.0;
   double cutoff_ = 0.0, skin_ = 0.0, cell_ = 0.0;
   float cutoff2_float_ = 0.0f;  // squared cutoff of the float candidate test, rounding margin included
-  long sort_every_ = 8;
-  long reach_ = 2;  // cells per cutoff
+  long sort_every_{};
+  long reach_{};  // cells per cutoff
   int dim_ = 3;
   int ranks_ = 1;
   Vec3 origin_ = Vec3::Zero();

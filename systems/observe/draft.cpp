@@ -25,7 +25,7 @@ void Draft::run(engine::StepContext& ctx) {
   const auto pos = ctx.read<engine::Position>();
   const auto& inter = ctx.resource<Interactions>();
   const auto fluid = ctx.range(systems::ParticleKind::Fluid);
-  const double level = mps::parallel_max(fluid.begin, fluid.end, [&](Index i) {
+  const double level = common::parallel_max(fluid.begin, fluid.end, [&](Index i) {
     const auto si = as_size(i);
     if (std::abs(pos[si].x() - x_) > l0_ || (dim_ == 3 && std::abs(pos[si].y() - y_) > l0_)) return -1e300;
     if (fluid_neighbours(inter, si, fluid) < 3) return -1e300;

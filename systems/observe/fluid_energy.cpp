@@ -13,7 +13,7 @@ namespace systems::observe {
 
 FluidEnergy::FluidEnergy(engine::SystemArgs& a)
     : name_(a.params.require_string("name", "")), gain_name_(name_ + "_gain"), gravity_(a.scene.gravity) {
-  const auto fluid = mps::FluidParameters::read(a);
+  const auto fluid = common::FluidParameters::read(a);
   particle_mass_ = fluid.density * std::pow(a.scene.spacing, a.scene.dimension);
 }
 
@@ -25,7 +25,7 @@ double FluidEnergy::energy(engine::StepContext& ctx) const {
   const auto pos = ctx.read<engine::Position>();
   const auto vel = ctx.read<engine::Velocity>();
   const auto fluid = ctx.range(systems::ParticleKind::Fluid);
-  return particle_mass_ * mps::parallel_sum(fluid.begin, fluid.end, [&](engine::Index i) {
+  return particle_mass_ * common::parallel_sum(fluid.begin, fluid.end, [&](engine::Index i) {
     const auto si = engine::as_size(i);
     return 0.5 * vel[si].squaredNorm() - gravity_.dot(pos[si]);
   });

@@ -29,7 +29,7 @@ class FrontArrival final : public engine::SystemBase<FrontArrival> {
  private:
   std::string name_;
   double wall_x_ = 0.0, threshold_ = 0.0, z_lo_ = 0.0, z_hi_ = 0.0, l0_ = 0.0;
-  long min_neighbours_ = 3;
+  long min_neighbours_{};
   double last_t_ = 0.0, last_x_ = 0.0, arrival_;
   int ranks_ = 1;
 };

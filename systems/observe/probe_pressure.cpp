@@ -15,7 +15,7 @@ namespace systems::observe {
 
 using systems::ParticleKind;
 
-ProbePressure::ProbePressure(engine::SystemArgs& a) : kernel_(mps::FluidParameters::read(a).kernel), ranks_(a.scene.ranks) {
+ProbePressure::ProbePressure(engine::SystemArgs& a) : kernel_(common::FluidParameters::read(a).kernel), ranks_(a.scene.ranks) {
   name_ = a.params.require_string("name", "");
   at_ = a.params.require_vector("at", a.scene.dimension, "probe position [m]");
   for (int ax = 0; ax < 3; ++ax)

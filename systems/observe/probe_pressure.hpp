@@ -23,7 +23,7 @@ class ProbePressure final : public engine::SystemBase<ProbePressure> {
  private:
   std::string name_;
   Vec3 at_;
-  mps::Kernel kernel_;
+  common::Kernel kernel_;
   int ranks_ = 1;
 };
 

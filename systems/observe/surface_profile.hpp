@@ -36,7 +36,7 @@ class SurfaceProfile final : public engine::SystemBase<SurfaceProfile> {
   std::size_t next_ = 0;  ///< first time not yet written
   double x_min_ = 0.0, x_max_ = 0.0, bed_z_ = 0.0, max_gap_ = 0.0, l0_ = 0.0;
   int ranks_ = 1;
-  long min_neighbours_ = 3;
+  long min_neighbours_{};
 };
 
 }  // namespace systems::observe

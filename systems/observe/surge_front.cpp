@@ -12,7 +12,7 @@
 namespace systems::observe {
 
 using systems::ParticleKind;
-using mps::parallel_max;
+using common::parallel_max;
 
 SurgeFront::SurgeFront(engine::SystemArgs& a) : l0_(a.scene.spacing), ranks_(a.scene.ranks) {
   name_ = a.params.require_string("name", "");
@@ -38,7 +38,7 @@ double front_x(engine::StepContext& ctx, double z_lo, double z_hi, long min_neig
   const auto& inter = ctx.resource<Interactions>();
   const auto fluid = ctx.range(ParticleKind::Fluid);  // neighbours: ghosts count
   const auto own = ctx.layout().owned_range(ParticleKind::Fluid);
-  const double x = ctx.all_max(parallel_max(own.begin, own.end, [&](Index i) {
+  const double x = ctx.all_max(common::parallel_max(own.begin, own.end, [&](Index i) {
     const auto si = as_size(i);
     if (pos[si].z() < z_lo || pos[si].z() > z_hi) return -1e300;
     if (fluid_neighbours(inter, si, fluid) < min_neighbours) return -1e300;

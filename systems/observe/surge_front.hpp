@@ -29,7 +29,7 @@ class SurgeFront final : public engine::SystemBase<SurgeFront> {
  private:
   std::string name_;
   double origin_x_ = 0.0, bed_z_ = 0.0, z_lo_ = 0.0, z_hi_ = 0.0, l0_ = 0.0;
-  long min_neighbours_ = 3;
+  long min_neighbours_{};
   int ranks_ = 1;
 };
 

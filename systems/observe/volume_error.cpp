@@ -10,7 +10,7 @@
 
 namespace systems::observe {
 
-VolumeError::VolumeError(engine::SystemArgs& a) : kernel_(mps::FluidParameters::read(a).kernel), ranks_(a.scene.ranks) {
+VolumeError::VolumeError(engine::SystemArgs& a) : kernel_(common::FluidParameters::read(a).kernel), ranks_(a.scene.ranks) {
   name_ = a.params.require_string("name", "");
 }
 
@@ -25,15 +25,15 @@ void VolumeError::run(engine::StepContext& ctx) {
   const auto fluid = ctx.layout().owned_range(systems::ParticleKind::Fluid);
   const double n0 = kernel_.n0;
   auto bulk = [&](std::size_t i) { return !surface[i] && nd[i] >= 0.5 * n0; };
-  const double count = mps::parallel_sum(fluid.begin, fluid.end, [&](Index i) {
+  const double count = common::parallel_sum(fluid.begin, fluid.end, [&](Index i) {
     return bulk(as_size(i)) ? 1.0 : 0.0;
   });
-  const double sum = mps::parallel_sum(fluid.begin, fluid.end, [&](Index i) {
+  const double sum = common::parallel_sum(fluid.begin, fluid.end, [&](Index i) {
     const auto si = as_size(i);
     return bulk(si) ? n0 / nd[si] - 1.0 : 0.0;
   });
   // Compression and expansion cancel in the mean; the mean of |n_i / n0 - 1| cannot.
-  const double spread = mps::parallel_sum(fluid.begin, fluid.end, [&](Index i) {
+  const double spread = common::parallel_sum(fluid.begin, fluid.end, [&](Index i) {
     const auto si = as_size(i);
     return bulk(si) ? std::abs(nd[si] / n0 - 1.0) : 0.0;
   });

@@ -27,7 +27,7 @@ class VolumeError final : public engine::SystemBase<VolumeError> {
 
  private:
   std::string name_;
-  mps::Kernel kernel_;
+  common::Kernel kernel_;
   int ranks_ = 1;
 };
 

@@ -36,7 +36,7 @@ void WaterLevel::run(engine::StepContext& ctx) {
   const auto& inter = ctx.resource<Interactions>();
   const auto fluid = ctx.range(systems::ParticleKind::Fluid);  // neighbours: ghosts count
   const auto own = ctx.layout().owned_range(systems::ParticleKind::Fluid);
-  const double z = ctx.all_max(mps::parallel_max(own.begin, own.end, [&](Index i) {
+  const double z = ctx.all_max(common::parallel_max(own.begin, own.end, [&](Index i) {
     const auto si = as_size(i);
     if (std::abs(pos[si].x() - x_) > l0_ || (dim_ == 3 && std::abs(pos[si].y() - y_) > l0_)) return -1e300;
     if (fluid_neighbours(inter, si, fluid) < min_neighbours_) return -1e300;

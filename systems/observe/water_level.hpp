@@ -22,7 +22,7 @@ class WaterLevel final : public engine::SystemBase<WaterLevel> {
   std::string name_;
   double x_ = 0.0, y_ = 0.0, bed_z_ = 0.0, l0_ = 0.0;
   int dim_ = 3;
-  long min_neighbours_ = 3;
+  long min_neighbours_{};
   int ranks_ = 1;
 };
 

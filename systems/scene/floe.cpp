@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <stdexcept>
 
 namespace systems::scene {
 
@@ -42,7 +43,7 @@ void Floes::read(ConfigTable& root, engine::SceneDescription& d, const engine::S
     if (dim == 2 && (f.angular_velocity.x() != 0.0 || f.angular_velocity.z() != 0.0))
       t.fail("angular_velocity", "a 2D floe can only turn about y: give [0, w, 0]");
   };
-  // Where a floe starts: `centre` (dim components), or, with `waterline` and `draft_ratio`, the
+  // Where a floe starts: `centre` (dim components), or, with `waterline`, the
   // horizontal position only, the height following from floating at that draft. The bottom is
   // put on the nearest plane of the fluid lattice (k l0 above the lowest fluid block), so the
   // water under the floe is packed like the water around it and the floe starts without a gap.
@@ -50,14 +51,12 @@ void Floes::read(ConfigTable& root, engine::SceneDescription& d, const engine::S
   auto read_centre = [&](ConfigTable& t, const Floe& f) -> Vec3 {
     const auto waterline = t.optional_real("waterline", {}, "z of the still-water surface the floe floats in at t = 0 [m]; "
                                                             "with it, `centre` gives the horizontal position only");
-    if (!waterline) return t.require_vector("centre", dim, "centre of the cuboid [m]");
+    if (!waterline) return t.require_vector("centre", dim, "centre of the floe (its centre of mass) [m]");
     // Archimedes: a level floe floats with the fraction rho_s / rho_f of its height under water.
     // The floe's density is given once (`density`, or `mass` over its lattice volume); the draft
     // follows from it and the water's `[fluid] density`, read with the MPS systems' default.
-    const double water = mps::read_fluid_density(root);
-    const double solid = f.mass > 0.0 ? f.mass / (static_cast<double>(f.shape->lattice(l0, dim).offset.size()) *
-                                                  std::pow(l0, dim))
-                                      : f.density;
+    const double water = common::read_fluid_density(root);
+    const double solid = f.density_at(l0, dim);
     const double archimedes = solid / water;
     if (!(archimedes < 1.0))
       t.fail(f.mass > 0.0 ? "mass" : "density",
@@ -87,7 +86,7 @@ void Floes::read(ConfigTable& root, engine::SceneDescription& d, const engine::S
                                   t.path(), bottom, *waterline - bottom, ratio * height));
     return centre;
   };
-  for (auto& t : root.tables("floe", "free rigid cuboids made of particles (ice floes)")) {
+  for (auto& t : root.tables("floe", "free rigid bodies made of particles, of a registered `shape` (ice floes)")) {
     Floe f;
     f.label = engine::checked_name(t, "label", t.get_string("label", fmt::format("floe{}", floes.size()), "name of the floe (output column `label`)"));
     for (const auto& o : floes)
@@ -134,7 +133,9 @@ void Floes::read(ConfigTable& root, engine::SceneDescription& d, const engine::S
       if (range.empty()) return n;
       if (range.size() != 2 || !(range[1] > range[0])) t.fail(key, "two coordinates, the lower first");
       if (!f.shape->with_particles_along(axis, n, l0))
-        t.fail(key, fmt::format("shape \"{}\" cannot be shortened to fit; accepted with shape = \"cuboid\" only", f.shape_name));
+        t.fail(key, fmt::format("shape \"{}\" cannot be shortened along {} to fit (its own keys fix its particles there); "
+                                "leave `{}` out and give a size that fits",
+                                f.shape_name, "xyz"[axis], key));
       const double room = range[1] - range[0] - static_cast<double>(count - 1) * gap_here;
       const long n0 = n;
       while (n > 3 && static_cast<double>(count * n) * l0 > room) --n;
@@ -216,18 +217,22 @@ void Floes::build(engine::SceneLayout& layout) {
     b.orientation = q.normalized();
     const Mat3 rot = b.orientation.toRotationMatrix();
     const Vec3 extent = f.shape->extent(l0, dim);
+    // Each shape refuses its own keys when they make a floe too thin for a shell (at the key
+    // that sets the size); this is the net for a shape that does not.
     for (int a = 0; a < 3; ++a) {
       const long across = std::lround(extent[a] / l0);
       if (!(dim == 2 && a == 1) && across < 3)
-        floe_table(f).fail(f.shape_name == "cuboid" ? "size" : "shape",
-                           fmt::format("floe '{}' is only {} particle(s) across along {} at l0 = {} m; a floe needs at least 3 "
-                                       "(a wall shell around inner particles): use a smaller spacing",
-                                       f.label, across, "xyz"[a], l0));
+        floe_table(f).fail("shape", fmt::format("floe '{}' (shape \"{}\") is only {} particle(s) across along {} at l0 = {} m; "
+                                                "a floe needs at least 3 (a wall shell around inner particles)",
+                                                f.label, f.shape_name, across, "xyz"[a], l0));
     }
     const scene::ShapeLattice lattice = f.shape->lattice(l0, dim);
     const double cells = static_cast<double>(lattice.offset.size());
-    const double volume = cells * std::pow(l0, dim);
-    b.mass = f.mass > 0.0 ? f.mass : f.density * volume;
+    // The mass, the draft and Eq. 33's check count the particles without building them.
+    if (cells != f.shape->particle_count(l0, dim))
+      throw std::logic_error(fmt::format("floe shape \"{}\": particle_count() gives {} particles, lattice() builds {}",
+                                         f.shape_name, f.shape->particle_count(l0, dim), cells));
+    b.mass = f.mass_at(l0, dim);
     const double mp = b.mass / cells;
     for (std::size_t k = 0; k < lattice.offset.size(); ++k) {
       const Vec3& o = lattice.offset[k];  // centred on the CM

@@ -10,6 +10,7 @@
 #include "engine/scene/primitive.hpp"
 #include "engine/scene/scene.hpp"
 
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -28,6 +29,18 @@ struct Floe {
   bool from_array = false;      ///< declared by a [[floe_array]] (else a [[floe]])
   std::size_t table_index = 0;  ///< which one, for messages
   engine::Index body = -1;      ///< its body record (set when the particles are built)
+
+  /// The floe's mass [kg] (3D; per metre of depth in 2D): `mass`, or `density` times the volume
+  /// of its lattice's cells (particles x l0^dim). The one rule the body record, the draft and
+  /// the sub-step's Eq. 33 check all use.
+  double mass_at(double l0, int dim) const {
+    return mass > 0.0 ? mass : density * cell_volume(l0, dim);
+  }
+  /// Its density [kg/m^3] on the lattice: `density`, or `mass` over its cells' volume.
+  double density_at(double l0, int dim) const { return mass > 0.0 ? mass / cell_volume(l0, dim) : density; }
+
+ private:
+  double cell_volume(double l0, int dim) const { return shape->particle_count(l0, dim) * std::pow(l0, dim); }
 };
 
 class Floes final : public engine::ScenePrimitive {

@@ -17,8 +17,11 @@ Cuboid::Cuboid(scene::FloeShapeArgs& a) {
   for (int k = 0; k < 3; ++k) {
     if (dim == 2 && k == 1) continue;
     if (!(size_[k] > 0.0)) a.table.fail("size", "every edge must be positive");
-    if (std::lround(size_[k] / l0) < 1)
-      a.table.fail("size", fmt::format("extent {:.4g} m is smaller than one particle spacing ({:.4g} m)", size_[k], l0));
+    // A floe needs a shell around inner particles in every direction: 3 particles across.
+    if (const long across = std::lround(size_[k] / l0); across < 3)
+      a.table.fail("size", fmt::format("{:.4g} m along {} is {} particle(s) across at l0 = {} m; a floe needs at least 3 "
+                                       "(a wall shell around inner particles): a larger size or a smaller spacing",
+                                       size_[k], "xyz"[k], across, l0));
   }
 }
 

@@ -227,7 +227,7 @@ TEST_CASE("SceneErrors.dem_materials_substep_and_thin_floes") {
     CHECK(r.exit_code == 0);
   }
   expect_input_error("thin_floe.toml", replaced_in(kDem, "size = [0.03, 0.03, 0.015]", "size = [0.03, 0.03, 0.01]"),
-                     "floe 'F' is only 2 particle(s) across along z");
+                     "size: 0.01 m along z is 2 particle(s) across at l0 = 0.005 m; a floe needs at least 3");
   expect_input_error("floes_overlap_dem.toml",
                      kDem + "[[floe]]\nlabel = \"G\"\nsize = [0.03, 0.03, 0.015]\ncentre = [0.06, 0.05, 0.035]\n"
                             "density = 868.0\nmaterial = \"pp\"\n",
@@ -242,7 +242,7 @@ TEST_CASE("SceneErrors.set_indexes_an_array_of_tables") {
   const auto thin = run_floe("check " + scene + " --set floe.0.size=[0.0725,0.0725,0.005]");
   CAPTURE(thin.output);
   CHECK(thin.exit_code == 2);
-  CHECK(thin.output.find("[floe[0]] size: floe 'floe' is only 1 particle(s) across") != std::string::npos);
+  CHECK(thin.output.find("[floe[0]] size: 0.005 m along z is 1 particle(s) across") != std::string::npos);
   const auto ok = run_floe("check " + scene + " --set floe.0.density=990");
   CHECK(ok.exit_code == 0);
   const auto past = run_floe("check " + scene + " --set floe.1.density=990");

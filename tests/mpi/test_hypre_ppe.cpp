@@ -47,7 +47,7 @@ TEST_CASE("HyprePpe.distributed_solve_of_the_hydrostatic_tank_matches_the_single
     diag.push_back(sys.diag[ur]), b.push_back(sys.rhs[ur]), x.push_back(0.0);
   }
   constexpr double kTolerance = 1e-10;
-  const auto result = systems::mps::hypre_pcg_solve(MPI_COMM_WORLD, first, m, row_start, cols, vals, diag, b, x,
+  const auto result = systems::common::hypre_pcg_solve(MPI_COMM_WORLD, first, m, row_start, cols, vals, diag, b, x,
                                                     kTolerance, 500);
   CHECK(result.relative_residual <= kTolerance);
   CHECK(result.iterations > 0);

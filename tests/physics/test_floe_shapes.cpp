@@ -87,7 +87,7 @@ TEST_CASE("FloeShapes.cylinder_caps_are_flat_faces_and_the_rim_normals_point_out
   const double l0 = sim->scene().info.spacing;
   std::vector<engine::Vec3> normal(pos.size()), area(pos.size());
   std::vector<std::uint8_t> face(pos.size());
-  systems::dem::compute_wall_normals(bodies, pos, off, kind, l0, 3, normal, face, area);
+  systems::common::compute_wall_normals(bodies, pos, off, kind, l0, 3, normal, face, area);
   const auto& disc = bodies.bodies.back();
   double zmax = -1e300;
   for (auto i : disc.particles) zmax = std::max(zmax, off[static_cast<std::size_t>(i)].z());
@@ -200,6 +200,9 @@ TEST_CASE("FloeShapes.bad_cylinder_keys_are_refused_with_the_key_and_what_is_acc
   refused("radius = 0.0375", "radius = -0.01", "radius");
   refused("height = 0.0195", "height = 0.01", "height: 0.01 m is 2 particle layer(s) at l0 = 0.005 m; a floe needs at least 3");
   refused("radius = 0.0375", "size = [0.02, 0.02, 0.02]", "radius");  // a cylinder has no size: radius is missing
+  // An array told to fit a reservoir shortens its floes by whole particles: a disc cannot be.
+  refused("[[floe]]\nlabel = \"disc\"", "[[floe_array]]\nrows = 1\ncolumns = 2\ngap = 0.005\nfit_x = [0.0, 0.1]",
+          "fit_x: shape \"cylinder\" cannot be shortened along x to fit");
   // In 2D (a section of the tank) a vertical cylinder's section is a rectangle.
   const auto r = floe_test::run_floe("check " + floe_test::write_temp("cylinder_2d.toml", R"(dimension = 2
 spacing = 0.005

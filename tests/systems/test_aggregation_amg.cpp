@@ -8,8 +8,8 @@
 #include <cmath>
 #include <numeric>
 
-using systems::mps::AggregationAmg;
-using systems::mps::Index;
+using systems::common::AggregationAmg;
+using systems::common::Index;
 
 namespace {
 struct Poisson {

@@ -13,7 +13,7 @@
 #include <cmath>
 
 using namespace engine;
-using systems::mps::Kernel;
+using systems::common::Kernel;
 
 namespace {
 
@@ -263,7 +263,7 @@ TEST_CASE("PressureGradient.corrected_gradient_is_exact_on_linear_fields_and_zer
     for (const auto& r : c.pos) linear.push_back(5.0 + b.dot(r)), constant.push_back(7.0);
     const IndexRange all{0, static_cast<Index>(c.pos.size())}, none{0, 0};
     const std::size_t centre = c.pos.size() / 2;
-    const Vec3 g = systems::mps::PressureGradient::gradient(centre, c.pos, linear, c.inter, all, none, dim, k.n0, l0, false);
+    const Vec3 g = systems::mps::CorrectedPressureGradient::gradient(centre, c.pos, linear, c.inter, all, none, dim, k.n0, l0, false);
     CHECK((g - b).norm() < 1e-9 * b.norm());
     // The uncorrected MPS gradient is not exact on this irregular cloud: the test can tell.
     Vec3 plain = Vec3::Zero();
@@ -275,7 +275,7 @@ TEST_CASE("PressureGradient.corrected_gradient_is_exact_on_linear_fields_and_zer
     CHECK((plain - b).norm() > 1e-3 * b.norm());
     // Gradient of a constant is zero, with and without the minimum-pressure stabiliser.
     for (bool stabilise : {false, true}) {
-      const Vec3 z = systems::mps::PressureGradient::gradient(centre, c.pos, constant, c.inter, all, none, dim, k.n0, l0, stabilise);
+      const Vec3 z = systems::mps::CorrectedPressureGradient::gradient(centre, c.pos, constant, c.inter, all, none, dim, k.n0, l0, stabilise);
       CHECK(z.norm() < 1e-10);
     }
   }
@@ -305,12 +305,12 @@ TEST_CASE("PressureGradient.coincident_particles_give_a_finite_gradient_in_both_
     for (const auto& r : c.pos) linear.push_back(5.0 + b.dot(r));
     const IndexRange all{0, static_cast<Index>(c.pos.size())}, none{0, 0};
     for (bool stabilise : {false, true}) {
-      const Vec3 g = systems::mps::PressureGradient::gradient(centre, c.pos, linear, c.inter, all, none, dim, k.n0, l0, stabilise);
+      const Vec3 g = systems::mps::CorrectedPressureGradient::gradient(centre, c.pos, linear, c.inter, all, none, dim, k.n0, l0, stabilise);
       CAPTURE(stabilise);
       CHECK(g.allFinite());
       if (!stabilise) CHECK((g - b).norm() < 1e-9 * b.norm());
     }
-    const Vec3 pair = systems::mps::PressureGradient::conservative_pair(linear[centre], linear[j], true, c.pos[j] - c.pos[centre],
+    const Vec3 pair = systems::mps::CorrectedPressureGradient::conservative_pair(linear[centre], linear[j], true, c.pos[j] - c.pos[centre],
                                                                           c.inter.weight[first], l0);
     CHECK(pair.allFinite());
     CHECK(pair.norm() == 0.0);

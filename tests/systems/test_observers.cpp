@@ -273,7 +273,7 @@ TEST_CASE("Observers.volume_error_averages_the_bulk_particles_number_density_dev
   for (int i = 0; i < 6; ++i) water.push_back({Vec3((i + 0.5) * l0, 0.0, 0.005)});
   f.set_particles(water);
   f.add("observe/volume_error", "name = \"ve\"");
-  const double n0 = systems::mps::Kernel::on_lattice(2, l0, 2.1 * l0).n0;
+  const double n0 = systems::common::Kernel::on_lattice(2, l0, 2.1 * l0).n0;
   auto& nd = f.store().column<systems::NumberDensity>();
   auto& surface = f.store().column<systems::FreeSurface>();
   const std::vector<double> ratio{1.02, 0.98, 1.05, 1.0, 0.3, 0.5};  // n_i / n0
