@@ -7,7 +7,7 @@ add_library(floe_engine STATIC
   store/motion_history.cpp
   system/system.cpp
   parallel/communicator.cpp
-  system/registry.cpp
+  registry/registry.cpp
   graph/step_graph.cpp
   profile/profiler.cpp
   io/snapshot_writer.cpp
@@ -18,6 +18,7 @@ add_library(floe_engine STATIC
   io/output_manifest.cpp
   io/checkpoint.cpp
   io/summary_reader.cpp
+  io/summary_writer.cpp
   run/run_files.cpp
   run/simulation.cpp
   run/simulation_checkpoint.cpp

@@ -25,7 +25,7 @@ class JsonWriter {
   JsonWriter& close() {
     const Level l = levels_.back();
     levels_.pop_back();
-    if (!l.one_line && l.count > 0) out_ += "\n" + std::string(2 * levels_.size(), ' ');
+    if (!l.one_line && l.count > 0) out_ += '\n', out_.append(2 * levels_.size(), ' ');  // as in next()
     out_ += l.bracket == '{' ? '}' : ']';
     return *this;
   }
@@ -79,7 +79,7 @@ class JsonWriter {
     if (l.one_line) {
       if (l.count > 1) out_ += " ";
     } else {
-      out_ += "\n" + std::string(2 * levels_.size(), ' ');
+      out_ += '\n', out_.append(2 * levels_.size(), ' ');  // not "\n" + std::string(...): g++ 12's -Wrestrict misfires there
     }
     return *this;
   }

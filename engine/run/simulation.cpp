@@ -3,12 +3,11 @@
 #include "engine/run/simulation.hpp"
 
 #include "engine/io/body_writer.hpp"
-#include "engine/core/provenance.hpp"
 #include "engine/core/threads.hpp"
 #include "engine/io/checkpoint.hpp"
 #include "engine/io/output_manifest.hpp"
-#include "engine/io/json_writer.hpp"
 #include "engine/io/output_folder.hpp"
+#include "engine/io/summary_writer.hpp"
 #include "engine/io/write_check.hpp"
 #include "engine/run/run_files.hpp"
 #include "engine/store/core_components.hpp"
@@ -429,84 +428,41 @@ void Simulation::print_progress(const Clock& clock, double wall_s, double time0)
 void Simulation::write_summary(const std::string& path, const RunResult& r, double wall_s, double cpu_s,
                                const std::vector<double>& particles) const {
   const auto& clock = resources_.get<Clock>();
-  const auto& obs = resources_.get<Observables>();
-  const int threads = worker_threads();
-  JsonWriter j;
-  j.field("scene", desc_.info.name).field("file", desc_.info.file).field("dimension", desc_.info.dimension);
-  j.field("spacing_m", desc_.info.spacing).field("status", to_string(r.status));
-  if (r.resumed_from_step >= 0) j.field("resumed_from_step", r.resumed_from_step);
-  if (!r.error.empty()) j.field("error", r.error);
-  // What ran where: a timing or a result is compared with another only with these beside it.
-  static const MachineDescription machine = describe_machine();
-  j.field("floe_version", floe_version()).field("commit", build_commit());
-  j.object("machine", true)
-      .field("host", machine.host)
-      .field("cpu", machine.cpu)
-      .field("logical_cores", static_cast<long>(machine.logical_cores))
-      .field("memory_bytes", machine.memory_bytes)
-      .field("os", machine.os)
-      .close();
-  const int ranks = comm_->ranks();
+  SummaryRecord s;
+  s.scene = desc_.info.name, s.file = desc_.info.file, s.dimension = desc_.info.dimension;
+  s.spacing_m = desc_.info.spacing, s.status = to_string(r.status);
+  s.resumed_from_step = r.resumed_from_step, s.error = r.error;
   double total = 0.0;
-  j.object("particles", true);
   for (std::size_t k = 0; k < store_.kind_count(); ++k) {
-    j.field(store_.kind_name(k), static_cast<long>(particles[k]));
+    s.particles.emplace_back(store_.kind_name(k), static_cast<long>(particles[k]));
     total += particles[k];
   }
-  j.field("total", static_cast<long>(total)).close();
   // Rates count the steps this process computed (a resumed run's earlier steps took other time).
+  // Processes of the run, each with `threads` threads; the rates count all their cores. CPU
+  // utilisation and peak memory are rank 0's.
   const double psteps = total * static_cast<double>(clock.step - first_step_);
-  j.field("steps", clock.step).field("simulated_time_s", clock.time).field("wall_time_s", wall_s).field("threads", threads);
-  // Processes of the run, each with `threads` threads; the rates below count all their cores.
-  // CPU utilisation and peak memory are rank 0's.
-  j.field("ranks", ranks);
-  j.field("particle_steps_per_s", psteps / std::max(wall_s, 1e-12));
-  j.field("core_us_per_particle_step", psteps > 0 ? 1e6 * wall_s * threads * ranks / psteps : 0.0);
-  j.field("cpu_utilisation", cpu_s / std::max(wall_s * threads, 1e-12));
-  {
-    // Peak resident memory of the process so far (Linux reports ru_maxrss in KiB).
-    rusage usage{};
-    const long kib = getrusage(RUSAGE_SELF, &usage) == 0 ? usage.ru_maxrss : 0;
-    j.field("peak_rss_bytes", 1024L * kib);
-    j.field("peak_rss_bytes_per_particle",
-            store_.size() ? 1024.0 * static_cast<double>(kib) / static_cast<double>(store_.size()) : 0.0);
-  }
-  j.field("tasks_per_s", static_cast<double>(profiler_.tasks()) / std::max(wall_s, 1e-12));
-  j.object("graph", true)
-      .field("nodes", step_graph_->nodes().size())
-      .field("edges", step_graph_->edges().size())
-      .field("critical_path", step_graph_->critical_path_length())
-      .close();
+  s.steps = clock.step, s.simulated_time_s = clock.time, s.wall_time_s = wall_s;
+  s.threads = worker_threads(), s.ranks = comm_->ranks();
+  s.particle_steps_per_s = psteps / std::max(wall_s, 1e-12);
+  s.core_us_per_particle_step = psteps > 0 ? 1e6 * wall_s * s.threads * s.ranks / psteps : 0.0;
+  s.cpu_utilisation = cpu_s / std::max(wall_s * s.threads, 1e-12);
+  rusage usage{};  // peak resident memory of the process so far (Linux: ru_maxrss in KiB)
+  const long kib = getrusage(RUSAGE_SELF, &usage) == 0 ? usage.ru_maxrss : 0;
+  s.peak_rss_bytes = 1024L * kib;
+  s.peak_rss_bytes_per_particle = store_.size() ? 1024.0 * static_cast<double>(kib) / static_cast<double>(store_.size()) : 0.0;
+  s.tasks_per_s = static_cast<double>(profiler_.tasks()) / std::max(wall_s, 1e-12);
+  s.graph_nodes = step_graph_->nodes().size(), s.graph_edges = step_graph_->edges().size();
+  s.graph_critical_path = step_graph_->critical_path_length();
   // Per system, the time its reductions and messages took (rank 0's: waiting for the slowest
   // rank shows up here, not in the other systems' times).
   std::map<std::string, double> comm_wait;
   for (std::size_t i = 0; i < contexts_.size(); ++i) comm_wait[labels_[i]] += contexts_[i]->communication_wait_s();
-  j.array("systems");
   for (const auto& st : profiler_.stats())
-    j.element_object()
-        .field("name", st.name)
-        .field("calls", st.calls)
-        .field("total_s", st.total_s)
-        .field("mean_s", st.calls ? st.total_s / static_cast<double>(st.calls) : 0.0)
-        .field("share", profiler_.step_seconds() > 0 ? st.total_s / profiler_.step_seconds() : 0.0)
-        .field("comm_wait_s", comm_wait.count(st.name) ? comm_wait.at(st.name) : 0.0)
-        .close();
-  j.close();
-  j.object("observables");
-  for (const auto& [name, value] : obs.values) j.field(name, value);
-  j.close();
-  const std::string s = j.finish();
-  // Written beside it and renamed: summary.json is whole or absent, never a 0-byte file.
-  const std::string tmp = path + ".tmp";
-  record_output(path), record_output(tmp);
-  errno = 0;
-  std::FILE* f = std::fopen(tmp.c_str(), "w");
-  check_write(f != nullptr, tmp, "opening for writing");
-  const bool written = std::fwrite(s.data(), 1, s.size(), f) == s.size();
-  const bool closed = std::fclose(f) == 0;
-  if (!written || !closed) std::remove(tmp.c_str());
-  check_write(written && closed, path, "writing");
-  check_write(std::rename(tmp.c_str(), path.c_str()) == 0, path, "replacing");
+    s.systems.push_back({st.name, st.calls, st.total_s,
+                         profiler_.step_seconds() > 0 ? st.total_s / profiler_.step_seconds() : 0.0,
+                         comm_wait.count(st.name) ? comm_wait.at(st.name) : 0.0});
+  s.observables = resources_.get<Observables>().values;
+  write_run_summary(path, s);
 }
 
 std::string Simulation::describe() const {

@@ -11,7 +11,7 @@
 #include "engine/profile/profiler.hpp"
 #include "engine/scene/scene.hpp"
 #include "engine/store/state.hpp"
-#include "engine/system/registry.hpp"
+#include "engine/registry/registry.hpp"
 
 #include <atomic>
 #include <functional>

@@ -2,7 +2,7 @@
 #include "engine/scene/scene.hpp"
 
 #include "engine/store/core_components.hpp"
-#include "engine/system/registry.hpp"
+#include "engine/registry/registry.hpp"
 
 #include <fmt/format.h>
 

@@ -8,6 +8,7 @@
 #include "engine/core/error.hpp"
 #include "engine/core/types.hpp"
 #include "engine/parallel/communicator.hpp"
+#include "engine/scene/scene_info.hpp"
 #include "engine/store/component.hpp"
 #include "engine/store/particle_store.hpp"
 #include "engine/store/resources.hpp"
@@ -93,17 +94,6 @@ class AccessList {
     items_.push_back({std::move(name), write, resource, optional, make, make_resource});
   }
   std::vector<Access> items_;
-};
-
-/// What every system may know about the scene (read-only, fixed for the run).
-struct SceneInfo {
-  std::string name, file;
-  int dimension = 3;
-  double spacing = 0.0;  ///< l0 [m]
-  Vec3 domain_min = Vec3::Zero(), domain_max = Vec3::Zero();
-  Vec3 gravity = Vec3::Zero();  ///< [m/s^2]
-  /// Processes the run's particles are decomposed over (1: one process holds them all).
-  int ranks = 1;
 };
 
 /// A system that communicates declares the ordering token only where there is anyone to talk

@@ -7,7 +7,7 @@
 /// l0, as the paper's text says ("fully compact support with an initial cubic arrangement").
 /// Using the lattice lambda (not a per-particle lambda_i) keeps the PPE matrix symmetric, so it
 /// can be solved with conjugate gradients; see docs/method.md.
-#include "engine/system/registry.hpp"
+#include "engine/registry/registry.hpp"
 
 #include <cmath>
 

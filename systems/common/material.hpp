@@ -11,7 +11,7 @@
 /// Every floe names its material; so must every tank and solid box of a scene with floes.
 #include "engine/scene/scene.hpp"
 #include "engine/store/body_store.hpp"
-#include "engine/system/registry.hpp"
+#include "engine/registry/registry.hpp"
 
 #include <cmath>
 #include <string>

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 #include "engine/store/body_store.hpp"
-#include "engine/system/registry.hpp"
+#include "engine/registry/registry.hpp"
 
 #include <vector>
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 #include "engine/graph/step_graph.hpp"
-#include "engine/system/registry.hpp"
+#include "engine/registry/registry.hpp"
 
 #include <memory>
 #include <vector>

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-#include "engine/system/registry.hpp"
+#include "engine/registry/registry.hpp"
 #include "systems/components/mps.hpp"
 #include "systems/common/kernel.hpp"
 

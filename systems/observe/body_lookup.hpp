@@ -2,7 +2,7 @@
 #pragma once
 /// @file Finding a free body (a floe) of the scene by its label, for the body observables.
 #include "engine/scene/scene.hpp"
-#include "engine/system/registry.hpp"
+#include "engine/registry/registry.hpp"
 #include "systems/scene/floe.hpp"
 
 #include <fmt/format.h>

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-#include "engine/system/registry.hpp"
+#include "engine/registry/registry.hpp"
 
 namespace systems::observe {
 

@@ -18,7 +18,7 @@
 ///  - refresh_corrected  (position, velocity)  after mps/correction
 #include "engine/parallel/decomposition.hpp"
 #include "engine/store/core_components.hpp"
-#include "engine/system/registry.hpp"
+#include "engine/registry/registry.hpp"
 #include "systems/components/mps.hpp"
 
 #include <array>

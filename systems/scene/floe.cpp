@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "systems/scene/floe.hpp"
 
-#include "engine/system/registry.hpp"
+#include "engine/registry/registry.hpp"
 #include "systems/scene/fluid_block.hpp"
 #include "systems/scene/lattice.hpp"
 #include "systems/common/kernel.hpp"

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 /// @file The registry of every built-in system, made once per fuzz process.
-#include "engine/system/registry.hpp"
+#include "engine/registry/registry.hpp"
 #include "systems/register_builtin.hpp"
 
 namespace floe_fuzz {

@@ -5,7 +5,7 @@
 #include "engine/scene/primitive.hpp"
 #include "engine/scene/scene.hpp"
 #include "engine/store/core_components.hpp"
-#include "engine/system/registry.hpp"
+#include "engine/registry/registry.hpp"
 #include "systems/components/particle_kind.hpp"
 #include "systems/register_builtin.hpp"
 #include "systems/scene/floe.hpp"

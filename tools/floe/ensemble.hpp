@@ -14,7 +14,7 @@
 /// built; a refusal is an input error (exit 2) naming the entry. Running the same command again
 /// keeps the members that finished with the same values, resumes those that were stopped from
 /// their checkpoints, and runs the others.
-#include "engine/system/registry.hpp"
+#include "engine/registry/registry.hpp"
 
 #include <cstdint>
 #include <optional>

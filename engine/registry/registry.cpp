@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "engine/system/registry.hpp"
+#include "engine/registry/registry.hpp"
 
 #include <fmt/ranges.h>
 
