@@ -205,7 +205,7 @@ TEST_CASE("CarelessUser.D13_D14_empty_and_blank_values_are_refused") {
       {"check " + scene + " --set 'systems=[]'", "systems: is an empty array"},
       {"check " + scene + " --set 'name=\"\"'", "name: must not be empty or blank"},
       {"check " + scene + " --set 'observable.0.name=\" \"'", "must not be empty or blank"},
-      {"check " + kSrc + "/scenes/paper_case1_3d.toml --set spacing=0.02 --set 'floe_array.0.fit_x=[]'", "fit_x"},
+      {"check " + kSrc + "/scenes/paper_case1_3d.toml --set spacing=0.006 --set 'floe_array.0.fit_x=[]'", "fit_x"},
       {"run " + scene + " --trace '' --out /tmp/never", "--trace '': an empty path"},
       {"resume /tmp --checkpoint ''", "--checkpoint '': an empty path"},
   };
