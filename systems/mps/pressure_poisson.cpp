@@ -193,13 +193,15 @@ int PressurePoisson::solve(engine::StepContext& ctx) {
           return acc;
         },
         [](Pair a, Pair b) { return Pair{a.rz + b.rz, a.rr + b.rr}; });
+    rnorm = std::sqrt(red.rr);
+    ++it;
+    // Converged: x is final, and the V-cycle that would precondition the next direction is not
+    // needed (it was applied before this test and thrown away, one cycle of every solve).
+    if (rnorm <= target) break;
     double rz_new = red.rz;
     if (amg) rz_new = amg_.apply(r_, z_);
     const double beta = rz_new / rz;
     rz = rz_new;
-    rnorm = std::sqrt(red.rr);
-    ++it;
-    if (rnorm <= target) break;
     common::parallel_range(0, m, [&](Index u) {
       const auto s = as_size(u);
       p_[s] = z_[s] + beta * p_[s];
