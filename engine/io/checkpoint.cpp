@@ -2,7 +2,7 @@
 #include "engine/io/checkpoint.hpp"
 
 #include "engine/core/types.hpp"
-#include "engine/io/fnv1a.hpp"
+#include "engine/io/word_digest.hpp"
 #include "engine/io/output_manifest.hpp"
 #include "engine/io/write_check.hpp"
 
@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <vector>
@@ -32,7 +33,7 @@ const char* floe_version() { return FLOE_VERSION; }
 namespace {
 
 std::uint64_t checksum(const StateArchive& a) {
-  Fnv1a h;
+  WordDigest h;
   auto mix = [&](const unsigned char* p, std::size_t n) { h.add(p, n); };
   a.for_each([&](const std::string& key, const unsigned char* data, std::size_t size) {
     mix(reinterpret_cast<const unsigned char*>(key.data()), key.size());
@@ -40,7 +41,7 @@ std::uint64_t checksum(const StateArchive& a) {
     mix(reinterpret_cast<const unsigned char*>(&n), sizeof(n));
     mix(data, size);
   });
-  return h.value;
+  return h.value();
 }
 
 /// The header floe writes in the HDF5 user block (the first kHeaderBytes of the file, which
@@ -49,7 +50,7 @@ constexpr std::size_t kHeaderBytes = 512;
 constexpr const char* kMagic = "floe checkpoint\n";
 
 std::string header_text(std::size_t file_bytes, std::uint64_t digest) {
-  return fmt::format("{}format {}\nfloe_version {}\nbytes {}\nfnv1a {:016x}\n", kMagic, kCheckpointFormat, floe_version(),
+  return fmt::format("{}format {}\nfloe_version {}\nbytes {}\ndigest {:016x}\n", kMagic, kCheckpointFormat, floe_version(),
                      file_bytes, digest);
 }
 
@@ -88,7 +89,7 @@ Header parse_header(const std::string& path, const char* text, std::size_t size)
       if (key == "format") h.format = std::stoi(value);
       else if (key == "floe_version") h.version = printable(value);
       else if (key == "bytes") h.bytes = std::stoull(value);
-      else if (key == "fnv1a") h.digest = std::stoull(value, nullptr, 16);
+      else if (key == "digest") h.digest = std::stoull(value, nullptr, 16);
     } catch (const std::exception&) {
       throw CheckpointError(fmt::format("{}: damaged header (line '{}')", path, printable(line)));
     }
@@ -133,6 +134,50 @@ void sync_path(const std::string& path, bool directory) {
   check_write(ok, path, "syncing to disk");
 }
 
+/// The memory of HDF5's core driver, owned by floe (H5Pset_file_image_callbacks): HDF5 grows it
+/// as the file grows and gives it up at H5Fclose, so the closed file's bytes are written from
+/// where HDF5 built them. H5Fget_file_image, used before, copied them, and the copy and the
+/// driver's memory were both alive: two copies of the state, ~500 bytes a particle of the run's
+/// peak in the 3D paper case. The driver's memory starts with the user block (floe's header
+/// goes there) and holds the file's bytes up to its end; past the end is the driver's slack.
+struct CoreImage {
+  void* memory = nullptr;
+  std::size_t capacity = 0;
+  bool released = false;  ///< HDF5 closed the file and let go of `memory`
+  CoreImage() = default;
+  CoreImage(const CoreImage&) = delete;
+  CoreImage& operator=(const CoreImage&) = delete;
+  ~CoreImage() { std::free(memory); }
+  unsigned char* bytes() const { return static_cast<unsigned char*>(memory); }
+
+  static void* on_malloc(std::size_t size, H5FD_file_image_op_t op, void* self) {
+    void* p = std::malloc(size);
+    if (op == H5FD_FILE_IMAGE_OP_FILE_OPEN) static_cast<CoreImage*>(self)->own(p, size);
+    return p;
+  }
+  static void* on_memcpy(void* dest, const void* src, std::size_t size, H5FD_file_image_op_t, void*) {
+    return std::memcpy(dest, src, size);
+  }
+  static void* on_realloc(void* ptr, std::size_t size, H5FD_file_image_op_t op, void* self) {
+    auto* image = static_cast<CoreImage*>(self);
+    void* p = std::realloc(ptr, size);
+    if (p && (op == H5FD_FILE_IMAGE_OP_FILE_RESIZE || ptr == image->memory)) image->own(p, size);
+    return p;
+  }
+  static herr_t on_free(void* ptr, H5FD_file_image_op_t op, void* self) {
+    auto* image = static_cast<CoreImage*>(self);
+    if (ptr && ptr == image->memory && op == H5FD_FILE_IMAGE_OP_FILE_CLOSE) image->released = true;  // kept: ours now
+    else if (ptr != image->memory) std::free(ptr);
+    return 0;
+  }
+  static void* same(void* self) { return self; }
+  static herr_t nothing(void*) { return 0; }
+  void own(void* p, std::size_t size) { memory = p, capacity = size; }
+  H5FD_file_image_callbacks_t callbacks() {
+    return {&on_malloc, &on_memcpy, &on_realloc, &on_free, &same, &nothing, this};
+  }
+};
+
 /// checkpoint.h5 -> checkpoint.prev.h5, checkpoint.rank001.h5 -> checkpoint.rank001.prev.h5.
 std::string previous_name(const std::string& name) {
   const std::string ext = ".h5";
@@ -166,9 +211,12 @@ void stage_checkpoint(const std::string& dir, const StateArchive& archive, const
   probe_writable(tmp);
   // The HDF5 file is built in memory (the core driver, no backing store) and written by floe:
   // a full disk fails floe's own write, never HDF5's, which left the file open and crashed at
-  // exit. The user block holds floe's header: format, version, length and FNV-1a digest.
+  // exit. The user block holds floe's header: format, version, length and digest.
+  CoreImage image;
   const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
   H5Pset_fapl_core(fapl, 1 << 22, 0);
+  const H5FD_file_image_callbacks_t callbacks = image.callbacks();
+  H5Pset_file_image_callbacks(fapl, const_cast<H5FD_file_image_callbacks_t*>(&callbacks));
   const hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
   H5Pset_userblock(fcpl, kHeaderBytes);
   const std::string image_name = fmt::format("{}.in-memory.{}", tmp, ::getpid());
@@ -197,27 +245,26 @@ void stage_checkpoint(const std::string& dir, const StateArchive& archive, const
     std::remove(tmp.c_str());
     throw;
   }
-  std::vector<unsigned char> image;
+  // The file's length (its end, less the user block) before it is closed; the close writes the
+  // final superblock into the driver's memory and hands that memory to `image`.
   const bool flushed = H5Fflush(file, H5F_SCOPE_GLOBAL) >= 0;
   const ssize_t size = flushed ? H5Fget_file_image(file, nullptr, 0) : -1;
-  if (size > 0) {  // the header's room first, then the image (it starts at HDF5's base address)
-    image.resize(kHeaderBytes + static_cast<std::size_t>(size));
-    if (H5Fget_file_image(file, image.data() + kHeaderBytes, static_cast<std::size_t>(size)) != size) image.clear();
-  }
-  H5Fclose(file);
-  if (image.empty()) {
+  const bool closed = H5Fclose(file) >= 0;
+  const std::size_t length = kHeaderBytes + static_cast<std::size_t>(std::max<ssize_t>(size, 0));
+  if (size <= 0 || !closed || !image.released || length > image.capacity) {
     std::remove(tmp.c_str());
     check_hdf5(-1, tmp, "building the checkpoint in memory");
   }
-  Fnv1a digest;
-  digest.add(image.data() + kHeaderBytes, image.size() - kHeaderBytes);
-  const std::string header = header_text(image.size(), digest.value);
-  std::copy(header.begin(), header.end(), image.begin());  // the rest of the 512 bytes stays 0
+  WordDigest digest;
+  digest.add(image.bytes() + kHeaderBytes, length - kHeaderBytes);
+  const std::string header = header_text(length, digest.value());
+  std::memset(image.bytes(), 0, kHeaderBytes);  // the rest of the 512 bytes is 0
+  std::memcpy(image.bytes(), header.data(), header.size());
   errno = 0;
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
   bool ok = fd >= 0;
-  for (std::size_t at = 0; ok && at < image.size();) {
-    const ssize_t n = ::write(fd, image.data() + at, image.size() - at);
+  for (std::size_t at = 0; ok && at < length;) {
+    const ssize_t n = ::write(fd, image.bytes() + at, length - at);
     if (n < 0 && errno == EINTR) continue;
     ok = n > 0;
     if (ok) at += static_cast<std::size_t>(n);
@@ -280,14 +327,14 @@ void verify_checkpoint_file(const std::string& path) {
                                       "resumes only in the version that wrote it",
                                       path, h.version, h.format, floe_version(), kCheckpointFormat));
   }
-  Fnv1a digest;
+  WordDigest digest;
   std::size_t total = got;
   for (std::size_t n; (n = std::fread(buffer.data(), 1, buffer.size(), f)) > 0;) digest.add(buffer.data(), n), total += n;
   std::fclose(f);
   if (total != h.bytes)
     throw CheckpointError(fmt::format("{}: damaged: {} bytes where its header says {} ({})", path, total, h.bytes,
                                       total < h.bytes ? "truncated" : "something was appended"));
-  if (digest.value != h.digest)
+  if (digest.value() != h.digest)
     throw CheckpointError(fmt::format("{}: damaged: its contents do not match the digest in its header", path));
 }
 

@@ -4,10 +4,10 @@
 ///
 /// DIR/checkpoint.h5 holds one uint8 dataset per archive entry, named by its key
 /// ("columns/position", "resources/bodies/com", ...), the list of keys (`keys`), and on the
-/// root group the attributes `format`, `floe_version` and `checksum` (FNV-1a over every key and
-/// byte). Its first 512 bytes (HDF5's user block, which HDF5 skips: h5py opens the file as it
+/// root group the attributes `format`, `floe_version` and `checksum` (engine/io/word_digest.hpp
+/// over every key and byte). Its first 512 bytes (HDF5's user block, which HDF5 skips: h5py opens the file as it
 /// is) hold floe's header, printable lines "floe checkpoint", "format", "floe_version",
-/// "bytes" and "fnv1a" (the digest of everything after the header): a resume proves the file
+/// "bytes" and "digest" (WordDigest of everything after the header): a resume proves the file
 /// whole with it before HDF5 reads it. The file is built in memory and written by floe (a full
 /// disk fails floe's checked write, not HDF5's). It is written beside its place (checkpoint.h5.tmp), synced to disk, and renamed over
 /// it; the one before is kept as checkpoint.prev.h5. A kill at any moment leaves at least one
@@ -25,7 +25,8 @@
 
 namespace engine {
 
-inline constexpr int kCheckpointFormat = 2;
+/// 3: the digests are WordDigest (format 2 had byte-wise FNV-1a, ~20x slower on a 2 mm state).
+inline constexpr int kCheckpointFormat = 3;
 const char* floe_version();
 
 /// The file names of rank `rank`'s checkpoint in a run on `ranks` ranks: checkpoint.h5 and

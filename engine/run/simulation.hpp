@@ -95,7 +95,9 @@ class Simulation {
   /// the archive before the next step.
   StateArchive capture() const;
   /// Puts a captured state back (after setup); throws CheckpointError naming what differs.
-  void restore(const StateArchive& archive);
+  /// Consumes the archive: its entries move into the run (the columns into the store), so a
+  /// resume holds one copy of the state, not two.
+  void restore(StateArchive& archive);
 
   /// Runs to end_time. A NumericalError is caught, recorded in the result and summary, a final
   /// snapshot is written, then it is rethrown.

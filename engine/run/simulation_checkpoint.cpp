@@ -95,7 +95,7 @@ void Simulation::take_checkpoint(const std::string& dir, const RunFiles& files, 
   agree(attempt([&] { commit_checkpoint(dir, mine, !failed); }));
 }
 
-void Simulation::restore(const StateArchive& archive) {
+void Simulation::restore(StateArchive& archive) {
   setup_once();  // what setup() makes from the scene first; the checkpoint's state then replaces it
   std::vector<Index> counts;
   const StateSection layout(archive, "layout/");
@@ -124,14 +124,23 @@ void Simulation::restore(const StateArchive& archive) {
       throw CheckpointError(fmt::format("its column '{}' has {} bytes, not {} (damaged)", name, bytes.size(),
                                         col->length() * col->value_size()));
     if (!bytes.empty()) std::memcpy(col->mutable_data(), bytes.data(), bytes.size());
+    // The column is in the store now: its bytes go at once, so that a resume never holds the
+    // checkpoint's columns beside the store's (they were 250 bytes a particle of the resumed
+    // run's peak at 2 mm, kept through its first step).
+    std::vector<unsigned char>().swap(archive.entries.at("columns/" + name));
   }
   // A rank's own particles are not those the start gave it: each body's list follows them (on
   // one process the solids' ranges are never reordered, and the lists are the scene's).
   if (comm_->ranks() > 1 && store_.has<BodyId>()) resources_.get<BodyStore>().index_particles(store_.column<BodyId>());
-  auto shared = std::make_shared<StateArchive>(archive);
+  // What is read after this call (the resources' and systems' sections, the output files'
+  // places): everything but the columns, moved, not copied.
+  auto shared = std::make_shared<StateArchive>();
+  for (auto it = archive.entries.begin(); it != archive.entries.end();)
+    if (it->first.rfind("columns/", 0) == 0) it = archive.entries.erase(it);
+    else shared->entries.insert(archive.entries.extract(it++));
   resources_.restore(shared);
   for (std::size_t i = 0; i < systems_.size(); ++i) systems_[i]->load(StateSection(*shared, "systems/" + labels_[i] + "/"));
-  const StateSection diag(archive, "diagnostics/");
+  const StateSection diag(*shared, "diagnostics/");
   const auto names = diag.get_strings("names");
   std::vector<double> values;
   diag.get_vector("values", values);
@@ -292,8 +301,8 @@ std::unique_ptr<Simulation> Simulation::resume(const std::string& dir, const Sys
     sim.reset(new Simulation(cfg, text, meta.get_strings("overrides"), registry, load));
     if (!meta.has("run_id")) throw CheckpointError("it names no run (damaged)");
     sim->run_id_ = meta.get_string("run_id");
-    sim->restore(archive);
-    if (!StateSection(archive, "").has("output/next_output"))
+    sim->restore(archive);  // moves the archive's entries into the run (sim->resume_)
+    if (!StateSection(*sim->resume_, "").has("output/next_output"))
       throw CheckpointError("it holds no output state (damaged)");
   } catch (const CheckpointError& e) {
     if (comm.ranks() == 1) throw CheckpointError(fmt::format("{}: {}", file, e.what()));
@@ -303,7 +312,7 @@ std::unique_ptr<Simulation> Simulation::resume(const std::string& dir, const Sys
     failure = fmt::format("{}: its scene: {}", file, e.what());
   }
   if (comm.ranks() > 1) throw_if_any_rank_failed(comm, failure);
-  const int threads_then = StateSection(archive, "meta/").get<int>("threads");
+  const int threads_then = StateSection(*sim->resume_, "meta/").get<int>("threads");
   const int threads_now = worker_threads();
   if (threads_then != threads_now && comm.rank() == 0)
     engine::print_stderr("floe: note: {} was written by a run on {} threads; this one has {}: the sums are the same to "

@@ -4,6 +4,7 @@
 // declared columns and keys.
 #include "engine/core/error.hpp"
 #include "engine/io/snapshot_writer.hpp"
+#include "engine/io/word_digest.hpp"
 #include "engine/io/write_check.hpp"
 #include "tests/support/scene_runner.hpp"
 
@@ -180,4 +181,34 @@ TEST_CASE("Output.resume_drops_a_snapshot_a_kill_left_half_written_and_keeps_the
     }
   }
   engine::set_hdf5_error_printing(true);
+}
+
+TEST_CASE("Output.checkpoint_digest_sees_every_flipped_bit_and_not_how_the_bytes_were_split") {
+  // The checkpoint's digest must find a single flipped bit anywhere (a damaged file) and a lost
+  // tail, whatever the position: in a full 32-byte block, in the held tail, in the last word of
+  // a lane. And the CSV-style streaming use gives the same digest as one call.
+  std::vector<unsigned char> bytes(1000 + 13);
+  for (std::size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<unsigned char>((i * 2654435761u) >> 13);
+  auto digest = [](const std::vector<unsigned char>& b, std::size_t size) {
+    engine::WordDigest d;
+    d.add(b.data(), size);
+    return d.value();
+  };
+  const std::uint64_t whole = digest(bytes, bytes.size());
+  std::set<std::uint64_t> seen{whole};
+  for (std::size_t i = 0; i < bytes.size(); ++i)
+    for (int bit = 0; bit < 8; ++bit) {
+      auto flipped = bytes;
+      flipped[i] ^= static_cast<unsigned char>(1u << bit);
+      seen.insert(digest(flipped, flipped.size()));
+    }
+  CHECK(seen.size() == 1 + 8 * bytes.size());  // every flip gives its own digest
+  for (std::size_t cut = 1; cut <= 40; ++cut) CHECK(digest(bytes, bytes.size() - cut) != whole);
+  engine::WordDigest pieces;
+  for (std::size_t at = 0, n = 1; at < bytes.size(); n = n % 37 + 1) {
+    const std::size_t take = std::min(n, bytes.size() - at);
+    pieces.add(bytes.data() + at, take);
+    at += take;
+  }
+  CHECK(pieces.value() == whole);
 }
