@@ -37,19 +37,25 @@ void NumberDensitySum::run(engine::StepContext& ctx) {
     std::size_t out = inter.chunk_base(c);
     for (std::size_t si = c * kRows; si < std::min(n, (c + 1) * kRows); ++si) {
       inter.offsets[si] = out;
-      double sum = 0.0;
-      // Branch-free: the list holds the skin too, and once the flow has disordered the lattice
+      // Two phases. The list holds the skin too, and once the flow has disordered the lattice
       // whether an entry lies within r_e follows no pattern a branch predictor can learn (about
-      // 40 % do not). Every entry is weighed and written; the cursor advances only for those
-      // inside, and the others add w * 0 = 0 to the sum (no sum changes: the same digits).
+      // 40 % do not): the entries are packed first, branch-free (each is written, the cursor
+      // advances only for those inside, r^2 kept in the weight's slot), then only the packed
+      // ones are weighed (a root and a division each: ~40 % fewer). The same terms summed in
+      // the same order as before (when every entry was weighed, the far ones masked to
+      // w * 0 = 0): the same digits.
+      const Vec3 pi = pos[si];
       for (std::size_t k = nl.begin(si); k < nl.end(si); ++k) {
         const Index j = nl.index[k];
-        const double r2 = (pos[as_size(j)] - pos[si]).squaredNorm();
-        const bool inside = r2 < re2;
-        const double w = fluid_.kernel.weight_inside(std::sqrt(r2)) * static_cast<double>(inside);
+        const double r2 = (pos[as_size(j)] - pi).squaredNorm();
         inter.index[out] = j;
-        inter.weight[out] = w;
-        out += as_size(inside);
+        inter.weight[out] = r2;
+        out += as_size(r2 < re2);
+      }
+      double sum = 0.0;
+      for (std::size_t q = inter.offsets[si]; q < out; ++q) {
+        const double w = fluid_.kernel.weight_inside(std::sqrt(inter.weight[q]));
+        inter.weight[q] = w;
         sum += w;
       }
       inter.count[si] = static_cast<Index>(out - inter.offsets[si]);
