@@ -4,8 +4,10 @@
 #include "systems/common/parallel.hpp"
 
 #include <oneapi/tbb/enumerable_thread_specific.h>
+#include <oneapi/tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <limits>
 
 namespace systems::common {
@@ -107,47 +109,55 @@ void AggregationAmg::galerkin(Level& fine, Level& coarse) {
     start[0] = 0;
     for (std::size_t i = 0; i < count.size(); ++i) start[i + 1] = start[i] + as_size(count[i]);
   };
-  // AP.
-  count_.resize(as_size(nf));
-  parallel_range(0, nf, [&](Index i) {
-    auto& mark = markers.local();
-    const auto si = as_size(i);
-    const Index own = fine.aggregate[si];
-    mark[as_size(own)] = i;
-    Index c = 1;
-    for (std::size_t q = fine.row_start[si]; q < fine.row_start[si + 1]; ++q) {
-      const Index J = fine.aggregate[as_size(fine.cols[q])];
-      if (mark[as_size(J)] != i) mark[as_size(J)] = i, ++c;
-    }
-    count_[si] = c;
-  });
-  prefix(fine.ap_start, count_);
-  fine.ap_cols.resize(fine.ap_start.back());
-  fine.ap_vals.resize(fine.ap_start.back());
-  for (auto& m : markers) std::fill(m.begin(), m.end(), -1);
+  // AP, in one pass. Its rows come in fixed chunks of kApRows; chunk c owns entries
+  // [c capacity, (c + 1) capacity) and packs its rows from the start (row i holds at most its
+  // row of A plus the diagonal), so no count pass is needed to place them: the arrays are
+  // address space (engine/store/uninitialised.hpp), and only the entries written become memory.
+  // The room is kept between setups while the longest row fits, so its pages stay mapped.
+  constexpr Index kApRows = 512;
+  const Index chunks = (nf + kApRows - 1) / kApRows;
+  std::size_t longest = 0;
+  for (Index i = 0; i < nf; ++i)
+    longest = std::max(longest, fine.row_start[as_size(i) + 1] - fine.row_start[as_size(i)]);
+  const std::size_t need = as_size(kApRows) * (longest + 1);
+  if (need > fine.ap_chunk_capacity) fine.ap_chunk_capacity = need + need / 4;
+  const std::size_t capacity = fine.ap_chunk_capacity;
+  engine::reallocate_uninitialised(fine.ap_cols, as_size(chunks) * capacity);
+  engine::reallocate_uninitialised(fine.ap_vals, as_size(chunks) * capacity);
+  fine.ap_offset.resize(as_size(nf));
+  fine.ap_count.resize(as_size(nf));
   oneapi::tbb::enumerable_thread_specific<std::vector<double>> row_sums;  // one row of AP, in double
-  parallel_range(0, nf, [&](Index i) {
+  std::atomic<std::size_t> ap_total{0};
+  oneapi::tbb::parallel_for(Index{0}, chunks, [&](Index c) {
     auto& mark = markers.local();
     auto& slot = slots.local();
     auto& acc = row_sums.local();
-    const auto si = as_size(i);
-    const std::size_t first = fine.ap_start[si];
-    acc.assign(fine.ap_start[si + 1] - first, 0.0);
-    std::size_t out = 0;
-    const Index own = fine.aggregate[si];
-    mark[as_size(own)] = i, slot[as_size(own)] = out;
-    fine.ap_cols[first + out] = own, acc[out] = fine.diag[si], ++out;
-    for (std::size_t q = fine.row_start[si]; q < fine.row_start[si + 1]; ++q) {
-      const Index J = fine.aggregate[as_size(fine.cols[q])];
-      if (mark[as_size(J)] != i) {
-        mark[as_size(J)] = i, slot[as_size(J)] = out;
-        fine.ap_cols[first + out] = J, acc[out] = fine.vals[q], ++out;
-      } else {
-        acc[slot[as_size(J)]] += fine.vals[q];
+    if (acc.size() < longest + 1) acc.resize(longest + 1);
+    const std::size_t base = as_size(c) * capacity;
+    std::size_t first = base;
+    for (Index i = c * kApRows; i < std::min(nf, (c + 1) * kApRows); ++i) {
+      const auto si = as_size(i);
+      std::size_t out = 0;
+      const Index own = fine.aggregate[si];
+      mark[as_size(own)] = i, slot[as_size(own)] = out;
+      fine.ap_cols[first + out] = own, acc[out] = fine.diag[si], ++out;
+      for (std::size_t q = fine.row_start[si]; q < fine.row_start[si + 1]; ++q) {
+        const Index J = fine.aggregate[as_size(fine.cols[q])];
+        if (mark[as_size(J)] != i) {
+          mark[as_size(J)] = i, slot[as_size(J)] = out;
+          fine.ap_cols[first + out] = J, acc[out] = fine.vals[q], ++out;
+        } else {
+          acc[slot[as_size(J)]] += fine.vals[q];
+        }
       }
+      for (std::size_t q = 0; q < out; ++q) fine.ap_vals[first + q] = static_cast<float>(acc[q]);
+      fine.ap_offset[si] = first;
+      fine.ap_count[si] = static_cast<Index>(out);
+      first += out;
     }
-    for (std::size_t q = 0; q < out; ++q) fine.ap_vals[first + q] = static_cast<float>(acc[q]);
+    ap_total.fetch_add(first - base, std::memory_order_relaxed);
   });
+  fine.ap_total = ap_total.load();
   // A_c = P^T AP.
   for (auto& m : markers) std::fill(m.begin(), m.end(), -1);
   count_.resize(as_size(nc));
@@ -158,7 +168,7 @@ void AggregationAmg::galerkin(Level& fine, Level& coarse) {
     double d = 0.0;
     for (std::size_t m = fine.member_start[as_size(I)]; m < fine.member_start[as_size(I) + 1]; ++m) {
       const auto i = as_size(fine.members[m]);
-      for (std::size_t q = fine.ap_start[i]; q < fine.ap_start[i + 1]; ++q) {
+      for (std::size_t q = fine.ap_offset[i]; q < fine.ap_offset[i] + as_size(fine.ap_count[i]); ++q) {
         const Index J = fine.ap_cols[q];
         if (J == I) {
           d += fine.ap_vals[q];
@@ -182,7 +192,7 @@ void AggregationAmg::galerkin(Level& fine, Level& coarse) {
     std::size_t out = coarse.row_start_own[as_size(I)];
     for (std::size_t m = fine.member_start[as_size(I)]; m < fine.member_start[as_size(I) + 1]; ++m) {
       const auto i = as_size(fine.members[m]);
-      for (std::size_t q = fine.ap_start[i]; q < fine.ap_start[i + 1]; ++q) {
+      for (std::size_t q = fine.ap_offset[i]; q < fine.ap_offset[i] + as_size(fine.ap_count[i]); ++q) {
         const Index J = fine.ap_cols[q];
         if (J == I) continue;
         if (mark[as_size(J)] != I) {
@@ -254,7 +264,8 @@ double AggregationAmg::cycle(std::size_t k, std::span<const double> in, std::spa
   // symmetric) take the full residual.
   auto correct_and_smooth = [&](std::size_t i) {
     float t = 0.0f;
-    for (std::size_t q = l.ap_start[i]; q < l.ap_start[i + 1]; ++q) t += l.ap_vals[q] * c.x[as_size(l.ap_cols[q])];
+    for (std::size_t q = l.ap_offset[i]; q < l.ap_offset[i] + as_size(l.ap_count[i]); ++q)
+      t += l.ap_vals[q] * c.x[as_size(l.ap_cols[q])];
     const float r = l.r[i] - oc * t;
     l.r[i] = r;
     return l.x[i] + oc * c.x[as_size(l.aggregate[i])] + w * l.inv_diag[i] * r;

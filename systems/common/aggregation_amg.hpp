@@ -19,6 +19,7 @@
 /// solution in double and reach the same tolerance (mixed-precision AMG preconditioning as in
 /// e.g. Anzt et al. 2019; the iteration counts are in bench/README.md).
 #include "engine/core/types.hpp"
+#include "engine/store/uninitialised.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -51,6 +52,12 @@ class AggregationAmg {
   double apply(std::span<const double> r, std::span<double> z);
   int levels() const { return static_cast<int>(levels_.size()); }
   Index size(int level) const { return levels_[as_size(level)].n; }
+  /// Off-diagonal entries of level `level`'s matrix, and of its A P product (none on the
+  /// coarsest): what one V-cycle streams (bench/bench_flow.cpp's traffic model).
+  std::size_t entries(int level) const { return levels_[as_size(level)].cols.size(); }
+  std::size_t ap_entries(int level) const {
+    return as_size(level) + 1 < levels_.size() ? levels_[as_size(level)].ap_total : 0;
+  }
 
  private:
   struct Level {
@@ -68,9 +75,14 @@ class AggregationAmg {
     std::vector<std::array<std::int32_t, 3>> cell;  ///< integer cell coordinates of each row
     // A P (rows of this level, columns of the next): the post-smoothing residual after the
     // coarse correction is r - oc (AP) x_c, one pass over AP instead of one over A.
-    std::vector<std::size_t> ap_start;
-    std::vector<Index> ap_cols;
-    std::vector<float> ap_vals;
+    // Rows in chunks, each packed from its chunk's room (see galerkin()): row i is
+    // [ap_offset[i], ap_offset[i] + ap_count[i]).
+    std::vector<std::size_t> ap_offset;
+    std::vector<Index> ap_count;
+    engine::UninitialisedVector<Index> ap_cols;
+    engine::UninitialisedVector<float> ap_vals;
+    std::size_t ap_chunk_capacity = 0;  ///< entries of room per chunk
+    std::size_t ap_total = 0;           ///< entries held
     // Work vectors of the V-cycle.
     std::vector<float> b, x, r;
   };
