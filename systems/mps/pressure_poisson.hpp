@@ -47,6 +47,9 @@ class PressurePoisson final : public engine::SystemBase<PressurePoisson> {
     std::span<const double> vals, diag, rhs, solution;
   };
   AssembledSystem assembled_system() const { return {row_start_, cols_, vals_, diag_, b_, x_}; }
+  /// The AMG preconditioner the last run() set up (its level sizes, for the benchmarks).
+  const common::AggregationAmg& preconditioner() const { return amg_; }
+  int iterations() const { return iterations_; }
 
 
  private:
