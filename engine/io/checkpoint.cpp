@@ -166,8 +166,12 @@ struct CoreImage {
   }
   static herr_t on_free(void* ptr, H5FD_file_image_op_t op, void* self) {
     auto* image = static_cast<CoreImage*>(self);
-    if (ptr && ptr == image->memory && op == H5FD_FILE_IMAGE_OP_FILE_CLOSE) image->released = true;  // kept: ours now
-    else if (ptr != image->memory) std::free(ptr);
+    if (ptr && ptr == image->memory && op == H5FD_FILE_IMAGE_OP_FILE_CLOSE) {
+      image->released = true;  // kept: ours now
+      return 0;
+    }
+    if (ptr == image->memory) image->memory = nullptr, image->capacity = 0;  // given up another way
+    std::free(ptr);
     return 0;
   }
   static void* same(void* self) { return self; }
