@@ -24,6 +24,7 @@ namespace engine {
 class WordDigest {
  public:
   void add(const void* data, std::size_t size) {
+    if (size == 0) return;  // an empty entry may come as a null pointer, which memcpy must not see
     const auto* p = static_cast<const unsigned char*>(data);
     length_ += size;
     if (held_ > 0) {  // fill the block a previous call left open
