@@ -34,10 +34,16 @@ add_library(floe_systems STATIC
   observe/front_arrival.cpp
   observe/fluid_energy.cpp
   observe/surface_profile.cpp
+  observe/reflection.cpp
+  observe/floe_motion.cpp
   scene/fluid_block.cpp
   scene/tank.cpp
   scene/solid_box.cpp
   scene/floe.cpp
+  scene/wavemaker.cpp
+  scene/damping_zone.cpp
+  waves/wave_theory.cpp
+  waves/damping_zone.cpp
   shapes/cuboid.cpp
   shapes/cylinder.cpp
 )

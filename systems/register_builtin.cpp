@@ -35,10 +35,17 @@
 #include "systems/observe/surge_front.hpp"
 #include "systems/observe/volume_error.hpp"
 #include "systems/observe/water_level.hpp"
+#include "systems/observe/wave_height.hpp"
+#include "systems/observe/wave_period.hpp"
+#include "systems/observe/reflection.hpp"
+#include "systems/observe/floe_motion.hpp"
 #include "systems/scene/floe.hpp"
 #include "systems/scene/fluid_block.hpp"
 #include "systems/scene/solid_box.hpp"
 #include "systems/scene/tank.hpp"
+#include "systems/scene/wavemaker.hpp"
+#include "systems/scene/damping_zone.hpp"
+#include "systems/waves/damping_zone.hpp"
 #include "systems/shapes/cuboid.hpp"
 #include "systems/shapes/cylinder.hpp"
 
@@ -48,6 +55,7 @@ void register_builtin(engine::SystemRegistry& r) {
   r.add<mps::TimeStep>("CFL time step, Eq. 32");
   r.add<neighbour::CellList>("cell-linked neighbour list with Verlet skin, sorts fluid by cell");
   r.add<mps::Prediction>("viscosity + gravity prediction, Eqs. 5-7");
+  r.add<waves::DampingZone>("absorbing beach: fluid velocity relaxed to rest in a [[damping_zone]]");
   r.add<motion::Prescribed>("solids with a prescribed velocity (gate)");
   r.add<dem::RigidIntegrate>("Newton-Euler of free rigid bodies, Eqs. 3-4");
   r.add<dem::FrameStep>("outer time step of a scene without fluid");
@@ -75,6 +83,10 @@ void register_builtin(engine::SystemRegistry& r) {
   r.add<observe::FrontArrival>("time the surge front reaches a wall");
   r.add<observe::FluidEnergy>("mechanical energy of the water and its largest gain");
   r.add<observe::SurfaceProfile>("free-surface profile along x at given times (CSV)");
+  r.add<observe::WaveHeight>("mean zero-up-crossing wave height at a gauge over a window");
+  r.add<observe::WavePeriod>("mean zero-up-crossing wave period at a gauge over a window");
+  r.add<observe::Reflection>("reflection coefficient from two gauges (Goda & Suzuki 1976)");
+  r.add<observe::FloeMotion>("a floe's heave, surge, pitch amplitude or drift velocity in regular waves");
 
   // Body loads: a force and torque per body, summed by dem/rigid_integrate (bodies.csv fh.., fc..).
   r.add_body_load("hydro", "fh", "pressure force and torque of the fluid, Eqs. 30-31 (couple/pressure_force)");
@@ -85,10 +97,12 @@ void register_builtin(engine::SystemRegistry& r) {
 
   // Scene primitives: the geometry's arrays of tables, read in this order (a floe placed by its
   // waterline sits on the fluid blocks' lattice) and built solids first, the fluid last. Bodies
-  // are numbered in this order: tanks, solid boxes, floes.
+  // are numbered in this order: tanks, solid boxes, wavemakers, floes.
   r.add_primitive<scene::FluidBlocks>("[[fluid_block]]: a box of fluid particles");
   r.add_primitive<scene::Tanks>("[[tank]]: wall and dummy layers around an interior");
   r.add_primitive<scene::SolidBoxes>("[[solid_box]]: a fixed or moving solid box (obstacle, gate)");
+  r.add_primitive<scene::Wavemakers>("[[wavemaker]]: a piston paddle making regular waves of a height and period");
+  r.add_primitive<scene::DampingZones>("[[damping_zone]]: an absorbing beach (no particles)");
   r.add_primitive<scene::Floes>("[[floe]], [[floe_array]]: free rigid bodies of a registered shape");
 
   // Floe shapes: the `shape` key of [[floe]] and [[floe_array]].
@@ -106,7 +120,9 @@ void register_builtin(engine::SystemRegistry& r) {
         const bool ranks = d.info.ranks > 1;
         std::vector<std::string> s{"mps/time_step"};
         if (ranks) s.emplace_back("parallel/migrate");
-        for (const char* n : {"neighbour/cell_list", "mps/prediction"}) s.emplace_back(n);
+        s.emplace_back("neighbour/cell_list");
+        if (!scene::damping_zones(d).empty()) s.emplace_back("waves/damping_zone");  // damps u^n, before gravity
+        s.emplace_back("mps/prediction");
         if (scene::has_moving_solids(d)) s.push_back("motion/prescribed");
         if (ranks) s.emplace_back("parallel/refresh_predicted");
         s.emplace_back("mps/collision");

@@ -30,7 +30,8 @@ floe_add_test_suite(test_systems
   systems/test_dem_contact.cpp
   systems/test_pressure_force.cpp
   systems/test_observers.cpp
-  systems/test_prescribed_motion.cpp)
+  systems/test_prescribed_motion.cpp
+  systems/test_waves.cpp)
 floe_add_test_suite(test_cli
   cli/test_scene_errors.cpp
   cli/test_tools.cpp
@@ -48,7 +49,8 @@ floe_add_test_suite(test_physics
   physics/test_floe_shapes.cpp
   physics/test_action_reaction.cpp
   physics/test_paper_cases.cpp
-  physics/test_convergence.cpp)
+  physics/test_convergence.cpp
+  physics/test_waves.cpp)
 floe_add_test_suite(test_stability
   stability/test_stability.cpp)
 

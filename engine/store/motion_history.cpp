@@ -58,6 +58,13 @@ MotionHistory MotionHistory::position_table(std::vector<double> t, std::vector<V
   return m;
 }
 
+MotionHistory MotionHistory::position_table(std::vector<double> t, std::vector<Vec3> x, std::vector<Vec3> dxdt) {
+  MotionHistory m;
+  m.kind_ = Kind::Position;
+  m.t_ = std::move(t), m.value_ = std::move(x), m.slope_ = std::move(dxdt);
+  return m;
+}
+
 std::size_t MotionHistory::piece(double t) const {
   const auto it = std::upper_bound(t_.begin(), t_.end(), t);
   const auto k = as_size(std::max<std::ptrdiff_t>(it - t_.begin() - 1, 0));
@@ -70,7 +77,14 @@ Vec3 MotionHistory::velocity_piece_integral(std::size_t k, double t) const {
   return 0.5 * (t - t_[k]) * (value_[k] + vt);
 }
 
+double MotionHistory::folded(double t) const {
+  if (repeat_ <= 0.0 || !(t > t_.back())) return t;
+  const double span_start = t_.back() - repeat_;
+  return span_start + std::fmod(t - span_start, repeat_);
+}
+
 Vec3 MotionHistory::velocity(double t) const {
+  t = folded(t);
   if (empty() || t < t_.front() || t > t_.back()) return Vec3::Zero();
   const std::size_t k = piece(t);
   const double h = t_[k + 1] - t_[k], s = (t - t_[k]) / h;
@@ -81,6 +95,7 @@ Vec3 MotionHistory::velocity(double t) const {
 }
 
 Vec3 MotionHistory::displacement(double t) const {
+  t = folded(t);
   if (empty() || t <= t_.front()) return Vec3::Zero();
   if (t >= t_.back()) return kind_ == Kind::Velocity ? offset_.back() : value_.back();
   const std::size_t k = piece(t);
@@ -91,7 +106,7 @@ Vec3 MotionHistory::displacement(double t) const {
 }
 
 Vec3 MotionHistory::mean_velocity(double t, double dt) const {
-  if (empty() || t + dt <= t_.front() || t >= t_.back()) return Vec3::Zero();
+  if (empty() || t + dt <= t_.front() || (t >= t_.back() && repeat_ <= 0.0)) return Vec3::Zero();
   if (kind_ == Kind::Velocity && t >= t_.front()) {
     const std::size_t k = piece(t);
     // Inside one linear piece the trapezoid is exact, and bit for bit the constant when the
@@ -102,6 +117,11 @@ Vec3 MotionHistory::mean_velocity(double t, double dt) const {
 }
 
 double MotionHistory::max_speed(double t0, double t1) const {
+  if (repeat_ > 0.0 && t1 > t_.back()) {
+    // Past t_last the motion is the repeated span's: bound it there and before t_last.
+    const double before = t0 < t_.back() ? max_speed(t0, t_.back()) : 0.0;
+    return std::max(before, max_speed(t_.back() - repeat_, t_.back()));
+  }
   if (empty() || t1 < t_.front() || t0 > t_.back()) return 0.0;
   const double a = std::max(t0, t_.front()), b = std::min(t1, t_.back());
   // Per component the largest |v_c| at the candidate times: the ends, the points between and,
@@ -136,6 +156,8 @@ std::vector<double> MotionHistory::extreme_times(double t_end) const {
       if (tz <= t_end) out.push_back(tz);
     }
   }
+  // A repeating table takes after t_last only the values of its repeated span, whose points
+  // are among the table's: no time after t_last adds an extreme.
   return out;
 }
 

@@ -26,6 +26,16 @@ class MotionHistory {
   static MotionHistory velocity_table(std::vector<double> t, std::vector<Vec3> v);
   /// Points (t_k, x_k) with x_0 = 0.
   static MotionHistory position_table(std::vector<double> t, std::vector<Vec3> x);
+  /// Points (t_k, x_k) with their exact velocities dx/dt at t_k (a cubic Hermite between them,
+  /// for a motion known in closed form: a wavemaker's stroke), x_0 = 0.
+  static MotionHistory position_table(std::vector<double> t, std::vector<Vec3> x, std::vector<Vec3> dxdt);
+
+  /// Repeats the table's last `period` seconds forever after t_last: a periodic motion once
+  /// it has started (a wavemaker's stroke after its ramp), so the table does not depend on how
+  /// long the run is (a resumed run may go on past the scene's end_time). Position tables only;
+  /// the caller makes the displacement at t_last - period equal the one at t_last.
+  void repeat_last(double period) { repeat_ = period; }
+  double repeat_period() const { return repeat_; }
 
   Kind kind() const { return kind_; }
   bool empty() const { return kind_ == Kind::None; }
@@ -43,7 +53,8 @@ class MotionHistory {
   /// An upper bound of |v| over [t0, t1] [m/s].
   double max_speed(double t0, double t1) const;
   /// Times at which the displacement can take its extreme values within [0, t_end]: the table's
-  /// points, the zeros of a velocity piece, and t_end.
+  /// points, the zeros of a velocity piece, and t_end (a repeating table's later values are its
+  /// repeated span's, whose points are among these).
   std::vector<double> extreme_times(double t_end) const;
 
  private:
@@ -51,7 +62,10 @@ class MotionHistory {
   std::size_t piece(double t) const;
   /// Integral of a linear velocity piece k from t_k to t.
   Vec3 velocity_piece_integral(std::size_t k, double t) const;
+  /// t itself, or for a repeating table past t_last its place in the repeated span.
+  double folded(double t) const;
   Kind kind_ = Kind::None;
+  double repeat_ = 0.0;  ///< seconds repeated after t_last (0: at rest after t_last)
   std::vector<double> t_;
   std::vector<Vec3> value_;   ///< v_k or x_k
   std::vector<Vec3> slope_;   ///< position tables: dx/dt at t_k (Fritsch-Carlson)

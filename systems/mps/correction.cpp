@@ -6,6 +6,7 @@
 #include "systems/components/particle_kind.hpp"
 #include "systems/scene/floe.hpp"
 #include "systems/scene/solid_box.hpp"
+#include "systems/scene/wavemaker.hpp"
 
 #include <cmath>
 
@@ -24,11 +25,14 @@ Correction::Correction(engine::SystemArgs& args) : fluid_(common::FluidParameter
 // t = 0) it would damp the event itself and say nothing, so such a scene is refused.
 void Correction::refuse_settling_over_an_event(engine::SystemArgs& args) const {
   const auto& d = args.description;
+  // A floe placed floating at rest (`waterline`, no initial velocity) has no event to damp: it
+  // settles with the water around it, as in a tank filled before an experiment.
   for (const auto& f : scene::floes(d))
-    if (!f.fixed)
+    if (!f.fixed && !(f.floating && f.velocity.squaredNorm() == 0.0 && f.angular_velocity.squaredNorm() == 0.0))
       args.params.fail("settle_time", fmt::format("{} s damps the fluid until then, but floe '{}' is free from t = 0 and would be "
-                                                  "damped with it; accepted: 0 (off) in a scene with free floes, or hold the "
-                                                  "floe (`fixed = true`)", settle_time_, f.label));
+                                                  "damped with it; accepted: 0 (off) in a scene with free floes that move, or "
+                                                  "hold the floe (`fixed = true`), or float it at rest (`waterline`, no "
+                                                  "velocity)", settle_time_, f.label));
   for (const auto& b : scene::solid_boxes(d)) {
     if (!b.moves()) continue;
     const double start = b.history.empty() ? b.motion_start : b.history.t_first();
@@ -38,6 +42,12 @@ void Correction::refuse_settling_over_an_event(engine::SystemArgs& args) const {
                                                   "after the settling (motion_start >= {} s)", settle_time_, b.label, start, start,
                                                   settle_time_));
   }
+  for (const auto& w : scene::wavemakers(d))
+    if (w.start_time < settle_time_)
+      args.params.fail("settle_time", fmt::format("{} s overlaps the waves of wavemaker '{}', which starts at {} s: the quiet start "
+                                                  "would damp them; accepted: settle_time <= {} s, or start the paddle after the "
+                                                  "settling (start_time >= {} s)", settle_time_, w.label, w.start_time,
+                                                  w.start_time, settle_time_));
 }
 
 void Correction::declare(engine::AccessList& a) const {

@@ -2,6 +2,7 @@
 #pragma once
 #include "engine/registry/registry.hpp"
 #include "systems/components/mps.hpp"
+#include "systems/observe/gauge.hpp"
 
 namespace systems::observe {
 
@@ -20,9 +21,7 @@ class WaterLevel final : public engine::SystemBase<WaterLevel> {
 
  private:
   std::string name_;
-  double x_ = 0.0, y_ = 0.0, bed_z_ = 0.0, l0_ = 0.0;
-  int dim_ = 3;
-  long min_neighbours_{};
+  GaugeLine gauge_;
   int ranks_ = 1;
 };
 

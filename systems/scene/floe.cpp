@@ -100,6 +100,7 @@ void Floes::read(ConfigTable& root, engine::SceneDescription& d, const engine::S
                                     f.label));
     read_floe_body(t, f);
     f.centre = read_centre(t, f);
+    f.floating = t.has("waterline");
     f.rotation_deg = t.get_vector("rotation_deg", 3, Vec3::Zero(), "rotation about x, then y, then z (fixed axes) [deg]");
     if (dim == 2 && (f.rotation_deg.x() != 0.0 || f.rotation_deg.z() != 0.0))
       t.fail("rotation_deg", "a 2D floe can only turn about y: give [0, angle, 0]");
@@ -160,6 +161,7 @@ void Floes::read(ConfigTable& root, engine::SceneDescription& d, const engine::S
       if (n != f.shape->particles_along(axis, l0)) f.shape = f.shape->with_particles_along(axis, n, l0);
     }
     const Vec3 centre = read_centre(t, f);
+    f.floating = t.has("waterline");
     const Vec3 footprint = f.shape->extent(l0, dim);
     const double pitch_x = footprint.x() + gap, pitch_y = dim == 2 ? 0.0 : footprint.y() + gap_y;
     // Per-floe shifts from the even spacing (the experiment's hand-placed blocks; ensembles vary

@@ -27,6 +27,7 @@ struct Floe {
   engine::Vec3 velocity = engine::Vec3::Zero(), angular_velocity = engine::Vec3::Zero();
   bool fixed = false;           ///< held in place: it feels the fluid but does not move
   bool towed = false;           ///< moved at `velocity` the whole run: it feels the fluid but does not respond
+  bool floating = false;        ///< placed by `waterline`: it starts floating level at its draft
   bool from_array = false;      ///< declared by a [[floe_array]] (else a [[floe]])
   std::size_t table_index = 0;  ///< which one, for messages
   engine::Index body = -1;      ///< its body record (set when the particles are built)

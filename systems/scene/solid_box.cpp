@@ -2,6 +2,7 @@
 #include "systems/scene/solid_box.hpp"
 
 #include "systems/scene/floe.hpp"
+#include "systems/scene/wavemaker.hpp"
 
 #include "systems/scene/lattice.hpp"
 #include "systems/components/particle_kind.hpp"
@@ -146,7 +147,7 @@ bool has_moving_solids(const engine::SceneDescription& d) {
     if (s.moves()) return true;
   for (const auto& f : floes(d))
     if (f.towed) return true;
-  return false;
+  return !wavemakers(d).empty();
 }
 
 }  // namespace systems::scene

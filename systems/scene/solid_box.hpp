@@ -35,7 +35,8 @@ class SolidBoxes final : public engine::ScenePrimitive {
 
 /// The scene's solid boxes (none when the registry has no such primitive).
 const std::vector<SolidBox>& solid_boxes(const engine::SceneDescription& d);
-/// True when a solid box moves or a floe is towed (the scene needs motion/prescribed).
+/// True when a solid box moves, a floe is towed or a wavemaker stands in the tank (the scene
+/// needs motion/prescribed).
 bool has_moving_solids(const engine::SceneDescription& d);
 
 }  // namespace systems::scene

@@ -248,6 +248,102 @@ TEST_CASE("Checkpoint.a_gate_history_read_from_a_csv_resumes_with_the_numbers_it
   check_same_run(full, part, false);
 }
 
+TEST_CASE("Checkpoint.a_floe_in_waves_resumed_past_the_scenes_end_gives_the_same_digits") {
+  // A paddle, a damping zone and a floating floe, with every wave observer (their records are
+  // running state): stopped at 1.2 s and resumed to 2.5 s, it must give the digits of the
+  // run straight to 2.5 s. The part run's scene ends at 1.2 s, so this also checks that the paddle's
+  // motion does not end with the scene's end_time (its last period repeats).
+  const std::string flume = R"(dimension = 2
+spacing = 0.02
+end_time = 2.5
+[domain]
+min = [-0.05, -0.05]
+max = [2.45, 0.55]
+[time]
+max_velocity = 2.0
+[system."mps/correction"]
+settle_time = 0.3
+[[tank]]
+min = [0.0, 0.0]
+max = [2.4, 0.45]
+material = "wall"
+[[fluid_block]]
+min = [0.1, 0.0]
+max = [2.4, 0.3]
+[[wavemaker]]
+x = 0.1
+height = 0.05
+period = 0.8
+ramp_periods = 1
+start_time = 0.3
+material = "wall"
+[[damping_zone]]
+x_start = 1.6
+x_end = 2.4
+[[floe]]
+label = "F"
+size = [0.1, 0.06]
+centre = [1.0]
+waterline = 0.3
+density = 900.0
+material = "ice"
+[material.wall]
+youngs_modulus = 1.0e9
+poisson_ratio = 0.37
+friction = 0.4
+[material.ice]
+youngs_modulus = 3.3e9
+poisson_ratio = 0.4
+friction = 0.4
+[output]
+every = 0.01
+snapshot_every = 0.5
+[[observable]]
+type = "wave_height"
+name = "H"
+x = 0.6
+t_start = 0.5
+t_end = 2.5
+[[observable]]
+type = "wave_period"
+name = "T"
+x = 0.6
+t_start = 0.5
+t_end = 2.5
+[[observable]]
+type = "reflection"
+name = "Kr"
+x1 = 0.4
+x2 = 0.6
+t_start = 0.5
+t_end = 2.5
+[[observable]]
+type = "floe_motion"
+name = "surge"
+quantity = "surge_amplitude"
+t_start = 0.5
+t_end = 2.5
+[[observable]]
+type = "floe_motion"
+name = "drift"
+quantity = "drift_velocity"
+t_start = 0.5
+t_end = 2.5
+)";
+  const std::string scene = write_temp("ck_waves.toml", flume);
+  const std::string full = fresh_dir("ck_waves_full"), part = fresh_dir("ck_waves_part");
+  REQUIRE(run_floe("run " + scene + " --quiet --threads 2 --out " + full).exit_code == 0);
+  REQUIRE(run_floe("run " + scene + " --quiet --threads 2 --set end_time=1.2 --out " + part).exit_code == 0);
+  const auto r = run_floe("resume " + part + " --end-time 2.5 --quiet --threads 2");
+  CAPTURE(r.output);
+  REQUIRE(r.exit_code == 0);
+  check_same_run(full, part, true);
+  // The observers measured something: waves reached the gauges and moved the floe.
+  const auto obs = floe_test::summary_observables(full);
+  CHECK(obs.at("H") > 0.01);
+  CHECK(obs.at("surge") > 0.005);
+}
+
 TEST_CASE("Checkpoint.floes_in_contact_interrupted_with_ctrl_c_and_resumed_give_the_same_digits") {
   const std::string scene = write_temp("ck_floes.toml", kFloeScene);
   const std::string full = fresh_dir("ck_floes_full"), part = fresh_dir("ck_floes_part");

@@ -529,3 +529,55 @@ TEST_CASE("SceneErrors.a_quiet_start_over_a_moving_solid_or_a_free_floe_is_refus
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("settle_time: 0.05 s damps the fluid until then, but floe 'B1' is free from t = 0") != std::string::npos);
 }
+
+TEST_CASE("SceneErrors.impossible_waves_are_refused_at_load") {
+  // A flume 4 m long with 0.3 m of water, a piston at x = 0.1 m; each entry breaks one thing.
+  const std::string flume = R"(dimension = 2
+spacing = 0.01
+end_time = 3.0
+[domain]
+min = [-0.05, -0.05]
+max = [4.05, 0.55]
+[time]
+max_velocity = 2.0
+[[tank]]
+min = [0.0, 0.0]
+max = [4.0, 0.45]
+[[fluid_block]]
+min = [0.1, 0.0]
+max = [4.0, 0.3]
+[[wavemaker]]
+x = 0.1
+height = 0.05
+period = 1.1
+[[damping_zone]]
+x_start = 2.5
+x_end = 4.0
+)";
+  const auto with = [&](const std::string& from, const std::string& to) { return replaced_in(flume, from, to); };
+  {
+    const std::string path = write_temp("flume_good.toml", flume);
+    const auto r = run_floe("check " + path);
+    CAPTURE(r.output);
+    CHECK(r.exit_code == 0);
+    CHECK(r.output.find("kh = 1.198") != std::string::npos);  // floe check prints the wave it asked for
+    CHECK(r.output.find("stroke S = 0.04322 m") != std::string::npos);
+  }
+  // H / lambda = 0.2 / 1.57 = 0.127 > 0.142 tanh(1.2) = 0.118: it would break.
+  expect_input_error("flume_breaking.toml", with("height = 0.05", "height = 0.2"), "height: H = 0.2 m is a breaking wave");
+  expect_input_error("flume_outside.toml", with("x = 0.1\nheight", "x = 4.5\nheight"), "x: x = 4.5 m lies in no tank's interior");
+  // The stroke (4.3 cm) takes the paddle's back (3 layers behind x) into the end wall.
+  expect_input_error("flume_no_room.toml", replaced_in(with("x = 0.1\nheight", "x = 0.04\nheight"), "min = [0.1, 0.0]", "min = [0.04, 0.0]"),
+                     "within one spacing of the tank's wall");
+  expect_input_error("flume_water_behind.toml", with("min = [0.1, 0.0]", "min = [0.0, 0.0]"), "behind the paddle's face");
+  expect_input_error("flume_dry_zone.toml", with("max = [4.0, 0.3]", "max = [2.0, 0.3]"),
+                     "x_start: no [[fluid_block]] reaches the zone");
+  expect_input_error("flume_flat_zone.toml", with("x_end = 4.0", "x_end = 2.5"), "x_end: must differ from x_start");
+  expect_input_error("flume_flap.toml", with("x = 0.1\nheight", "type = \"flap\"\nx = 0.1\nheight"), "type");
+  // Two gauges a half wavelength apart cannot tell the incident from the reflected wave.
+  expect_input_error("flume_gauges.toml",
+                     flume + "[[observable]]\ntype = \"reflection\"\nname = \"Kr\"\nx1 = 1.0\nx2 = 1.787\nt_start = 1.0\n",
+                     "x2: the gauges are 0.500 wavelengths apart");
+  expect_input_error("flume_settle.toml", flume + "[system.\"mps/correction\"]\nsettle_time = 0.5\n",
+                     "settle_time: 0.5 s overlaps the waves of wavemaker 'paddle0'");
+}

@@ -120,3 +120,55 @@ TEST_CASE("MotionHistory.extreme_times_hold_a_velocity_sign_change") {
   for (double te : m.extreme_times(1.0)) highest = std::max(highest, m.displacement(te).z());
   CHECK(highest == doctest::Approx(0.03 + 0.5 * 0.05 * 0.2).epsilon(1e-14));
 }
+
+TEST_CASE("MotionHistory.a_position_table_with_exact_velocities_follows_a_sinusoid") {
+  // A wavemaker's stroke: x = A sin(omega t) tabulated 128 points a period with its exact dx/dt.
+  // The cubic Hermite's error is at most h^4 / 384 max|x''''| = A (omega h)^4 / 384 = 1.5e-8 A here
+  // (reached near the crests), and its velocity's is O(h^3), ~1e-6 A omega.
+  const double amplitude = 0.02, period = 1.1, omega = 2.0 * std::numbers::pi / period, h = period / 128.0;
+  std::vector<double> t;
+  std::vector<Vec3> x, v;
+  for (int k = 0; k <= 600; ++k) {
+    t.push_back(k * h);
+    x.emplace_back(amplitude * std::sin(omega * k * h), 0.0, 0.0);
+    v.emplace_back(amplitude * omega * std::cos(omega * k * h), 0.0, 0.0);
+  }
+  const auto m = MotionHistory::position_table(t, x, v);
+  double worst_x = 0.0, worst_v = 0.0;
+  for (double s = 0.0; s < 500.0 * h; s += 0.37 * h) {
+    worst_x = std::max(worst_x, std::abs(m.displacement(s).x() - amplitude * std::sin(omega * s)));
+    worst_v = std::max(worst_v, std::abs(m.velocity(s).x() - amplitude * omega * std::cos(omega * s)));
+  }
+  const double bound = amplitude * std::pow(omega * h, 4) / 384.0;
+  CHECK(worst_x <= bound * (1.0 + 1e-6));
+  CHECK(worst_x > 0.5 * bound);  // the cubic's own error, not something larger or an exact copy
+  CHECK(worst_v < 1e-5 * amplitude * omega);
+  CHECK(m.max_speed(0.0, 500.0 * h) == doctest::Approx(amplitude * omega).epsilon(1e-6));
+}
+
+TEST_CASE("MotionHistory.a_repeating_table_goes_on_as_its_last_span_forever") {
+  // One period of x = A sin(omega t) after a rest at zero; repeated, it is the sinusoid at any
+  // later time (to the Hermite table's error), its velocity too, and the bound on its speed
+  // over a later interval is the period's.
+  const double amplitude = 0.02, period = 1.1, omega = 2.0 * std::numbers::pi / period, h = period / 128.0;
+  std::vector<double> t;
+  std::vector<Vec3> x, v;
+  for (int k = 0; k <= 128; ++k) {
+    t.push_back(k * h);
+    x.emplace_back(amplitude * std::sin(omega * k * h), 0.0, 0.0);
+    v.emplace_back(amplitude * omega * std::cos(omega * k * h), 0.0, 0.0);
+  }
+  x.back() = x.front(), v.back() = v.front();
+  auto m = MotionHistory::position_table(t, x, v);
+  CHECK(m.displacement(50.0 * period + 0.3).x() == 0.0);  // at rest after t_last, not repeating
+  m.repeat_last(period);
+  const double bound = amplitude * std::pow(omega * h, 4) / 384.0;
+  for (double s : {1.3, 7.77, 123.456, 1e4 + 0.1}) {
+    CAPTURE(s);
+    CHECK(std::abs(m.displacement(s).x() - amplitude * std::sin(omega * s)) < bound * (1.0 + 1e-6) + 1e-12 * s * amplitude * omega);
+    CHECK(std::abs(m.velocity(s).x() - amplitude * omega * std::cos(omega * s)) < 1e-5 * amplitude * omega);
+    CHECK(m.mean_velocity(s, 1e-3).x() ==
+          doctest::Approx((m.displacement(s + 1e-3).x() - m.displacement(s).x()) / 1e-3).epsilon(1e-9));
+  }
+  CHECK(m.max_speed(500.0, 501.0) == doctest::Approx(amplitude * omega).epsilon(1e-6));
+}

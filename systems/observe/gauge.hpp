@@ -1,0 +1,101 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// @file The water level at a gauge line, shared by observe/water_level and the wave observers.
+#include "engine/registry/registry.hpp"
+#include "engine/store/core_components.hpp"
+#include "systems/common/parallel.hpp"
+#include "systems/components/mps.hpp"
+#include "systems/components/particle_kind.hpp"
+#include "systems/observe/fluid_neighbours.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace systems::observe {
+
+/// A vertical gauge line at (x, y) (y unused in 2D): it reads the top of the highest connected
+/// fluid particle (centre + l0/2) within l0 of the line; a particle with fewer than
+/// `min_neighbours` fluid neighbours within r_e is spray and does not count. A dry gauge reads `bed_z`.
+struct GaugeLine {
+  double x = 0.0, y = 0.0, bed_z = 0.0, l0 = 0.0;
+  int dim = 3;
+  long min_neighbours = 3;
+
+  /// Reads the gauge's `x_key` (and `y_key` in 3D), checked to lie in the domain, and the keys
+  /// every gauge of the observable shares (bed_z, min_neighbours).
+  static GaugeLine read(engine::SystemArgs& a, const std::string& x_key = "x", const std::string& y_key = "y") {
+    GaugeLine g;
+    g.l0 = a.scene.spacing, g.dim = a.scene.dimension;
+    auto coordinate = [&](const std::string& key, int axis) {
+      const double v = a.params.require_real(key, {}, fmt::format("{} of the gauge [m]", "xyz"[axis]));
+      if (v < a.scene.domain_min[axis] || v > a.scene.domain_max[axis])
+        a.params.fail(key, fmt::format("the gauge lies outside the domain ({} m, domain {} to {} m): it would always read bed_z",
+                                       v, a.scene.domain_min[axis], a.scene.domain_max[axis]));
+      return v;
+    };
+    g.x = coordinate(x_key, 0);
+    if (g.dim == 3) g.y = coordinate(y_key, 1);
+    g.bed_z = a.params.get_real("bed_z", 0.0, {}, "height of the bed [m] (reported when the gauge is dry)");
+    g.min_neighbours = a.params.get_int("min_neighbours", 3, engine::Bounds::closed(0, 1000),
+                                        "fewest fluid neighbours within r_e for a particle to count (not spray)");
+    return g;
+  }
+
+  /// The level now [m], reduced over the ranks.
+  double level(engine::StepContext& ctx) const {
+    const auto pos = ctx.read<engine::Position>();
+    const auto& inter = ctx.resource<Interactions>();
+    const auto fluid = ctx.range(systems::ParticleKind::Fluid);  // neighbours: ghosts count
+    const auto own = ctx.layout().owned_range(systems::ParticleKind::Fluid);
+    const double z = ctx.all_max(common::parallel_max(own.begin, own.end, [&](engine::Index i) {
+      const auto si = engine::as_size(i);
+      if (std::abs(pos[si].x() - x) > l0 || (dim == 3 && std::abs(pos[si].y() - y) > l0)) return -1e300;
+      if (fluid_neighbours(inter, si, fluid) < min_neighbours) return -1e300;
+      return pos[si].z();
+    }));
+    return z > -1e299 ? z + 0.5 * l0 : bed_z;
+  }
+};
+
+}  // namespace systems::observe
+
+#include "systems/observe/wave_record.hpp"
+
+namespace systems::observe {
+
+/// The frame of an observer that records one gauge's level over a window and reports a
+/// statistic of the record (observe/wave_height, observe/wave_period): keys `name`, the gauge's
+/// (GaugeLine::read) and the window's (t_start, t_end); the record is its checkpointed state.
+/// Derived supplies kName and `double report(const WaveRecord&) const`.
+template <class Derived>
+class GaugeRecordObserver : public engine::SystemBase<Derived> {
+ public:
+  static constexpr engine::Phase kPhase = engine::Phase::Observe;
+  explicit GaugeRecordObserver(engine::SystemArgs& a)
+      : name_(a.params.require_string("name", "")), gauge_(GaugeLine::read(a)), window_(ObservationWindow::read(a)),
+        ranks_(a.scene.ranks) {}
+  void declare(engine::AccessList& a) const override {
+    a.read<engine::Position>().read<Interactions>().read<engine::Clock>().write<engine::Observables>();
+    engine::declare_communication(a, ranks_);
+  }
+  void run(engine::StepContext& ctx) override {
+    const double t = ctx.clock().time;
+    const double level = gauge_.level(ctx);  // every rank takes part in the reduction
+    if (window_.contains(t)) record_.add(t, level);
+    ctx.resource_mut<engine::Observables>().set(name_, static_cast<const Derived&>(*this).report(record_));
+  }
+  /// The level is reduced over the ranks; the record is the same on every rank.
+  bool runs_on_ranks() const override { return true; }
+  void save(engine::StateSection& out) const override { record_.save(out, "level"); }
+  void load(const engine::StateSection& in) override { record_.load(in, "level"); }
+
+ private:
+  std::string name_;
+  GaugeLine gauge_;
+  ObservationWindow window_;
+  WaveRecord record_;
+  int ranks_ = 1;
+};
+
+}  // namespace systems::observe

@@ -1,0 +1,182 @@
+// SPDX-License-Identifier: MIT
+#include "systems/scene/wavemaker.hpp"
+
+#include "systems/components/particle_kind.hpp"
+#include "systems/scene/fluid_block.hpp"
+#include "systems/scene/lattice.hpp"
+#include "systems/scene/tank.hpp"
+#include "systems/waves/wave_theory.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace systems::scene {
+
+using engine::Bounds;
+
+double Wavemaker::omega() const { return 2.0 * std::numbers::pi / period; }
+double Wavemaker::wavelength() const { return 2.0 * std::numbers::pi / wavenumber; }
+
+double Wavemaker::displacement(double t) const {
+  const double t_ramp = ramp_periods * period;
+  const double ramp = t < t_ramp ? 0.5 * (1.0 - std::cos(std::numbers::pi * t / t_ramp)) : 1.0;
+  return 0.5 * stroke * ramp * std::sin(omega() * t);
+}
+
+double Wavemaker::velocity(double t) const {
+  const double t_ramp = ramp_periods * period, w = omega();
+  double ramp = 1.0, ramp_rate = 0.0;
+  if (t < t_ramp) {
+    ramp = 0.5 * (1.0 - std::cos(std::numbers::pi * t / t_ramp));
+    ramp_rate = 0.5 * std::numbers::pi / t_ramp * std::sin(std::numbers::pi * t / t_ramp);
+  }
+  return 0.5 * stroke * (ramp_rate * std::sin(w * t) + ramp * w * std::cos(w * t));
+}
+
+namespace {
+
+/// The tank whose interior holds the paddle's face (the only one named by `tank`, if given).
+const Tank& paddle_tank(engine::ConfigTable& t, const engine::SceneDescription& d, double x) {
+  const auto& all = tanks(d);
+  if (all.empty()) t.fail("x", "a wavemaker stands in a [[tank]]; the scene has none");
+  const std::string wanted = t.get_string("tank", "", "label of the tank it stands in (default: the one around x)");
+  for (const auto& k : all)
+    if (wanted.empty() ? (x > k.min.x() && x < k.max.x()) : k.label == wanted) return k;
+  if (!wanted.empty()) t.fail("tank", fmt::format("no [[tank]] has label '{}'", wanted));
+  t.fail("x", fmt::format("x = {} m lies in no tank's interior", x));
+}
+
+}  // namespace
+
+void Wavemakers::read(engine::ConfigTable& root, engine::SceneDescription& d, const engine::SystemRegistry&) {
+  const int dim = d.info.dimension;
+  const double l0 = d.info.spacing, g = -d.info.gravity.z();
+  for (auto& t : root.tables("wavemaker", "paddles that make regular waves (linear wavemaker theory)")) {
+    Wavemaker w;
+    w.label = engine::checked_name(t, "label", t.get_string("label", fmt::format("paddle{}", makers.size()), "name of the paddle"));
+    w.type = t.get_choice("type", "piston", {"piston"}, "paddle motion: a piston moves the whole depth alike");
+    w.face_x = t.require_real("x", {}, "x of the paddle's face at rest, water on its +x side [m]");
+    w.height = t.require_real("height", Bounds::positive(), "target wave height H, trough to crest [m]");
+    w.period = t.require_real("period", Bounds::positive(), "wave period T [s]");
+    w.ramp_periods = t.get_real("ramp_periods", 3.0, Bounds::closed(0.5, 100.0),
+                                "periods over which the stroke grows from rest (a smooth start)");
+    w.start_time = t.get_real("start_time", 0.0, Bounds::non_negative(),
+                              "time the paddle starts [s] (after a quiet start: [system.\"mps/correction\"] settle_time)");
+    w.layers = static_cast<int>(t.get_int("layers", 3, Bounds::closed(3, 10), "particle layers of the paddle (3: wall, dummy, wall)"));
+    w.material = t.get_string("material", "", "name of its [material.<name>] table (needed when floes touch it)");
+    if (!(g > 0.0)) t.fail("type", "a wave needs gravity along -z (the scene's gravity has no downward z part)");
+
+    const Tank& tank = paddle_tank(t, d, w.face_x);
+    w.bed_z = tank.min.z();
+    // The still water depth in front of the paddle: the top of the fluid blocks there.
+    double top = -1e300;
+    for (const auto& b : fluid_blocks(d)) {
+      if (b.max.x() <= w.face_x || b.min.x() > w.face_x + l0) continue;  // not touching the face
+      if (dim == 3 && (b.max.y() <= tank.min.y() || b.min.y() >= tank.max.y())) continue;
+      top = std::max(top, b.max.z());
+      if (b.min.x() < w.face_x - 0.5 * l0)
+        t.fail("x", fmt::format("a [[fluid_block]] starts at x = {} m, behind the paddle's face (x = {} m): start it at "
+                                "the face, the paddle pushes the water in front of it", b.min.x(), w.face_x));
+    }
+    if (top < -1e299)
+      t.fail("x", fmt::format("no [[fluid_block]] starts at the paddle's face x = {} m (within one spacing): a wavemaker "
+                              "needs water in front of it", w.face_x));
+    w.depth = top - w.bed_z;
+    if (!(w.depth > 2.0 * l0)) t.fail("x", fmt::format("the water in front of the paddle is {} m deep: fewer than two particles", w.depth));
+
+    w.wavenumber = waves::wavenumber(w.omega(), w.depth, g);
+    const double kh = w.wavenumber * w.depth;
+    const double steepness = w.height / w.wavelength(), limit = waves::breaking_steepness(kh);
+    if (steepness > limit)
+      t.fail("height", fmt::format("H = {} m is a breaking wave: H / lambda = {:.4f} exceeds the limit 0.142 tanh(kh) = {:.4f} "
+                                   "(lambda = {:.4g} m, kh = {:.3f}); the highest regular wave at this period and depth is "
+                                   "H = {:.4g} m", w.height, steepness, limit, w.wavelength(), kh, limit * w.wavelength()));
+    w.stroke = w.height / waves::piston_height_per_stroke(kh);
+
+    // The paddle: `layers` particles thick behind its face, the tank's full height (and width).
+    w.min = engine::Vec3(w.face_x - w.layers * l0, dim == 3 ? tank.min.y() : 0.0, tank.min.z());
+    w.max = engine::Vec3(w.face_x, dim == 3 ? tank.max.y() : 0.0, tank.max.z());
+    const double back = w.min.x() - 0.5 * w.stroke;
+    if (back < tank.min.x() + l0)
+      t.fail("x", fmt::format("the paddle's back reaches x = {:.4g} m at full stroke (S = {:.4g} m), within one spacing of the "
+                              "tank's wall at x = {} m: put its face at x >= {:.4g} m",
+                              back, w.stroke, tank.min.x(), tank.min.x() + l0 + w.layers * l0 + 0.5 * w.stroke));
+    if (tank.max.z() - top < w.height)
+      t.fail("x", fmt::format("the tank's interior ends {:.4g} m above the still water, less than the wave height H = {} m: "
+                              "the crests would overtop the paddle", tank.max.z() - top, w.height));
+    d.notes.push_back(fmt::format(
+        "wavemaker '{}': piston, H = {} m, T = {} s in h = {:.4g} m: lambda = {:.4g} m, kh = {:.3f}, H/lambda = {:.4f} "
+        "(breaking at {:.4f}), stroke S = {:.4g} m (H/S = {:.4f}), from {} s with a ramp of {} periods; {:.3g} particles "
+        "per H", w.label, w.height, w.period, w.depth, w.wavelength(), kh, steepness, limit, w.stroke,
+        waves::piston_height_per_stroke(kh), w.start_time, w.ramp_periods, w.height / l0));
+    d.notes.push_back(fmt::format(
+        "wavemaker '{}': the surface's orbit (a small floe's limit): heave H/2 = {:.4g} m, surge (H/2)/tanh(kh) = {:.4g} m; "
+        "Stokes drift at the surface {:.4g} m/s; group speed {:.4g} m/s", w.label, 0.5 * w.height,
+        waves::surface_orbit_surge(w.height, kh), waves::surface_stokes_drift(w.height, w.omega(), w.wavenumber, w.depth),
+        0.5 * w.wavelength() / w.period * (1.0 + 2.0 * kh / std::sinh(2.0 * kh))));
+    makers.push_back(w);
+  }
+}
+
+double Wavemakers::particle_count(const engine::SceneInfo& scene) const {
+  double count = 0.0;
+  for (const auto& w : makers) count += box_cells(w.min, w.max, scene.spacing, scene.dimension);
+  return count;
+}
+
+void Wavemakers::build(engine::SceneLayout& layout) {
+  const int dim = layout.description.info.dimension;
+  const double l0 = layout.description.info.spacing;
+  auto tables = layout.root.tables("wavemaker", "");
+  for (std::size_t wi = 0; wi < makers.size(); ++wi) {
+    Wavemaker& w = makers[wi];
+    w.body = static_cast<engine::Index>(layout.bodies.bodies.size());
+    engine::Body b;
+    b.label = w.label;
+    b.material = w.material;
+    b.motion = engine::BodyMotion::Prescribed;
+    // The stroke as a Hermite table with its exact velocities, 128 points a period, over the
+    // ramp and one period after it; that last period repeats for as long as the run goes on (a
+    // resumed run may go past end_time). The cubic's error is at most (omega h)^4 / 384 =
+    // 1.5e-8 of the amplitude (test_motion_history.cpp).
+    constexpr int kPointsPerPeriod = 128;
+    const auto ramp_points = static_cast<std::size_t>(std::ceil(w.ramp_periods * kPointsPerPeriod));
+    const std::size_t points = ramp_points + kPointsPerPeriod + 1;
+    const double dt_table = w.period / kPointsPerPeriod;
+    std::vector<double> times(points);
+    std::vector<engine::Vec3> x(points), v(points);
+    for (std::size_t k = 0; k < points; ++k) {
+      const double local = static_cast<double>(k) * dt_table;
+      times[k] = w.start_time + local;
+      x[k] = engine::Vec3(w.displacement(local), 0.0, 0.0);
+      v[k] = engine::Vec3(w.velocity(local), 0.0, 0.0);
+    }
+    x[0] = engine::Vec3::Zero();
+    // The repeated period starts after the ramp (ramp_points >= the ramp's end): its two ends
+    // are a whole period apart, where sin repeats; the last point is set to the first's value
+    // exactly so the repetition joins without a step.
+    x[points - 1] = x[points - 1 - kPointsPerPeriod], v[points - 1] = v[points - 1 - kPointsPerPeriod];
+    b.history = engine::MotionHistory::position_table(std::move(times), std::move(x), std::move(v));
+    b.history.repeat_last(w.period);
+    const auto n = lattice_counts(tables[wi], "x", w.max - w.min, l0, dim, w.layers);
+    Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+    for (long i = 0; i < n[0]; ++i)
+      for (long j = 0; j < n[1]; ++j)
+        for (long m = 0; m < n[2]; ++m) {
+          const Vec3 r = lattice_point(w.min, i, j, m, l0, dim);
+          const bool surface = on_lattice_surface(i, j, m, n, dim);
+          layout.solid.push_back({r, Vec3::Zero(), surface ? ParticleKind::Wall : ParticleKind::Dummy, w.body});
+          lo = lo.cwiseMin(r), hi = hi.cwiseMax(r);
+        }
+    layout.obstacles.push_back(box_obstacle(fmt::format("wavemaker '{}'", w.label), lo, hi, l0, dim));
+    layout.add_body(std::move(b), fmt::format("wavemaker '{}'", w.label));
+  }
+}
+
+const std::vector<Wavemaker>& wavemakers(const engine::SceneDescription& d) {
+  static const std::vector<Wavemaker> none;
+  const auto* p = d.find<Wavemakers>();
+  return p ? p->makers : none;
+}
+
+}  // namespace systems::scene

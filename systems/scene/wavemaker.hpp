@@ -1,0 +1,55 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// @file `[[wavemaker]]`: a piston paddle that makes regular waves of a height H and period T in
+/// water of depth h. The scene asks for the wave; the paddle's stroke follows from linear
+/// wavemaker theory (Biesel's transfer function, systems/waves/wave_theory.hpp):
+///   X(t) = (S / 2) r(t) sin(omega t),  S = H / (H/S)(kh),  omega = 2 pi / T,
+/// k from omega^2 = g k tanh(kh), and r = (1 - cos(pi t' / t_ramp)) / 2 for t' < t_ramp (then 1),
+/// a ramp that starts the paddle at rest with no jump in its velocity or acceleration's sign.
+/// The paddle is a solid box (outer layer wall, inside dummy) spanning the tank's interior in
+/// height (and width in 3D), its face towards the water at `x` when at rest, moved along x as a
+/// prescribed body (motion/prescribed). `floe check` prints lambda, kh, H/lambda and the stroke.
+#include "engine/scene/primitive.hpp"
+#include "engine/scene/scene.hpp"
+
+#include <string>
+#include <vector>
+
+namespace systems::scene {
+
+struct Wavemaker {
+  std::string label, type = "piston";
+  double face_x = 0.0;      ///< the paddle's face at rest [m] (water on its +x side)
+  double height = 0.0;      ///< target wave height H [m]
+  double period = 0.0;      ///< T [s]
+  double ramp_periods = 0.0;
+  double start_time = 0.0;  ///< the paddle rests until then [s] (after a quiet start)
+  double depth = 0.0;       ///< still water depth at the paddle [m], from the fluid blocks
+  double bed_z = 0.0;       ///< the tank's bed [m]
+  double wavenumber = 0.0;  ///< k [rad/m]
+  double stroke = 0.0;      ///< S, peak to peak [m]
+  int layers = 3;
+  engine::Vec3 min, max;    ///< the paddle at rest [m]
+  std::string material;
+  engine::Index body = -1;
+  double omega() const;
+  double wavelength() const;
+  /// The paddle's displacement along x at t' = t - start_time [m] and its velocity [m/s].
+  double displacement(double t) const;
+  double velocity(double t) const;
+};
+
+class Wavemakers final : public engine::ScenePrimitive {
+ public:
+  static constexpr const char* kName = "wavemaker";
+  void read(engine::ConfigTable& root, engine::SceneDescription& d, const engine::SystemRegistry& registry) override;
+  double particle_count(const engine::SceneInfo& scene) const override;
+  void build(engine::SceneLayout& layout) override;
+
+  std::vector<Wavemaker> makers;
+};
+
+/// The scene's wavemakers (none when the registry has no such primitive).
+const std::vector<Wavemaker>& wavemakers(const engine::SceneDescription& d);
+
+}  // namespace systems::scene

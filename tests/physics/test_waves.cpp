@@ -1,0 +1,99 @@
+// SPDX-License-Identifier: MIT
+// A short wave flume against linear wave theory (the CI version of scenes/wave_flume_2d.toml;
+// the long runs are in docs/waves.md): a piston paddle asked for H = 5 cm, T = 1.1 s in
+// h = 0.3 m (kh = 1.2) at l0 = 1 cm, with a damping zone one wavelength long. One wavelength
+// from the paddle, over three periods of the steady train (from 6.4 s: the ramp's end, started
+// at 1 + 3.3 s, passes the gauge at 5.8 s travelling at the group speed 1.03 m/s):
+//  - the wavelength, from the phase lag between two gauges half a wavelength apart, is that of
+//    Stokes' third-order dispersion relation within 3 % (the linear one is 1.1 % shorter at
+//    ka = 0.1, kh = 1.2; the shallow-water speed sqrt(g h) would give +20 %). Half a wavelength
+//    apart, a reflected wave puts the same phase error on both gauges (a partial standing wave's
+//    pattern repeats every lambda / 2), so the zone's reflection drops out of the lag; the 3 %
+//    holds the closed flume's return current (-0.5 % on the phase speed), the bed's position
+//    between the fluid's first layer and the wall's (h known to l0 / 2: +-0.6 % on lambda) and
+//    the gauge's staircase of l0 = H / 5.
+//  - the period is the paddle's within 1 % (the issue's bound; linear theory conserves it);
+//  - the height is the target within 15 %: 5 particles per H here, half the usual rule
+//    (docs/waves.md measures +8 % at 1 lambda at this spacing); a stroke from the wrong transfer
+//    function (a flap's, for this piston) would be off by 45 %.
+#include "systems/observe/wave_record.hpp"
+#include "systems/waves/wave_theory.hpp"
+#include "tests/support/scene_runner.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+
+const char* kShortFlume = R"(dimension = 2
+spacing = 0.01
+end_time = 9.8
+gravity = [0.0, -9.81]
+[domain]
+min = [-0.05, -0.05]
+max = [4.25, 0.55]
+[time]
+courant = 0.2
+max_velocity = 2.0
+[system."mps/correction"]
+settle_time = 1.0
+[[tank]]
+min = [0.0, 0.0]
+max = [4.2, 0.45]
+[[fluid_block]]
+min = [0.1, 0.0]
+max = [4.2, 0.3]
+[[wavemaker]]
+x = 0.1
+height = 0.05
+period = 1.1
+ramp_periods = 3
+start_time = 1.0
+[[damping_zone]]
+x_start = 2.6
+x_end = 4.2
+[[observable]]
+type = "water_level"
+name = "eta1"
+x = 1.67
+[[observable]]
+type = "water_level"
+name = "eta2"
+x = 2.457
+[[observable]]
+type = "wave_height"
+name = "H"
+x = 1.67
+t_start = 6.4
+[[observable]]
+type = "wave_period"
+name = "T"
+x = 1.67
+t_start = 6.4
+)";
+}  // namespace
+
+TEST_CASE("Waves.a_piston_makes_the_wave_linear_theory_asks_for") {
+  auto sim = floe_test::load_text(kShortFlume);
+  const auto s = floe_test::run_and_observe(*sim, 0.01);
+  const double period = 1.1, omega = 2.0 * kPi / period, h = 0.3, target_h = 0.05;
+  const double lambda = 2.0 * kPi / systems::waves::stokes3_wavenumber(omega, h, target_h, 9.81);
+  systems::observe::WaveRecord g1, g2;
+  for (std::size_t i = 0; i < s.t.size(); ++i)
+    if (s.t[i] >= 6.4 - 1e-9) g1.add(s.t[i], s.values.at("eta1")[i]), g2.add(s.t[i], s.values.at("eta2")[i]);
+  // eta ~ cos(omega t - k x): the far gauge lags by k dx.
+  const double lag = std::arg(systems::observe::harmonic(g1, omega) / systems::observe::harmonic(g2, omega));
+  const double dx = 2.457 - 1.67;
+  const double measured_lambda = 2.0 * kPi * dx / (lag < 0.0 ? lag + 2.0 * kPi : lag);
+  CAPTURE(lambda);
+  CAPTURE(measured_lambda);
+  CHECK(std::abs(measured_lambda / lambda - 1.0) < 0.03);
+  const double measured_period = s.values.at("T").back(), measured_height = s.values.at("H").back();
+  CAPTURE(measured_period);
+  CAPTURE(measured_height);
+  CHECK(std::abs(measured_period / period - 1.0) < 0.01);
+  CHECK(std::abs(measured_height / target_h - 1.0) < 0.15);
+}
