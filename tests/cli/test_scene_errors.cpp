@@ -511,7 +511,8 @@ TEST_CASE("SceneErrors.neighbour_radius_below_re_a_huge_skin_and_an_endless_dem_
 }
 
 // The quiet start over an event (issue: "quiet start"): settle_time damps every fluid
-// velocity, so over the gate's release or around a free floe it would damp the event itself.
+// velocity, so over the gate's release or around a free floe it would damp the event itself
+// (a floe floating at rest is no event: it settles with the water).
 // Before, `--set system.mps/correction.settle_time=0.1` on a paper scene was accepted silently
 // and held back the first 0.1 s of the dam break.
 TEST_CASE("SceneErrors.a_quiet_start_over_a_moving_solid_or_a_free_floe_is_refused") {
@@ -525,7 +526,17 @@ TEST_CASE("SceneErrors.a_quiet_start_over_a_moving_solid_or_a_free_floe_is_refus
   r = run_floe("check " + scenes + "no_blocks_dry_2d.toml --set spacing=0.01 --set system.mps/correction.settle_time=0.1 "
                "--set solid_box.0.motion_start=0.1 --set solid_box.0.motion_end=0.85");
   CHECK(r.exit_code == 0);
-  r = run_floe("check " + scenes + "paper_case1_2d.toml --set spacing=0.005 --set system.mps/correction.settle_time=0.05");
+  // A floe placed by its centre is free from t = 0 wherever it is: refused.
+  r = run_floe("check " + scenes + "float_rest_2d.toml --set system.mps/correction.settle_time=0.05");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("settle_time: 0.05 s damps the fluid until then, but floe 'B1' is free from t = 0") != std::string::npos);
+  // Floes floating at rest (`waterline`) settle with the water: the paper case with its gate
+  // started after the settling is accepted, and refused again once a floe is given a velocity.
+  const std::string late_gate = " --set spacing=0.005 --set system.mps/correction.settle_time=0.05 --set solid_box.0.motion_start=0.05";
+  r = run_floe("check " + scenes + "paper_case1_2d.toml" + late_gate);
+  CAPTURE(r.output);
+  CHECK(r.exit_code == 0);
+  r = run_floe("check " + scenes + "paper_case1_2d.toml" + late_gate + " --set floe_array.0.velocity=[0.1,0.0]");
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("settle_time: 0.05 s damps the fluid until then, but floe 'B1' is free from t = 0") != std::string::npos);
 }
