@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Runs scenes/wave_flume_2d.toml at a given kh, wave height and spacing, with the flume scaled to
 the wavelength (gauges at 1, 2, 2.5 and 3 wavelengths from the paddle, the reflection gauges at
-2.25 and 2.5, the damping zone from 4.5 to 6 wavelengths, or as --zone-start and --zone-length say), and prints one row of docs/waves.md's
+2.25 and 2.5, the damping zone from 3.5 to 5 wavelengths, or as --zone-start and --zone-length say), and prints one row of docs/waves.md's
 table: the measured height, period and reflection against the target, and the run's wall time.
 
   tools/wave_flume_study.py --kh 1.2 --height 0.05 --spacing 0.005 --out runs/flume_kh1.2_5mm
@@ -26,7 +26,7 @@ def main():
     p.add_argument("--floe", default=os.environ.get("FLOE", "build/floe"))
     p.add_argument("--out", required=True)
     p.add_argument("--windows", type=float, default=7.0, help="periods in the observation window")
-    p.add_argument("--zone-start", type=float, default=4.5, help="damping zone's start, in wavelengths from the paddle")
+    p.add_argument("--zone-start", type=float, default=3.5, help="damping zone's start, in wavelengths from the paddle")
     p.add_argument("--zone-length", type=float, default=1.5, help="its length, in wavelengths")
     p.add_argument("--check", action="store_true", help="only `floe check` the scaled scene")
     a = p.parse_args()
