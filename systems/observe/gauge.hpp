@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-/// @file The water level at a gauge line, shared by observe/water_level and the wave observers.
+/// @file The water level at a gauge line, shared by observe/water_level and the wave observers,
+/// and the frame of an observer that records one gauge over a window.
 #include "engine/registry/registry.hpp"
 #include "engine/store/core_components.hpp"
 #include "systems/common/parallel.hpp"
 #include "systems/components/mps.hpp"
 #include "systems/components/particle_kind.hpp"
 #include "systems/observe/fluid_neighbours.hpp"
+#include "systems/observe/wave_record.hpp"
 
 #include <fmt/format.h>
 
@@ -59,8 +61,6 @@ struct GaugeLine {
 };
 
 }  // namespace systems::observe
-
-#include "systems/observe/wave_record.hpp"
 
 namespace systems::observe {
 

@@ -5,6 +5,7 @@
 #include "engine/core/types.hpp"
 #include "engine/scene/config.hpp"
 #include "engine/scene/primitive.hpp"
+#include "systems/components/particle_kind.hpp"
 
 #include <fmt/format.h>
 
@@ -83,6 +84,23 @@ inline engine::SceneLayout::Obstacle box_obstacle(std::string what, const Vec3& 
               if (!(dim == 2 && a == 1) && (r[a] <= clear_lo[a] || r[a] >= clear_hi[a])) return false;
             return true;
           }};
+}
+
+/// Lays a solid block of n[0] x n[1] x n[2] lattice points from the lower corner `lo` (outer
+/// layer wall, inside dummy), all of body `body` and velocity `u`, and the obstacle that keeps
+/// fluid and later solids off it (`what` names it in messages): a solid box, a paddle.
+inline void lay_solid_block(engine::SceneLayout& layout, const Vec3& lo, const std::array<long, 3>& n, double l0, int dim,
+                            const Vec3& u, engine::Index body, std::string what) {
+  Vec3 first = Vec3::Constant(1e300), last = Vec3::Constant(-1e300);
+  for (long i = 0; i < n[0]; ++i)
+    for (long j = 0; j < n[1]; ++j)
+      for (long m = 0; m < n[2]; ++m) {
+        const Vec3 r = lattice_point(lo, i, j, m, l0, dim);
+        const bool surface = on_lattice_surface(i, j, m, n, dim);
+        layout.solid.push_back({r, u, surface ? ParticleKind::Wall : ParticleKind::Dummy, body});
+        first = first.cwiseMin(r), last = last.cwiseMax(r);
+      }
+  layout.obstacles.push_back(box_obstacle(std::move(what), first, last, l0, dim));
 }
 
 }  // namespace systems::scene

@@ -5,7 +5,6 @@
 #include "systems/scene/wavemaker.hpp"
 
 #include "systems/scene/lattice.hpp"
-#include "systems/components/particle_kind.hpp"
 
 namespace systems::scene {
 
@@ -121,17 +120,8 @@ void SolidBoxes::build(engine::SceneLayout& layout) {
                                                    static_cast<double>(n[0]) * l0,
                                                    dim == 2 ? 0.0 : static_cast<double>(n[1]) * l0,
                                                    static_cast<double>(n[2]) * l0, motion));
-    Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-    for (long i = 0; i < n[0]; ++i)
-      for (long j = 0; j < n[1]; ++j)
-        for (long m = 0; m < n[2]; ++m) {
-          const Vec3 r = lattice_point(s.min, i, j, m, l0, dim);
-          const bool surface = on_lattice_surface(i, j, m, n, dim);
-          const Vec3 u = b.motion == engine::BodyMotion::Prescribed ? b.prescribed_velocity(0.0) : Vec3::Zero();
-          layout.solid.push_back({r, u, surface ? ParticleKind::Wall : ParticleKind::Dummy, s.body});
-          lo = lo.cwiseMin(r), hi = hi.cwiseMax(r);
-        }
-    layout.obstacles.push_back(box_obstacle(fmt::format("solid box '{}'", s.label), lo, hi, l0, dim));
+    const Vec3 u = b.motion == engine::BodyMotion::Prescribed ? b.prescribed_velocity(0.0) : Vec3::Zero();
+    lay_solid_block(layout, s.min, n, l0, dim, u, s.body, fmt::format("solid box '{}'", s.label));
     layout.add_body(std::move(b), fmt::format("solid_box '{}'", s.label));
   }
 }

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "systems/scene/wavemaker.hpp"
 
-#include "systems/components/particle_kind.hpp"
 #include "systems/scene/fluid_block.hpp"
 #include "systems/scene/lattice.hpp"
 #include "systems/scene/tank.hpp"
@@ -67,7 +66,7 @@ void Wavemakers::read(engine::ConfigTable& root, engine::SceneDescription& d, co
     if (!(g > 0.0)) t.fail("type", "a wave needs gravity along -z (the scene's gravity has no downward z part)");
 
     const Tank& tank = paddle_tank(t, d, w.face_x);
-    w.bed_z = tank.min.z();
+    const double bed_z = tank.min.z();
     // The still water depth in front of the paddle: the top of the fluid blocks there.
     double top = -1e300;
     for (const auto& b : fluid_blocks(d)) {
@@ -81,7 +80,7 @@ void Wavemakers::read(engine::ConfigTable& root, engine::SceneDescription& d, co
     if (top < -1e299)
       t.fail("x", fmt::format("no [[fluid_block]] starts at the paddle's face x = {} m (within one spacing): a wavemaker "
                               "needs water in front of it", w.face_x));
-    w.depth = top - w.bed_z;
+    w.depth = top - bed_z;
     if (!(w.depth > 2.0 * l0)) t.fail("x", fmt::format("the water in front of the paddle is {} m deep: fewer than two particles", w.depth));
 
     w.wavenumber = waves::wavenumber(w.omega(), w.depth, g);
@@ -159,16 +158,7 @@ void Wavemakers::build(engine::SceneLayout& layout) {
     b.history = engine::MotionHistory::position_table(std::move(times), std::move(x), std::move(v));
     b.history.repeat_last(w.period);
     const auto n = lattice_counts(tables[wi], "x", w.max - w.min, l0, dim, w.layers);
-    Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-    for (long i = 0; i < n[0]; ++i)
-      for (long j = 0; j < n[1]; ++j)
-        for (long m = 0; m < n[2]; ++m) {
-          const Vec3 r = lattice_point(w.min, i, j, m, l0, dim);
-          const bool surface = on_lattice_surface(i, j, m, n, dim);
-          layout.solid.push_back({r, Vec3::Zero(), surface ? ParticleKind::Wall : ParticleKind::Dummy, w.body});
-          lo = lo.cwiseMin(r), hi = hi.cwiseMax(r);
-        }
-    layout.obstacles.push_back(box_obstacle(fmt::format("wavemaker '{}'", w.label), lo, hi, l0, dim));
+    lay_solid_block(layout, w.min, n, l0, dim, Vec3::Zero(), w.body, fmt::format("wavemaker '{}'", w.label));
     layout.add_body(std::move(b), fmt::format("wavemaker '{}'", w.label));
   }
 }

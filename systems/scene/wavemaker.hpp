@@ -5,7 +5,7 @@
 /// wavemaker theory (Biesel's transfer function, systems/waves/wave_theory.hpp):
 ///   X(t) = (S / 2) r(t) sin(omega t),  S = H / (H/S)(kh),  omega = 2 pi / T,
 /// k from omega^2 = g k tanh(kh), and r = (1 - cos(pi t' / t_ramp)) / 2 for t' < t_ramp (then 1),
-/// a ramp that starts the paddle at rest with no jump in its velocity or acceleration's sign.
+/// a ramp that starts the paddle from rest with zero velocity and acceleration.
 /// The paddle is a solid box (outer layer wall, inside dummy) spanning the tank's interior in
 /// height (and width in 3D), its face towards the water at `x` when at rest, moved along x as a
 /// prescribed body (motion/prescribed). `floe check` prints lambda, kh, H/lambda and the stroke.
@@ -25,7 +25,6 @@ struct Wavemaker {
   double ramp_periods = 0.0;
   double start_time = 0.0;  ///< the paddle rests until then [s] (after a quiet start)
   double depth = 0.0;       ///< still water depth at the paddle [m], from the fluid blocks
-  double bed_z = 0.0;       ///< the tank's bed [m]
   double wavenumber = 0.0;  ///< k [rad/m]
   double stroke = 0.0;      ///< S, peak to peak [m]
   int layers = 3;

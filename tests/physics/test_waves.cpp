@@ -13,9 +13,10 @@
 //    between the fluid's first layer and the wall's (h known to l0 / 2: +-0.6 % on lambda) and
 //    the gauge's staircase of l0 = H / 5.
 //  - the period is the paddle's within 1 % (the bound; linear theory conserves it);
-//  - the height is the target within 15 %: 5 particles per H here, half the usual rule
-//    (docs/waves.md measures +8 % at 1 lambda at this spacing); a stroke from the wrong transfer
-//    function (a flap's, for this piston) would be off by 45 %.
+//  - the height is the target within 15 %: 5 particles per H here, half the usual rule, and the
+//    gauge reads a crest or trough to about l0 / 2 = 10 % of H (docs/waves.md measures +2.5 % at
+//    1 lambda at this spacing over a later window); a stroke from the flap's transfer function
+//    (H/S = 0.64 against the piston's 1.16 at kh = 1.2) would make the wave 1.8 times too high.
 #include "systems/observe/wave_record.hpp"
 #include "systems/waves/wave_theory.hpp"
 #include "tests/support/scene_runner.hpp"
