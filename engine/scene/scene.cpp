@@ -175,7 +175,12 @@ void build_particles(SceneDescription& d, ParticleStore& store, BodyStore& bodie
   for (const auto& p : solid) {
     const Body& b = bodies.bodies[as_size(p.body)];
     check_inside(p.r, fmt::format("a particle of solid '{}'", b.label));
-    if (!b.history.empty()) {
+    if (b.turns()) {
+      // For the small turns of a paddle (well inside +-90 degrees) a particle's coordinates
+      // take their extremes at the angle's extremes (or at rest, checked above).
+      for (double te : b.rotation.extreme_times(d.end_time))
+        check_inside(b.turned(p.r, b.hinge_angle(te)), fmt::format("during its prescribed turn, a particle of solid '{}'", b.label));
+    } else if (!b.history.empty()) {
       // The displacement's extremes lie at the table's points, where a velocity changes sign, or
       // at the end time.
       Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();

@@ -44,6 +44,14 @@ struct Body {
   BodyMotion motion = BodyMotion::Fixed;
   std::vector<VelocitySegment> prescribed;  ///< for BodyMotion::Prescribed: constant pieces, or
   MotionHistory history;                    ///< a table of points (then `prescribed` is empty)
+  /// A prescribed turn about a fixed hinge line (a flap paddle): `rotation` is a position table
+  /// whose x component is the angle [rad] about `hinge_axis` (a unit vector) through `hinge`,
+  /// from the body's placement; `hinge_reach` bounds its particles' distance from the line [m].
+  /// A body that turns keeps its particles' rest-frame offsets from the hinge in the store's
+  /// body_offset column, so its lattice (and its wall normals) can be found at any angle.
+  MotionHistory rotation;
+  Vec3 hinge = Vec3::Zero(), hinge_axis = Vec3::UnitY();
+  double hinge_reach = 0.0;
   double mass = 0.0;          ///< [kg]; 0 for fixed and prescribed solids
   Mat3 inertia_body = Mat3::Zero();   ///< inertia tensor in the body frame about the CM [kg m^2]
   Vec3 com = Vec3::Zero();            ///< centre of mass [m]
@@ -55,6 +63,12 @@ struct Body {
   std::vector<BodyLoad> loads;           ///< one per BodyStore::channels entry
   std::vector<Index> particles;       ///< store indices (wall and dummy ranges are never sorted)
 
+  /// True for a prescribed solid that turns about its hinge (then `history` is empty).
+  bool turns() const { return !rotation.empty(); }
+  /// The hinge angle at time t [rad].
+  double hinge_angle(double t) const { return rotation.displacement(t).x(); }
+  /// Where a point r goes when the body turns by `angle` [rad] about its hinge line.
+  Vec3 turned(const Vec3& r, double angle) const { return hinge + Eigen::AngleAxisd(angle, hinge_axis) * (r - hinge); }
   /// Inertia tensor in the world frame, R I_body R^T.
   Mat3 inertia_world() const {
     const Mat3 r = orientation.toRotationMatrix();
@@ -74,8 +88,10 @@ struct Body {
     return history.empty() ? prescribed_velocity(t) : history.mean_velocity(t, dt);
   }
   /// A bound of the prescribed speed over [t, t + window] [m/s]; constant pieces give the
-  /// speed at t (what the contact skin has always used for them).
+  /// speed at t (what the contact skin has always used for them); a turning body the fastest
+  /// turn times its reach.
   double prescribed_speed_bound(double t, double window) const {
+    if (turns()) return rotation.max_speed(t, t + window) * hinge_reach;  // |d theta/dt| r
     return history.empty() ? prescribed_velocity(t).norm() : history.max_speed(t, t + window);
   }
 };

@@ -28,10 +28,12 @@ void compute_wall_normals(const engine::BodyStore& bodies, std::span<const Vec3>
   const int face_count = dimension == 3 ? 13 : 5;
   for (const auto& b : bodies.bodies) {
     if (b.particles.empty()) continue;
-    // Floes (free or held) are lattices in their own frame; tanks and boxes in the world's.
+    // Floes (free or held) and turning paddles are lattices in their own frame; tanks and
+    // boxes in the world's.
     const auto first_kind = static_cast<systems::ParticleKind>(kind[engine::as_size(b.particles.front())]);
-    const bool floe = first_kind == systems::ParticleKind::FloeWall || first_kind == systems::ParticleKind::FloeInner;
-    auto coord = [&](engine::Index i) { return floe ? body_offset[engine::as_size(i)] : position[engine::as_size(i)]; };
+    const bool own_frame =
+        b.turns() || first_kind == systems::ParticleKind::FloeWall || first_kind == systems::ParticleKind::FloeInner;
+    auto coord = [&](engine::Index i) { return own_frame ? body_offset[engine::as_size(i)] : position[engine::as_size(i)]; };
     const Vec3 ref = coord(b.particles.front());
     auto cell = [&](engine::Index i) {
       const Vec3 c = (coord(i) - ref) / l0;

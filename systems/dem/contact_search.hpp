@@ -128,7 +128,8 @@ inline PairGeometry pair_geometry(const Vec3& rk, const Vec3& rl, bool k_face, b
   return {rkl / d, d};
 }
 
-/// World-frame wall normal of a particle of body b (tanks and boxes never turn: identity).
+/// World-frame wall normal of a particle of body b (tanks and boxes never turn: identity; a
+/// flap paddle's orientation is its turn from rest).
 inline Vec3 world_normal(const engine::Body& b, const Vec3& n) { return b.orientation * n; }
 /// Axes of a body's lattice in the world.
 inline engine::Mat3 body_axes(const engine::Body& b) { return b.orientation.toRotationMatrix(); }

@@ -17,6 +17,24 @@ void Prescribed::run(engine::StepContext& ctx) {
   auto vel = ctx.write<engine::Velocity>();
   for (auto& b : bodies.bodies) {
     if (b.motion != engine::BodyMotion::Prescribed) continue;
+    if (b.turns()) {
+      // A turn about the hinge line (a flap paddle): every particle, and the centre of mass,
+      // goes where the step's turn takes it, with the mean velocity over the step.
+      const double turn = b.hinge_angle(clock.time + clock.dt) - b.hinge_angle(clock.time);
+      const engine::Mat3 r = Eigen::AngleAxisd(turn, b.hinge_axis).toRotationMatrix();
+      for (engine::Index i : b.particles) {
+        const auto si = engine::as_size(i);
+        const engine::Vec3 to = b.hinge + r * (pos[si] - b.hinge);
+        vel[si] = (to - pos[si]) / clock.dt;
+        pos[si] = to;
+      }
+      const engine::Vec3 com = b.turned(b.com, turn);
+      b.velocity = (com - b.com) / clock.dt;
+      b.com = com;
+      b.orientation = (Eigen::Quaterniond(Eigen::AngleAxisd(turn, b.hinge_axis)) * b.orientation).normalized();
+      b.angular_velocity = (turn / clock.dt) * b.hinge_axis;
+      continue;
+    }
     // The solid ends the step where the history puts it, its particles moving with the mean
     // velocity over the step (Body::prescribed_step_velocity).
     const engine::Vec3 v = b.prescribed_step_velocity(clock.time, clock.dt);

@@ -22,6 +22,13 @@ double Wavemaker::displacement(double t) const {
   return 0.5 * stroke * ramp * std::sin(omega() * t);
 }
 
+double Wavemaker::flap_angle(double t) const { return std::atan(displacement(t) / depth); }
+
+double Wavemaker::flap_angle_rate(double t) const {
+  const double x = displacement(t);
+  return depth * velocity(t) / (depth * depth + x * x);
+}
+
 double Wavemaker::velocity(double t) const {
   const double t_ramp = ramp_periods * period, w = omega();
   double ramp = 1.0, ramp_rate = 0.0;
@@ -53,7 +60,8 @@ void Wavemakers::read(engine::ConfigTable& root, engine::SceneDescription& d, co
   for (auto& t : root.tables("wavemaker", "paddles that make regular waves (linear wavemaker theory)")) {
     Wavemaker w;
     w.label = engine::checked_name(t, "label", t.get_string("label", fmt::format("paddle{}", makers.size()), "name of the paddle"));
-    w.type = t.get_choice("type", "piston", {"piston"}, "paddle motion: a piston moves the whole depth alike");
+    w.type = t.get_choice("type", "piston", {"piston", "flap"},
+                          "paddle motion: a piston moves the whole depth alike; a flap turns about a hinge on the bed");
     w.face_x = t.require_real("x", {}, "x of the paddle's face at rest, water on its +x side [m]");
     w.height = t.require_real("height", Bounds::positive(), "target wave height H, trough to crest [m]");
     w.period = t.require_real("period", Bounds::positive(), "wave period T [s]");
@@ -90,24 +98,31 @@ void Wavemakers::read(engine::ConfigTable& root, engine::SceneDescription& d, co
       t.fail("height", fmt::format("H = {} m is a breaking wave: H / lambda = {:.4f} exceeds the limit 0.142 tanh(kh) = {:.4f} "
                                    "(lambda = {:.4g} m, kh = {:.3f}); the highest regular wave at this period and depth is "
                                    "H = {:.4g} m", w.height, steepness, limit, w.wavelength(), kh, limit * w.wavelength()));
-    w.stroke = w.height / waves::piston_height_per_stroke(kh);
+    const double height_per_stroke = w.flap() ? waves::flap_height_per_stroke(kh) : waves::piston_height_per_stroke(kh);
+    w.stroke = w.height / height_per_stroke;
 
     // The paddle: `layers` particles thick behind its face, the tank's full height (and width).
     w.min = engine::Vec3(w.face_x - w.layers * l0, dim == 3 ? tank.min.y() : 0.0, tank.min.z());
     w.max = engine::Vec3(w.face_x, dim == 3 ? tank.max.y() : 0.0, tank.max.z());
-    const double back = w.min.x() - 0.5 * w.stroke;
+    // How far the paddle's back travels towards the wall: the stroke for a piston; for a flap
+    // the turn at the paddle's top, which stands above the still water.
+    const double reach = w.flap() ? 0.5 * w.stroke * (w.max.z() - bed_z) / w.depth : 0.5 * w.stroke;
+    const double back = w.min.x() - reach;
     if (back < tank.min.x() + l0)
       t.fail("x", fmt::format("the paddle's back reaches x = {:.4g} m at full stroke (S = {:.4g} m), within one spacing of the "
                               "tank's wall at x = {} m: put its face at x >= {:.4g} m",
-                              back, w.stroke, tank.min.x(), tank.min.x() + l0 + w.layers * l0 + 0.5 * w.stroke));
+                              back, w.stroke, tank.min.x(), tank.min.x() + l0 + w.layers * l0 + reach));
     if (tank.max.z() - top < w.height)
       t.fail("x", fmt::format("the tank's interior ends {:.4g} m above the still water, less than the wave height H = {} m: "
                               "the crests would overtop the paddle", tank.max.z() - top, w.height));
     d.notes.push_back(fmt::format(
-        "wavemaker '{}': piston, H = {} m, T = {} s in h = {:.4g} m: lambda = {:.4g} m, kh = {:.3f}, H/lambda = {:.4f} "
-        "(breaking at {:.4f}), stroke S = {:.4g} m (H/S = {:.4f}), from {} s with a ramp of {} periods; {:.3g} particles "
-        "per H", w.label, w.height, w.period, w.depth, w.wavelength(), kh, steepness, limit, w.stroke,
-        waves::piston_height_per_stroke(kh), w.start_time, w.ramp_periods, w.height / l0));
+        "wavemaker '{}': {}, H = {} m, T = {} s in h = {:.4g} m: lambda = {:.4g} m, kh = {:.3f}, H/lambda = {:.4f} "
+        "(breaking at {:.4f}), stroke S = {:.4g} m{} (H/S = {:.4f}), from {} s with a ramp of {} periods; {:.3g} particles "
+        "per H", w.label, w.type, w.height, w.period, w.depth, w.wavelength(), kh, steepness, limit, w.stroke,
+        w.flap() ? fmt::format(" at the still water level, a turn of +-{:.3g} degrees about the hinge on the bed",
+                               std::atan(0.5 * w.stroke / w.depth) * 180.0 / std::numbers::pi)
+                 : std::string(),
+        height_per_stroke, w.start_time, w.ramp_periods, w.height / l0));
     d.notes.push_back(fmt::format(
         "wavemaker '{}': the surface's orbit (a small floe's limit): heave H/2 = {:.4g} m, surge (H/2)/tanh(kh) = {:.4g} m; "
         "Stokes drift at the surface {:.4g} m/s; group speed {:.4g} m/s", w.label, 0.5 * w.height,
@@ -142,23 +157,41 @@ void Wavemakers::build(engine::SceneLayout& layout) {
     const auto ramp_points = static_cast<std::size_t>(std::ceil(w.ramp_periods * kPointsPerPeriod));
     const std::size_t points = ramp_points + kPointsPerPeriod + 1;
     const double dt_table = w.period / kPointsPerPeriod;
+    // A piston's table is its displacement along x; a flap's is its angle about the hinge (in
+    // the x component), theta = atan(X / h), X the excursion of its face at the still water level.
     std::vector<double> times(points);
     std::vector<engine::Vec3> x(points), v(points);
     for (std::size_t k = 0; k < points; ++k) {
       const double local = static_cast<double>(k) * dt_table;
       times[k] = w.start_time + local;
-      x[k] = engine::Vec3(w.displacement(local), 0.0, 0.0);
-      v[k] = engine::Vec3(w.velocity(local), 0.0, 0.0);
+      x[k] = engine::Vec3(w.flap() ? w.flap_angle(local) : w.displacement(local), 0.0, 0.0);
+      v[k] = engine::Vec3(w.flap() ? w.flap_angle_rate(local) : w.velocity(local), 0.0, 0.0);
     }
     x[0] = engine::Vec3::Zero();
     // The repeated period starts after the ramp (ramp_points >= the ramp's end): its two ends
     // are a whole period apart, where sin repeats; the last point is set to the first's value
     // exactly so the repetition joins without a step.
     x[points - 1] = x[points - 1 - kPointsPerPeriod], v[points - 1] = v[points - 1 - kPointsPerPeriod];
-    b.history = engine::MotionHistory::position_table(std::move(times), std::move(x), std::move(v));
-    b.history.repeat_last(w.period);
+    auto table = engine::MotionHistory::position_table(std::move(times), std::move(x), std::move(v));
+    table.repeat_last(w.period);
+    b.com = 0.5 * (w.min + w.max);
+    const std::size_t first = layout.solid.size();
     const auto n = lattice_counts(tables[wi], "x", w.max - w.min, l0, dim, w.layers);
     lay_solid_block(layout, w.min, n, l0, dim, Vec3::Zero(), w.body, fmt::format("wavemaker '{}'", w.label));
+    if (w.flap()) {
+      // Hinged on the bed at the face, turning about y (a positive angle tips the top towards
+      // the water); its particles keep their offsets from the hinge, its lattice in its frame.
+      b.rotation = std::move(table);
+      b.hinge = engine::Vec3(w.face_x, 0.0, w.min.z()), b.hinge_axis = engine::Vec3::UnitY();
+      for (std::size_t k = first; k < layout.solid.size(); ++k) {
+        auto& p = layout.solid[k];
+        p.offset = p.r - b.hinge;
+        const engine::Vec3 arm(p.offset.x(), 0.0, p.offset.z());  // distance from the hinge line
+        b.hinge_reach = std::max(b.hinge_reach, arm.norm());
+      }
+    } else {
+      b.history = std::move(table);
+    }
     layout.add_body(std::move(b), fmt::format("wavemaker '{}'", w.label));
   }
 }

@@ -1,14 +1,18 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-/// @file `[[wavemaker]]`: a piston paddle that makes regular waves of a height H and period T in
-/// water of depth h. The scene asks for the wave; the paddle's stroke follows from linear
-/// wavemaker theory (Biesel's transfer function, systems/waves/wave_theory.hpp):
+/// @file `[[wavemaker]]`: a piston or flap paddle that makes regular waves of a height H and
+/// period T in water of depth h. The scene asks for the wave; the paddle's stroke follows from
+/// linear wavemaker theory (Biesel's transfer functions, systems/waves/wave_theory.hpp; Dean &
+/// Dalrymple 1991, section 6.2):
 ///   X(t) = (S / 2) r(t) sin(omega t),  S = H / (H/S)(kh),  omega = 2 pi / T,
 /// k from omega^2 = g k tanh(kh), and r = (1 - cos(pi t' / t_ramp)) / 2 for t' < t_ramp (then 1),
 /// a ramp that starts the paddle from rest with zero velocity and acceleration.
 /// The paddle is a solid box (outer layer wall, inside dummy) spanning the tank's interior in
-/// height (and width in 3D), its face towards the water at `x` when at rest, moved along x as a
-/// prescribed body (motion/prescribed). `floe check` prints lambda, kh, H/lambda and the stroke.
+/// height (and width in 3D), its face towards the water at `x` when at rest, moved by
+/// motion/prescribed as a prescribed body: a piston along x by X(t); a flap, hinged on the bed
+/// at its face, turned about y by theta(t) = atan(X(t) / h), so that its face at the still water
+/// level moves by X(t) and the motion falls linearly to nothing at the bed (S is then the
+/// stroke at the still water level). `floe check` prints lambda, kh, H/lambda and the stroke.
 #include "engine/scene/primitive.hpp"
 #include "engine/scene/scene.hpp"
 
@@ -36,6 +40,11 @@ struct Wavemaker {
   /// The paddle's displacement along x at t' = t - start_time [m] and its velocity [m/s].
   double displacement(double t) const;
   double velocity(double t) const;
+  bool flap() const { return type == "flap"; }
+  /// A flap's angle about its hinge at t' [rad], theta = atan(X(t') / h) (its face at the still
+  /// water level moves as a piston's would), and its rate [rad/s].
+  double flap_angle(double t) const;
+  double flap_angle_rate(double t) const;
 };
 
 class Wavemakers final : public engine::ScenePrimitive {

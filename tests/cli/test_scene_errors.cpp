@@ -584,7 +584,21 @@ x_end = 4.0
   expect_input_error("flume_dry_zone.toml", with("max = [4.0, 0.3]", "max = [2.0, 0.3]"),
                      "x_start: no [[fluid_block]] reaches the zone");
   expect_input_error("flume_flat_zone.toml", with("x_end = 4.0", "x_end = 2.5"), "x_end: must differ from x_start");
-  expect_input_error("flume_flap.toml", with("x = 0.1\nheight", "type = \"flap\"\nx = 0.1\nheight"), "type");
+  {
+    // A flap hinged on the bed needs H/S = 0.639 at kh = 1.198 (Biesel): a stroke of 7.8 cm at
+    // the still water level, a turn of 7.4 degrees.
+    const std::string path = write_temp("flume_flap.toml", with("x = 0.1\nheight", "type = \"flap\"\nx = 0.1\nheight"));
+    const auto r = run_floe("check " + path);
+    CAPTURE(r.output);
+    CHECK(r.exit_code == 0);
+    CHECK(r.output.find("wavemaker 'paddle0': flap") != std::string::npos);
+    CHECK(r.output.find("stroke S = 0.07826 m at the still water level, a turn of +-7.43 degrees") != std::string::npos);
+  }
+  // Its top, 0.45 m above the hinge, swings 0.45 / 0.3 times the stroke: at x = 0.08 m the back
+  // reaches the end wall, where a piston's (x = 0.08 m: 2.8 cm of room) would not.
+  expect_input_error("flume_flap_no_room.toml",
+                     replaced_in(with("x = 0.1\nheight", "type = \"flap\"\nx = 0.08\nheight"), "min = [0.1, 0.0]", "min = [0.08, 0.0]"),
+                     "within one spacing of the tank's wall");
   // Two gauges a half wavelength apart cannot tell the incident from the reflected wave.
   expect_input_error("flume_gauges.toml",
                      flume + "[[observable]]\ntype = \"reflection\"\nname = \"Kr\"\nx1 = 1.0\nx2 = 1.787\nt_start = 1.0\n",

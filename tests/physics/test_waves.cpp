@@ -75,6 +75,12 @@ name = "T"
 x = 1.67
 t_start = 6.4
 )";
+std::string with_flap() {
+  std::string scene = kShortFlume;
+  const std::string at = "[[wavemaker]]\n";
+  scene.replace(scene.find(at), at.size(), at + "type = \"flap\"\n");
+  return scene;
+}
 }  // namespace
 
 TEST_CASE("Waves.a_piston_makes_the_wave_linear_theory_asks_for") {
@@ -92,6 +98,22 @@ TEST_CASE("Waves.a_piston_makes_the_wave_linear_theory_asks_for") {
   CAPTURE(lambda);
   CAPTURE(measured_lambda);
   CHECK(std::abs(measured_lambda / lambda - 1.0) < 0.03);
+  const double measured_period = s.values.at("T").back(), measured_height = s.values.at("H").back();
+  CAPTURE(measured_period);
+  CAPTURE(measured_height);
+  CHECK(std::abs(measured_period / period - 1.0) < 0.01);
+  CHECK(std::abs(measured_height / target_h - 1.0) < 0.15);
+}
+
+// The same flume with a flap hinged on the bed: Biesel's flap function asks for a stroke of
+// 7.8 cm at the still water level (H/S = 0.64), a turn of 7.4 degrees. Its wave must have the
+// same height and period within the same bounds: a flap moved with the piston's stroke (4.3 cm)
+// would make a wave 0.55 times too low, a piston's motion with the flap's stroke one 1.8 times
+// too high.
+TEST_CASE("Waves.a_flap_makes_the_wave_linear_theory_asks_for") {
+  auto sim = floe_test::load_text(with_flap());
+  const auto s = floe_test::run_and_observe(*sim, 0.01);
+  const double period = 1.1, target_h = 0.05;
   const double measured_period = s.values.at("T").back(), measured_height = s.values.at("H").back();
   CAPTURE(measured_period);
   CAPTURE(measured_height);

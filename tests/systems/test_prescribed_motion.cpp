@@ -4,8 +4,10 @@
 // same digits as `velocity` with motion_start/motion_end (every particle, every bit); a variable
 // speed moves the gate to where the table's closed-form integral says; a position history read
 // from a CSV file moves it along the cubic through the file's points.
+// A flap paddle turns rigidly about its hinge.
 #include "engine/store/body_store.hpp"
 #include "engine/store/core_components.hpp"
+#include "systems/waves/wave_theory.hpp"
 #include "tests/support/scene_runner.hpp"
 
 #include <doctest/doctest.h>
@@ -135,4 +137,60 @@ TEST_CASE("PrescribedMotion.the_paper_gate_clears_the_tank_at_every_speed_the_en
     CHECK(lift == doctest::Approx(0.30).epsilon(1e-12));
     CHECK(seg.t_end == doctest::Approx(0.30 / speed).epsilon(1e-12));
   }
+}
+
+// A flap paddle ([[wavemaker]] type = "flap") turns about its hinge on the bed: after 1.4 s of
+// its ramp every particle sits where the turn by theta(t) = atan(X(t) / h) about the hinge takes
+// its place at rest (to 1e-9 m: the steps' turns add up in floating point), the angle coming
+// from Biesel's flap function and the ramp in closed form here, not from the body's table.
+TEST_CASE("PrescribedMotion.a_flap_turns_rigidly_about_its_hinge_to_the_angle_it_asks_for") {
+  const char* flume = R"(dimension = 2
+spacing = 0.02
+end_time = 2.0
+gravity = [0.0, -9.81]
+[domain]
+min = [-0.05, -0.05]
+max = [2.05, 0.55]
+[time]
+max_velocity = 2.0
+[[tank]]
+min = [0.0, 0.0]
+max = [2.0, 0.45]
+[[fluid_block]]
+min = [0.2, 0.0]
+max = [2.0, 0.3]
+[[wavemaker]]
+type = "flap"
+x = 0.2
+height = 0.05
+period = 1.1
+ramp_periods = 3
+start_time = 0.2
+)";
+  auto sim = floe_test::load_text(flume);
+  step_to(*sim, 1.6);
+  const double t = sim->resources().get<Clock>().time, local = t - 0.2;
+  const double omega = 2.0 * std::numbers::pi / 1.1, h = 0.3;
+  const double k = systems::waves::wavenumber(omega, h, 9.81);
+  const double stroke = 0.05 / systems::waves::flap_height_per_stroke(k * h);
+  const double ramp = 0.5 * (1.0 - std::cos(std::numbers::pi * local / (3.0 * 1.1)));
+  const double theta = std::atan(0.5 * stroke * ramp * std::sin(omega * local) / h);
+  REQUIRE(std::abs(theta) > 0.02);  // well into the turn, not at a zero crossing
+  const Body* paddle = nullptr;
+  for (const auto& b : sim->resources().get<BodyStore>().bodies)
+    if (b.turns()) paddle = &b;
+  REQUIRE(paddle != nullptr);
+  CHECK(paddle->hinge.x() == 0.2);
+  CHECK(paddle->hinge.z() == 0.0);
+  const auto& pos = sim->store().column<Position>();
+  const auto& rest = sim->store().column<BodyOffset>();  // from the hinge, at rest
+  const Mat3 turn = Eigen::AngleAxisd(theta, Vec3::UnitY()).toRotationMatrix();
+  double worst = 0.0;
+  for (Index i : paddle->particles) {
+    const auto si = static_cast<std::size_t>(i);
+    worst = std::max(worst, (pos[si] - paddle->hinge - turn * rest[si]).norm());
+  }
+  CAPTURE(theta);
+  CHECK(worst < 1e-9);
+  CHECK(Eigen::AngleAxisd(paddle->orientation).angle() == doctest::Approx(std::abs(theta)).epsilon(1e-9));
 }
