@@ -173,6 +173,9 @@ inline TargetWave TargetWave::read(engine::SystemArgs& a, bool need_depth) {
     if (!only)
       a.params.fail(key, fmt::format("give the wave's {}: the scene has {} [[wavemaker]] tables to take it from", key,
                                      makers.size()));
+    if (!(maker_value > 0.0))
+      a.params.fail(key, fmt::format("give the wave's {}: wavemaker '{}' is driven by a stroke_history, which has no one {}",
+                                     key, only->label, key));
     return maker_value;
   };
   w.period = given("period", "wave period [s] (default: the scene's wavemaker's)", only ? only->period : 0.0);

@@ -4,6 +4,7 @@
 #include "systems/scene/floe.hpp"
 #include "systems/scene/wavemaker.hpp"
 
+#include "systems/scene/history_rows.hpp"
 #include "systems/scene/lattice.hpp"
 
 namespace systems::scene {
@@ -36,18 +37,9 @@ void read_motion_history(engine::ConfigTable& t, SolidBox& s, int dim) {
     if (t.has(legacy))
       t.fail(key, fmt::format("comes with {}: give either velocity (with motion_start, motion_end) or a history", legacy));
   const auto& rows = v_rows.empty() ? x_rows : v_rows;
-  if (rows.size() < 2) t.fail(key, "needs at least two rows (points of time)");
-  std::vector<double> times;
+  std::vector<double> times = history_times(t, key, rows);
   std::vector<Vec3> values;
-  for (std::size_t r = 0; r < rows.size(); ++r) {
-    const auto& row = rows[r];
-    if (r == 0 && row[0] < 0.0) t.fail(key, fmt::format("row 0: t = {} is before the start (t >= 0 accepted)", row[0]));
-    if (r > 0 && !(row[0] > times.back()))
-      t.fail(key, fmt::format("row {}: t = {} does not come after the row before (t = {}); times must increase", r, row[0],
-                              times.back()));
-    times.push_back(row[0]);
-    values.push_back(dim == 2 ? Vec3(row[1], 0.0, row[2]) : Vec3(row[1], row[2], row[3]));
-  }
+  for (const auto& row : rows) values.push_back(dim == 2 ? Vec3(row[1], 0.0, row[2]) : Vec3(row[1], row[2], row[3]));
   if (!x_rows.empty() && values.front().squaredNorm() > 0.0)
     t.fail(key, "row 0: the displacement must be zero (the box starts where min and max put it; move them instead)");
   s.history = v_rows.empty() ? engine::MotionHistory::position_table(std::move(times), std::move(values))

@@ -13,6 +13,8 @@
 /// at its face, turned about y by theta(t) = atan(X(t) / h), so that its face at the still water
 /// level moves by X(t) and the motion falls linearly to nothing at the bed (S is then the
 /// stroke at the still water level). `floe check` prints lambda, kh, H/lambda and the stroke.
+/// Any other motion (a lab's measured paddle signal, irregular seas) is a `stroke_history`:
+/// points (t, X) of the face's excursion, a monotone cubic between them.
 #include "engine/scene/primitive.hpp"
 #include "engine/scene/scene.hpp"
 
@@ -41,6 +43,10 @@ struct Wavemaker {
   double displacement(double t) const;
   double velocity(double t) const;
   bool flap() const { return type == "flap"; }
+  /// Driven by a `stroke_history` (a measured or irregular signal) instead of a regular wave:
+  /// then height, period and wavenumber are 0 and `stroke` is twice the largest excursion.
+  bool driven() const { return !signal_t.empty(); }
+  std::vector<double> signal_t, signal_x;  ///< the stroke_history's points [s], [m]
   /// A flap's angle about its hinge at t' [rad], theta = atan(X(t') / h) (its face at the still
   /// water level moves as a piston's would), and its rate [rad/s].
   double flap_angle(double t) const;

@@ -599,6 +599,24 @@ x_end = 4.0
   expect_input_error("flume_flap_no_room.toml",
                      replaced_in(with("x = 0.1\nheight", "type = \"flap\"\nx = 0.08\nheight"), "min = [0.1, 0.0]", "min = [0.08, 0.0]"),
                      "within one spacing of the tank's wall");
+  // A paddle driven by its signal: not together with the wave's keys, starting at rest, and
+  // observers that need a period must be given one.
+  expect_input_error("flume_signal_and_wave.toml", with("x = 0.1\nheight", "stroke_history = [[0.0, 0.0], [1.0, 0.01]]\nx = 0.1\nheight"),
+                     "stroke_history: comes with height");
+  const std::string driven = with("height = 0.05\nperiod = 1.1\n", "stroke_history = [[0.5, 0.0], [1.0, 0.01], [1.5, -0.01]]\n");
+  {
+    const auto r = run_floe("check " + write_temp("flume_signal.toml", driven));
+    CAPTURE(r.output);
+    CHECK(r.exit_code == 0);
+    CHECK(r.output.find("piston driven by its stroke_history, 3 points from 0.5 s to 1.5 s, excursion up to +-0.01 m") !=
+          std::string::npos);
+  }
+  expect_input_error("flume_signal_jump.toml", replaced_in(driven, "[[0.5, 0.0]", "[[0.5, 0.002]"),
+                     "stroke_history: row 0: X = 0.002 m; the excursion starts at zero");
+  expect_input_error("flume_signal_height.toml",
+                     driven + "[[observable]]\ntype = \"wave_height\"\nname = \"H\"\nx = 1.0\n"
+                              "[[observable]]\ntype = \"reflection\"\nname = \"Kr\"\nx1 = 1.0\nx2 = 1.3\n",
+                     "period: give the wave's period: wavemaker 'paddle0' is driven by a stroke_history");
   // Two gauges a half wavelength apart cannot tell the incident from the reflected wave.
   expect_input_error("flume_gauges.toml",
                      flume + "[[observable]]\ntype = \"reflection\"\nname = \"Kr\"\nx1 = 1.0\nx2 = 1.787\nt_start = 1.0\n",

@@ -143,8 +143,8 @@ TEST_CASE("PrescribedMotion.the_paper_gate_clears_the_tank_at_every_speed_the_en
 // its ramp every particle sits where the turn by theta(t) = atan(X(t) / h) about the hinge takes
 // its place at rest (to 1e-9 m: the steps' turns add up in floating point), the angle coming
 // from Biesel's flap function and the ramp in closed form here, not from the body's table.
-TEST_CASE("PrescribedMotion.a_flap_turns_rigidly_about_its_hinge_to_the_angle_it_asks_for") {
-  const char* flume = R"(dimension = 2
+namespace {
+const char* kFlapFlume = R"(dimension = 2
 spacing = 0.02
 end_time = 2.0
 gravity = [0.0, -9.81]
@@ -167,7 +167,17 @@ period = 1.1
 ramp_periods = 3
 start_time = 0.2
 )";
-  auto sim = floe_test::load_text(flume);
+
+const Body& turning_body(Simulation& sim) {
+  for (const auto& b : sim.resources().get<BodyStore>().bodies)
+    if (b.turns()) return b;
+  FAIL("no body turns");
+  throw;
+}
+}  // namespace
+
+TEST_CASE("PrescribedMotion.a_flap_turns_rigidly_about_its_hinge_to_the_angle_it_asks_for") {
+  auto sim = floe_test::load_text(kFlapFlume);
   step_to(*sim, 1.6);
   const double t = sim->resources().get<Clock>().time, local = t - 0.2;
   const double omega = 2.0 * std::numbers::pi / 1.1, h = 0.3;
@@ -176,10 +186,7 @@ start_time = 0.2
   const double ramp = 0.5 * (1.0 - std::cos(std::numbers::pi * local / (3.0 * 1.1)));
   const double theta = std::atan(0.5 * stroke * ramp * std::sin(omega * local) / h);
   REQUIRE(std::abs(theta) > 0.02);  // well into the turn, not at a zero crossing
-  const Body* paddle = nullptr;
-  for (const auto& b : sim->resources().get<BodyStore>().bodies)
-    if (b.turns()) paddle = &b;
-  REQUIRE(paddle != nullptr);
+  const Body* paddle = &turning_body(*sim);
   CHECK(paddle->hinge.x() == 0.2);
   CHECK(paddle->hinge.z() == 0.0);
   const auto& pos = sim->store().column<Position>();
@@ -193,4 +200,40 @@ start_time = 0.2
   CAPTURE(theta);
   CHECK(worst < 1e-9);
   CHECK(Eigen::AngleAxisd(paddle->orientation).angle() == doctest::Approx(std::abs(theta)).epsilon(1e-9));
+}
+
+// A flap driven by a stroke_history (a measured signal) sampled from the regular flap's own
+// excursion X(t) = (S/2) r(t) sin(omega t) every T/64, from a CSV file: at 1.6 s its particles
+// are where the regular flap's are, within the monotone cubic's error between the samples. Its
+// slopes (Fritsch & Carlson's weighted harmonic mean) are first-order accurate, so the error is
+// of order (omega dt)^2 = 0.0096 of the amplitude: 1 % of the top's swing bounds it.
+TEST_CASE("PrescribedMotion.a_flap_driven_by_its_signal_moves_as_the_wave_it_samples") {
+  auto regular = floe_test::load_text(kFlapFlume);
+  const double period = 1.1, omega = 2.0 * std::numbers::pi / period, h = 0.3;
+  const double stroke = 0.05 / systems::waves::flap_height_per_stroke(systems::waves::wavenumber(omega, h, 9.81) * h);
+  std::string csv = "# the regular flap's excursion at the still water level\nt, X\n";
+  for (int k = 0; k <= 64 * 2; ++k) {
+    const double local = period * k / 64.0;
+    const double ramp = local < 3.0 * period ? 0.5 * (1.0 - std::cos(std::numbers::pi * local / (3.0 * period))) : 1.0;
+    csv += fmt::format("{:.17g}, {:.17g}\n", 0.2 + local, 0.5 * stroke * ramp * std::sin(omega * local));
+  }
+  const std::string file = floe_test::write_temp("flap_signal.csv", csv);
+  std::string text = kFlapFlume;
+  const std::string regular_keys = "height = 0.05\nperiod = 1.1\nramp_periods = 3\nstart_time = 0.2\n";
+  REQUIRE(text.find(regular_keys) != std::string::npos);
+  text.replace(text.find(regular_keys), regular_keys.size(), fmt::format("stroke_history = \"{}\"\n", file));
+  auto driven = floe_test::load_text(text);
+  step_to(*regular, 1.6), step_to(*driven, 1.6);
+  const Body& a = turning_body(*regular);
+  const Body& b = turning_body(*driven);
+  REQUIRE(a.particles.size() == b.particles.size());
+  const auto& pa = regular->store().column<Position>();
+  const auto& pb = driven->store().column<Position>();
+  double worst = 0.0;
+  for (std::size_t k = 0; k < a.particles.size(); ++k)
+    worst = std::max(worst, (pa[static_cast<std::size_t>(a.particles[k])] - pb[static_cast<std::size_t>(b.particles[k])]).norm());
+  const double top_swing = 0.5 * stroke * 0.45 / h;  // the paddle's top, 0.45 m above the hinge
+  CAPTURE(worst);
+  CHECK(worst > 0.0);  // two different tables
+  CHECK(worst < 0.01 * top_swing);
 }
