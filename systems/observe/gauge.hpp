@@ -16,13 +16,25 @@
 
 namespace systems::observe {
 
-/// A vertical gauge line at (x, y) (y unused in 2D): it reads the top of the highest connected
-/// fluid particle (centre + l0/2) within l0 of the line; a particle with fewer than
-/// `min_neighbours` fluid neighbours within r_e is spray and does not count. A dry gauge reads `bed_z`.
+/// A vertical gauge line at (x, y) (y unused in 2D), read one of two ways (`method`):
+/// - "top" (the default): the top of the highest connected fluid particle (centre + l0/2)
+///   within l0 of the line; a particle with fewer than `min_neighbours` fluid neighbours within
+///   r_e is spray and does not count. A dry gauge reads `bed_z`. It moves in steps of a particle
+///   as the surface passes through the lattice, so it resolves a crest or trough to about l0/2.
+/// - "column": the depth of the water column over the bed from the fluid's volume around the
+///   line, eta = bed_z + sum_i l0^d w(x_i - x) [w(y_i - y)], w(s) = max(0, 1 - |s|/b)/b a hat of
+///   half-width b = 2 l0 that integrates to one; each particle holds l0^d of water. It moves
+///   smoothly as particles cross the line, like a resistance gauge that measures the wetted
+///   length, and averages the surface over +-2 l0 (for lambda = 100 l0 the crest reads
+///   1 - (k b)^2/12 = 0.999 of itself). It assumes water from the bed up (no air pocket below
+///   the surface) and the fluid's own compression (under 1 %) is read as a lower level; both
+///   cancel in a wave height.
 struct GaugeLine {
+  enum class Method { Top, Column };
   double x = 0.0, y = 0.0, bed_z = 0.0, l0 = 0.0;
   int dim = 3;
   long min_neighbours = 3;
+  Method method = Method::Top;
 
   /// Reads the gauge's `x_key` (and `y_key` in 3D), checked to lie in the domain, and the keys
   /// every gauge of the observable shares (bed_z, min_neighbours).
@@ -41,6 +53,11 @@ struct GaugeLine {
     g.bed_z = a.params.get_real("bed_z", 0.0, {}, "height of the bed [m] (reported when the gauge is dry)");
     g.min_neighbours = a.params.get_int("min_neighbours", 3, engine::Bounds::closed(0, 1000),
                                         "fewest fluid neighbours within r_e for a particle to count (not spray)");
+    g.method = a.params.get_choice("method", "top", {"top", "column"},
+                                   "top: the highest connected particle's top (steps of l0); column: the depth from the "
+                                   "fluid's volume within 2 l0 of the line (smooth)") == "column"
+                   ? Method::Column
+                   : Method::Top;
     return g;
   }
 
@@ -50,6 +67,17 @@ struct GaugeLine {
     const auto& inter = ctx.resource<Interactions>();
     const auto fluid = ctx.range(systems::ParticleKind::Fluid);  // neighbours: ghosts count
     const auto own = ctx.layout().owned_range(systems::ParticleKind::Fluid);
+    if (method == Method::Column) {
+      const double b = 2.0 * l0, volume = std::pow(l0, dim);
+      const auto hat = [b](double s) { return std::max(0.0, 1.0 - std::abs(s) / b) / b; };
+      const double depth = ctx.all_sum(common::parallel_sum(own.begin, own.end, [&](engine::Index i) {
+        const auto si = engine::as_size(i);
+        const double wx = hat(pos[si].x() - x);
+        if (wx == 0.0) return 0.0;
+        return volume * wx * (dim == 3 ? hat(pos[si].y() - y) : 1.0);
+      }));
+      return bed_z + depth;
+    }
     const double z = ctx.all_max(common::parallel_max(own.begin, own.end, [&](engine::Index i) {
       const auto si = engine::as_size(i);
       if (std::abs(pos[si].x() - x) > l0 || (dim == 3 && std::abs(pos[si].y() - y) > l0)) return -1e300;

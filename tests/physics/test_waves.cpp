@@ -74,6 +74,17 @@ type = "wave_period"
 name = "T"
 x = 1.67
 t_start = 6.4
+[[observable]]
+type = "water_level"
+name = "eta1_column"
+x = 1.67
+method = "column"
+[[observable]]
+type = "wave_height"
+name = "H_column"
+x = 1.67
+t_start = 6.4
+method = "column"
 )";
 std::string with_flap() {
   std::string scene = kShortFlume;
@@ -103,6 +114,15 @@ TEST_CASE("Waves.a_piston_makes_the_wave_linear_theory_asks_for") {
   CAPTURE(measured_height);
   CHECK(std::abs(measured_period / period - 1.0) < 0.01);
   CHECK(std::abs(measured_height / target_h - 1.0) < 0.15);
+  // The column gauge: in the still water at the first sample it reads the 30 layers of l0 the
+  // block holds (0.3 m) within 1 % (a wrong hat normalisation or particle volume would read a
+  // multiple of it; the fluid's first settling moves it by well under a layer), and its height
+  // keeps the top gauge's 15 % bound.
+  const double still = s.values.at("eta1_column").front(), column_height = s.values.at("H_column").back();
+  CAPTURE(still);
+  CAPTURE(column_height);
+  CHECK(std::abs(still / h - 1.0) < 0.01);
+  CHECK(std::abs(column_height / target_h - 1.0) < 0.15);
 }
 
 // The same flume with a flap hinged on the bed: Biesel's flap function asks for a stroke of
