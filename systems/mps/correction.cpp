@@ -46,7 +46,7 @@ void Correction::refuse_settling_over_an_event(engine::SystemArgs& args) const {
     if (w.start_time < settle_time_)
       args.params.fail("settle_time", fmt::format("{} s overlaps the waves of wavemaker '{}', which starts at {} s: the quiet start "
                                                   "would damp them; accepted: settle_time <= {} s, or start the paddle after the "
-                                                  "settling (start_time >= {} s)", settle_time_, w.label, w.start_time,
+                                                  "settling (start_time, or its stroke_history's first time, >= {} s)", settle_time_, w.label, w.start_time,
                                                   w.start_time, settle_time_));
 }
 

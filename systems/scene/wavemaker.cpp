@@ -73,7 +73,12 @@ void place_paddle(engine::ConfigTable& t, const Tank& tank, double bed_z, double
 /// monotone cubic between the points never goes past them), and `floe check` says what drives it.
 void read_signal_room(engine::ConfigTable& t, const Tank& tank, double bed_z, double l0, int dim, Wavemaker& w) {
   double peak = 0.0;
-  for (double x : w.signal_x) peak = std::max(peak, std::abs(x));
+  for (std::size_t r = 0; r < w.signal_x.size(); ++r) {
+    if (std::abs(w.signal_x[r]) >= tank.max.x() - tank.min.x())
+      t.fail("stroke_history", fmt::format("row {}: X = {} m would take the paddle out of its tank (interior {:.4g} m long)", r,
+                                           w.signal_x[r], tank.max.x() - tank.min.x()));
+    peak = std::max(peak, std::abs(w.signal_x[r]));
+  }
   w.stroke = 2.0 * peak;
   place_paddle(t, tank, bed_z, l0, dim, w);
   // A flap's excursion must leave the angle well inside the small turns the scene checks.
