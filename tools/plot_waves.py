@@ -114,6 +114,21 @@ def plot_floe(args):
     fig.savefig(args.out, dpi=110)
 
 
+def crossing_half_height(t, v, t_start):
+    """Half the mean zero-up-crossing height of v(t) about its mean over t >= t_start (the
+    measure wave_height uses for the surface), for comparing a floe's heave with H/2."""
+    pairs = [(a, b) for a, b in zip(t, v) if a >= t_start]
+    mean = sum(b for _, b in pairs) / len(pairs)
+    heights, hi, lo, started = [], -1e300, 1e300, False
+    for (_, a), (_, b) in zip(pairs, pairs[1:]):
+        if a - mean < 0.0 <= b - mean:
+            if started:
+                heights.append(hi - lo)
+            started, hi, lo = True, -1e300, 1e300
+        hi, lo = max(hi, b), min(lo, b)
+    return 0.5 * sum(heights) / len(heights) if heights else float("nan")
+
+
 def plot_sweep(args):
     heave_ref, surge_ref = 0.5 * args.height, 0.5 * args.height / math.tanh(args.kh)
     points = []
@@ -123,16 +138,21 @@ def plot_sweep(args):
             sys.exit(f"{run}: the folder's name must end in L<floe length in m>")
         length = float(m.group(1))
         last = last_observables(run)
+        _, rows = first_floe(run)
+        heave_crossing = crossing_half_height([float(r["t"]) for r in rows], [float(r["z"]) for r in rows], args.t_start)
         points.append((args.wavelength / length, float(last["heave_amp_m"]) / heave_ref,
                        float(last["surge_amp_m"]) / surge_ref, float(last.get("pitch_amp_rad", "nan")),
-                       float(last.get("drift_m_s", "nan"))))
+                       float(last.get("drift_m_s", "nan")), heave_crossing / heave_ref,
+                       float(last.get("H_mid_m", "nan"))))
     points.sort()
-    print("lambda/L  heave/(H/2)  surge/((H/2)/tanh kh)  pitch [rad]  drift [m/s]")
+    print("lambda/L  heave/(H/2)  surge/((H/2)/tanh kh)  pitch [rad]  drift [m/s]  "
+          "heave crossing half-height/(H/2)  H_mid_m")
     for p in points:
-        print(f"{p[0]:7.2f}  {p[1]:10.3f}  {p[2]:10.3f}  {p[3]:10.4f}  {p[4]:+.4f}")
+        print(f"{p[0]:7.2f}  {p[1]:10.3f}  {p[2]:10.3f}  {p[3]:10.4f}  {p[4]:+.4f}  {p[5]:10.3f}  {p[6]:.4f}")
     fig, ax = plt.subplots(figsize=(7, 4.5))
     ax.plot([p[0] for p in points], [p[1] for p in points], "o-", label="heave / (H/2)")
     ax.plot([p[0] for p in points], [p[2] for p in points], "s-", label="surge / ((H/2)/tanh kh)")
+    ax.plot([p[0] for p in points], [p[5] for p in points], "^--", label="heave's crossing half-height / (H/2)")
     ax.axhline(1.0, color="k", lw=0.8)
     ax.axvline(2.0, color="0.6", ls="--", lw=0.8, label="lambda = 2 L")
     ax.set_xscale("log")
@@ -150,6 +170,7 @@ def main():
     p.add_argument("--height", type=float, required=True, help="target wave height H [m]")
     p.add_argument("--kh", type=float, default=1.2)
     p.add_argument("--wavelength", type=float, default=0.0, help="lambda [m]")
+    p.add_argument("--t-start", type=float, default=11.6, help="start of the window (sweep) [s]")
     p.add_argument("--out", required=True, help="PNG file to write")
     args = p.parse_args()
     if args.kind == "sweep" and not args.wavelength > 0.0:
