@@ -17,6 +17,8 @@
 //    gauge reads a crest or trough to about l0 / 2 = 10 % of H (docs/waves.md measures +2.5 % at
 //    1 lambda at this spacing over a later window); a stroke from the flap's transfer function
 //    (H/S = 0.64 against the piston's 1.16 at kh = 1.2) would make the wave 1.8 times too high.
+#include "engine/store/core_components.hpp"
+#include "systems/components/particle_kind.hpp"
 #include "systems/observe/wave_record.hpp"
 #include "systems/waves/wave_theory.hpp"
 #include "tests/support/scene_runner.hpp"
@@ -139,4 +141,46 @@ TEST_CASE("Waves.a_flap_makes_the_wave_linear_theory_asks_for") {
   CAPTURE(measured_height);
   CHECK(std::abs(measured_period / period - 1.0) < 0.01);
   CHECK(std::abs(measured_height / target_h - 1.0) < 0.15);
+}
+
+// A 3D paddle's foot at l0 = 1 cm: the fluid's corner particle in front of a solid standing on
+// the bed must stay in the water. At dt = 1 ms (max_velocity = 2, the 2D flume's step) it sank
+// into the corner between the paddle's face and the bed within 0.1 s (4 particles below the
+// bed), then leaked behind the paddle and, once the paddle moved, out through the bed
+// (scenes/floe_in_waves_3d.toml failed at 2.4 s); at dt = 0.5 ms, the 3D scenes' step, none
+// does over the same 0.3 s of settling from the lattice. Half a millimetre below the bed's
+// wall particles' centres is already inside the wall.
+TEST_CASE("Waves.a_3d_paddle_keeps_the_water_in_front_of_its_foot") {
+  auto sim = floe_test::load_text(R"(dimension = 3
+spacing = 0.01
+end_time = 0.3
+gravity = [0.0, 0.0, -9.81]
+[domain]
+min = [-0.05, -0.05, -0.05]
+max = [0.65, 0.1, 0.3]
+[time]
+courant = 0.2
+max_velocity = 4.0
+[[tank]]
+min = [0.0, 0.0, 0.0]
+max = [0.6, 0.05, 0.2]
+[[fluid_block]]
+min = [0.1, 0.0, 0.0]
+max = [0.6, 0.05, 0.15]
+[[wavemaker]]
+x = 0.1
+height = 0.03
+period = 0.777
+start_time = 5.0
+)");
+  while (sim->resources().get<engine::Clock>().time < 0.3) sim->step();
+  const auto& pos = sim->store().column<engine::Position>();
+  const auto fluid = sim->store().range(systems::ParticleKind::Fluid);
+  int below = 0, behind = 0;
+  for (engine::Index i = fluid.begin; i < fluid.end; ++i) {
+    below += pos[static_cast<std::size_t>(i)].z() < 0.0;
+    behind += pos[static_cast<std::size_t>(i)].x() < 0.1 - 0.5 * 0.01;
+  }
+  CHECK(below == 0);
+  CHECK(behind == 0);
 }
