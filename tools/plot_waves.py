@@ -153,6 +153,11 @@ def plot_sweep(args):
     ax.plot([p[0] for p in points], [p[1] for p in points], "o-", label="heave / (H/2)")
     ax.plot([p[0] for p in points], [p[2] for p in points], "s-", label="surge / ((H/2)/tanh kh)")
     ax.plot([p[0] for p in points], [p[5] for p in points], "^--", label="heave's crossing half-height / (H/2)")
+    # A floe that rides the wave averaged over its length (the Froude-Krylov long-body limit,
+    # no diffraction): |sin(kL/2) / (kL/2)|, kL/2 = pi L / lambda.
+    ratios = [1.0 + 0.05 * i for i in range(300)]
+    ax.plot(ratios, [abs(math.sin(math.pi / r) / (math.pi / r)) for r in ratios], color="0.5", lw=0.8,
+            label="|sin(kL/2) / (kL/2)|: the wave averaged over the floe")
     ax.axhline(1.0, color="k", lw=0.8)
     ax.axvline(2.0, color="0.6", ls="--", lw=0.8, label="lambda = 2 L")
     ax.set_xscale("log")
