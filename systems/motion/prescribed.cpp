@@ -21,17 +21,19 @@ void Prescribed::run(engine::StepContext& ctx) {
       // A turn about the hinge line (a flap paddle): every particle, and the centre of mass,
       // goes where the step's turn takes it, with the mean velocity over the step.
       const double turn = b.hinge_angle(clock.time + clock.dt) - b.hinge_angle(clock.time);
-      const engine::Mat3 r = Eigen::AngleAxisd(turn, b.hinge_axis).toRotationMatrix();
+      const Eigen::AngleAxisd step(turn, b.hinge_axis);
+      const engine::Mat3 r = step.toRotationMatrix();
+      auto turned = [&](const engine::Vec3& p) { return engine::Vec3(b.hinge + r * (p - b.hinge)); };
       for (engine::Index i : b.particles) {
         const auto si = engine::as_size(i);
-        const engine::Vec3 to = b.hinge + r * (pos[si] - b.hinge);
+        const engine::Vec3 to = turned(pos[si]);
         vel[si] = (to - pos[si]) / clock.dt;
         pos[si] = to;
       }
-      const engine::Vec3 com = b.turned(b.com, turn);
+      const engine::Vec3 com = turned(b.com);
       b.velocity = (com - b.com) / clock.dt;
       b.com = com;
-      b.orientation = (Eigen::Quaterniond(Eigen::AngleAxisd(turn, b.hinge_axis)) * b.orientation).normalized();
+      b.orientation = (Eigen::Quaterniond(step) * b.orientation).normalized();
       b.angular_velocity = (turn / clock.dt) * b.hinge_axis;
       continue;
     }

@@ -25,6 +25,8 @@ double Wavemaker::displacement(double t) const {
 
 double Wavemaker::flap_angle(double t) const { return std::atan(displacement(t) / depth); }
 
+double Wavemaker::flap_amplitude_deg() const { return std::atan(0.5 * stroke / depth) * 180.0 / std::numbers::pi; }
+
 double Wavemaker::flap_angle_rate(double t) const {
   const double x = displacement(t);
   return depth * velocity(t) / (depth * depth + x * x);
@@ -150,9 +152,7 @@ void Wavemakers::read(engine::ConfigTable& root, engine::SceneDescription& d, co
           "wavemaker '{}': {} driven by its stroke_history, {} points from {} s to {} s, excursion up to +-{:.4g} m{} in "
           "h = {:.4g} m (then at rest); the observers need the wave's `period` and `depth`, as no one period drives it",
           w.label, w.type, w.signal_t.size(), w.signal_t.front(), w.signal_t.back(), 0.5 * w.stroke,
-          w.flap() ? fmt::format(" at the still water level (+-{:.3g} degrees)", std::atan(0.5 * w.stroke / w.depth) * 180.0 /
-                                                                                      std::numbers::pi)
-                   : std::string(),
+          w.flap() ? fmt::format(" at the still water level (+-{:.3g} degrees)", w.flap_amplitude_deg()) : std::string(),
           w.depth));
       makers.push_back(w);
       continue;
@@ -176,7 +176,7 @@ void Wavemakers::read(engine::ConfigTable& root, engine::SceneDescription& d, co
         "(breaking at {:.4f}), stroke S = {:.4g} m{} (H/S = {:.4f}), from {} s with a ramp of {} periods; {:.3g} particles "
         "per H", w.label, w.type, w.height, w.period, w.depth, w.wavelength(), kh, steepness, limit, w.stroke,
         w.flap() ? fmt::format(" at the still water level, a turn of +-{:.3g} degrees about the hinge on the bed",
-                               std::atan(0.5 * w.stroke / w.depth) * 180.0 / std::numbers::pi)
+                               w.flap_amplitude_deg())
                  : std::string(),
         height_per_stroke, w.start_time, w.ramp_periods, w.height / l0));
     d.notes.push_back(fmt::format(
@@ -234,10 +234,6 @@ void Wavemakers::build(engine::SceneLayout& layout) {
     b.label = w.label;
     b.material = w.material;
     b.motion = engine::BodyMotion::Prescribed;
-    // The stroke as a Hermite table with its exact velocities, 128 points a period, over the
-    // ramp and one period after it; that last period repeats for as long as the run goes on (a
-    // resumed run may go past end_time). The cubic's error is at most (omega h)^4 / 384 =
-    // 1.5e-8 of the amplitude (test_motion_history.cpp).
     if (w.driven()) {
       // The signal's points as they are (a monotone cubic between them); a flap's as angles.
       std::vector<engine::Vec3> x;
@@ -246,6 +242,10 @@ void Wavemakers::build(engine::SceneLayout& layout) {
       lay_paddle(layout, tables[wi], w, b, engine::MotionHistory::position_table(w.signal_t, std::move(x)));
       continue;
     }
+    // The stroke as a Hermite table with its exact velocities, 128 points a period, over the
+    // ramp and one period after it; that last period repeats for as long as the run goes on (a
+    // resumed run may go past end_time). The cubic's error is at most (omega h)^4 / 384 =
+    // 1.5e-8 of the amplitude (test_motion_history.cpp).
     constexpr int kPointsPerPeriod = 128;
     const auto ramp_points = static_cast<std::size_t>(std::ceil(w.ramp_periods * kPointsPerPeriod));
     const std::size_t points = ramp_points + kPointsPerPeriod + 1;

@@ -51,6 +51,8 @@ struct Wavemaker {
   /// water level moves as a piston's would), and its rate [rad/s].
   double flap_angle(double t) const;
   double flap_angle_rate(double t) const;
+  /// The largest turn of a flap, atan((S/2) / h), in degrees (what `floe check` prints).
+  double flap_amplitude_deg() const;
 };
 
 class Wavemakers final : public engine::ScenePrimitive {

@@ -94,6 +94,16 @@ std::string with_flap() {
   scene.replace(scene.find(at), at.size(), at + "type = \"flap\"\n");
   return scene;
 }
+
+/// The period and the zero-up-crossing height one wavelength out, against the paddle's
+/// T = 1.1 s and H = 5 cm: the bounds of the header (1 % and 15 %).
+void check_period_and_height(const floe_test::Series& s) {
+  const double measured_period = s.values.at("T").back(), measured_height = s.values.at("H").back();
+  CAPTURE(measured_period);
+  CAPTURE(measured_height);
+  CHECK(std::abs(measured_period / 1.1 - 1.0) < 0.01);
+  CHECK(std::abs(measured_height / 0.05 - 1.0) < 0.15);
+}
 }  // namespace
 
 TEST_CASE("Waves.a_piston_makes_the_wave_linear_theory_asks_for") {
@@ -111,11 +121,7 @@ TEST_CASE("Waves.a_piston_makes_the_wave_linear_theory_asks_for") {
   CAPTURE(lambda);
   CAPTURE(measured_lambda);
   CHECK(std::abs(measured_lambda / lambda - 1.0) < 0.03);
-  const double measured_period = s.values.at("T").back(), measured_height = s.values.at("H").back();
-  CAPTURE(measured_period);
-  CAPTURE(measured_height);
-  CHECK(std::abs(measured_period / period - 1.0) < 0.01);
-  CHECK(std::abs(measured_height / target_h - 1.0) < 0.15);
+  check_period_and_height(s);
   // The column gauge: in the still water at the first sample it reads the 30 layers of l0 the
   // block holds (0.3 m) within 1 % (a wrong hat normalisation or particle volume would read a
   // multiple of it; the fluid's first settling moves it by well under a layer), and its height
@@ -134,13 +140,7 @@ TEST_CASE("Waves.a_piston_makes_the_wave_linear_theory_asks_for") {
 // too high.
 TEST_CASE("Waves.a_flap_makes_the_wave_linear_theory_asks_for") {
   auto sim = floe_test::load_text(with_flap());
-  const auto s = floe_test::run_and_observe(*sim, 0.01);
-  const double period = 1.1, target_h = 0.05;
-  const double measured_period = s.values.at("T").back(), measured_height = s.values.at("H").back();
-  CAPTURE(measured_period);
-  CAPTURE(measured_height);
-  CHECK(std::abs(measured_period / period - 1.0) < 0.01);
-  CHECK(std::abs(measured_height / target_h - 1.0) < 0.15);
+  check_period_and_height(floe_test::run_and_observe(*sim, 0.01));
 }
 
 // A 3D paddle's foot at l0 = 1 cm: the fluid's corner particle in front of a solid standing on
@@ -149,8 +149,9 @@ TEST_CASE("Waves.a_flap_makes_the_wave_linear_theory_asks_for") {
 // bed), then leaked behind the paddle and, once the paddle moved, out through the bed
 // (scenes/floe_in_waves_3d.toml failed at 2.4 s); at dt = 0.5 ms, the 3D scenes' step, none
 // does over the same 0.3 s of settling from the lattice. Half a millimetre below the bed's
-// wall particles' centres is already inside the wall.
-TEST_CASE("Waves.a_3d_paddle_keeps_the_water_in_front_of_its_foot") {
+// wall particles' centres is already inside the wall. This is the paddle at rest only: at
+// 0.5 ms the leak comes back once a moving paddle's stroke has grown (docs/waves.md).
+TEST_CASE("Waves.a_3d_paddle_at_rest_keeps_the_water_in_front_of_its_foot") {
   auto sim = floe_test::load_text(R"(dimension = 3
 spacing = 0.01
 end_time = 0.3

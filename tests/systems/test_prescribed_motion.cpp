@@ -204,9 +204,11 @@ TEST_CASE("PrescribedMotion.a_flap_turns_rigidly_about_its_hinge_to_the_angle_it
 
 // A flap driven by a stroke_history (a measured signal) sampled from the regular flap's own
 // excursion X(t) = (S/2) r(t) sin(omega t) every T/64, from a CSV file: at 1.6 s its particles
-// are where the regular flap's are, within the monotone cubic's error between the samples. Its
-// slopes (Fritsch & Carlson's weighted harmonic mean) are first-order accurate, so the error is
-// of order (omega dt)^2 = 0.0096 of the amplitude: 1 % of the top's swing bounds it.
+// are where the regular flap's are, within the monotone cubic's error between the samples.
+// Away from a turning point Fritsch & Carlson's slopes (the harmonic mean of the neighbouring
+// secants) are second-order accurate; at a sample next to a crest of X they are set to zero
+// where the true slope is up to A omega^2 dt, and a cubic Hermite piece moves by at most dt/4
+// times its end slopes' error: the bound is A (omega dt)^2 / 4 = 0.24 % of the top's swing A.
 TEST_CASE("PrescribedMotion.a_flap_driven_by_its_signal_moves_as_the_wave_it_samples") {
   auto regular = floe_test::load_text(kFlapFlume);
   const double period = 1.1, omega = 2.0 * std::numbers::pi / period, h = 0.3;
@@ -233,7 +235,8 @@ TEST_CASE("PrescribedMotion.a_flap_driven_by_its_signal_moves_as_the_wave_it_sam
   for (std::size_t k = 0; k < a.particles.size(); ++k)
     worst = std::max(worst, (pa[static_cast<std::size_t>(a.particles[k])] - pb[static_cast<std::size_t>(b.particles[k])]).norm());
   const double top_swing = 0.5 * stroke * 0.45 / h;  // the paddle's top, 0.45 m above the hinge
+  const double step = omega * period / 64.0;
   CAPTURE(worst);
   CHECK(worst > 0.0);  // two different tables
-  CHECK(worst < 0.01 * top_swing);
+  CHECK(worst < 0.25 * step * step * top_swing);
 }
