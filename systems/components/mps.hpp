@@ -28,8 +28,10 @@ struct NumberDensity : engine::Component<double> {
   static constexpr std::string_view kUnits = "1";
   static constexpr bool kOutput = true;
 };
-/// 1 where NPCD marks the particle as free surface (Eqs. 28-29), else 0.
+/// 1 where NPCD marks the particle as free surface (Eqs. 28-29), kDry for a wall or floe-wall
+/// particle with no fluid within r_e (no pressure that step), else 0.
 struct FreeSurface : engine::Component<std::uint8_t> {
+  static constexpr std::uint8_t kDry = 2;
   static constexpr std::string_view kName = "free_surface";
   static constexpr std::string_view kUnits = "1";
   static constexpr bool kOutput = true;

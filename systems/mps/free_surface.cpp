@@ -12,6 +12,11 @@ FreeSurfaceDetection::FreeSurfaceDetection(engine::SystemArgs& a) : fluid_(commo
   deviation_ = a.params.get_real("centroid_deviation", 0.2, engine::Bounds::closed(0.0, 4.0),
                                  "surface threshold rho of Eq. 28, in units of l0 (up to 4: beyond the neighbourhood, "
                                  "no particle would be a surface particle)");
+  wet_walls_only_ = a.params.get_bool("wet_walls_only", true,
+                                      "a wall or floe-wall particle with no fluid particle within r_e takes no pressure "
+                                      "that step, as a dummy (the paper's wall layer is the one in contact with the "
+                                      "fluid); false: every wall particle is a pressure unknown, a dry one at P = 0 or "
+                                      "at the Laplacian's average of its neighbours");
 }
 
 void FreeSurfaceDetection::declare(engine::AccessList& a) const {
@@ -24,8 +29,7 @@ void FreeSurfaceDetection::run(engine::StepContext& ctx) {
   const auto nd = ctx.read<systems::NumberDensity>();
   auto surface = ctx.write<FreeSurface>();
   const double n0 = fluid_.kernel.n0, limit = deviation_ * fluid_.kernel.l0;
-  const auto rows = ctx.range(systems::ParticleKind::Fluid, systems::ParticleKind::Wall);
-  const auto floe = ctx.range(systems::ParticleKind::FloeWall);
+  const auto fluid_rows = ctx.range(systems::ParticleKind::Fluid);
   auto classify = [&](Index i) {
     const auto si = as_size(i);
     std::uint8_t s = 0;
@@ -38,8 +42,25 @@ void FreeSurfaceDetection::run(engine::StepContext& ctx) {
     }
     surface[si] = s;
   };
-  common::parallel_range(rows.begin, rows.end, classify);
-  common::parallel_range(floe.begin, floe.end, classify);
+  // A wall or floe-wall particle with no fluid particle within r_e is not in contact with the
+  // fluid this step: it takes no pressure, as a dummy (see the class documentation).
+  auto classify_solid = [&](Index i) {
+    if (wet_walls_only_) {
+      const auto si = as_size(i);
+      bool wet = false;
+      for (std::size_t k = inter.begin(si); k < inter.end(si) && !wet; ++k) wet = fluid_rows.contains(inter.index[k]);
+      if (!wet) {
+        surface[si] = FreeSurface::kDry;
+        return;
+      }
+    }
+    classify(i);
+  };
+  const auto walls = ctx.range(systems::ParticleKind::Wall);
+  const auto floe_walls = ctx.range(systems::ParticleKind::FloeWall);
+  common::parallel_range(fluid_rows.begin, fluid_rows.end, classify);
+  common::parallel_range(walls.begin, walls.end, classify_solid);
+  common::parallel_range(floe_walls.begin, floe_walls.end, classify_solid);
 
   const auto fluid = ctx.layout().owned_range(systems::ParticleKind::Fluid);  // ghosts: counted by their owner
   const double interior = common::parallel_sum(fluid.begin, fluid.end, [&](Index i) {

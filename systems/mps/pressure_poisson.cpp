@@ -67,7 +67,10 @@ void PressurePoisson::assemble(engine::StepContext& ctx) {
   const std::size_t n = ctx.layout().size();
   const auto rows = ctx.range(ParticleKind::Fluid, ParticleKind::Wall);
   const auto floe = ctx.range(ParticleKind::FloeWall);
-  auto has_pressure = [&](Index j) { return rows.contains(j) || floe.contains(j); };
+  // A dry wall (FreeSurface::kDry) is not in contact with the fluid: no pressure, as a dummy.
+  auto has_pressure = [&](Index j) {
+    return (rows.contains(j) || floe.contains(j)) && surface[as_size(j)] != FreeSurface::kDry;
+  };
 
   // Unknowns: pressure particles off the free surface, numbered in store order.
   row_of_.assign(n, -1);

@@ -51,7 +51,10 @@ void PressurePoissonDistributed::run(engine::StepContext& ctx) {
   const auto& layout = ctx.layout();
   const auto rows = ctx.range(ParticleKind::Fluid, ParticleKind::Wall);
   const auto floe = ctx.range(ParticleKind::FloeWall);
-  auto has_pressure = [&](Index j) { return rows.contains(j) || floe.contains(j); };
+  // A dry wall (FreeSurface::kDry) is not in contact with the fluid: no pressure, as a dummy.
+  auto has_pressure = [&](Index j) {
+    return (rows.contains(j) || floe.contains(j)) && surface[as_size(j)] != FreeSurface::kDry;
+  };
   auto& d = ctx.resource_mut<engine::parallel::Decomposition>();
 
   // This rank's unknowns: its owned pressure particles off the free surface, in store order

@@ -102,6 +102,10 @@ class GaugeRecordObserver : public engine::SystemBase<Derived> {
   static constexpr engine::Phase kPhase = engine::Phase::Observe;
   explicit GaugeRecordObserver(engine::SystemArgs& a)
       : name_(a.params.require_string("name", "")), gauge_(GaugeLine::read(a)), window_(ObservationWindow::read(a)),
+        dead_band_(a.params.get_real("dead_band", 0.5 * a.scene.spacing, engine::Bounds::non_negative(),
+                                     "an up-crossing counts once the level has fallen this far below the mean since "
+                                     "the last one [m] (default l0 / 2: the top-particle gauge moves in steps of up to "
+                                     "l0, and a step back across the mean is not a wave)")),
         ranks_(a.scene.ranks) {}
   void declare(engine::AccessList& a) const override {
     a.read<engine::Position>().read<Interactions>().read<engine::Clock>().write<engine::Observables>();
@@ -118,10 +122,14 @@ class GaugeRecordObserver : public engine::SystemBase<Derived> {
   void save(engine::StateSection& out) const override { record_.save(out, "level"); }
   void load(const engine::StateSection& in) override { record_.load(in, "level"); }
 
+ protected:
+  UpCrossing up_crossing(const WaveRecord& record) const { return zero_up_crossing(record, dead_band_); }
+
  private:
   std::string name_;
   GaugeLine gauge_;
   ObservationWindow window_;
+  double dead_band_ = 0.0;
   WaveRecord record_;
   int ranks_ = 1;
 };

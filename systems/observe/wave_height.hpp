@@ -12,7 +12,7 @@ class WaveHeight final : public GaugeRecordObserver<WaveHeight> {
  public:
   static constexpr std::string_view kName = "observe/wave_height";
   explicit WaveHeight(engine::SystemArgs& a) : GaugeRecordObserver(a) {}
-  double report(const WaveRecord& record) const { return zero_up_crossing(record).height; }
+  double report(const WaveRecord& record) const { return up_crossing(record).height; }
 };
 
 }  // namespace systems::observe

@@ -13,7 +13,7 @@ class WavePeriod final : public GaugeRecordObserver<WavePeriod> {
  public:
   static constexpr std::string_view kName = "observe/wave_period";
   explicit WavePeriod(engine::SystemArgs& a) : GaugeRecordObserver(a) {}
-  double report(const WaveRecord& record) const { return zero_up_crossing(record).period; }
+  double report(const WaveRecord& record) const { return up_crossing(record).period; }
 };
 
 }  // namespace systems::observe

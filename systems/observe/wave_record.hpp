@@ -62,7 +62,12 @@ struct UpCrossing {
   int waves = 0;
 };
 
-inline UpCrossing zero_up_crossing(const WaveRecord& r) {
+/// The zero-up-crossing analysis of a record, with a dead band: an up-crossing of the mean
+/// counts only once the level has been more than `dead_band` below the mean since the last one
+/// (a Schmitt trigger). A gauge's jitter about the mean smaller than its resolution is then not
+/// a wave: the top-particle gauge moves in steps of up to l0, and on a wave's flank a step back
+/// across the mean would otherwise count as a short extra wave (halving one wave's period).
+inline UpCrossing zero_up_crossing(const WaveRecord& r, double dead_band = 0.0) {
   UpCrossing out;
   const std::size_t n = r.value.size();
   if (n < 3) return out;
@@ -70,13 +75,15 @@ inline UpCrossing zero_up_crossing(const WaveRecord& r) {
   out.mean /= static_cast<double>(n);
   // Up-crossing times, linear between the samples; the crest and trough between two of them.
   double last_crossing = -1.0, hi = -1e300, lo = 1e300, height_sum = 0.0, first = 0.0;
+  bool armed = r.value[0] - out.mean < -dead_band;
   for (std::size_t k = 1; k < n; ++k) {
     const double a = r.value[k - 1] - out.mean, b = r.value[k] - out.mean;
-    if (a < 0.0 && b >= 0.0) {
+    armed = armed || a < -dead_band;
+    if (armed && a < 0.0 && b >= 0.0) {
       const double tc = r.t[k - 1] + (r.t[k] - r.t[k - 1]) * (-a / (b - a));
       if (last_crossing >= 0.0) height_sum += hi - lo, ++out.waves;
       else first = tc;
-      last_crossing = tc, hi = -1e300, lo = 1e300;
+      last_crossing = tc, hi = -1e300, lo = 1e300, armed = false;
     }
     hi = std::max(hi, r.value[k]), lo = std::min(lo, r.value[k]);
   }

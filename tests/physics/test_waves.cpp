@@ -2,7 +2,7 @@
 // A short wave flume against linear wave theory (the CI version of scenes/wave_flume_2d.toml;
 // the long runs are in docs/waves.md): a piston paddle asked for H = 5 cm, T = 1.1 s in
 // h = 0.3 m (kh = 1.2) at l0 = 1 cm, with a damping zone one wavelength long. One wavelength
-// from the paddle, over three periods of the steady train (from 6.4 s: the ramp's end, started
+// from the paddle, over seven periods of the steady train (6.4-14.2 s: the ramp's end, started
 // at 1 + 3.3 s, passes the gauge at 5.8 s travelling at the group speed 1.03 m/s):
 //  - the wavelength, from the phase lag between two gauges half a wavelength apart, is that of
 //    Stokes' third-order dispersion relation within 3 % (the linear one is 1.1 % shorter at
@@ -12,11 +12,16 @@
 //    holds the closed flume's return current (-0.5 % on the phase speed), the bed's position
 //    between the fluid's first layer and the wall's (h known to l0 / 2: +-0.6 % on lambda) and
 //    the gauge's staircase of l0 = H / 5.
-//  - the period is the paddle's within 1 % (the issue's bound; linear theory conserves it);
+//  - the period is the paddle's within 1 % (the issue's bound; linear theory conserves it). At
+//    this spacing one wave's up-crossing period scatters by +-5 % about T (the gauge's steps,
+//    the free second harmonic a first-order paddle sheds), so the mean of the three periods
+//    to 9.8 s (two complete waves) is not known to 1 %; the mean of six is (-0.7 % for the
+//    piston, +0.8 % for the flap, dead band l0 / 2), which sets the run's length;
 //  - the height is the target within 15 %: 5 particles per H here, half the usual rule, and the
 //    gauge reads a crest or trough to about l0 / 2 = 10 % of H (docs/waves.md measures +2.5 % at
 //    1 lambda at this spacing over a later window); a stroke from the flap's transfer function
 //    (H/S = 0.64 against the piston's 1.16 at kh = 1.2) would make the wave 1.8 times too high.
+#include "engine/store/body_store.hpp"
 #include "engine/store/core_components.hpp"
 #include "systems/components/particle_kind.hpp"
 #include "systems/observe/wave_record.hpp"
@@ -24,6 +29,7 @@
 #include "tests/support/scene_runner.hpp"
 
 #include <doctest/doctest.h>
+#include <fmt/format.h>
 
 #include <cmath>
 #include <numbers>
@@ -33,7 +39,7 @@ constexpr double kPi = std::numbers::pi;
 
 const char* kShortFlume = R"(dimension = 2
 spacing = 0.01
-end_time = 9.8
+end_time = 14.2
 gravity = [0.0, -9.81]
 [domain]
 min = [-0.05, -0.05]
@@ -144,24 +150,27 @@ TEST_CASE("Waves.a_flap_makes_the_wave_linear_theory_asks_for") {
 }
 
 // A 3D paddle's foot at l0 = 1 cm: the fluid's corner particle in front of a solid standing on
-// the bed must stay in the water. At dt = 1 ms (max_velocity = 2, the 2D flume's step) it sank
-// into the corner between the paddle's face and the bed within 0.1 s (4 particles below the
-// bed), then leaked behind the paddle and, once the paddle moved, out through the bed
-// (scenes/floe_in_waves_3d.toml failed at 2.4 s); at dt = 0.5 ms, the 3D scenes' step, none
-// does over the same 0.3 s of settling from the lattice. Half a millimetre below the bed's
-// wall particles' centres is already inside the wall. This is the paddle at rest only: at
-// 0.5 ms the leak comes back once a moving paddle's stroke has grown (docs/waves.md).
-TEST_CASE("Waves.a_3d_paddle_at_rest_keeps_the_water_in_front_of_its_foot") {
-  auto sim = floe_test::load_text(R"(dimension = 3
+// the bed must stay in the water. Before dry walls took no pressure (mps/free_surface's
+// wet_walls_only), the paddle's dry back (2 l0 behind its face, at P = 0) and its bottom row and
+// the bed under it (wall particles with no water, at the Laplacian's average between wet and
+// dry) held the face's and the bed's pressure below the water's; through P^_i the corner
+// particle was drawn into the corner between face and bed, and leaked under the paddle:
+//  - at rest, at dt = 1 ms, 4 particles below the bed within 0.1 s (0.3 s checked here);
+//  - moving, at dt = 0.5 ms (the 3D wave scenes' step), the first under the paddle at 3 s and 6
+//    behind it by 5 s, after which floe_in_waves_3d lost particles through the bed.
+// Half a millimetre below the bed's wall particles' centres is already inside the wall.
+namespace {
+std::string mini_flume_3d(double max_velocity, double start_time, double end_time) {
+  return fmt::format(R"(dimension = 3
 spacing = 0.01
-end_time = 0.3
+end_time = {}
 gravity = [0.0, 0.0, -9.81]
 [domain]
 min = [-0.05, -0.05, -0.05]
 max = [0.65, 0.1, 0.3]
 [time]
 courant = 0.2
-max_velocity = 4.0
+max_velocity = {}
 [[tank]]
 min = [0.0, 0.0, 0.0]
 max = [0.6, 0.05, 0.2]
@@ -169,19 +178,51 @@ max = [0.6, 0.05, 0.2]
 min = [0.1, 0.0, 0.0]
 max = [0.6, 0.05, 0.15]
 [[wavemaker]]
+label = "paddle"
 x = 0.1
 height = 0.03
 period = 0.777
-start_time = 5.0
-)");
-  while (sim->resources().get<engine::Clock>().time < 0.3) sim->step();
-  const auto& pos = sim->store().column<engine::Position>();
-  const auto fluid = sim->store().range(systems::ParticleKind::Fluid);
-  int below = 0, behind = 0;
-  for (engine::Index i = fluid.begin; i < fluid.end; ++i) {
-    below += pos[static_cast<std::size_t>(i)].z() < 0.0;
-    behind += pos[static_cast<std::size_t>(i)].x() < 0.1 - 0.5 * 0.01;
+start_time = {}
+)",
+                     end_time, max_velocity, start_time);
+}
+
+/// Runs the mini flume to its end, checking at every 0.05 s that no fluid particle is below the
+/// bed or behind the paddle's back face; returns how many were, at worst.
+int worst_leak(engine::Simulation& sim, double end_time) {
+  const double l0 = 0.01;
+  int worst = 0;
+  for (double next = 0.05; next <= end_time + 1e-9; next += 0.05) {
+    while (sim.resources().get<engine::Clock>().time < next - 1e-9) sim.step();
+    const auto& pos = sim.store().column<engine::Position>();
+    const auto& body = sim.store().column<engine::BodyId>();
+    const auto walls = sim.store().range(systems::ParticleKind::Wall, systems::ParticleKind::Dummy);
+    const auto& bodies = sim.resources().get<engine::BodyStore>().bodies;
+    std::int32_t paddle = -1;
+    for (std::size_t b = 0; b < bodies.size(); ++b)
+      if (bodies[b].label == "paddle") paddle = static_cast<std::int32_t>(b);
+    REQUIRE(paddle >= 0);
+    double back = 1e300;
+    for (engine::Index i = walls.begin; i < walls.end; ++i)
+      if (body[static_cast<std::size_t>(i)] == paddle) back = std::min(back, pos[static_cast<std::size_t>(i)].x());
+    const auto fluid = sim.store().range(systems::ParticleKind::Fluid);
+    int leaked = 0;
+    for (engine::Index i = fluid.begin; i < fluid.end; ++i) {
+      const engine::Vec3& r = pos[static_cast<std::size_t>(i)];
+      leaked += r.z() < 0.0 || r.x() < back + 0.5 * l0;
+    }
+    worst = std::max(worst, leaked);
   }
-  CHECK(below == 0);
-  CHECK(behind == 0);
+  return worst;
+}
+}  // namespace
+
+TEST_CASE("Waves.a_3d_paddle_at_rest_keeps_the_water_in_front_of_its_foot") {
+  auto sim = floe_test::load_text(mini_flume_3d(2.0, 5.0, 0.3));
+  CHECK(worst_leak(*sim, 0.3) == 0);
+}
+
+TEST_CASE("Waves.a_3d_paddle_making_waves_keeps_the_water_in_front_of_its_foot") {
+  auto sim = floe_test::load_text(mini_flume_3d(4.0, 0.3, 4.0));
+  CHECK(worst_leak(*sim, 4.0) == 0);
 }

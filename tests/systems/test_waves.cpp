@@ -69,6 +69,31 @@ TEST_CASE("Waves.zero_up_crossing_reads_the_height_and_period_of_a_sampled_sinus
   CHECK(observe::zero_up_crossing(short_record).waves == 0);
 }
 
+TEST_CASE("Waves.the_dead_band_keeps_a_gauge_step_back_across_the_mean_from_counting_as_a_wave") {
+  // The same sinusoid read by a gauge that moves in steps: on each down flank, just after the
+  // mean, the level steps back 3 mm above it for one sample (what the top-particle gauge does at
+  // l0 = 1 cm). Without a dead band each step back is an up-crossing (twice the waves, about
+  // half the period); with the default l0 / 2 = 5 mm the analysis reads the sinusoid's period
+  // and height again.
+  const double period = 1.1, omega = 2.0 * pi / period, mean = 0.3;
+  observe::WaveRecord r;
+  bool stepped = false;
+  for (int k = 0; k <= 700; ++k) {
+    const double t = 0.01 * k, phase = std::fmod(omega * t + 0.4, 2.0 * pi);
+    double v = mean + 0.02 * std::sin(omega * t + 0.4);
+    const bool just_past_mean_going_down = phase > pi + 0.1 && phase < pi + 0.3;
+    if (just_past_mean_going_down && !stepped) v = mean + 0.003, stepped = true;
+    if (!just_past_mean_going_down) stepped = false;
+    r.add(t, v);
+  }
+  const auto jittery = observe::zero_up_crossing(r);
+  CHECK(jittery.period < 0.75 * period);
+  const auto banded = observe::zero_up_crossing(r, 0.005);
+  CHECK(banded.waves >= 5);
+  CHECK(banded.period == doctest::Approx(period).epsilon(1e-3));
+  CHECK(banded.height == doctest::Approx(0.04).epsilon(2e-3));
+}
+
 TEST_CASE("Waves.the_harmonic_reads_amplitude_and_phase_and_detrending_removes_a_drift") {
   const double period = 0.8, omega = 2.0 * pi / period, a = 0.015, phase = 1.1;
   observe::WaveRecord r;
