@@ -156,8 +156,8 @@ TEST_CASE("Waves.a_flap_makes_the_wave_linear_theory_asks_for") {
 // dry) held the face's and the bed's pressure below the water's; through P^_i the corner
 // particle was drawn into the corner between face and bed, and leaked under the paddle:
 //  - at rest, at dt = 1 ms, 4 particles below the bed within 0.1 s (0.3 s checked here);
-//  - moving, at dt = 0.5 ms (the 3D wave scenes' step), the first under the paddle at 3 s and 6
-//    behind it by 5 s, after which floe_in_waves_3d lost particles through the bed.
+//  - moving, at dt = 0.5 ms (the 3D wave scenes' step), the first below the bed at 2 s, behind
+//    the paddle at 3 s, and 6 behind it by 5 s, after which floe_in_waves_3d lost particles through the bed.
 // Half a millimetre below the bed's wall particles' centres is already inside the wall.
 namespace {
 std::string mini_flume_3d(double max_velocity, double start_time, double end_time) {
