@@ -105,7 +105,8 @@ class GaugeRecordObserver : public engine::SystemBase<Derived> {
         dead_band_(a.params.get_real("dead_band", 0.5 * a.scene.spacing, engine::Bounds::non_negative(),
                                      "an up-crossing counts once the level has fallen this far below the mean since "
                                      "the last one [m] (default l0 / 2: the top-particle gauge moves in steps of up to "
-                                     "l0, and a step back across the mean is not a wave)")),
+                                     "l0, and a step back across the mean is not a wave; a wave less than about 3 l0 "
+                                     "high needs a smaller band, or 0)")),
         ranks_(a.scene.ranks) {}
   void declare(engine::AccessList& a) const override {
     a.read<engine::Position>().read<Interactions>().read<engine::Clock>().write<engine::Observables>();

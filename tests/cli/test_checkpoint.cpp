@@ -250,7 +250,9 @@ TEST_CASE("Checkpoint.a_gate_history_read_from_a_csv_resumes_with_the_numbers_it
 
 TEST_CASE("Checkpoint.a_floe_in_waves_resumed_past_the_scenes_end_gives_the_same_digits") {
   // A paddle, a damping zone and a floating floe, with every wave observer (their records are
-  // running state): stopped at 1.2 s and resumed to 2.5 s, it must give the digits of the
+  // running state; no dead band on the gauges: at l0 = 2 cm the 5 cm wave is 2.5 particles high
+  // and its ramp's first waves are within the default l0 / 2 of the mean): stopped at 1.2 s and
+  // resumed to 2.5 s, it must give the digits of the
   // run straight to 2.5 s. The part run's scene ends at 1.2 s, so this also checks that the paddle's
   // motion does not end with the scene's end_time (its last period repeats).
   const std::string flume = R"(dimension = 2
@@ -304,12 +306,14 @@ name = "H"
 x = 0.6
 t_start = 0.5
 t_end = 2.5
+dead_band = 0.0
 [[observable]]
 type = "wave_period"
 name = "T"
 x = 0.6
 t_start = 0.5
 t_end = 2.5
+dead_band = 0.0
 [[observable]]
 type = "reflection"
 name = "Kr"

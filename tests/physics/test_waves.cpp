@@ -16,7 +16,7 @@
 //    this spacing one wave's up-crossing period scatters by +-5 % about T (the gauge's steps,
 //    the free second harmonic a first-order paddle sheds), so the mean of the three periods
 //    to 9.8 s (two complete waves) is not known to 1 %; the mean of six is (-0.7 % for the
-//    piston, +0.8 % for the flap, dead band l0 / 2), which sets the run's length;
+//    piston, +0.8 % for the flap, with the gauges' dead band), which sets the run's length;
 //  - the height is the target within 15 %: 5 particles per H here, half the usual rule, and the
 //    gauge reads a crest or trough to about l0 / 2 = 10 % of H (docs/waves.md measures +2.5 % at
 //    1 lambda at this spacing over a later window); a stroke from the flap's transfer function
