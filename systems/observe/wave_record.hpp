@@ -75,7 +75,7 @@ inline UpCrossing zero_up_crossing(const WaveRecord& r, double dead_band = 0.0) 
   out.mean /= static_cast<double>(n);
   // Up-crossing times, linear between the samples; the crest and trough between two of them.
   double last_crossing = -1.0, hi = -1e300, lo = 1e300, height_sum = 0.0, first = 0.0;
-  bool armed = r.value[0] - out.mean < -dead_band;
+  bool armed = false;  // set by the first sample below the band (a is sample k - 1)
   for (std::size_t k = 1; k < n; ++k) {
     const double a = r.value[k - 1] - out.mean, b = r.value[k] - out.mean;
     armed = armed || a < -dead_band;

@@ -157,7 +157,8 @@ TEST_CASE("Waves.a_flap_makes_the_wave_linear_theory_asks_for") {
 // particle was drawn into the corner between face and bed, and leaked under the paddle:
 //  - at rest, at dt = 1 ms, 4 particles below the bed within 0.1 s (0.3 s checked here);
 //  - moving, at dt = 0.5 ms (the 3D wave scenes' step), the first below the bed at 2 s, behind
-//    the paddle at 3 s, and 6 behind it by 5 s, after which floe_in_waves_3d lost particles through the bed.
+//    the paddle at 3 s, and 6 behind it by 5 s (floe_in_waves_3d then lost particles through
+//    the bed).
 // Half a millimetre below the bed's wall particles' centres is already inside the wall.
 namespace {
 std::string mini_flume_3d(double max_velocity, double start_time, double end_time) {
@@ -191,17 +192,17 @@ start_time = {}
 /// bed or behind the paddle's back face; returns how many were, at worst.
 int worst_leak(engine::Simulation& sim, double end_time) {
   const double l0 = 0.01;
+  const auto& bodies = sim.resources().get<engine::BodyStore>().bodies;
+  std::int32_t paddle = -1;
+  for (std::size_t b = 0; b < bodies.size(); ++b)
+    if (bodies[b].label == "paddle") paddle = static_cast<std::int32_t>(b);
+  REQUIRE(paddle >= 0);
   int worst = 0;
   for (double next = 0.05; next <= end_time + 1e-9; next += 0.05) {
     while (sim.resources().get<engine::Clock>().time < next - 1e-9) sim.step();
     const auto& pos = sim.store().column<engine::Position>();
     const auto& body = sim.store().column<engine::BodyId>();
     const auto walls = sim.store().range(systems::ParticleKind::Wall, systems::ParticleKind::Dummy);
-    const auto& bodies = sim.resources().get<engine::BodyStore>().bodies;
-    std::int32_t paddle = -1;
-    for (std::size_t b = 0; b < bodies.size(); ++b)
-      if (bodies[b].label == "paddle") paddle = static_cast<std::int32_t>(b);
-    REQUIRE(paddle >= 0);
     double back = 1e300;
     for (engine::Index i = walls.begin; i < walls.end; ++i)
       if (body[static_cast<std::size_t>(i)] == paddle) back = std::min(back, pos[static_cast<std::size_t>(i)].x());
