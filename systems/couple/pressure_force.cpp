@@ -31,6 +31,15 @@ PressureForce::PressureForce(engine::SystemArgs& a)
       "true: the floes also take the momentum the fluid's collisions with their particles exchange (mps/collision, "
       "Eqs. 11-13), so fluid and floes conserve momentum; false: the pressure alone, as Eq. 30 (docs/validation.md, "
       "\"The push on a body\")");
+  // Read only where it applies (the face sum), and refused where given for the other two forms.
+  if (!at_particles_ && !pair_reaction_)
+    surface_head_ = a.params.get_bool(
+        "surface_head", false,
+        "add rho |g| l0/2 to each wet face: the hydrostatic head of the half spacing between the surface particles' "
+        "centres, where the PPE puts P = 0, and the water's top (false: the PPE's pressure as solved)");
+  else if (a.params.has("surface_head"))
+    a.params.fail("surface_head", "applies to pressure_at = \"faces\" with the default pressure gradient only (Eq. 30 as "
+                                  "written and the conservative pair reaction take the PPE's pressure as solved): leave it out");
   if (at_particles_ && pair_reaction_)
     a.params.fail("pressure_at", "\"particles\" is Eq. 30's sum over the wall particles; with [system.\"mps/pressure_gradient\"] "
                                  "form = \"conservative\" the floe takes the pair reaction instead: leave pressure_at out");
@@ -40,7 +49,8 @@ std::string PressureForce::describe() const {
   const std::string collisions = collision_reaction_ ? "; plus the reaction of the fluid's collisions with the floes (collision_reaction)" : "";
   if (pair_reaction_) return "the reaction of the fluid's pair forces (form = \"conservative\")" + collisions;
   return (at_particles_ ? "pressure_at = \"particles\": Eq. 30 as written, F_h = -sum_k P_k (l0)^(d-1) n_k"
-                        : "pressure_at = \"faces\": P carried to each exposed lattice face, P_face = P_k + rho (g - a).n l0/2") +
+                        : std::string("pressure_at = \"faces\": P carried to each exposed lattice face, P_face = P_k + rho (g - a).n l0/2") +
+                              (surface_head_ ? " + rho |g| l0/2 (surface_head)" : "")) +
          collisions;
 }
 
@@ -186,6 +196,7 @@ void PressureForce::wall_pressure(engine::StepContext& ctx) {
     const Vec3 g_eff = gravity_ - mean_acceleration(b, as_size(&b - bodies.data()), ctx.clock().time);
     const Mat3 r = b.orientation.toRotationMatrix();
     const Vec3 head = density_ * 0.5 * l0_ * (r.transpose() * g_eff);  // rho (g - a) l0/2, body frame
+    const double datum = surface_head_ ? density_ * 0.5 * l0_ * gravity_.norm() : 0.0;  // rho |g| l0/2
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     for (engine::Index i : b.particles) {
       const auto si = as_size(i);
@@ -197,11 +208,11 @@ void PressureForce::wall_pressure(engine::StepContext& ctx) {
         continue;
       }
       const Vec3& a = area[si];
-      // sum over the exposed faces n_f of P_face n_f, P_face = P_k + head . n_f (wet only)
+      // sum over the exposed faces n_f of P_face n_f, P_face = P_k + datum + head . n_f (wet only)
       Vec3 pn = p[si] * a;
       if (p[si] > 0.0)
         for (int ax = 0; ax < 3; ++ax)
-          if (a[ax] != 0.0) pn[ax] += std::abs(a[ax]) * head[ax];
+          if (a[ax] != 0.0) pn[ax] += datum * a[ax] + std::abs(a[ax]) * head[ax];
       const Vec3 df = -face * (r * pn);
       f += df;
       t += (pos[si] - b.com).cross(df);

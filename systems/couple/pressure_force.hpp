@@ -10,7 +10,8 @@ namespace systems::couple {
 /// Hydrodynamic force and torque on each floe from the pressure of its wall particles (paper
 /// §4.4, Eqs. 30-31):
 ///   F_h = - sum_k P_k (l0)^(d-1) n_k,    T_h = - sum_k (r_k - r_cm) x P_k (l0)^(d-1) n_k.
-/// Two discretisation details the paper leaves open, both exact for a hydrostatic field:
+/// Discretisation details the paper leaves open (the first two make the force exact on a prescribed
+/// hydrostatic field):
 ///  * the surface: each wall particle contributes the lattice-cell faces it exposes (WallArea:
 ///    one outward axis on a face, two on an edge, three at a corner), so the contributions close
 ///    the surface and a uniform pressure gives no force; one area l0^(d-1) along the bisector at
@@ -31,6 +32,20 @@ namespace systems::couple {
 ///    centre instead puts the bottom and top a spacing closer together: a block of height H
 ///    feels (H - l0)/H of its buoyancy (tests/systems/test_pressure_force.cpp measures both on
 ///    a prescribed field).
+///  * the datum (`surface_head`, default false; the wave scenes set it): the PPE puts P = 0 at
+///    the surface particles' centres, half a spacing below the water's top, so every wet
+///    particle's pressure lacks the head of that half spacing, rho |g| l0/2 in still water (a
+///    still tank's bed pressure is low by l0/(2h): docs/validation.md). The fluid does not feel
+///    it (only pressure differences move it), but a floe does, through the dry part of its
+///    surface: without it a floating block rides 0.4-0.45 l0 deeper than Archimedes' draft at
+///    every spacing tried (docs/accuracy.md, float_draft_2d), and at l0 = 1 cm a 3 cm floe rode
+///    awash in waves. With it each wet face takes P_face + rho |g| l0/2, and the block floats at
+///    its draft to 0.06 l0 (2D) and 0.03 l0 (3D). Not the default: a block held in still water
+///    then feels 2.7 % more than Archimedes' force at l0 = 1.25 mm, where it felt 1.2 % less
+///    (the missing head had hidden an excess of about that size: tests/physics/test_float.cpp).
+///    In moving water the surface's pressure gradient is rho (g - a),
+///    so the datum is off by rho |a| l0/2 there: |g| is the still-water value, not the body's
+///    acceleration, which is the floe's own and spikes at contacts.
 /// `[system."couple/pressure_force"] pressure_at = "particles"` gives Eq. 30 as written instead
 /// (P_k at the particle, one area l0^(d-1) along its normal n_k): the paper scenes' default, so
 /// that they run the paper's model; "faces" (the two details above) is the default elsewhere.
@@ -86,6 +101,7 @@ class PressureForce final : public engine::SystemBase<PressureForce> {
   std::vector<char> floe_;  ///< per body: 1 for a floe (its particles are floe-wall and inner)
   void sum_over_ranks(engine::StepContext& ctx);
   bool pair_reaction_{};
+  bool surface_head_ = false;
   bool at_particles_{};  ///< pressure_at = "particles": Eq. 30 as written
   bool collision_reaction_{};  ///< the floes take the reaction of the fluid's collisions too
   std::vector<int> body_of_;  ///< per floe particle (from the first floe row): its body, or -1

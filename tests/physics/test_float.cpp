@@ -83,6 +83,26 @@ TEST_CASE("Float.eq30_at_the_particles_floats_the_block_deeper_by_about_half_a_s
   CHECK(b.draft - a.draft < 1.0 * l0);
 }
 
+// `surface_head` adds the head of the half spacing between the surface particles' centres,
+// where the PPE puts P = 0, and the water's top, rho |g| l0/2, to every wet face. Newton's law
+// fixes a floating block's mean force at its weight, so the extra head on its bottom replaces
+// l0/2 of draft: the block rises by l0/2 and floats at Archimedes' draft. Bound: each run's mean
+// draft carries the averaging error of the tank's heave ringing (+-1.5 mm at a period of ~0.27 s
+// over 1 s, under A/(pi N) = 0.05 l0), and the draft gauge its l0/2 staircase in the
+// difference's common part; 0.2 l0 is twice the first for both runs with room for the gauge's
+// mean. A head of l0 or of none would fail both checks. Measured: +0.49 l0 lift, -0.06 l0 off
+// Archimedes (the block without the head: +0.43 l0).
+TEST_CASE("Float.the_surface_head_lifts_the_block_by_half_a_spacing_to_its_draft") {
+  auto without = floe_test::load_scene("float_rest_2d.toml");
+  auto with = floe_test::load_scene("float_rest_2d.toml", {"system.couple/pressure_force.surface_head=true"});
+  const double l0 = without->scene().info.spacing, archimedes = 868.0 / 1000.0 * 8 * l0;
+  const auto a = float_stats(*without, 0.5), b = float_stats(*with, 0.5);
+  MESSAGE(fmt::format("draft without the surface head {:.3f} mm, with it {:.3f} mm (lift {:+.2f} l0; Archimedes {:.3f} mm, {:+.2f} l0)",
+                      1e3 * a.draft, 1e3 * b.draft, (a.draft - b.draft) / l0, 1e3 * archimedes, (b.draft - archimedes) / l0));
+  CHECK(std::abs((a.draft - b.draft) / l0 - 0.5) < 0.2);
+  CHECK(std::abs(b.draft - archimedes) < 0.2 * l0);
+}
+
 // The momentum-conserving form (test_action_reaction.cpp) changes the fluid's momentum equation
 // near every wall and floe and the floe's force; it has to float the block as well.
 TEST_CASE("Float.block_floats_at_its_draft_with_the_conservative_pair_coupling") {
