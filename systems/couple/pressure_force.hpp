@@ -42,7 +42,8 @@ namespace systems::couple {
 ///    awash in waves. With it each wet face takes P_face + rho |g| l0/2, and the block floats at
 ///    its draft to 0.06 l0 (2D) and 0.03 l0 (3D). Not the default: a block held in still water
 ///    then feels 2.7 % more than Archimedes' force at l0 = 1.25 mm, where it felt 1.2 % less
-///    (the missing head had hidden an excess of about that size: tests/physics/test_float.cpp).
+///    (the missing head had partly hidden an excess of the held block's pressure: docs/method.md,
+///    choice 21b).
 ///    In moving water the surface's pressure gradient is rho (g - a),
 ///    so the datum is off by rho |a| l0/2 there: |g| is the still-water value, not the body's
 ///    acceleration, which is the floe's own and spikes at contacts.
