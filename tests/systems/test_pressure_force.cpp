@@ -15,7 +15,7 @@ using namespace engine;
 
 namespace {
 std::unique_ptr<Simulation> held_floe(const std::string& rotation, const std::string& gravity = "[0.0, 0.0, 0.0]",
-                                      bool fixed = true) {
+                                      bool fixed = true, const std::string& coupling_keys = "") {
   return floe_test::load_text(fmt::format(R"(
 dimension = 3
 spacing = 0.005
@@ -39,8 +39,9 @@ poisson_ratio = 0.40
 friction = 0.412
 [system."couple/pressure_force"]
 collision_reaction = false  # the pressure alone: no fluid, so no mps/collision to record any
+{}
 )",
-                                          gravity, rotation, fixed));
+                                          gravity, rotation, fixed, coupling_keys));
 }
 }  // namespace
 
@@ -78,6 +79,34 @@ TEST_CASE("PressureForce.hydrostatic_field_gives_archimedes_exactly_and_no_torqu
     CHECK(floe_test::hydro(b).force.z() == doctest::Approx(archimedes).epsilon(1e-12));
     CHECK(std::abs(floe_test::hydro(b).force.x()) < 1e-12 * archimedes);
     CHECK(std::abs(floe_test::hydro(b).force.y()) < 1e-12 * archimedes);
+    CHECK(floe_test::hydro(b).torque.norm() < 1e-12 * archimedes * 0.05);
+  }
+}
+
+// The field the PPE solves in still water puts P = 0 at the surface particles' centres, half a
+// spacing below the water's top z_w: P = rho g (z_w - l0/2 - z), zero above. On the floe (z from
+// -1 to +1 cm, l0 = 5 mm) with z_w = 5 mm, its two lower rows are wet, the row at the surface
+// particles' level holds P = 0 and the top row is dry. surface_head adds rho |g| l0/2 to each
+// wet face, so the bottom faces take rho g (z_w - z_bottom) and the force is the weight of the
+// water below z_w, exactly; without it the floe feels the water below z_w - l0/2 only (5/6 of
+// it here), which is what made floating blocks ride half a spacing deep.
+TEST_CASE("PressureForce.the_surface_head_gives_archimedes_exactly_on_the_field_the_ppe_solves") {
+  const double rho_g = 1000.0 * 9.81, l0 = 0.005, water_top = 0.005;
+  const double archimedes = rho_g * 0.04 * 0.03 * (water_top + 0.01);
+  for (const bool head : {false, true}) {
+    auto sim = held_floe("[0.0, 0.0, 0.0]", "[0.0, 0.0, -9.81]", true,
+                         fmt::format("surface_head = {}", head ? "true" : "false"));
+    auto& p = sim->store().column<systems::Pressure>();
+    const auto& pos = sim->store().column<Position>();
+    for (std::size_t i = 0; i < p.size(); ++i) p[i] = std::max(0.0, rho_g * (water_top - 0.5 * l0 - pos[i].z()));
+    sim->step();
+    const auto& b = sim->resources().get<BodyStore>().bodies.front();
+    const engine::Vec3 fh = floe_test::hydro(b).force;
+    CAPTURE(head);
+    MESSAGE(fmt::format("surface_head = {}: F_h,z = {:.6f} N, rho g V_sub = {:.6f} N", head, fh.z(), archimedes));
+    CHECK(fh.z() == doctest::Approx(head ? archimedes : archimedes * 5.0 / 6.0).epsilon(1e-12));
+    CHECK(std::abs(fh.x()) < 1e-12 * archimedes);
+    CHECK(std::abs(fh.y()) < 1e-12 * archimedes);
     CHECK(floe_test::hydro(b).torque.norm() < 1e-12 * archimedes * 0.05);
   }
 }
