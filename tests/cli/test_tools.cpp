@@ -3,11 +3,13 @@
 #include "tests/support/scene_runner.hpp"
 
 #include <doctest/doctest.h>
+#include <fmt/format.h>
 
 #include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <vector>
 
 namespace {
 /// Runs tools/ARGS with the system Python; returns its output, checks it exits 0.
@@ -82,17 +84,32 @@ average_to = 0.25
   std::ifstream csv(out + "/study.csv");
   std::string line;
   int rows = 0;
-  std::getline(csv, line);  // header
+  std::getline(csv, line);  // header: knob,value,observable,floe,reference,error,wall_s,...
+  // The cheapest run within the target is the one of least wall time among those within it:
+  // which rung that is depends on the machine's load, so the test finds it in the csv.
+  double cheapest_wall = 1e300;
+  std::string cheapest_value;
   while (std::getline(csv, line)) {
     ++rows;
     CAPTURE(line);
     CHECK(line.find(",done") != std::string::npos);
+    std::vector<std::string> field;
+    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+      b = line.find(',', a);
+      if (b == std::string::npos) b = line.size();
+      field.push_back(line.substr(a, b - a));
+    }
+    REQUIRE(field.size() >= 7);
+    if (std::stod(field[5]) <= 0.1 && std::stod(field[6]) < cheapest_wall)
+      cheapest_wall = std::stod(field[6]), cheapest_value = fmt::format("{:g}", std::stod(field[1]));
   }
   CHECK(rows == 4);  // 2 rungs x 2 observables
+  REQUIRE(!cheapest_value.empty());
   std::ifstream md(out + "/study.md");
   const std::string summary((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  CAPTURE(summary);
   CHECK(summary.find("observed order between neighbouring rungs") != std::string::npos);
-  CHECK(summary.find("cheapest run within 0.1: spacing = 0.01") != std::string::npos);
+  CHECK(summary.find("cheapest run within 0.1: spacing = " + cheapest_value + " ") != std::string::npos);
 }
 
 // floe describe: what the registry and a scene know of one system, read from its constructor
