@@ -20,6 +20,7 @@ add_library(floe_systems STATIC
   dem/contact_force.cpp
   dem/subcycle.cpp
   couple/pressure_force.cpp
+  couple/structure_loads.cpp
   observe/probe_pressure.cpp
   observe/surge_front.cpp
   observe/water_level.cpp
@@ -36,9 +37,11 @@ add_library(floe_systems STATIC
   observe/surface_profile.cpp
   observe/reflection.cpp
   observe/floe_motion.cpp
+  observe/structure_load.cpp
   scene/fluid_block.cpp
   scene/tank.cpp
   scene/solid_box.cpp
+  scene/structure.cpp
   scene/floe.cpp
   scene/wavemaker.cpp
   scene/damping_zone.cpp

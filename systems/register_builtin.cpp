@@ -6,6 +6,7 @@
 
 #include "systems/components/particle_kind.hpp"
 #include "systems/couple/pressure_force.hpp"
+#include "systems/couple/structure_loads.hpp"
 #include "systems/dem/contact_force.hpp"
 #include "systems/dem/contact_search.hpp"
 #include "systems/dem/frame_step.hpp"
@@ -39,9 +40,11 @@
 #include "systems/observe/wave_period.hpp"
 #include "systems/observe/reflection.hpp"
 #include "systems/observe/floe_motion.hpp"
+#include "systems/observe/structure_load.hpp"
 #include "systems/scene/floe.hpp"
 #include "systems/scene/fluid_block.hpp"
 #include "systems/scene/solid_box.hpp"
+#include "systems/scene/structure.hpp"
 #include "systems/scene/tank.hpp"
 #include "systems/scene/wavemaker.hpp"
 #include "systems/scene/damping_zone.hpp"
@@ -63,6 +66,7 @@ void register_builtin(engine::SystemRegistry& r) {
   r.add<dem::ContactForce>("Hertz normal + friction contact forces, Eqs. 19-27");
   r.add<dem::SubCycle>("rigid-body sub-cycle: an inner graph run N_dt times, Eq. 33");
   r.add<couple::PressureForce>("pressure force and torque on floes, Eqs. 30-31");
+  r.add<couple::StructureLoads>("each structure's load from the water and the floes, every step (structures.csv)");
   r.add<mps::Collision>("collision of close particles, Eqs. 11-13");
   r.add<mps::NumberDensitySum>("particle number density, Eq. 9");
   r.add<mps::FreeSurfaceDetection>("NPCD free-surface detection, Eqs. 28-29");
@@ -87,6 +91,7 @@ void register_builtin(engine::SystemRegistry& r) {
   r.add<observe::WavePeriod>("mean zero-up-crossing wave period at a gauge over a window");
   r.add<observe::Reflection>("reflection coefficient from two gauges (Goda & Suzuki 1976)");
   r.add<observe::FloeMotion>("a floe's heave, surge, pitch amplitude or drift velocity in regular waves");
+  r.add<observe::StructureLoad>("peak or impulse of a structure's load over a window");
 
   // Body loads: a force and torque per body, summed by dem/rigid_integrate (bodies.csv fh.., fc..).
   r.add_body_load("hydro", "fh", "pressure force and torque of the fluid, Eqs. 30-31 (couple/pressure_force)");
@@ -97,11 +102,12 @@ void register_builtin(engine::SystemRegistry& r) {
 
   // Scene primitives: the geometry's arrays of tables, read in this order (a floe placed by its
   // waterline sits on the fluid blocks' lattice) and built solids first, the fluid last. Bodies
-  // are numbered in this order: tanks, solid boxes, wavemakers, floes.
+  // are numbered in this order: tanks, solid boxes, wavemakers, structures, floes.
   r.add_primitive<scene::FluidBlocks>("[[fluid_block]]: a box of fluid particles");
   r.add_primitive<scene::Tanks>("[[tank]]: wall and dummy layers around an interior");
   r.add_primitive<scene::SolidBoxes>("[[solid_box]]: a fixed or moving solid box (obstacle, gate)");
   r.add_primitive<scene::Wavemakers>("[[wavemaker]]: a piston paddle making regular waves of a height and period");
+  r.add_primitive<scene::Structures>("[[structure]]: a fixed or moving solid of a registered shape whose loads are recorded (a pier)");
   r.add_primitive<scene::DampingZones>("[[damping_zone]]: an absorbing beach (no particles)");
   r.add_primitive<scene::Floes>("[[floe]], [[floe_array]]: free rigid bodies of a registered shape");
 
@@ -141,11 +147,13 @@ void register_builtin(engine::SystemRegistry& r) {
         // same positions); then the DEM sub-cycle moves them; their particles are the moving
         // boundary of the next step.
         const bool floes = !scene::floes(d).empty();
-        if (floes) s.emplace_back("couple/pressure_force");
+        const bool structures = !scene::structures(d).empty();
+        if (floes || structures) s.emplace_back("couple/pressure_force");
         s.emplace_back("mps/correction");
         if (ranks) s.emplace_back("parallel/refresh_corrected");
         if (floes)
           for (const char* n : {"dem/contact_search", "dem/subcycle"}) s.emplace_back(n);
+        if (structures) s.emplace_back("couple/structure_loads");  // the water's and the floes' loads of this step
         return s;
       },
       "MPS fluid with fixed and prescribed-motion walls, and floes coupled to it");
@@ -157,6 +165,7 @@ void register_builtin(engine::SystemRegistry& r) {
         std::vector<std::string> s{"dem/frame_step"};
         if (scene::has_moving_solids(d)) s.emplace_back("motion/prescribed");  // a moving box, a towed floe
         for (const char* n : {"dem/contact_search", "dem/subcycle"}) s.emplace_back(n);
+        if (!scene::structures(d).empty()) s.emplace_back("couple/structure_loads");
         return s;
       },
       "dry rigid floes and prescribed-motion solids: contact search, then the sub-cycle of contact forces and Newton-Euler");

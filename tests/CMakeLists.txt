@@ -50,7 +50,8 @@ floe_add_test_suite(test_physics
   physics/test_action_reaction.cpp
   physics/test_paper_cases.cpp
   physics/test_convergence.cpp
-  physics/test_waves.cpp)
+  physics/test_waves.cpp
+  physics/test_structures.cpp)
 floe_add_test_suite(test_stability
   stability/test_stability.cpp)
 

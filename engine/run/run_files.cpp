@@ -40,6 +40,15 @@ void RunFiles::save(StateSection& out) const {
   out.put_strings("diag_columns", diagnostics_columns_);
   out.put("obs_open", static_cast<std::uint8_t>(observables_csv_.is_open())), out.put("obs_bytes", observables_csv_.bytes());
   out.put("obs_digest", observables_csv_.digest());
+  {
+    std::vector<std::string> files;
+    std::vector<long> bytes;
+    std::vector<std::uint64_t> digests;
+    for (const auto& [file, w] : series_csv_) files.push_back(file), bytes.push_back(w.bytes()), digests.push_back(w.digest());
+    out.put_strings("series_files", files);
+    for (std::size_t i = 0; i < files.size(); ++i)
+      out.put(fmt::format("series_bytes_{}", i), bytes[i]), out.put(fmt::format("series_digest_{}", i), digests[i]);
+  }
   out.put("snapshots_open", static_cast<std::uint8_t>(snapshots_ != nullptr));
   if (snapshots_) {
     auto section = out.sub("snapshots");
@@ -63,6 +72,12 @@ void RunFiles::resume(const StateSection& at, const Clock& clock) {
     if (at.get<std::uint8_t>("obs_open"))
       verify_prefix(dir_ + "/observables.csv", at.get<long>("obs_bytes"), at.get<std::uint64_t>("obs_digest"));
     if (at.get<std::uint8_t>("bodies_open")) BodyWriter::verify(dir_, at.sub("bodies"));
+    if (at.has("series_files")) {
+      const auto files = at.get_strings("series_files");
+      for (std::size_t i = 0; i < files.size(); ++i)
+        verify_prefix(dir_ + "/" + files[i], at.get<long>(fmt::format("series_bytes_{}", i)),
+                      at.get<std::uint64_t>(fmt::format("series_digest_{}", i)));
+    }
   }
   if (snapshots_on_ && at.get<std::uint8_t>("snapshots_open"))  // every rank its own file
     snapshots_ = std::make_unique<SnapshotWriter>(dir_, at.sub("snapshots"), *comm_);
@@ -77,6 +92,25 @@ void RunFiles::resume(const StateSection& at, const Clock& clock) {
     observables_csv_ = CsvWriter::resume(dir_ + "/observables.csv", at.get<long>("obs_bytes"),
                                           at.get<std::uint64_t>("obs_digest"));
   if (at.get<std::uint8_t>("bodies_open")) bodies_ = std::make_unique<BodyWriter>(dir_, at.sub("bodies"));
+  if (at.has("series_files")) {
+    const auto files = at.get_strings("series_files");
+    for (std::size_t i = 0; i < files.size(); ++i)
+      series_csv_.emplace_back(files[i], CsvWriter::resume(dir_ + "/" + files[i], at.get<long>(fmt::format("series_bytes_{}", i)),
+                                                           at.get<std::uint64_t>(fmt::format("series_digest_{}", i))));
+  }
+}
+
+void RunFiles::write_series(ObservedSeries& series) {
+  for (auto& s : series.series) {
+    if (write_ && !s.pending.empty()) {
+      CsvWriter* w = nullptr;
+      for (auto& [file, writer] : series_csv_)
+        if (file == s.file) w = &writer;
+      if (!w) w = &series_csv_.emplace_back(s.file, CsvWriter(dir_ + "/" + s.file, s.columns)).second;
+      for (const auto& r : s.pending) w->row(r);
+    }
+    s.pending.clear();
+  }
 }
 
 void RunFiles::after_step(const Clock& clock, const Diagnostics& diagnostics) {
@@ -165,6 +199,7 @@ void RunFiles::close() {
   if (bodies_) bodies_->close();
   diagnostics_csv_.close();
   observables_csv_.close();
+  for (auto& [file, w] : series_csv_) w.close();
 }
 
 }  // namespace engine

@@ -5,6 +5,7 @@
 ///   diagnostics.csv   every `[output] diagnostics_every` steps and at step 1
 ///   observables.csv   at every output time (`every`) and at the end, with bodies.csv/.h5 and
 ///   profile_<t>.csv   the observers' tables of that moment
+///   <series>.csv      every step a system puts a row in an ObservedSeries (structures.csv)
 ///   snapshots.h5      every `snapshot_every` and at the end
 ///   checkpoint.h5     every `checkpoint_every` (the caller writes it: it holds the whole run;
 ///                     on several ranks each rank writes checkpoint.rank<r>.h5)
@@ -44,6 +45,8 @@ class RunFiles {
 
   /// After each step: the diagnostics row, when due.
   void after_step(const Clock& clock, const Diagnostics& diagnostics);
+  /// After each step: the rows the systems put in their series (ObservedSeries), which are then emptied.
+  void write_series(ObservedSeries& series);
   /// Whether the observers run after this step (an output time, or the end).
   bool output_due(const Clock& clock) const;
   /// Writes what the observers produced at an output time and advances the schedule.
@@ -75,6 +78,7 @@ class RunFiles {
   double eps_ = 0.0;
   double next_output_ = 0.0, next_snapshot_ = 0.0, next_checkpoint_ = std::numeric_limits<double>::infinity();
   CsvWriter diagnostics_csv_, observables_csv_;
+  std::vector<std::pair<std::string, CsvWriter>> series_csv_;  ///< per ObservedSeries file, opened at its first row
   std::vector<std::string> diagnostics_columns_;  ///< fixed by the first row (on ranks, by rank 0's)
   bool columns_fixed_ = false;                    ///< by the first row, or by the checkpoint
   bool columns_shared_ = false;                   ///< on ranks: every rank has rank 0's columns

@@ -100,6 +100,7 @@ Simulation::Simulation(std::shared_ptr<SceneConfig> cfg, std::string scene_text,
   clock.end_time = desc_.end_time;
   resources_.emplace<Observables>();
   resources_.emplace<ObservedTables>();
+  resources_.emplace<ObservedSeries>();
 
   std::vector<std::string> names = desc_.systems.empty()
                                        ? registry.pipeline(desc_.solver, desc_, cfg_->file() + ": solver")
@@ -320,6 +321,7 @@ void Simulation::run_steps(const RunOptions& opt, RunFiles& files, RunResult& re
     step();
     if (resume_) resources_.finish_restore(), resume_.reset();  // every resource has its state now
     files.after_step(clock, diagnostics_);
+    files.write_series(resources_.get<ObservedSeries>());
     if (files.output_due(clock)) {
       observe();
       files.write_outputs(clock, resources_.get<Observables>(), resources_.get<ObservedTables>(), bodies);

@@ -128,6 +128,30 @@ class ResourceStore {
   std::shared_ptr<const StateArchive> restoring_;
 };
 
+/// Rows a system produces at every step (a structure's load): the engine appends each series'
+/// rows to DIR/<file> after the step (RunFiles::write_series), opening the file with its
+/// columns at the first row, and carries the files across a checkpoint like observables.csv.
+/// A system registers its series in setup() (add) and puts one row a step (row); the rows
+/// must be the same on every rank (rank 0 writes them).
+struct ObservedSeries {
+  static constexpr std::string_view kName = "observed_series";
+  struct Series {
+    std::string file;  ///< name inside the output directory, e.g. "structures.csv"
+    std::vector<std::string> columns;
+    std::vector<std::vector<double>> pending;  ///< rows not written yet
+  };
+  std::vector<Series> series;
+  /// The index of the series `file`, registered with `columns` if it is new (a second setup,
+  /// as after a resume, finds the first).
+  std::size_t add(const std::string& file, std::vector<std::string> columns) {
+    for (std::size_t i = 0; i < series.size(); ++i)
+      if (series[i].file == file) return i;
+    series.push_back({file, std::move(columns), {}});
+    return series.size() - 1;
+  }
+  void row(std::size_t index, std::vector<double> values) { series.at(index).pending.push_back(std::move(values)); }
+};
+
 }  // namespace engine
 
 namespace engine {

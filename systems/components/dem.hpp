@@ -123,4 +123,41 @@ struct ContactLog {
   void load(const engine::StateSection& in) { in.get_vector("bodies", bodies), active_pairs = in.get<long>("active_pairs"); }
 };
 
+/// What the structures ([[structure]]) take from the floes' contacts over the current fluid
+/// step: dem/contact_force adds, at every sub-step, the reaction -F dt of each pair whose
+/// partner body is a structure (and its moment about the structure's centre), starting afresh
+/// at the step's first sub-step; couple/structure_loads divides by the step to the mean force.
+/// Per (structure, floe) pair that touched in the step, in the order they first touched.
+struct StructureContacts {
+  static constexpr std::string_view kName = "structure_contacts";
+  struct Entry {
+    Index structure = 0;  ///< body record of the structure
+    Index floe = 0;       ///< body record of the floe
+    Vec3 impulse = Vec3::Zero(), angular_impulse = Vec3::Zero();  ///< [N s, N m s] (per metre of depth in 2D)
+  };
+  std::vector<Entry> entries;
+  long step = -1;  ///< the fluid step (Clock::step at its start) the entries belong to
+  void add(Index structure, Index floe, const Vec3& impulse, const Vec3& angular_impulse) {
+    for (auto& e : entries)
+      if (e.structure == structure && e.floe == floe) {
+        e.impulse += impulse, e.angular_impulse += angular_impulse;
+        return;
+      }
+    entries.push_back({structure, floe, impulse, angular_impulse});
+  }
+};
+
+/// Each structure's load at the current step, in [[structure]] order (couple/structure_loads;
+/// the structure_load observable reads it): from the water, the pressure force and moment of
+/// couple/pressure_force; from the floes, the mean over the step of their contacts' reaction.
+/// Moments about the structure's centre. [N, N m] (per metre of depth in 2D).
+struct StructureLoadRecord {
+  static constexpr std::string_view kName = "structure_load_record";
+  struct Load {
+    Vec3 water_force = Vec3::Zero(), water_moment = Vec3::Zero();
+    Vec3 floes_force = Vec3::Zero(), floes_moment = Vec3::Zero();
+  };
+  std::vector<Load> structures;
+};
+
 }  // namespace systems

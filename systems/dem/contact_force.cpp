@@ -5,6 +5,7 @@
 #include "engine/store/core_components.hpp"
 #include "systems/common/rank_records.hpp"
 #include "systems/dem/contact_search.hpp"
+#include "systems/scene/structure.hpp"
 
 #include <oneapi/tbb/parallel_for.h>
 
@@ -21,6 +22,10 @@ ContactForce::ContactForce(engine::SystemArgs& args) : ranks_(args.scene.ranks) 
                                         "paper_min: Eq. 24 as written (no static friction: bodies creep)") == "paper_min";
   max_overlap_fraction_ = args.params.get_real("max_overlap", 0.5, engine::Bounds::open_closed(0.0, 1.0),
                                                "overlap (in l0) beyond which a contact is a penetration failure");
+  for (const auto& st : scene::structures(args.description)) {
+    if (is_structure_.size() <= as_size(st.body)) is_structure_.resize(as_size(st.body) + 1, 0);
+    is_structure_[as_size(st.body)] = 1;
+  }
 }
 
 std::string ContactForce::describe() const {
@@ -43,6 +48,7 @@ void ContactForce::declare(engine::AccessList& a) const {
       .write<ContactCandidates>()
       .write<ContactLog>()
       .write<engine::BodyStore>();
+  if (!is_structure_.empty()) a.write<StructureContacts>();
   engine::declare_communication(a, ranks_);
 }
 
@@ -57,6 +63,11 @@ void ContactForce::run(engine::StepContext& ctx) {
   const double dt = sub.dt > 0 ? sub.dt : ctx.clock().dt;
   const double now = sub.dt > 0 ? sub.time : ctx.clock().time;
   if (log.bodies.size() != bodies.size()) log.bodies.assign(bodies.size(), {});
+  if (!is_structure_.empty() && sub.of_step == 0) {  // a new fluid step: its structure loads start at zero
+    auto& record = ctx.resource_mut<StructureContacts>();
+    record.entries.clear();
+    record.step = ctx.clock().step;
+  }
   for (auto& b : bodies)
     if (b.motion == BodyMotion::Free) b.loads[contact_] = {};
   touching_.assign(bodies.size(), 0);  // per body: a pair in contact this sub-step (no allocation per sub-step)
@@ -75,6 +86,7 @@ void ContactForce::run(engine::StepContext& ctx) {
   cand.live_limit = pair_constants(bodies, cand, state);
   pair_forces(ctx, cand, dt, common::pair_depth(state.dimension, l0));
   sum_per_body(bodies, cand);
+  if (!is_structure_.empty()) record_structure_contacts(ctx, bodies, cand, sub, dt);
   if (ctx.ranks() > 1) sum_over_ranks(ctx, bodies);
   log.active_pairs = active;
   record_log(log, bodies, now);
@@ -322,6 +334,20 @@ void ContactForce::sum_per_body(std::vector<engine::Body>& bodies, const Contact
       bq.loads[contact_].torque -= (sc.midpoint - bq.com).cross(sc.force);
       touching_[as_size(sl.body_q)] = 1;
     }
+  }
+}
+
+void ContactForce::record_structure_contacts(engine::StepContext& ctx, const std::vector<engine::Body>& bodies,
+                                             const ContactCandidates& cand, const DemSubStep&, double dt) {
+  auto& record = ctx.resource_mut<StructureContacts>();
+  for (std::size_t i = 0; i < cand.slots.size(); ++i) {
+    const auto& sc = scratch_[i];
+    if (!(sc.overlap > 0.0)) continue;
+    const auto& sl = cand.slots[i];
+    const auto q = as_size(sl.body_q);
+    if (q >= is_structure_.size() || !is_structure_[q]) continue;
+    const Vec3 reaction = -sc.force;
+    record.add(sl.body_q, sl.body_k, reaction * dt, (sc.midpoint - bodies[q].com).cross(reaction) * dt);
   }
 }
 

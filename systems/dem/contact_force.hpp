@@ -87,6 +87,10 @@ inline void carry_spring_to_tangent_plane(Vec3& spring, const Vec3& n) {
 /// momentum. A pair overlapping by more than half a spacing is a numerical failure (body
 /// penetration) naming both bodies and the particle. Units: SI.
 ///
+/// A [[structure]] (fixed or prescribed) takes the reaction: the sum of -F over the pairs whose
+/// partner belongs to it, times each sub-step, per floe (StructureContacts, for
+/// couple/structure_loads).
+///
 /// Eq. 33 over the pairs in contact (ContactCandidates::live_limit): t_c / 100 per body pair
 /// with N_pq and the fastest |u_k - u_l| of its pairs now, for dem/subcycle to plan the rest of
 /// the step under (the step's plan takes the speeds at its start, and a contact can speed up).
@@ -134,6 +138,11 @@ class ContactForce final : public engine::SystemBase<ContactForce> {
   double pair_constants(const std::vector<engine::Body>& bodies, const ContactCandidates& cand, const ContactSearchState& state);
   void pair_forces(const engine::StepContext& ctx, ContactCandidates& cand, double dt, double depth);
   void sum_per_body(std::vector<engine::Body>& bodies, const ContactCandidates& cand);
+  /// The reaction of the pairs whose partner is a structure, times the sub-step, into
+  /// StructureContacts (each rank its own pairs; couple/structure_loads sums over the ranks).
+  void record_structure_contacts(engine::StepContext& ctx, const std::vector<engine::Body>& bodies,
+                                 const ContactCandidates& cand, const DemSubStep& sub, double dt);
+  std::vector<char> is_structure_;  ///< per body record: a [[structure]], whose contact load is recorded
   long count_over_ranks(engine::StepContext& ctx, const ContactCandidates& cand);
   void sum_over_ranks(engine::StepContext& ctx, std::vector<engine::Body>& bodies);
   std::vector<double> rank_records_;  ///< this rank's records of a reduction (kept: no allocation per sub-step)

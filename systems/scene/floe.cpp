@@ -4,6 +4,7 @@
 #include "engine/registry/registry.hpp"
 #include "systems/scene/fluid_block.hpp"
 #include "systems/scene/solid_box.hpp"
+#include "systems/scene/structure.hpp"
 #include "systems/scene/tank.hpp"
 #include "systems/common/material.hpp"
 #include "systems/scene/lattice.hpp"
@@ -195,6 +196,7 @@ void Floes::read(ConfigTable& root, engine::SceneDescription& d, const engine::S
     std::vector<std::string> named;
     for (const auto& k : tanks(d)) named.push_back(k.material);
     for (const auto& s : solid_boxes(d)) named.push_back(s.material);
+    for (const auto& s : structures(d)) named.push_back(s.material);
     common::Materials::check_named(root, named);
   }
 }

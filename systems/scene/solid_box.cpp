@@ -2,6 +2,7 @@
 #include "systems/scene/solid_box.hpp"
 
 #include "systems/scene/floe.hpp"
+#include "systems/scene/structure.hpp"
 #include "systems/scene/wavemaker.hpp"
 
 #include "systems/scene/history_rows.hpp"
@@ -12,38 +13,15 @@ namespace systems::scene {
 using engine::Bounds;
 
 namespace {
-/// `velocity_history` or `position_history` of a [[solid_box]]: rows [t, components of dim],
-/// inline or from a CSV file, times strictly increasing from t >= 0; a position history starts
-/// at zero displacement (the box starts where min and max put it).
+/// `velocity_history` or `position_history` of a [[solid_box]] (history_rows.hpp), refused
+/// beside the constant-velocity keys.
 void read_motion_history(engine::ConfigTable& t, SolidBox& s, int dim) {
-  const std::string comps = dim == 2 ? "x, z" : "x, y, z";
-  const auto header = [&](const char* prefix) {
-    std::string h = "t";
-    for (char c : comps)
-      if (c != ',' && c != ' ') h += fmt::format(", {}{}", prefix, c);
-    return h;
-  };
-  const std::size_t columns = 1 + engine::as_size(dim);
-  const auto v_rows = t.get_rows("velocity_history", columns, header("v"),
-                                 "prescribed velocity at points of time [s, m/s], linear between them, at rest "
-                                 "outside them; inline rows or a CSV file (instead of velocity)");
-  const auto x_rows = t.get_rows("position_history", columns, header("d"),
-                                 "displacement from where min/max put the box at points of time [s, m], a "
-                                 "monotone cubic between them, at rest outside them; inline rows or a CSV file");
-  if (v_rows.empty() && x_rows.empty()) return;
-  const char* key = v_rows.empty() ? "position_history" : "velocity_history";
-  if (!v_rows.empty() && !x_rows.empty()) t.fail("position_history", "give one of velocity_history and position_history");
+  s.history = read_solid_history(t, dim, "the box starts where min and max put it; move them instead");
+  if (s.history.empty()) return;
+  const char* key = t.has("velocity_history") ? "velocity_history" : "position_history";
   for (const char* legacy : {"velocity", "motion_start", "motion_end", "travel"})
     if (t.has(legacy))
       t.fail(key, fmt::format("comes with {}: give either velocity (with motion_start, motion_end) or a history", legacy));
-  const auto& rows = v_rows.empty() ? x_rows : v_rows;
-  std::vector<double> times = history_times(t, key, rows);
-  std::vector<Vec3> values;
-  for (const auto& row : rows) values.push_back(dim == 2 ? Vec3(row[1], 0.0, row[2]) : Vec3(row[1], row[2], row[3]));
-  if (!x_rows.empty() && values.front().squaredNorm() > 0.0)
-    t.fail(key, "row 0: the displacement must be zero (the box starts where min and max put it; move them instead)");
-  s.history = v_rows.empty() ? engine::MotionHistory::position_table(std::move(times), std::move(values))
-                             : engine::MotionHistory::velocity_table(std::move(times), std::move(values));
 }
 }  // namespace
 
@@ -129,6 +107,8 @@ bool has_moving_solids(const engine::SceneDescription& d) {
     if (s.moves()) return true;
   for (const auto& f : floes(d))
     if (f.towed) return true;
+  for (const auto& s : structures(d))
+    if (s.moves()) return true;
   return !wavemakers(d).empty();
 }
 

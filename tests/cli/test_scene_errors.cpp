@@ -624,3 +624,77 @@ x_end = 4.0
   expect_input_error("flume_settle.toml", flume + "[system.\"mps/correction\"]\nsettle_time = 0.5\n",
                      "settle_time: 0.5 s overlaps the waves of wavemaker 'paddle0'");
 }
+
+TEST_CASE("SceneErrors.impossible_structures_are_refused_at_load") {
+  // The dry pier scene, cut down: a pier standing on the bed, a floe before it.
+  const std::string pier = R"(dimension = 3
+spacing = 0.005
+end_time = 0.01
+solver = "dem"
+gravity = [0.0, 0.0, 0.0]
+[time]
+dt = 5.0e-6
+[domain]
+min = [-0.05, -0.05, -0.05]
+max = [0.35, 0.20, 0.20]
+[[tank]]
+min = [0.0, 0.0, 0.0]
+max = [0.30, 0.15, 0.15]
+material = "plexiglass"
+[[structure]]
+label = "pier"
+shape = "cylinder"
+radius = 0.02
+height = 0.06
+centre = [0.2, 0.075, 0.03]
+material = "plexiglass"
+[[floe]]
+label = "A"
+size = [0.0725, 0.0725, 0.0195]
+centre = [0.14, 0.075, 0.03]
+density = 868.0
+material = "plexiglass"
+velocity = [0.5, 0.0, 0.0]
+[material.plexiglass]
+youngs_modulus = 1.0e9
+poisson_ratio = 0.37
+friction = 0.4
+[[observable]]
+type = "structure_load"
+name = "peak"
+structure = "pier"
+)";
+  const auto with = [&](const std::string& from, const std::string& to) { return replaced_in(pier, from, to); };
+  {
+    const auto r = run_floe("check " + write_temp("pier_good.toml", pier));
+    CAPTURE(r.output);
+    CHECK(r.exit_code == 0);
+    CHECK(r.output.find("structure 'pier': cylinder of radius 0.02 m") != std::string::npos);
+  }
+  // Into the bed's wall layers, and out of the tank.
+  expect_input_error("pier_in_bed.toml", with("centre = [0.2, 0.075, 0.03]", "centre = [0.2, 0.075, 0.02]"),
+                     "structure 'pier' reaches outside every tank's interior");
+  expect_input_error("pier_outside.toml", with("centre = [0.2, 0.075, 0.03]", "centre = [0.29, 0.075, 0.03]"),
+                     "structure 'pier' reaches outside every tank's interior");
+  // A floe that starts inside the pier.
+  expect_input_error("pier_floe_inside.toml", with("centre = [0.14, 0.075, 0.03]", "centre = [0.18, 0.075, 0.03]"),
+                     "floe 'A' overlaps structure 'pier' at the start");
+  // A fixed pier with a motion, a moving one without.
+  expect_input_error("pier_fixed_moving.toml", with("material = \"plexiglass\"\n[[floe]]",
+                                                   "material = \"plexiglass\"\nposition_history = [[0, 0, 0, 0], [1, 0.01, 0, 0]]\n[[floe]]"),
+                     "fixed: a fixed structure has no motion history");
+  expect_input_error("pier_not_fixed.toml", with("material = \"plexiglass\"\n[[floe]]", "material = \"plexiglass\"\nfixed = false\n[[floe]]"),
+                     "fixed: a structure that is not fixed moves by a velocity_history or position_history");
+  expect_input_error("pier_history_not_at_zero.toml",
+                     with("material = \"plexiglass\"\n[[floe]]",
+                          "material = \"plexiglass\"\nfixed = false\nposition_history = [[0, 0.01, 0, 0], [1, 0.02, 0, 0]]\n[[floe]]"),
+                     "row 0: the displacement must be zero (the structure starts at its centre");
+  // Two structures of one name; an observable of a structure that is not there.
+  expect_input_error("pier_twice.toml", with("[[floe]]", "[[structure]]\nlabel = \"pier\"\nshape = \"cylinder\"\nradius = 0.02\n"
+                                                         "height = 0.06\ncentre = [0.1, 0.03, 0.03]\n[[floe]]"),
+                     "'pier' is the label of another structure already");
+  expect_input_error("pier_unknown_observed.toml", with("structure = \"pier\"", "structure = \"pile\""),
+                     "structure: no structure is labelled 'pile' (structures: pier)");
+  expect_input_error("pier_component_2d.toml", with("structure = \"pier\"", "structure = \"pier\"\ncomponent = \"torque\""),
+                     "component");
+}

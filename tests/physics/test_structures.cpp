@@ -1,0 +1,137 @@
+// SPDX-License-Identifier: MIT
+// Structures ([[structure]]) and the loads they record (couple/structure_loads), against the
+// momentum the floes lose to them and the Hertz solution of the contact (docs/structures.md,
+// "One floe against a pier").
+#include "engine/store/body_store.hpp"
+#include "engine/store/core_components.hpp"
+#include "systems/scene/structure.hpp"
+#include "tests/support/damped_hertz.hpp"
+#include "tests/support/scene_runner.hpp"
+
+#include <doctest/doctest.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace {
+using engine::as_size;
+
+struct PierRun {
+  double mass = 0, v_before = 0, v_after = 0;
+  double max_pairs = 0, max_overlap_l0 = 0;
+  double pairs_from_lattice = 0;  ///< the pier's front particles at the floe's heights
+  std::map<std::string, double> observed;
+};
+
+/// dem_floe_pier_3d.toml stepped to its end in this process, with the largest number of pairs
+/// in contact at any step and the pairs the lattice predicts for a flat-on contact.
+PierRun run_pier_scene(const std::vector<std::string>& overrides = {}) {
+  auto sim = floe_test::load_scene("dem_floe_pier_3d.toml", overrides);
+  const auto& d = sim->scene();
+  const auto& pier = systems::scene::structures(d).at(0);
+  auto& bodies = sim->resources().get<engine::BodyStore>().bodies;
+  const std::size_t floe = bodies.size() - 1;  // the floe is built after the structure
+  REQUIRE(bodies[floe].label == "A");
+  PierRun r;
+  r.mass = bodies[floe].mass;
+  r.v_before = bodies[floe].velocity.x();
+  // The pier's particles nearest the floe (its front, smallest x) at the heights of the
+  // floe's particles: each meets one floe face particle head-on, so they are the pairs.
+  const auto pos = sim->store().column<engine::Position>();
+  double front = 1e300, zlo = 1e300, zhi = -1e300;
+  for (auto i : bodies[as_size(pier.body)].particles) front = std::min(front, pos[as_size(i)].x());
+  for (auto i : bodies[floe].particles) zlo = std::min(zlo, pos[as_size(i)].z()), zhi = std::max(zhi, pos[as_size(i)].z());
+  for (auto i : bodies[as_size(pier.body)].particles) {
+    const auto& p = pos[as_size(i)];
+    if (p.x() < front + 1e-9 && p.z() > zlo - 1e-9 && p.z() < zhi + 1e-9) r.pairs_from_lattice += 1;
+  }
+  auto& clock = sim->resources().get<engine::Clock>();
+  while (clock.time < clock.end_time - 1e-12) {
+    sim->step();
+    for (const auto& [n, v] : sim->diagnostics().values()) {
+      if (n == "dem_pairs") r.max_pairs = std::max(r.max_pairs, v);
+      if (n == "dem_max_overlap_l0") r.max_overlap_l0 = std::max(r.max_overlap_l0, v);
+    }
+  }
+  sim->observe();
+  for (const auto& [n, v] : sim->resources().get<engine::Observables>().values) r.observed[n] = v;
+  r.v_after = bodies[floe].velocity.x();
+  return r;
+}
+
+}  // namespace
+
+// A floe of mass m thrown at speed v onto a pier with no gravity, no water and no damping:
+// the only force is the contact. Two references.
+//  * Momentum: the impulse the pier records from the floe, sum over the steps of its mean
+//    contact force times dt, is the momentum the floe loses, m (v_before - v_after), to
+//    round-off (the record sums the very pair forces, times the very sub-steps, that move the
+//    floe). It fails if a sub-step's force goes unrecorded (about 1/100 of the impulse each).
+//  * Hertz: N pairs meet flat-on (N counted from the lattice here: the pier's front column at
+//    the floe's heights), each carrying m/N (Eq. 20's share), so the contact is one Hertz
+//    spring of that mass: delta_max = (5 m_kl v^2 / (4 k_n))^(2/5), k_n = 4/3 E_kl sqrt(l0/2),
+//    peak force N k_n delta_max^(3/2), t_c = 2.87 (m_kl^2 / (l_kl E_kl^2 v))^(1/5). The peak is
+//    of the step-mean force (dt = t_c/70), which lowers a smooth crest by (pi dt / t_c)^2 / 24
+//    ~ 1e-4; the sub-steps (t_c/100, Eq. 33) shift the contact's start and end by up to a
+//    sub-step: 1 % for t_c, and about that for the peak. Bounds: 1 % (peak, overlap) and 2 %
+//    (t_c, the DEM scenes' bound). An E_kl 10 % off moves the peak by 6 % (F ~ E^(2/5)),
+//    a mass share from N = 1 by a factor N^(3/5) = 5.
+TEST_CASE("Structures.a_floe_thrown_at_a_pier_loads_it_with_the_momentum_it_loses_and_the_hertz_peak") {
+  const auto r = run_pier_scene();
+  const double v = r.v_before;
+  const double n = r.pairs_from_lattice;
+  const double e_kl = floe_test::hertz::kPpOnPlexiglass, l_kl = 0.0025, m_kl = r.mass / n;
+  const double k_n = 4.0 / 3.0 * e_kl * std::sqrt(l_kl);
+  const double delta = std::pow(5.0 * m_kl * v * v / (4.0 * k_n), 0.4);
+  const double peak = n * k_n * std::pow(delta, 1.5);
+  const double t_c = 2.87 * std::pow(m_kl * m_kl / (l_kl * e_kl * e_kl * v), 0.2);
+  const double lost = r.mass * (r.v_before - r.v_after);
+  const double impulse = r.observed.at("pier_impulse_fx_Ns");
+  MESSAGE(fmt::format("floe at a pier: N = {} pairs (lattice) / {} (run); impulse {:.9g} N s, momentum lost {:.9g} N s ({:.2e}); "
+                      "peak {:.5g} N (Hertz {:.5g} N, {:+.2f} %); t_c {:.5g} s (Hertz {:.5g} s, {:+.2f} %); overlap {:.5g} l0 "
+                      "(Hertz {:.5g} l0); e = {:.4f}",
+                      n, r.max_pairs, impulse, lost, impulse / lost - 1, r.observed.at("pier_peak_fx_N"), peak,
+                      100 * (r.observed.at("pier_peak_fx_N") / peak - 1), r.observed.at("contact_time_s"), t_c,
+                      100 * (r.observed.at("contact_time_s") / t_c - 1), r.max_overlap_l0, delta / 0.005, -r.v_after / v));
+  REQUIRE(n > 4);  // a contact patch, not a point
+  CHECK(r.max_pairs == n);
+  CHECK(r.v_after < 0.0);  // it bounced
+  CHECK(std::abs(impulse / lost - 1) < 1e-9);
+  CHECK(std::abs(r.observed.at("pier_peak_fx_N") / peak - 1) < 0.01);
+  CHECK(std::abs(r.max_overlap_l0 / (delta / 0.005) - 1) < 0.01);
+  CHECK(std::abs(r.observed.at("contact_time_s") / t_c - 1) < 0.02);
+}
+
+// The series a user plots: structures.csv has a row a step with the pier's columns, the
+// contact rows name the structure and the floe, and a run stopped half-way and resumed writes
+// the same bytes as the run straight through.
+TEST_CASE("Structures.the_load_series_has_a_row_a_step_and_resumes_byte_for_byte") {
+  const std::string scene = std::string(FLOE_SOURCE_DIR) + "/scenes/dem_floe_pier_3d.toml";
+  const std::string straight = floe_test::fresh_dir("pier_straight"), split = floe_test::fresh_dir("pier_split");
+  auto r = floe_test::run_floe("run " + scene + " --out " + straight + " --set output.snapshots=false --threads 1");
+  CAPTURE(r.output);
+  REQUIRE(r.exit_code == 0);
+  r = floe_test::run_floe("run " + scene + " --out " + split + " --set output.snapshots=false --set end_time=0.0104 --threads 1");
+  REQUIRE(r.exit_code == 0);
+  r = floe_test::run_floe("resume " + split + " --end-time 0.012 --threads 1");
+  CAPTURE(r.output);
+  REQUIRE(r.exit_code == 0);
+  const std::string header = floe_test::read_file(straight + "/structures.csv").substr(0, 200);
+  CHECK(header.rfind("step,t,pier_fx_water,pier_fy_water,pier_fz_water,pier_mx_water,pier_my_water,pier_mz_water,pier_fx_floes", 0) == 0);
+  const auto rows = floe_test::read_columns(straight + "/structures.csv", {"step", "pier_fx_floes"});
+  const auto steps = floe_test::read_columns(straight + "/diagnostics.csv", {"step"});
+  CHECK(rows[0].back() == steps[0].back());  // one row a step, to the last
+  CHECK(*std::max_element(rows[1].begin(), rows[1].end()) > 100.0);  // the impact is in it
+  const auto contacts = floe_test::read_columns(straight + "/structure_contacts.csv", {"structure", "floe", "fx"});
+  REQUIRE(!contacts[0].empty());
+  CHECK(contacts[0].front() == 0.0);  // the first [[structure]]
+  CHECK(contacts[1].front() == 0.0);  // the first floe
+  for (const char* file : {"structures.csv", "structure_contacts.csv"}) {
+    CAPTURE(file);
+    CHECK(floe_test::read_file(split + "/" + file) == floe_test::read_file(straight + "/" + file));
+  }
+}
