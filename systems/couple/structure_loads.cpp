@@ -3,7 +3,9 @@
 
 #include "engine/store/body_store.hpp"
 #include "engine/store/resources.hpp"
+#include "engine/store/core_components.hpp"
 #include "systems/common/rank_records.hpp"
+#include "systems/common/wall_normals.hpp"
 #include "systems/scene/floe.hpp"
 #include "systems/scene/structure.hpp"
 
@@ -11,7 +13,8 @@
 
 namespace systems::couple {
 
-StructureLoads::StructureLoads(engine::SystemArgs& a) : dim_(a.scene.dimension), ranks_(a.scene.ranks) {
+StructureLoads::StructureLoads(engine::SystemArgs& a)
+    : dim_(a.scene.dimension), ranks_(a.scene.ranks), lays_wall_faces_(scene::floes(a.description).empty()) {
   for (const auto& s : scene::structures(a.description)) structures_.push_back({s.label, as_size(s.body)});
   const auto& floes = scene::floes(a.description);
   for (std::size_t i = 0; i < floes.size(); ++i) {
@@ -27,6 +30,8 @@ void StructureLoads::declare(engine::AccessList& a) const {
       .read_if_present<StructureContacts>()
       .write<StructureLoadRecord>()
       .write<engine::ObservedSeries>();
+  if (lays_wall_faces_)
+    a.read<engine::Position>().read<engine::BodyOffset>().read<engine::Kind>().write<WallNormal>().write<FaceFlag>().write<WallArea>();
   engine::declare_communication(a, ranks_);
 }
 
@@ -47,6 +52,10 @@ void put_components(std::vector<double>& row, int dim, const Vec3& f, const Vec3
 }  // namespace
 
 void StructureLoads::setup(engine::StepContext& ctx) {
+  if (lays_wall_faces_)  // before the first step's couple/pressure_force: every setup runs before step 1
+    common::compute_wall_normals(ctx.resource<engine::BodyStore>(), ctx.read<engine::Position>(), ctx.read<engine::BodyOffset>(),
+                                 ctx.read<engine::Kind>(), ctx.scene().spacing, ctx.scene().dimension, ctx.write<WallNormal>(),
+                                 ctx.write<FaceFlag>(), ctx.write<WallArea>());
   std::vector<std::string> columns{"step", "t"};
   for (const auto& s : structures_)
     for (const char* source : {"water", "floes"})

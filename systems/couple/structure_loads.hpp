@@ -23,6 +23,9 @@ namespace systems::couple {
 /// structure <label>_{fx,fy,fz,mx,my,mz}_{water,floes} (2D: fx, fz, my). structure_contacts.csv:
 /// step, t, structure (0-based, in the order of the [[structure]] tables), floe (0-based, in
 /// the order `floe check` lists the floes), fx, fy, fz, mx, my, mz.
+/// The water's face sum needs each wall particle's exposed faces (WallArea), which
+/// dem/contact_search computes in its setup for every body; in a scene without floes (no
+/// contact search) this system computes them in its own setup instead.
 /// On several ranks the contact reactions are summed over the ranks (rank order, the same bits
 /// on every rank); the water's are summed by couple/pressure_force.
 class StructureLoads final : public engine::SystemBase<StructureLoads> {
@@ -43,6 +46,7 @@ class StructureLoads final : public engine::SystemBase<StructureLoads> {
   std::vector<Entry> structures_;
   std::vector<std::size_t> floe_number_;  ///< per body record: its place in the floe list (or npos)
   int dim_ = 3, ranks_ = 1;
+  bool lays_wall_faces_ = false;  ///< no dem/contact_search in the scene: the wall faces are ours to compute
   std::size_t series_ = 0, contacts_series_ = 0;
   std::vector<double> records_;
 };

@@ -4,6 +4,8 @@
 // "One floe against a pier").
 #include "engine/store/body_store.hpp"
 #include "engine/store/core_components.hpp"
+#include "systems/components/dem.hpp"
+#include "systems/components/particle_kind.hpp"
 #include "systems/scene/structure.hpp"
 #include "tests/support/damped_hertz.hpp"
 #include "tests/support/scene_runner.hpp"
@@ -134,4 +136,107 @@ TEST_CASE("Structures.the_load_series_has_a_row_a_step_and_resumes_byte_for_byte
     CAPTURE(file);
     CHECK(floe_test::read_file(split + "/" + file) == floe_test::read_file(straight + "/" + file));
   }
+}
+
+namespace {
+
+/// A 2D dam break in a box whose bed and walls are structures (inside a tank that the water
+/// never touches): every solid the water meets reports its load, so the loads and the water's
+/// momentum must balance. Returns, for the right wall (hit by the surge) and for the bed,
+/// the impulse it recorded over the run against what the momentum balance asks of it:
+/// -(change of the water's momentum) + gravity's impulse - the other structures' impulses.
+struct Balance {
+  engine::Vec3 right_recorded = engine::Vec3::Zero(), right_balance = engine::Vec3::Zero();
+  engine::Vec3 bed_recorded = engine::Vec3::Zero(), bed_balance = engine::Vec3::Zero();
+};
+Balance dam_break_in_a_box_of_structures(const std::vector<std::string>& overrides) {
+  auto sim = floe_test::load_text(R"(dimension = 2
+spacing = 0.01
+end_time = 0.35
+gravity = [0.0, -9.81]
+[domain]
+min = [-0.1, -0.1]
+max = [0.9, 1.0]
+[time]
+max_velocity = 3.0
+[[tank]]
+min = [0.0, 0.0]
+max = [0.8, 0.5]
+[[structure]]
+label = "bed"
+size = [0.78, 0.04]
+centre = [0.4, 0.02]
+[[structure]]
+label = "left"
+size = [0.04, 0.4]
+centre = [0.02, 0.24]
+[[structure]]
+label = "right"
+size = [0.04, 0.4]
+centre = [0.78, 0.24]
+[[fluid_block]]
+min = [0.04, 0.04]
+max = [0.3, 0.3]
+)",
+                                  overrides);
+  const auto& d = sim->scene();
+  const auto& structures = systems::scene::structures(d);
+  REQUIRE(structures.size() == 3);
+  const auto fluid = sim->store().range(systems::ParticleKind::Fluid);
+  const double m = 1000.0 * 0.01 * 0.01;  // per metre of depth
+  const auto& vel = sim->store().column<engine::Velocity>();
+  auto momentum = [&] {
+    engine::Vec3 p = engine::Vec3::Zero();
+    for (auto i = fluid.begin; i < fluid.end; ++i) p += m * vel[as_size(i)];
+    return p;
+  };
+  const engine::Vec3 weight = m * static_cast<double>(fluid.size()) * engine::Vec3(0.0, 0.0, -9.81);
+  const engine::Vec3 p0 = momentum();
+  std::vector<engine::Vec3> impulse(3, engine::Vec3::Zero());
+  auto& clock = sim->resources().get<engine::Clock>();
+  while (clock.time < clock.end_time - 1e-12) {
+    sim->step();
+    const auto& record = sim->resources().get<systems::StructureLoadRecord>().structures;
+    for (std::size_t s = 0; s < 3; ++s) impulse[s] += (record[s].water_force + record[s].floes_force) * clock.dt;
+  }
+  // The water's momentum changes by gravity's impulse and minus what it gives the solids.
+  const engine::Vec3 given = weight * clock.time - (momentum() - p0);  // = sum of the structures' impulses
+  Balance b;
+  b.bed_recorded = impulse[0], b.right_recorded = impulse[2];
+  b.bed_balance = given - impulse[1] - impulse[2];
+  b.right_balance = given - impulse[0] - impulse[1];
+  return b;
+}
+
+}  // namespace
+
+// The momentum balance of the issue: in a closed box, what the solids take is what the water
+// loses, with gravity's share: sum over the solids of the impulse = M g T - (P(T) - P(0)).
+// The box's bed and walls are structures, so every load is recorded; the dam break sends a
+// surge into the right wall. With the conservative pair form the water feels the walls through
+// pair forces whose reaction the structures take (couple/pressure_force), and the mismatch
+// left is the viscous exchange with the walls, which no solid takes (shear is neglected, as in
+// the paper): nu |u| / l0^2 ~ 1e-6 x 1 / 1e-4 = 1e-2 m/s^2 against g, about 1e-3 of the loads.
+// The bound is the issue's 2 %. It fails by 24 % on the right wall when the structures do not
+// take the momentum the collision model exchanges (collision_reaction = false): a load gone
+// missing. With Eq. 18 and the face sum (floe's default form) the water's momentum is not
+// conserved by Eq. 18 itself (tests/physics/test_action_reaction.cpp), so the balance cannot
+// close (8-13 % here); docs/structures.md, "Momentum balance", reports both.
+TEST_CASE("Structures.the_loads_of_the_solids_a_dam_break_meets_balance_the_waters_momentum") {
+  const std::string conservative = "system.mps/pressure_gradient.form=\"conservative\"";
+  const auto error = [](double recorded, double balance) { return recorded / balance - 1; };
+  const Balance pairs = dam_break_in_a_box_of_structures({conservative});
+  const Balance no_collisions =
+      dam_break_in_a_box_of_structures({conservative, "system.couple/pressure_force.collision_reaction=false"});
+  const Balance eq18 = dam_break_in_a_box_of_structures({});
+  for (const auto& [what, b] : {std::pair{"conservative pair form", pairs}, std::pair{"the same without the collisions' reaction", no_collisions},
+                                std::pair{"Eq. 18 + face sum", eq18}})
+    MESSAGE(fmt::format("{}: right wall x impulse {:.6g} N s/m, balance {:.6g} ({:+.3f} %); bed z impulse {:.6g}, balance {:.6g} "
+                        "({:+.3f} %)",
+                        what, b.right_recorded.x(), b.right_balance.x(), 100 * error(b.right_recorded.x(), b.right_balance.x()),
+                        b.bed_recorded.z(), b.bed_balance.z(), 100 * error(b.bed_recorded.z(), b.bed_balance.z())));
+  REQUIRE(pairs.right_recorded.x() > 5.0);  // the surge hit the wall
+  CHECK(std::abs(error(pairs.right_recorded.x(), pairs.right_balance.x())) < 0.02);
+  CHECK(std::abs(error(pairs.bed_recorded.z(), pairs.bed_balance.z())) < 0.02);
+  CHECK(std::abs(error(no_collisions.right_recorded.x(), no_collisions.right_balance.x())) > 0.02);
 }
