@@ -6,6 +6,7 @@
 #include "engine/store/state.hpp"
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -136,7 +137,26 @@ struct StructureContacts {
     Vec3 impulse = Vec3::Zero(), angular_impulse = Vec3::Zero();  ///< [N s, N m s] (per metre of depth in 2D)
   };
   std::vector<Entry> entries;
+  /// Per structure that floes touched in the step: each component of the floes' total force
+  /// and moment at the sub-step where its magnitude was largest (a contact shorter than the
+  /// fluid step peaks inside it; the step's mean is impulse / dt). On several ranks each rank's
+  /// share of a sub-step: exact while a contact patch lies on one rank.
+  struct Peak {
+    Index structure = 0;
+    Vec3 force = Vec3::Zero(), moment = Vec3::Zero();
+  };
+  std::vector<Peak> peaks;
   long step = -1;  ///< the fluid step (Clock::step at its start) the entries belong to
+  void add_peak(Index structure, const Vec3& force, const Vec3& moment) {
+    Peak* p = nullptr;
+    for (auto& e : peaks)
+      if (e.structure == structure) p = &e;
+    if (!p) p = &peaks.emplace_back(Peak{structure, Vec3::Zero(), Vec3::Zero()});
+    for (int a = 0; a < 3; ++a) {
+      if (std::abs(force[a]) > std::abs(p->force[a])) p->force[a] = force[a];
+      if (std::abs(moment[a]) > std::abs(p->moment[a])) p->moment[a] = moment[a];
+    }
+  }
   void add(Index structure, Index floe, const Vec3& impulse, const Vec3& angular_impulse) {
     for (auto& e : entries)
       if (e.structure == structure && e.floe == floe) {
@@ -156,6 +176,8 @@ struct StructureLoadRecord {
   struct Load {
     Vec3 water_force = Vec3::Zero(), water_moment = Vec3::Zero();
     Vec3 floes_force = Vec3::Zero(), floes_moment = Vec3::Zero();
+    /// Per component, the floes' force and moment at the sub-step of largest magnitude.
+    Vec3 floes_peak_force = Vec3::Zero(), floes_peak_moment = Vec3::Zero();
   };
   std::vector<Load> structures;
 };

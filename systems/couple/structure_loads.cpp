@@ -9,6 +9,7 @@
 #include "systems/scene/floe.hpp"
 #include "systems/scene/structure.hpp"
 
+#include <cmath>
 #include <limits>
 
 namespace systems::couple {
@@ -58,7 +59,7 @@ void StructureLoads::setup(engine::StepContext& ctx) {
                                  ctx.write<FaceFlag>(), ctx.write<WallArea>());
   std::vector<std::string> columns{"step", "t"};
   for (const auto& s : structures_)
-    for (const char* source : {"water", "floes"})
+    for (const char* source : {"water", "floes", "floes_peak"})
       for (const auto& c : component_names(dim_)) columns.push_back(fmt::format("{}_{}_{}", s.label, c, source));
   auto& series = ctx.resource_mut<engine::ObservedSeries>();
   series_ = series.add("structures.csv", columns);
@@ -91,6 +92,25 @@ void StructureLoads::run(engine::StepContext& ctx) {
   const auto merged = common::merge_over_ranks(ctx, records_, kWidth, [](std::span<double> a, std::span<const double> b) {
     for (std::size_t k = 1; k < a.size(); ++k) a[k] += b[k];
   });
+  // The sub-step peaks: per component the largest magnitude over the ranks' records.
+  peak_records_.clear();
+  if (ctx.has<StructureContacts>()) {
+    const auto& contacts = ctx.resource<StructureContacts>();
+    if (contacts.step == clock.step)
+      for (const auto& p : contacts.peaks)
+        peak_records_.insert(peak_records_.end(), {static_cast<double>(p.structure), p.force.x(), p.force.y(), p.force.z(),
+                                                   p.moment.x(), p.moment.y(), p.moment.z()});
+  }
+  const auto peaks = common::merge_over_ranks(ctx, peak_records_, kWidth, [](std::span<double> a, std::span<const double> b) {
+    for (std::size_t k = 1; k < a.size(); ++k)
+      if (std::abs(b[k]) > std::abs(a[k])) a[k] = b[k];
+  });
+  for (std::size_t r = 0; r < peaks.size(); r += kWidth)
+    for (std::size_t i = 0; i < structures_.size(); ++i)
+      if (structures_[i].body == static_cast<std::size_t>(peaks[r])) {
+        record.structures[i].floes_peak_force = Vec3(peaks[r + 1], peaks[r + 2], peaks[r + 3]);
+        record.structures[i].floes_peak_moment = Vec3(peaks[r + 4], peaks[r + 5], peaks[r + 6]);
+      }
   auto& series = ctx.resource_mut<engine::ObservedSeries>();
   const double dt = clock.dt;
   // The row is the step's, labelled as diagnostics.csv labels it: by the step number and the
@@ -113,6 +133,7 @@ void StructureLoads::run(engine::StepContext& ctx) {
   for (const auto& l : record.structures) {
     put_components(row, dim_, l.water_force, l.water_moment);
     put_components(row, dim_, l.floes_force, l.floes_moment);
+    put_components(row, dim_, l.floes_peak_force, l.floes_peak_moment);
   }
   series.row(series_, std::move(row));
 }

@@ -19,8 +19,11 @@ namespace systems::couple {
 ///    mean over the fluid step dt, so that F_f dt is exactly the momentum the floes' contacts
 ///    gave the structure in the step (what they lost to it);
 ///  * moments about the structure's centre r_c (its `centre`, moved with it).
+///  * the floes' peak: per component, their total force and moment at the sub-step where its
+///    magnitude was largest in the step (a contact of t_c ~ 0.3 ms peaks inside a fluid step
+///    of 0.5-1 ms, whose mean force is only impulse / dt).
 /// Units: N, N m (per metre of depth in 2D). structures.csv columns: step, t, then for each
-/// structure <label>_{fx,fy,fz,mx,my,mz}_{water,floes} (2D: fx, fz, my). structure_contacts.csv:
+/// structure <label>_{fx,fy,fz,mx,my,mz}_{water,floes,floes_peak} (2D: fx, fz, my). structure_contacts.csv:
 /// step, t, structure (0-based, in the order of the [[structure]] tables), floe (0-based, in
 /// the order `floe check` lists the floes), fx, fy, fz, mx, my, mz.
 /// The water's face sum needs each wall particle's exposed faces (WallArea), which
@@ -48,7 +51,7 @@ class StructureLoads final : public engine::SystemBase<StructureLoads> {
   int dim_ = 3, ranks_ = 1;
   bool lays_wall_faces_ = false;  ///< no dem/contact_search in the scene: the wall faces are ours to compute
   std::size_t series_ = 0, contacts_series_ = 0;
-  std::vector<double> records_;
+  std::vector<double> records_, peak_records_;
 };
 
 }  // namespace systems::couple

@@ -66,6 +66,7 @@ void ContactForce::run(engine::StepContext& ctx) {
   if (!is_structure_.empty() && sub.of_step == 0) {  // a new fluid step: its structure loads start at zero
     auto& record = ctx.resource_mut<StructureContacts>();
     record.entries.clear();
+    record.peaks.clear();
     record.step = ctx.clock().step;
   }
   for (auto& b : bodies)
@@ -340,15 +341,21 @@ void ContactForce::sum_per_body(std::vector<engine::Body>& bodies, const Contact
 void ContactForce::record_structure_contacts(engine::StepContext& ctx, const std::vector<engine::Body>& bodies,
                                              const ContactCandidates& cand, const DemSubStep&, double dt) {
   auto& record = ctx.resource_mut<StructureContacts>();
+  substep_force_.assign(is_structure_.size(), Vec3::Zero());
+  substep_moment_.assign(is_structure_.size(), Vec3::Zero());
+  substep_touched_.assign(is_structure_.size(), 0);
   for (std::size_t i = 0; i < cand.slots.size(); ++i) {
     const auto& sc = scratch_[i];
     if (!(sc.overlap > 0.0)) continue;
     const auto& sl = cand.slots[i];
     const auto q = as_size(sl.body_q);
     if (q >= is_structure_.size() || !is_structure_[q]) continue;
-    const Vec3 reaction = -sc.force;
-    record.add(sl.body_q, sl.body_k, reaction * dt, (sc.midpoint - bodies[q].com).cross(reaction) * dt);
+    const Vec3 reaction = -sc.force, moment = (sc.midpoint - bodies[q].com).cross(reaction);
+    record.add(sl.body_q, sl.body_k, reaction * dt, moment * dt);
+    substep_force_[q] += reaction, substep_moment_[q] += moment, substep_touched_[q] = 1;
   }
+  for (std::size_t q = 0; q < is_structure_.size(); ++q)
+    if (substep_touched_[q]) record.add_peak(static_cast<Index>(q), substep_force_[q], substep_moment_[q]);
 }
 
 // The diagnostics are per fluid step: the most pairs and the deepest overlap over its sub-steps

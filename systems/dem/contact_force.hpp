@@ -143,6 +143,8 @@ class ContactForce final : public engine::SystemBase<ContactForce> {
   void record_structure_contacts(engine::StepContext& ctx, const std::vector<engine::Body>& bodies,
                                  const ContactCandidates& cand, const DemSubStep& sub, double dt);
   std::vector<char> is_structure_;  ///< per body record: a [[structure]], whose contact load is recorded
+  std::vector<Vec3> substep_force_, substep_moment_;  ///< per structure body: this sub-step's total (scratch)
+  std::vector<char> substep_touched_;
   long count_over_ranks(engine::StepContext& ctx, const ContactCandidates& cand);
   void sum_over_ranks(engine::StepContext& ctx, std::vector<engine::Body>& bodies);
   std::vector<double> rank_records_;  ///< this rank's records of a reduction (kept: no allocation per sub-step)

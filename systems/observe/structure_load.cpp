@@ -45,8 +45,12 @@ void StructureLoad::declare(engine::AccessList& a) const {
 void StructureLoad::run(engine::StepContext& ctx) {
   const auto& clock = ctx.clock();
   const auto& l = ctx.resource<StructureLoadRecord>().structures.at(structure_);
-  const Vec3 f = (water_ ? l.water_force : Vec3::Zero()) + (floes_ ? l.floes_force : Vec3::Zero());
-  const Vec3 m = (water_ ? l.water_moment : Vec3::Zero()) + (floes_ ? l.floes_moment : Vec3::Zero());
+  // The impulse takes the floes' mean force over the step (impulse / dt); the peak their force
+  // at the sub-step where it was largest.
+  const Vec3 floes_f = impulse_quantity_ ? l.floes_force : l.floes_peak_force;
+  const Vec3 floes_m = impulse_quantity_ ? l.floes_moment : l.floes_peak_moment;
+  const Vec3 f = (water_ ? l.water_force : Vec3::Zero()) + (floes_ ? floes_f : Vec3::Zero());
+  const Vec3 m = (water_ ? l.water_moment : Vec3::Zero()) + (floes_ ? floes_m : Vec3::Zero());
   const double value = component_ == 6 ? f.norm() : component_ < 3 ? f[component_] : m[component_ - 3];
   // The step [t, t + dt] counts when it ends in the window (the clock advances after the step).
   const double eps = 1e-9 * std::max(1.0, t_end_), end = clock.time + clock.dt;

@@ -11,8 +11,11 @@ namespace systems::observe {
 /// `component` (fx, fy, fz: the force [N]; mx, my, mz: the moment about the structure's centre
 /// [N m]; magnitude: |F|), `source` (water: the pressure; floes: the contacts; all: both), and
 /// `quantity`: peak, the value of largest magnitude over the window's steps (with its sign), or
-/// impulse, sum of value x dt over the steps ending in the window [N s, N m s]. 2D: per metre
-/// of depth. It samples every step, not only at the output times, so a contact spike shorter
+/// impulse, sum of value x dt over the steps ending in the window [N s, N m s]. The floes' part
+/// of a peak is taken at the sub-step resolution (their force at the DEM sub-step where it was
+/// largest: a contact shorter than the fluid step peaks inside it), of an impulse as the mean
+/// over each step (impulse / dt); `magnitude` takes |F| of the per-component peaks. 2D: per
+/// metre of depth. It samples every step, not only at the output times, so a contact spike shorter
 /// than an output interval is not missed.
 class StructureLoad final : public engine::SystemBase<StructureLoad> {
  public:

@@ -77,11 +77,12 @@ PierRun run_pier_scene(const std::vector<std::string>& overrides = {}) {
 //    the floe's heights), each carrying m/N (Eq. 20's share), so the contact is one Hertz
 //    spring of that mass: delta_max = (5 m_kl v^2 / (4 k_n))^(2/5), k_n = 4/3 E_kl sqrt(l0/2),
 //    peak force N k_n delta_max^(3/2), t_c = 2.87 (m_kl^2 / (l_kl E_kl^2 v))^(1/5). The peak is
-//    of the step-mean force (dt = t_c/70), which lowers a smooth crest by (pi dt / t_c)^2 / 24
-//    ~ 1e-4; the sub-steps (t_c/100, Eq. 33) shift the contact's start and end by up to a
-//    sub-step: 1 % for t_c, and about that for the peak. Bounds: 1 % (peak, overlap) and 2 %
-//    (t_c, the DEM scenes' bound). An E_kl 10 % off moves the peak by 6 % (F ~ E^(2/5)),
-//    a mass share from N = 1 by a factor N^(3/5) = 5.
+//    the floes' force at the sub-step where it was largest (the fluid step, 1.25e-4 s, is a
+//    third of t_c); the sub-steps (t_c/100, Eq. 33) sample the crest to (pi/100)^2/8 ~ 1e-4
+//    and shift the contact's start and end by up to a sub-step: 1 % for t_c. Bounds: 1 %
+//    (peak, overlap) and 2 % (t_c, the DEM scenes' bound). An E_kl 10 % off moves the peak by
+//    6 % (F ~ E^(2/5)), a mass share from N = 1 by a factor N^(3/5) = 5; the step's mean
+//    force in place of the sub-step peak reads 405 N here (-9 %), and less at longer steps.
 TEST_CASE("Structures.a_floe_thrown_at_a_pier_loads_it_with_the_momentum_it_loses_and_the_hertz_peak") {
   const auto r = run_pier_scene();
   const double v = r.v_before;
