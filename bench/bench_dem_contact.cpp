@@ -7,7 +7,12 @@
 // placement. A falling floe with no contact gives the floor: one sub-step and no pair work.
 #include "bench/bench_common.hpp"
 
+#include "systems/components/particle_kind.hpp"
+
 #include <benchmark/benchmark.h>
+#include <fmt/format.h>
+
+#include <algorithm>
 
 namespace {
 
@@ -40,8 +45,49 @@ void BM_FreeFall_step(benchmark::State& state) {
   state.counters["substeps"] = sim->diagnostics().get("dem_substeps");
 }
 
+// N floes (2 x 2 x 1.5 cm, 4 x 4 x 3 particles, 44 of them floe-wall, at l0 = 5 mm) sliding
+// down a floor tilted 30 deg (gravity turned; mu = 0.412 < tan 30 deg, so they accelerate at
+// g (sin - mu cos) = 1.4 m/s^2), in rows of at most 25 with 1.5 mm gaps: every floe slides on
+// the floor (each of its 16 bottom particles a pair) and comes within reach of its
+// neighbours, and the search is rebuilt as they leave their skins. Counter
+// s_per_wall_particle_substep = step time / (sub-steps x floe-wall particles): the cost of
+// one sub-step per floe-wall particle, which should not grow with N (bench/README.md, "Many
+// floes").
+void BM_ManyFloes_step(benchmark::State& state) {
+  const long n = state.range(0);
+  const long rows = std::min(25L, n), cols = n / rows;
+  const double pitch = 0.02 + 0.0015;
+  const double lx = static_cast<double>(cols) * pitch + 0.2, ly = static_cast<double>(rows) * pitch + 0.02;
+  auto sim = floe_bench::scene(
+      "dem_array9_rest_3d.toml",
+      {"gravity=[4.905, 0.0, -8.4957]", fmt::format("domain.max=[{}, {}, 0.15]", lx + 0.05, ly + 0.05),
+       fmt::format("tank.0.max=[{}, {}, 0.05]", lx, ly), fmt::format("floe_array.0.rows={}", rows),
+       fmt::format("floe_array.0.columns={}", cols), "floe_array.0.size=[0.02, 0.02, 0.015]",
+       fmt::format("floe_array.0.centre=[{}, {}, 0.0075]", 0.5 * (lx - 0.2) + 0.01, 0.5 * ly), "floe_array.0.mass=0.0052"});
+  auto& clock = sim->resources().get<engine::Clock>();
+  while (clock.time < 0.01) sim->step();  // sliding, the contacts settled
+  const auto floe_wall = static_cast<double>(sim->store().range(systems::ParticleKind::FloeWall).size());
+  double substeps = 0, pairs = 0;
+  const double searches_before = sim->diagnostics().get("dem_searches");  // a running count
+  for (auto _ : state) {
+    sim->step();
+    substeps += sim->diagnostics().get("dem_substeps");
+    pairs += sim->diagnostics().get("dem_pairs");
+  }
+  const double searches = sim->diagnostics().get("dem_searches") - searches_before;
+  const double it = static_cast<double>(state.iterations());
+  state.counters["floes"] = static_cast<double>(n);
+  state.counters["floe_wall"] = floe_wall;
+  state.counters["pairs"] = pairs / it;
+  state.counters["substeps"] = substeps / it;
+  state.counters["searches_per_step"] = searches / it;
+  state.counters["s_per_wall_particle_substep"] = benchmark::Counter(
+      substeps / it * floe_wall, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 BENCHMARK(BM_Array9Rest_step)->ArgName("spacing_0.1mm")->Arg(50)->Arg(25)->UseRealTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FreeFall_step)->Iterations(400)->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ManyFloes_step)->ArgName("floes")->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Iterations(40)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -186,17 +186,53 @@ NearBodies broad_phase(const engine::StepContext& ctx, const std::vector<engine:
                                                         : body.prescribed_speed_bound(ctx.clock().time, horizon);
     s.skin[b] = std::min(2.0 * speed * horizon + 0.05 * l0, 0.25 * l0);
   }
-  // Each pair with a free body, and free bodies vs the coarse grid of the fixed walls.
+  // Each pair with a free body, found through a grid of the free bodies' boxes (O(N), not a
+  // test of every pair: 10,000 floes are 5e7 pairs), and free bodies vs the coarse grid of the
+  // fixed walls. The grid's cell is the largest free body's padded box, so each box lies in at
+  // most 2 cells per axis. The prescribed bodies (paddles, gates, moving structures: few, and
+  // some span the tank) are tested against every free body instead.
   NearBodies near{std::vector<char>(nb, 0), std::vector<char>(nb, 0)};
+  double max_skin = 0.0, grid_cell = 0.0;
+  for (std::size_t b = 0; b < nb; ++b)
+    if (moving[b]) max_skin = std::max(max_skin, s.skin[b]);
+  const double grid_pad = s.reach + 2.0 * max_skin;
+  for (std::size_t b = 0; b < nb; ++b)
+    if (bodies[b].motion == BodyMotion::Free && lo[b].x() <= hi[b].x())
+      grid_cell = std::max(grid_cell, (hi[b] - lo[b]).maxCoeff() + 2.0 * grid_pad);
+  auto boxes_meet = [&](std::size_t p, std::size_t q) {
+    const double pad = s.reach + s.skin[p] + s.skin[q];
+    for (int a = 0; a < 3; ++a)
+      if (lo[p][a] - pad > hi[q][a] || lo[q][a] > hi[p][a] + pad) return false;
+    return true;
+  };
+  std::vector<std::pair<std::uint64_t, std::size_t>> grid;  // (cell, free body), sorted
+  std::vector<std::size_t> prescribed;
+  for (std::size_t b = 0; b < nb; ++b) {
+    if (!moving[b] || lo[b].x() > hi[b].x()) continue;
+    if (bodies[b].motion != BodyMotion::Free) {
+      prescribed.push_back(b);
+      continue;
+    }
+    const auto c0 = cell_of(lo[b], grid_cell), c1 = cell_of(hi[b], grid_cell);
+    for (long i = c0[0]; i <= c1[0]; ++i)
+      for (long j = c0[1]; j <= c1[1]; ++j)
+        for (long k = c0[2]; k <= c1[2]; ++k) grid.emplace_back(cell_key(i, j, k), b);
+  }
+  std::sort(grid.begin(), grid.end());
   for (std::size_t p = 0; p < nb; ++p) {
     if (bodies[p].motion != BodyMotion::Free) continue;
-    for (std::size_t q = 0; q < nb; ++q) {
-      if (q == p || !moving[q]) continue;
-      const double pad = s.reach + s.skin[p] + s.skin[q];
-      bool overlap = true;
-      for (int a = 0; a < 3; ++a)
-        if (lo[p][a] - pad > hi[q][a] || lo[q][a] > hi[p][a] + pad) overlap = false;
-      if (overlap) near.moving[p] = near.moving[q] = 1;
+    if (lo[p].x() <= hi[p].x()) {
+      const auto c0 = cell_of(lo[p] - Vec3::Constant(grid_pad), grid_cell), c1 = cell_of(hi[p] + Vec3::Constant(grid_pad), grid_cell);
+      for (long i = c0[0]; i <= c1[0] && !near.moving[p]; ++i)
+        for (long j = c0[1]; j <= c1[1] && !near.moving[p]; ++j)
+          for (long k = c0[2]; k <= c1[2] && !near.moving[p]; ++k) {
+            const std::uint64_t key = cell_key(i, j, k);
+            for (auto it = std::lower_bound(grid.begin(), grid.end(), std::pair<std::uint64_t, std::size_t>{key, 0});
+                 it != grid.end() && it->first == key; ++it)
+              if (it->second != p && boxes_meet(p, it->second)) near.moving[p] = near.moving[it->second] = 1;
+          }
+      for (std::size_t q : prescribed)
+        if (boxes_meet(p, q)) near.moving[p] = near.moving[q] = 1;
     }
     const auto c0 = cell_of(lo[p] - Vec3::Constant(s.reach + s.skin[p]), s.coarse);
     const auto c1 = cell_of(hi[p] + Vec3::Constant(s.reach + s.skin[p]), s.coarse);

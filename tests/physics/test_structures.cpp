@@ -241,3 +241,69 @@ TEST_CASE("Structures.the_loads_of_the_solids_a_dam_break_meets_balance_the_wate
   CHECK(std::abs(error(pairs.bed_recorded.z(), pairs.bed_balance.z())) < 0.02);
   CHECK(std::abs(error(no_collisions.right_recorded.x(), no_collisions.right_balance.x())) > 0.02);
 }
+
+namespace {
+/// The damped Hertz contact of one pair carrying m_kl (Eq. 19: m x'' = -k_n x^1.5 - c_n x^0.25 x',
+/// c_n = xi_n sqrt(6 m_kl E_kl sqrt(l_kl))), integrated here by RK4 at t_c / 20,000 from the
+/// impact speed v: its duration and the largest force of N such pairs.
+struct HertzContact {
+  double duration = 0, peak = 0;
+};
+HertzContact damped_hertz(double m_kl, double modulus, double l_kl, double xi, double v, double pairs) {
+  const double k = 4.0 / 3.0 * modulus * std::sqrt(l_kl), c = xi * std::sqrt(6.0 * m_kl * modulus * std::sqrt(l_kl));
+  const double scale = 2.87 * std::pow(m_kl * m_kl / (l_kl * modulus * modulus * v), 0.2);
+  const double h = scale / 20000.0;
+  auto force = [&](double x, double u) { return x > 0 ? -k * std::pow(x, 1.5) - c * std::pow(x, 0.25) * u : 0.0; };
+  double x = 0, u = v, t = 0;
+  HertzContact r;
+  do {
+    const double a1 = force(x, u) / m_kl, b1 = u;
+    const double a2 = force(x + 0.5 * h * b1, u + 0.5 * h * a1) / m_kl, b2 = u + 0.5 * h * a1;
+    const double a3 = force(x + 0.5 * h * b2, u + 0.5 * h * a2) / m_kl, b3 = u + 0.5 * h * a2;
+    const double a4 = force(x + h * b3, u + h * a3) / m_kl, b4 = u + h * a3;
+    x += h / 6 * (b1 + 2 * b2 + 2 * b3 + b4), u += h / 6 * (a1 + 2 * a2 + 2 * a3 + a4), t += h;
+    r.peak = std::max(r.peak, -pairs * force(x, u));
+  } while (x > 0 && t < 10 * scale);
+  r.duration = t;
+  return r;
+}
+}  // namespace
+
+// The floe of scenes/pier_floe_impact_3d.toml (at 1 cm here) carried onto the pier through still
+// water. The contact is far shorter than the fluid step, so the water's force is held over its
+// sub-steps and the contact is the damped Hertz contact of the floe's mass and the speed of
+// its first touch, shared by the pairs in contact (counted by the run: the floe heaves and
+// rocks, so which of its particles meet the pier's is not fixed by the lattice as in the dry
+// scene). The contact time is held to 5 %: measured -2.7 % here and -2.9 % at 5 mm; t_c goes
+// as m_kl^(2/5), and the floe meets the pier a little off its centre of mass (it rocks), which
+// lowers the mass the contact stops; a mass share from the wrong number of pairs (1 instead of
+// 2) moves t_c by 32 %. The peak is not held: the central-impact reference is 23 % below it
+// here and 21 % above it at 5 mm (docs/structures.md, "One floe against a pier").
+TEST_CASE("Structures.a_floe_carried_onto_a_pier_through_water_hits_it_as_hertz_says") {
+  auto sim = floe_test::load_scene("pier_floe_impact_3d.toml", {"spacing=0.01", "end_time=0.2", "output.snapshots=false"});
+  auto& bodies = sim->resources().get<engine::BodyStore>().bodies;
+  const std::size_t floe = bodies.size() - 1;
+  REQUIRE(bodies[floe].label == "F1");
+  double pairs = 0;
+  auto& clock = sim->resources().get<engine::Clock>();
+  while (clock.time < clock.end_time - 1e-12) {
+    sim->step();
+    pairs = std::max(pairs, sim->diagnostics().get("dem_pairs", 0.0));
+  }
+  sim->observe();
+  std::map<std::string, double> o;
+  for (const auto& [n, v] : sim->resources().get<engine::Observables>().values) o[n] = v;
+  const auto& log = sim->resources().get<systems::ContactLog>().bodies[floe];
+  REQUIRE(log.contacts_begun > 0);
+  const double v = log.velocity_before.x();
+  const double e_kl = 1.0 / ((1 - 0.2 * 0.2) / 3.0e10 + (1 - 0.4 * 0.4) / 3.3e9);  // ice on concrete
+  const HertzContact ref = damped_hertz(bodies[floe].mass / pairs, e_kl, 0.005, 0.05, v, pairs);
+  MESSAGE(fmt::format("floe onto the pier in water (1 cm): first touch at {:.4f} m/s, {} pairs; t_c {:.4g} s (damped Hertz {:.4g} s, "
+                      "{:+.1f} %), peak {:.4g} N (damped Hertz {:.4g} N, {:+.1f} %), impulse {:.4g} N s, rebound {:.3f}; the water's "
+                      "largest push on the pier {:.3g} N",
+                      v, pairs, o.at("contact_time_s"), ref.duration, 100 * (o.at("contact_time_s") / ref.duration - 1),
+                      o.at("pier_peak_fx_N"), ref.peak, 100 * (o.at("pier_peak_fx_N") / ref.peak - 1), o.at("pier_impulse_fx_Ns"),
+                      o.at("rebound_ratio"), o.at("pier_water_peak_fx_N")));
+  CHECK(v > 0.05);  // the floe arrives, slowed by the water from its 0.3 m/s
+  CHECK(std::abs(o.at("contact_time_s") / ref.duration - 1) < 0.05);
+}
