@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "systems/scene/floe.hpp"
 
+#include "engine/ensemble/random.hpp"
 #include "engine/registry/registry.hpp"
 #include "systems/scene/fluid_block.hpp"
 #include "systems/scene/solid_box.hpp"
@@ -190,6 +191,121 @@ void Floes::read(ConfigTable& root, engine::SceneDescription& d, const engine::S
       }
     ++array_index;
   }
+  // A field of floes placed at random (an ice run): `count` floes of the shape's size or smaller
+  // (plan edge uniform in [length_min, size x], square in plan; thickness uniform in
+  // [thickness_min, size z]; whole particles), centres uniform in the region, optionally turned
+  // about z, none within `min_gap` of another (their circumscribed circles, so any turn is
+  // clear) nor of the region's edge. Seeded: the same seed gives the same field on any machine
+  // (SplitMix64, engine/ensemble/random.hpp). Labels <label_prefix><n>, n from 1.
+  std::size_t field_index = 0;
+  for (auto& t : root.tables("floe_field", "floes placed at random, non-overlapping, seeded, of a size and thickness "
+                                           "distribution (an ice run)")) {
+    Floe f;
+    read_floe_body(t, f);
+    if (f.shape_name != "cuboid") t.fail("shape", "a floe field places cuboid floes (their plan and thickness vary)");
+    if (!t.has("count")) t.fail("count", "missing: the number of floes to place (1 to 100,000)");
+    const long count = t.get_int("count", 1, Bounds::closed(1, 100000), "number of floes to place (up to 100,000)");
+    const auto lo = t.get_real_list("region_min", {}, {}, "lower corner of the region the floes' footprints lie in [m] (x, y; x in 2D)");
+    const auto hi = t.get_real_list("region_max", {}, {}, "upper corner of that region [m]");
+    const std::size_t horizontal = engine::as_size(dim - 1);
+    if (lo.size() != horizontal) t.fail("region_min", fmt::format("{} number{} (the horizontal corner)", horizontal, dim == 2 ? "" : "s"));
+    if (hi.size() != horizontal) t.fail("region_max", fmt::format("{} number{} (the horizontal corner)", horizontal, dim == 2 ? "" : "s"));
+    for (std::size_t a = 0; a < horizontal; ++a)
+      if (!(hi[a] > lo[a])) t.fail("region_max", "must lie above region_min along every axis");
+    const Vec3 largest = f.shape->extent(l0, dim);
+    const double length_min = t.get_real("length_min", largest.x(), Bounds::positive(),
+                                         "smallest plan edge [m] (each floe's edge is drawn uniformly up to size x)");
+    const double thickness_min = t.get_real("thickness_min", largest.z(), Bounds::positive(),
+                                            "smallest thickness [m] (drawn uniformly up to size z)");
+    if (length_min > largest.x() + 1e-12) t.fail("length_min", fmt::format("exceeds size x = {} m (on the lattice)", largest.x()));
+    if (thickness_min > largest.z() + 1e-12) t.fail("thickness_min", fmt::format("exceeds size z = {} m (on the lattice)", largest.z()));
+    if (std::lround(length_min / l0) < 3 || std::lround(thickness_min / l0) < 3)
+      t.fail(std::lround(length_min / l0) < 3 ? "length_min" : "thickness_min",
+             fmt::format("a floe needs at least 3 particles across at l0 = {} m", l0));
+    const double min_gap = t.get_real("min_gap", 0.5 * l0, Bounds::positive(), "clear gap between floes' circumscribed circles [m]");
+    const bool turn = t.get_bool("random_rotation", dim == 3, "turn each floe about z by a uniform angle (3D)");
+    if (turn && dim == 2) t.fail("random_rotation", "a 2D floe cannot turn about z");
+    const auto seed = static_cast<std::uint64_t>(t.get_int("seed", 1, Bounds::closed(0, 1L << 53), "seed of the placement"));
+    const std::string prefix = t.get_string("label_prefix", fmt::format("field{}_", field_index), "text before each floe's number");
+    engine::checked_name(t, "label_prefix", prefix);
+    const auto waterline = t.optional_real("waterline", {}, "z of the still-water surface the floes float in at t = 0 [m]");
+    const auto bottom = t.optional_real("bottom_z", {}, "z the floes' bottoms rest on at t = 0 (a dry bed) [m]");
+    if (waterline.has_value() == bottom.has_value()) t.fail("waterline", "give one of waterline (floating) and bottom_z (resting)");
+    engine::SplitMix64 rng(seed);
+    const long attempts_per_floe = 2000;
+    struct Placed {
+      double x, y, r;
+    };
+    std::vector<Placed> placed;
+    const double water = waterline ? common::read_fluid_density(root) : 0.0;
+    double z0 = 0.0;
+    if (!blocks.empty()) {
+      z0 = blocks.front().min.z();
+      for (const auto& b : blocks) z0 = std::min(z0, b.min.z());
+    }
+    // The sizes first, placed largest first (random sequential placement packs denser that way).
+    const long nl_lo = std::lround(length_min / l0), nl_hi = std::lround(largest.x() / l0);
+    const long nt_lo = std::lround(thickness_min / l0), nt_hi = std::lround(largest.z() / l0);
+    std::vector<std::pair<long, long>> sizes;  // (plan particles, thickness particles)
+    for (long n = 0; n < count; ++n) {
+      const long nl = std::min(nl_hi, nl_lo + static_cast<long>(rng.uniform() * static_cast<double>(nl_hi - nl_lo + 1)));
+      const long nt = std::min(nt_hi, nt_lo + static_cast<long>(rng.uniform() * static_cast<double>(nt_hi - nt_lo + 1)));
+      sizes.emplace_back(nl, nt);
+    }
+    std::stable_sort(sizes.begin(), sizes.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (long n = 0; n < count; ++n) {
+      const auto [nl, nt] = sizes[engine::as_size(n)];
+      Floe g = f;
+      std::shared_ptr<const FloeShape> shape = f.shape->with_particles_along(0, nl, l0);
+      if (dim == 3) shape = shape->with_particles_along(1, nl, l0);
+      shape = shape->with_particles_along(2, nt, l0);
+      g.shape = shape;
+      const Vec3 e = shape->extent(l0, dim);
+      const double r = 0.5 * (dim == 3 ? std::hypot(e.x(), e.y()) : e.x());
+      bool ok = false;
+      for (long a = 0; a < attempts_per_floe && !ok; ++a) {
+        const double x = lo[0] + r + rng.uniform() * (hi[0] - lo[0] - 2 * r);
+        const double y = dim == 3 ? lo[1] + r + rng.uniform() * (hi[1] - lo[1] - 2 * r) : 0.0;
+        if (hi[0] - lo[0] < 2 * r || (dim == 3 && hi[1] - lo[1] < 2 * r)) break;
+        ok = true;
+        for (const auto& q : placed)
+          if (std::hypot(x - q.x, y - q.y) < r + q.r + min_gap) {
+            ok = false;
+            break;
+          }
+        if (ok) placed.push_back({x, y, r});
+      }
+      if (!ok)
+        t.fail("count", fmt::format("only {} of the {} floes fit in the region (each tried {} places; a floe's circumscribed "
+                                    "circle is {:.3g} m across, min_gap {} m): a larger region, fewer or smaller floes",
+                                    n, count, attempts_per_floe, 2 * r, min_gap));
+      const double angle = turn ? 360.0 * rng.uniform() : 0.0;
+      double z;
+      if (waterline) {
+        const double ratio = g.density_at(l0, dim) / water;
+        if (!(ratio < 1.0))
+          t.fail(f.mass > 0.0 ? "mass" : "density", "a floe field placed by `waterline` floats: its floes must be lighter than the water");
+        double b = *waterline - ratio * e.z();
+        if (!blocks.empty()) b = z0 + std::round((b - z0) / l0) * l0;
+        z = b + 0.5 * e.z();
+      } else {
+        z = *bottom + 0.5 * e.z();
+      }
+      g.centre = Vec3(placed.back().x, placed.back().y, z);
+      g.rotation_deg = Vec3(0.0, 0.0, angle);
+      g.floating = waterline.has_value();
+      g.label = prefix + std::to_string(n + 1);
+      if (f.mass > 0.0) g.mass = f.mass * shape->particle_count(l0, dim) / f.shape->particle_count(l0, dim);  // same density
+      for (const auto& o : floes)
+        if (o.label == g.label) t.fail("label_prefix", fmt::format("floe label '{}' is used twice; give another label_prefix", g.label));
+      g.from_field = true, g.table_index = field_index;
+      floes.push_back(std::move(g));
+    }
+    d.notes.push_back(fmt::format("{}: {} floes placed at random (seed {}), plan edge {:.3g}-{:.3g} m, thickness {:.3g}-{:.3g} m",
+                                  t.path(), count, seed, std::lround(length_min / l0) * l0, largest.x(),
+                                  std::lround(thickness_min / l0) * l0, largest.z()));
+    ++field_index;
+  }
   // Without floes no contact system runs to read the [material] tables the tanks and solid
   // boxes name; they are checked here instead of being refused as unknown keys.
   if (floes.empty()) {
@@ -222,12 +338,16 @@ void Floes::build(engine::SceneLayout& layout) {
   std::vector<FloeFrame> frames;
   auto single_floe_tables = layout.root.tables("floe", "");
   auto floe_array_tables = layout.root.tables("floe_array", "");
+  auto floe_field_tables = layout.root.tables("floe_field", "");
   auto floe_table = [&](const Floe& f) -> ConfigTable& {
+    if (f.from_field) return floe_field_tables[f.table_index];
     return f.from_array ? floe_array_tables[f.table_index] : single_floe_tables[f.table_index];
   };
   const std::size_t first_point = layout.solid.size();
   const std::size_t solids_before = layout.obstacles.size();  // what the floes must clear
   const engine::Index first_floe_body = static_cast<engine::Index>(bodies.bodies.size());
+  double field_mass = 0.0;
+  std::size_t field_particles = 0;
   for (auto& f : floes) {
     f.body = static_cast<engine::Index>(bodies.bodies.size());  // added below, once its particles are known
     engine::Body b;
@@ -274,11 +394,17 @@ void Floes::build(engine::SceneLayout& layout) {
     b.velocity = f.velocity;
     b.angular_velocity = f.angular_velocity;
     b.angular_momentum = b.inertia_world() * f.angular_velocity;
-    d.notes.push_back(fmt::format("floe '{}': {} on the lattice, {} particles, mass {:.4g} kg{}", f.label,
-                                  f.shape->describe(l0, dim), lattice.offset.size(), b.mass, dim == 2 ? " per m" : ""));
+    if (!f.from_field)  // a field's floes are summed up below, not listed one by one
+      d.notes.push_back(fmt::format("floe '{}': {} on the lattice, {} particles, mass {:.4g} kg{}", f.label,
+                                    f.shape->describe(l0, dim), lattice.offset.size(), b.mass, dim == 2 ? " per m" : ""));
+    field_mass += f.from_field ? b.mass : 0.0;
+    field_particles += f.from_field ? lattice.offset.size() : 0;
     frames.push_back({f.centre, rot, f.shape.get(), f.label});
     layout.add_body(std::move(b), fmt::format("floe '{}'", f.label));
   }
+  if (field_particles > 0)
+    d.notes.push_back(fmt::format("floe fields: {} particles, mass {:.4g} kg{} in all", field_particles, field_mass, dim == 2 ? " per m" : ""));
+  if (!floes.empty()) d.notes.push_back(fmt::format("{} floe{}", floes.size(), floes.size() == 1 ? "" : "s"));
   auto inside_floe = [l0, dim](const Vec3& r, const FloeFrame& fr) {
     return fr.shape->near(fr.rotation.transpose() * (r - fr.centre), kOverlapFraction * l0, l0, dim);
   };

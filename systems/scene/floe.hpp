@@ -5,7 +5,8 @@
 /// the body frame; the shell are floe-wall particles, the inside floe-inner ones (paper Fig. 5).
 /// Its mass comes from `density` or `mass`; its inertia tensor from its particles: each stands
 /// for its cubic cell, so the sum is the exact inertia of the union of the cells. An array is
-/// rows x columns of equal floes separated by gaps, as the experiment arranged them.
+/// rows x columns of equal floes separated by gaps, as the experiment arranged them. A field
+/// (`[[floe_field]]`) is `count` floes placed at random, seeded, of a size distribution.
 #include "systems/scene/floe_shape.hpp"
 #include "engine/scene/primitive.hpp"
 #include "engine/scene/scene.hpp"
@@ -29,6 +30,7 @@ struct Floe {
   bool towed = false;           ///< moved at `velocity` the whole run: it feels the fluid but does not respond
   bool floating = false;        ///< placed by `waterline`: it starts floating level at its draft
   bool from_array = false;      ///< declared by a [[floe_array]] (else a [[floe]])
+  bool from_field = false;      ///< placed by a [[floe_field]]
   std::size_t table_index = 0;  ///< which one, for messages
   engine::Index body = -1;      ///< its body record (set when the particles are built)
 
@@ -52,7 +54,7 @@ class Floes final : public engine::ScenePrimitive {
   double particle_count(const engine::SceneInfo& scene) const override;
   void build(engine::SceneLayout& layout) override;
 
-  std::vector<Floe> floes;  ///< the [[floe]] tables, then every floe of each [[floe_array]]
+  std::vector<Floe> floes;  ///< the [[floe]] tables, every floe of each [[floe_array]], then of each [[floe_field]]
 };
 
 /// The scene's floes (none when the registry has no such primitive).

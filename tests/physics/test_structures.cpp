@@ -2,6 +2,7 @@
 // Structures ([[structure]]) and the loads they record (couple/structure_loads), against the
 // momentum the floes lose to them and the Hertz solution of the contact (docs/structures.md,
 // "One floe against a pier").
+#include "engine/core/error.hpp"
 #include "engine/store/body_store.hpp"
 #include "engine/store/core_components.hpp"
 #include "systems/components/dem.hpp"
@@ -14,6 +15,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <string>
@@ -306,4 +308,83 @@ TEST_CASE("Structures.a_floe_carried_onto_a_pier_through_water_hits_it_as_hertz_
                       o.at("rebound_ratio"), o.at("pier_water_peak_fx_N")));
   CHECK(v > 0.05);  // the floe arrives, slowed by the water from its 0.3 m/s
   CHECK(std::abs(o.at("contact_time_s") / ref.duration - 1) < 0.05);
+}
+
+namespace {
+const char* kFieldScene = R"(dimension = 3
+spacing = 0.01
+end_time = 0.01
+solver = "dem"
+[time]
+dt = 1.25e-4
+[domain]
+min = [-0.1, -0.1, -0.1]
+max = [2.1, 1.1, 0.3]
+[[tank]]
+min = [0.0, 0.0, 0.0]
+max = [2.0, 1.0, 0.2]
+material = "wall"
+[[floe_field]]
+count = 300
+region_min = [0.0, 0.0]
+region_max = [2.0, 1.0]
+size = [0.05, 0.05, 0.04]
+length_min = 0.03
+thickness_min = 0.03
+bottom_z = 0.0
+density = 900.0
+material = "ice"
+seed = 7
+[material.wall]
+youngs_modulus = 1.0e9
+poisson_ratio = 0.37
+friction = 0.4
+[material.ice]
+youngs_modulus = 3.3e9
+poisson_ratio = 0.4
+friction = 0.4
+)";
+}  // namespace
+
+// A floe field: `count` floes of edges 3-5 cm and thickness 3-4 cm on the 1 cm lattice, placed
+// at random on a 2 x 1 m bed. Every floe is a whole number of particles within its ranges, no
+// two circumscribed circles (plus min_gap) overlap, every floe lies in the region and rests on
+// the bed, the seed fixes the field and another seed moves it, and every size occurs.
+TEST_CASE("Structures.a_floe_field_places_its_floes_apart_within_their_sizes_from_its_seed") {
+  auto field = [](const std::vector<std::string>& over) {
+    auto sim = floe_test::load_text(kFieldScene, over);
+    std::vector<std::array<double, 5>> f;  // x, y, z, edge, thickness
+    for (const auto& b : sim->resources().get<engine::BodyStore>().bodies) {
+      if (b.motion != engine::BodyMotion::Free) continue;
+      const auto off = sim->store().column<engine::BodyOffset>();
+      engine::Vec3 lo = engine::Vec3::Constant(1e300), hi = -lo;
+      for (auto i : b.particles) lo = lo.cwiseMin(off[as_size(i)]), hi = hi.cwiseMax(off[as_size(i)]);
+      f.push_back({b.com.x(), b.com.y(), b.com.z(), hi.x() - lo.x() + 0.01, hi.z() - lo.z() + 0.01});
+    }
+    return f;
+  };
+  const auto a = field({}), again = field({}), other = field({"floe_field.0.seed=8"});
+  REQUIRE(a.size() == 300);
+  CHECK(a == again);
+  CHECK(a != other);
+  std::map<long, int> edges, thicknesses;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const auto& f = a[i];
+    edges[std::lround(f[3] / 0.01)]++, thicknesses[std::lround(f[4] / 0.01)]++;
+    const double r = f[3] / std::sqrt(2.0);  // half the diagonal of the square plan
+    CHECK(f[0] - r > -1e-9);
+    CHECK(f[0] + r < 2.0 + 1e-9);
+    CHECK(f[2] - 0.5 * f[4] == doctest::Approx(0.0).epsilon(1e-9));  // on the bed
+    for (std::size_t j = 0; j < i; ++j) {
+      const double rj = a[j][3] / std::sqrt(2.0);
+      CHECK(std::hypot(f[0] - a[j][0], f[1] - a[j][1]) >= r + rj + 0.005 - 1e-9);
+    }
+  }
+  CHECK(edges.size() == 3);  // 3, 4 and 5 particles
+  CHECK(thicknesses.size() == 2);
+  CHECK(edges.begin()->first == 3);
+  CHECK(edges.rbegin()->first == 5);
+  // More floes than fit: refused, saying how many did.
+  CHECK_THROWS_WITH_AS(floe_test::load_text(kFieldScene, {"floe_field.0.count=2000"}), doctest::Contains("of the 2000 floes fit in the region"),
+                       engine::SceneError);
 }
