@@ -358,10 +358,7 @@ void Floes::build(engine::SceneLayout& layout) {
       b.prescribed.push_back({0.0, std::numeric_limits<double>::infinity(), f.velocity});
     }
     b.material = f.material;
-    const Eigen::Quaterniond q = Eigen::AngleAxisd(f.rotation_deg.z() * M_PI / 180.0, Vec3::UnitZ()) *
-                                 Eigen::AngleAxisd(f.rotation_deg.y() * M_PI / 180.0, Vec3::UnitY()) *
-                                 Eigen::AngleAxisd(f.rotation_deg.x() * M_PI / 180.0, Vec3::UnitX());
-    b.orientation = q.normalized();
+    b.orientation = rotation_from_degrees(f.rotation_deg);
     const Mat3 rot = b.orientation.toRotationMatrix();
     const Vec3 extent = f.shape->extent(l0, dim);
     // Each shape refuses its own keys when they make a floe too thin for a shell (at the key
@@ -420,13 +417,7 @@ void Floes::build(engine::SceneLayout& layout) {
                                          "move them apart",
                                          b.label, frames[k].label, kOverlapFraction));
     for (const auto& k : layout.interiors) {
-      bool in = true;
-      for (int a = 0; a < 3; ++a) {
-        if (dim == 2 && a == 1) continue;
-        const double lo = k.min[a] + 0.5 * l0 - 1e-9, hi = k.max[a] - 0.5 * l0 + 1e-9;
-        if (p.r[a] < lo || (p.r[a] > hi && !(a == 2 && k.open_top))) in = false;
-      }
-      if (!in)
+      if (!in_interior(k, p.r, l0, dim))
         table.fail("centre", fmt::format("floe '{}' reaches outside the interior of tank '{}' at ({:.4g}, {:.4g}, {:.4g}) m",
                                          b.label, k.label, p.r.x(), p.r.y(), p.r.z()));
     }

@@ -7,6 +7,7 @@
 #include "engine/scene/primitive.hpp"
 #include "systems/components/particle_kind.hpp"
 
+#include <Eigen/Geometry>
 #include <fmt/format.h>
 
 #include <array>
@@ -50,6 +51,25 @@ inline bool on_lattice_surface(long i, long j, long m, const std::array<long, 3>
 /// The fastest initial velocity a fluid block or a floe may be given [m/s]: ten times a dam
 /// break's front from a 100 m column, and below what makes the first step's CFL step vanish.
 inline constexpr double kFastestStart = 1e3;
+
+/// True when a solid's particle at r lies in a tank's interior: at least half a spacing inside
+/// its walls (above an open top it may stand out).
+inline bool in_interior(const engine::SceneLayout::Interior& k, const Vec3& r, double l0, int dim) {
+  for (int a = 0; a < 3; ++a) {
+    if (dim == 2 && a == 1) continue;
+    const double lo = k.min[a] + 0.5 * l0 - 1e-9, hi = k.max[a] - 0.5 * l0 + 1e-9;
+    if (r[a] < lo || (r[a] > hi && !(a == 2 && k.open_top))) return false;
+  }
+  return true;
+}
+
+/// The orientation of a body turned about x, then y, then z (fixed axes) by `degrees`.
+inline Eigen::Quaterniond rotation_from_degrees(const Vec3& degrees) {
+  const Eigen::Quaterniond q = Eigen::AngleAxisd(degrees.z() * M_PI / 180.0, Vec3::UnitZ()) *
+                               Eigen::AngleAxisd(degrees.y() * M_PI / 180.0, Vec3::UnitY()) *
+                               Eigen::AngleAxisd(degrees.x() * M_PI / 180.0, Vec3::UnitX());
+  return q.normalized();
+}
 
 /// Fails at `max` unless max > min in every coordinate (y ignored in 2D).
 inline void check_box(engine::ConfigTable& t, const Vec3& lo, const Vec3& hi, int dim) {

@@ -80,10 +80,7 @@ void Structures::build(engine::SceneLayout& layout) {
     b.material = s.material;
     b.motion = s.moves() ? engine::BodyMotion::Prescribed : engine::BodyMotion::Fixed;
     b.history = s.history;
-    const Eigen::Quaterniond q = Eigen::AngleAxisd(s.rotation_deg.z() * M_PI / 180.0, Vec3::UnitZ()) *
-                                 Eigen::AngleAxisd(s.rotation_deg.y() * M_PI / 180.0, Vec3::UnitY()) *
-                                 Eigen::AngleAxisd(s.rotation_deg.x() * M_PI / 180.0, Vec3::UnitX());
-    b.orientation = q.normalized();
+    b.orientation = rotation_from_degrees(s.rotation_deg);
     const Mat3 rot = b.orientation.toRotationMatrix();
     b.com = s.centre;
     const Vec3 u = s.moves() ? s.history.velocity(0.0) : Vec3::Zero();
@@ -104,15 +101,7 @@ void Structures::build(engine::SceneLayout& layout) {
                                            "{:.2g} l0); move it clear",
                                            s.label, layout.obstacles[oi].what, r.x(), r.y(), r.z(), kOverlapFraction));
       bool inside_some = layout.interiors.empty();
-      for (const auto& k : layout.interiors) {
-        bool in = true;
-        for (int a = 0; a < 3; ++a) {
-          if (dim == 2 && a == 1) continue;
-          const double lo = k.min[a] + 0.5 * l0 - 1e-9, hi = k.max[a] - 0.5 * l0 + 1e-9;
-          if (r[a] < lo || (r[a] > hi && !(a == 2 && k.open_top))) in = false;
-        }
-        inside_some = inside_some || in;
-      }
+      for (const auto& k : layout.interiors) inside_some = inside_some || in_interior(k, r, l0, dim);
       if (!inside_some)
         table.fail("centre", fmt::format("structure '{}' reaches outside every tank's interior at ({:.4g}, {:.4g}, {:.4g}) m "
                                          "(into the wall layers or beyond); a structure stands inside a tank",
