@@ -569,3 +569,41 @@ TEST_CASE("DistributedRun.a_checkpoint_one_rank_cannot_write_stops_every_rank_wi
   if (floe_test::this_rank() != last) CHECK(!std::filesystem::exists(dir + "/" + mine.current + ".tmp"));  // staged, then discarded
   MPI_Barrier(MPI_COMM_WORLD);
 }
+
+TEST_CASE("DistributedRun.a_pier_hit_by_a_floe_records_the_loads_of_one_process_on_several_ranks") {
+  // scenes/pier_floe_impact_3d.toml at l0 = 1 cm to 0.13 s: the floe touches the pier at
+  // 0.125 s. The slabs along x cut the tank; the pier and the floe lie on one or two ranks.
+  // Each rank records the contact pairs it owns and the water's face sum of its own wall
+  // particles; couple/structure_loads and couple/pressure_force sum them over the ranks. Every
+  // step the pier's loads must be the one-process run's, to the round-off of another summation
+  // order grown by the contact (1e-6 relative, as the floe landing above), and the same bits on
+  // every rank.
+  const std::string file = std::string(FLOE_SOURCE_DIR) + "/scenes/pier_floe_impact_3d.toml";
+  const std::vector<std::string> overrides{"spacing=0.01", "end_time=0.13", "output.snapshots=false",
+                                           "system.mps/pressure_poisson.tolerance=1e-10"};
+  engine::Simulation serial(file, overrides, registry());
+  engine::Simulation split(file, overrides, registry(), on_ranks());
+  const auto& clock = serial.resources().get<engine::Clock>();
+  double worst_water = 0.0, worst_floes = 0.0, largest_floes = 0.0;
+  bool same_on_every_rank = true;
+  while (clock.time < 0.13 - 1e-9) {
+    serial.step(), split.step();
+    const auto& s = serial.resources().get<systems::StructureLoadRecord>().structures.at(0);
+    const auto& d = split.resources().get<systems::StructureLoadRecord>().structures.at(0);
+    worst_water = std::max(worst_water, (d.water_force - s.water_force).norm() / std::max(s.water_force.norm(), 1e-3));
+    worst_floes = std::max(worst_floes, (d.floes_force - s.floes_force).norm() / std::max(s.floes_force.norm(), 1e-3));
+    worst_floes = std::max(worst_floes, (d.floes_peak_force - s.floes_peak_force).norm() / std::max(s.floes_peak_force.norm(), 1e-3));
+    largest_floes = std::max(largest_floes, s.floes_peak_force.norm());
+    std::vector<double> mine{d.water_force.x(), d.floes_force.x(), d.floes_peak_force.x()}, low(3), high(3);
+    MPI_Allreduce(mine.data(), low.data(), 3, MPI_DOUBLE, MPI_MIN, MPI_COMM_WORLD);
+    MPI_Allreduce(mine.data(), high.data(), 3, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+    same_on_every_rank = same_on_every_rank && low == high;
+  }
+  if (floe_test::this_rank() == 0)
+    MESSAGE("ranks ", floe_test::rank_count(), ": pier loads against one process, worst relative difference: water ", worst_water,
+            ", floes ", worst_floes, " (largest floe force ", largest_floes, " N)");
+  CHECK(largest_floes > 10.0);  // the floe hit the pier
+  CHECK(worst_water < 1e-6);
+  CHECK(worst_floes < 1e-6);
+  CHECK(same_on_every_rank);
+}
